@@ -1,0 +1,208 @@
+// sim/render/render.cpp: option checks and the frame sequencer (draw on the calling thread,
+// encode and write PNGs on a small pool, so drawing and encoding overlap).
+#include "sim/render/render.h"
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "sim/render/frame_renderer.h"
+#include "sim/render/image.h"
+
+namespace uavsim::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// a bounded hand-off between the drawing thread and the encoders. images are recycled through
+// `free_` so no frame allocates after the first few.
+struct Pipeline {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<std::pair<std::size_t, Image>> todo;
+  std::vector<Image> free_;
+  std::size_t done = 0;
+  bool closing = false;
+  std::exception_ptr error;
+};
+
+}  // namespace
+
+void validate_options(const RenderOptions& o) {
+  if (o.width < 16 || o.width > 8192) {
+    throw RenderInputError("--width: must be an integer in 16..8192, got " + std::to_string(o.width));
+  }
+  if (o.height < 16 || o.height > 8192) {
+    throw RenderInputError("--height: must be an integer in 16..8192, got " + std::to_string(o.height));
+  }
+  if (!std::isfinite(o.fps) || !(o.fps > 0) || o.fps > 1000) {
+    throw RenderInputError("--fps: must be a finite number in (0, 1000], got " + num(o.fps));
+  }
+  if (o.camera != "overview" && o.camera != "chase" && o.camera != "top" && o.camera != "orbit") {
+    throw RenderInputError("--camera: must be one of overview, chase, top, orbit, got \"" + o.camera + "\"");
+  }
+  if (!std::isfinite(o.trail_s) || o.trail_s < 0) {
+    throw RenderInputError("--trail: must be a finite number >= 0 (seconds), got " + num(o.trail_s));
+  }
+  if (o.from_s && !std::isfinite(*o.from_s)) throw RenderInputError("--from: must be finite, got " + num(*o.from_s));
+  if (o.to_s && !std::isfinite(*o.to_s)) throw RenderInputError("--to: must be finite, got " + num(*o.to_s));
+  if (o.from_s && o.to_s && !(*o.from_s < *o.to_s)) {
+    throw RenderInputError("--from: must be less than --to, got " + num(*o.from_s) + " >= " + num(*o.to_s));
+  }
+  if (o.encoder_threads < 0 || o.encoder_threads > 64) {
+    throw RenderInputError("--encoders: must be an integer in 0..64, got " + std::to_string(o.encoder_threads));
+  }
+  if (o.png_level < 1 || o.png_level > 9) {
+    throw RenderInputError("png level: must be an integer in 1..9, got " + std::to_string(o.png_level));
+  }
+}
+
+std::vector<double> frame_times(const RunData& run, const RenderOptions& o) {
+  validate_options(o);
+  const double t0 = run.t_begin_s(), t1 = run.t_end_s();
+  const double from = o.from_s.value_or(t0), to = o.to_s.value_or(t1);
+  const std::string range = std::string("[").append(num(t0)) + ", " + num(t1) + "] s";
+  // a tolerance of a microsecond so --to 200 matches a last tick printed as 199.99999999999997
+  const double eps = 1e-6;
+  if (from < t0 - eps || from > t1 + eps) throw RenderInputError("--from: must be within the run " + range + ", got " + num(from));
+  if (to < t0 - eps || to > t1 + eps) throw RenderInputError("--to: must be within the run " + range + ", got " + num(to));
+  if (!(from < to)) throw RenderInputError("--from: must be less than --to (" + num(from) + " >= " + num(to) + ")");
+  const auto n = static_cast<std::size_t>(std::floor((to - from) * o.fps + 1e-9)) + 1;
+  std::vector<double> ts(n);
+  // each time from its index, not accumulated, so late frames do not drift
+  for (std::size_t k = 0; k < n; ++k) ts[k] = from + double(k) / o.fps;
+  return ts;
+}
+
+RenderStats render_run(const fs::path& run_dir, const RenderOptions& opts, ProgressFn progress) {
+  validate_options(opts);
+  const RunData run = load_run_dir(run_dir);
+  return render_run(run, opts, std::move(progress));
+}
+
+RenderStats render_run(const RunData& run, const RenderOptions& opts, ProgressFn progress) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  const std::vector<double> times = frame_times(run, opts);
+  FrameRenderer renderer(run, opts);
+
+  // output directory, cleared of an earlier render's frames (and temp files) so a shorter render
+  // never leaves stale frames for make-video to pick up
+  const fs::path out = opts.out_dir.empty() ? run.dir / "frames" : opts.out_dir;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out)) throw RenderInputError(out.string() + ": cannot create directory");
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("frame_", 0) == 0 && name.find(".png") != std::string::npos) fs::remove(e.path(), ec);
+  }
+  auto frame_path = [&](std::size_t k) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "frame_%05zu.png", k);
+    return out / buf;
+  };
+
+  RenderStats st;
+  st.frames_total = times.size();
+  const int level = opts.png_level;
+  Pipeline pl;
+  const std::size_t nthreads = static_cast<std::size_t>(opts.encoder_threads);
+  const std::size_t nbuf = nthreads + 2;
+  for (std::size_t i = 0; i < nbuf; ++i) pl.free_.emplace_back();
+
+  auto encoder = [&] {
+    while (true) {
+      std::pair<std::size_t, Image> job;
+      {
+        std::unique_lock lk(pl.mu);
+        pl.cv.wait(lk, [&] { return !pl.todo.empty() || pl.closing; });
+        if (pl.todo.empty()) return;
+        job = std::move(pl.todo.front());
+        pl.todo.pop_front();
+      }
+      try {
+        write_file_atomic(frame_path(job.first), encode_png(job.second, level));
+      } catch (...) {
+        std::lock_guard lk(pl.mu);
+        if (!pl.error) pl.error = std::current_exception();
+      }
+      std::lock_guard lk(pl.mu);
+      ++pl.done;
+      pl.free_.push_back(std::move(job.second));
+      pl.cv.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t i = 0; i < nthreads; ++i) pool.emplace_back(encoder);
+
+  auto finish = [&] {
+    {
+      std::lock_guard lk(pl.mu);
+      pl.closing = true;
+    }
+    pl.cv.notify_all();
+    for (auto& t : pool) t.join();
+    pool.clear();
+  };
+
+  double render_s = 0;
+  try {
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      if (opts.stop && opts.stop->load()) {
+        st.interrupted = true;
+        break;
+      }
+      Image img;
+      std::size_t done_now;
+      {
+        // wait for a free buffer (bounded memory; the encoders are the bottleneck otherwise)
+        std::unique_lock lk(pl.mu);
+        pl.cv.wait(lk, [&] { return !pl.free_.empty() || pl.error; });
+        if (pl.error) break;
+        img = std::move(pl.free_.back());
+        pl.free_.pop_back();
+      }
+      const auto r0 = clock::now();
+      renderer.render(times[k], img);
+      render_s += std::chrono::duration<double>(clock::now() - r0).count();
+      if (nthreads == 0) {
+        write_file_atomic(frame_path(k), encode_png(img, level));
+        std::lock_guard lk(pl.mu);
+        ++pl.done;
+        pl.free_.push_back(std::move(img));
+        done_now = pl.done;
+      } else {
+        std::lock_guard lk(pl.mu);
+        pl.todo.emplace_back(k, std::move(img));
+        done_now = pl.done;
+        pl.cv.notify_all();
+      }
+      if (progress) progress(done_now, times.size());
+    }
+  } catch (...) {
+    finish();
+    throw;
+  }
+  finish();
+  if (pl.error) std::rethrow_exception(pl.error);
+
+  st.frames = pl.done;
+  st.render_s = render_s;
+  st.wall_s = std::chrono::duration<double>(clock::now() - start).count();
+  st.fps = st.wall_s > 0 ? double(st.frames) / st.wall_s : 0;
+  if (progress) progress(st.frames, times.size());
+  return st;
+}
+
+}  // namespace uavsim::render

@@ -1,0 +1,196 @@
+// tests/sim/render/run_data_test.cpp: the run-directory reader and the option checks.
+#include "sim/render/run_data.h"
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "sim/render/render.h"
+#include "tests/sim/render/fixture_run.h"
+
+namespace uavsim::render {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::FixtureOptions;
+using testing::write_fixture_run;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("uavsim_render_test_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+void spit(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
+
+// runs fn, expects RenderInputError whose message contains every needle
+template <class Fn>
+void expect_input_error(Fn fn, std::initializer_list<std::string> needles) {
+  try {
+    fn();
+    ADD_FAILURE() << "no RenderInputError thrown";
+  } catch (const RenderInputError& e) {
+    for (const auto& n : needles) EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
+  }
+}
+
+TEST(RunData, LoadsFixtureShape) {
+  const fs::path d = fresh_dir("load");
+  FixtureOptions o;
+  o.duration_s = 10;
+  write_fixture_run(d, o);
+  const RunData run = load_run_dir(d);
+  EXPECT_EQ(run.uav_count(), 5u);
+  EXPECT_EQ(run.tick_count(), 101u);
+  EXPECT_DOUBLE_EQ(run.t_end_s(), 10.0);
+  EXPECT_TRUE(run.uavs[0].leader);
+  EXPECT_FALSE(run.uavs[1].leader);
+  EXPECT_EQ(run.uavs[1].rgb[0], 255);  // palette orange #ff7f0e
+  EXPECT_EQ(run.uavs[1].rgb[1], 127);
+  EXPECT_EQ(run.obstacles.size(), 3u);
+  ASSERT_TRUE(run.disperse_point_m.has_value());
+  // tick 10 is t = 1 s; the csv holds the analytic position to round-trip precision
+  EXPECT_NEAR((run.at(10, 3).pos_m - testing::fixture_position(o, 3, 1.0)).norm(), 0, 1e-9);
+  EXPECT_EQ(run.at(0, 0).phase, Phase::kAssemble);
+  EXPECT_EQ(run.at(100, 0).phase, Phase::kDisperse);
+}
+
+TEST(RunData, SampleAtInterpolatesBetweenTicks) {
+  const fs::path d = fresh_dir("interp");
+  FixtureOptions o;
+  o.duration_s = 2;
+  write_fixture_run(d, o);
+  const RunData run = load_run_dir(d);
+  std::vector<UavSample> s;
+  sample_at(run, 0.55, s);
+  const Eigen::Vector3d mid = (run.at(5, 2).pos_m + run.at(6, 2).pos_m) / 2;
+  EXPECT_NEAR((s[2].pos_m - mid).norm(), 0, 1e-9);
+  // clamped outside the run
+  sample_at(run, -5, s);
+  EXPECT_EQ(s[0].pos_m, run.at(0, 0).pos_m);
+  sample_at(run, 99, s);
+  EXPECT_EQ(s[0].pos_m, run.at(20, 0).pos_m);
+}
+
+TEST(RunData, HeightmapIsDecodedNorthUp) {
+  const fs::path d = fresh_dir("hmap");
+  FixtureOptions o;
+  o.heightmap = true;
+  write_fixture_run(d, o);
+  const RunData run = load_run_dir(d);
+  ASSERT_TRUE(run.terrain.heightmap);
+  EXPECT_EQ(run.terrain.w, 65u);
+  EXPECT_EQ(run.terrain.h, 33u);
+  // the hill's peak pixel (32, 16) is 65535 -> height_max_m
+  EXPECT_NEAR(run.terrain.height_m[16 * 65 + 32], 700.0, 1e-9);
+  EXPECT_LT(run.terrain.height_m[0], 1.0);
+}
+
+TEST(RunData, MissingFilesNameTheFile) {
+  const fs::path d = fresh_dir("missing");
+  write_fixture_run(d);
+  fs::remove(d / "trajectory.csv");
+  expect_input_error([&] { load_run_dir(d); }, {"trajectory.csv", "not found"});
+  fs::remove(d / "run_scene.json");
+  expect_input_error([&] { load_run_dir(d); }, {"run_scene.json", "not found"});
+}
+
+TEST(RunData, BadCsvNamesTheLine) {
+  const fs::path d = fresh_dir("badcsv");
+  write_fixture_run(d);
+  const std::string good = slurp(d / "trajectory.csv");
+  // wrong header
+  spit(d / "trajectory.csv", "t,uav\n" + good.substr(good.find('\n') + 1));
+  expect_input_error([&] { load_run_dir(d); }, {"trajectory.csv", "line 1", "header"});
+  // a non-number on line 3 (second data row): its x_m
+  std::string bad = good;
+  std::size_t p = bad.find('\n', bad.find('\n') + 1) + 1;  // start of line 3
+  p = bad.find(',', bad.find(',', p) + 1) + 1;             // after t_s,uav,
+  bad.insert(p, "x");
+  spit(d / "trajectory.csv", bad);
+  expect_input_error([&] { load_run_dir(d); }, {"trajectory.csv", "line 3", "x_m"});
+  // a row out of order
+  std::string swapped = good;
+  const std::size_t l2 = swapped.find('\n') + 1, l3 = swapped.find('\n', l2) + 1, l4 = swapped.find('\n', l3) + 1;
+  const std::string row2 = swapped.substr(l2, l3 - l2), row3 = swapped.substr(l3, l4 - l3);
+  swapped.replace(l2, l4 - l2, row3 + row2);
+  spit(d / "trajectory.csv", swapped);
+  expect_input_error([&] { load_run_dir(d); }, {"line 2", "uav"});
+  // an unknown phase
+  std::string ph = good;
+  ph.replace(ph.find("assemble"), 8, "cruise!!");
+  spit(d / "trajectory.csv", ph);
+  expect_input_error([&] { load_run_dir(d); }, {"line 2", "phase", "cruise"});
+}
+
+TEST(RunData, BadSceneNamesTheKey) {
+  const fs::path d = fresh_dir("badjson");
+  write_fixture_run(d);
+  const std::string good = slurp(d / "run_scene.json");
+  std::string s = good;
+  s.replace(s.find("#ff7f0e"), 7, "orange!");
+  spit(d / "run_scene.json", s);
+  expect_input_error([&] { load_run_dir(d); }, {"run_scene.json", "uavs[1].color", "#rrggbb"});
+  s = std::regex_replace(good, std::regex("\"dt_s\":0.1"), "\"dt_s\":-1");
+  spit(d / "run_scene.json", s);
+  expect_input_error([&] { load_run_dir(d); }, {"run_scene.json", "dt_s", "> 0"});
+  s = std::regex_replace(good, std::regex("\"kind\":\"flat\""), "\"kind\":\"lava\"");
+  spit(d / "run_scene.json", s);
+  expect_input_error([&] { load_run_dir(d); }, {"terrain.kind", "lava"});
+  spit(d / "run_scene.json", "{\"scene\":");
+  expect_input_error([&] { load_run_dir(d); }, {"run_scene.json", "invalid JSON"});
+}
+
+TEST(RenderOptions, InvalidValuesNameTheFlag) {
+  auto with = [](auto edit) {
+    RenderOptions o;
+    edit(o);
+    return [o] { validate_options(o); };
+  };
+  EXPECT_NO_THROW(validate_options(RenderOptions{}));
+  expect_input_error(with([](RenderOptions& o) { o.width = 8; }), {"--width", "16..8192"});
+  expect_input_error(with([](RenderOptions& o) { o.height = 9000; }), {"--height", "16..8192"});
+  expect_input_error(with([](RenderOptions& o) { o.fps = 0; }), {"--fps"});
+  expect_input_error(with([](RenderOptions& o) { o.fps = std::nan(""); }), {"--fps", "finite"});
+  expect_input_error(with([](RenderOptions& o) { o.fps = INFINITY; }), {"--fps"});
+  expect_input_error(with([](RenderOptions& o) { o.camera = "drone"; }), {"--camera", "overview, chase, top, orbit"});
+  expect_input_error(with([](RenderOptions& o) { o.trail_s = -1; }), {"--trail"});
+  expect_input_error(with([](RenderOptions& o) { o.from_s = 5, o.to_s = 5; }), {"--from", "--to"});
+  expect_input_error(with([](RenderOptions& o) { o.encoder_threads = -1; }), {"--encoders"});
+}
+
+TEST(RenderOptions, FrameTimesFollowFpsAndRange) {
+  const fs::path d = fresh_dir("times");
+  FixtureOptions fo;
+  fo.duration_s = 20;
+  write_fixture_run(d, fo);
+  const RunData run = load_run_dir(d);
+  RenderOptions o;
+  o.fps = 10;
+  EXPECT_EQ(frame_times(run, o).size(), 201u);  // D*F + 1
+  o.fps = 3;
+  const auto ts = frame_times(run, o);
+  EXPECT_EQ(ts.size(), 61u);
+  EXPECT_DOUBLE_EQ(ts.back(), 20.0);
+  o.from_s = 2.5;
+  o.to_s = 4.0;
+  o.fps = 2;
+  const auto sub = frame_times(run, o);
+  ASSERT_EQ(sub.size(), 4u);
+  EXPECT_DOUBLE_EQ(sub[1], 3.0);
+  o.to_s = 25;
+  expect_input_error([&] { frame_times(run, o); }, {"--to", "within the run"});
+}
+
+}  // namespace
+}  // namespace uavsim::render
