@@ -692,7 +692,7 @@ struct FrameRenderer::Impl {
 
   void draw_planes() {
     // icon wingspan on screen: bigger in the chase view, where the lead is close
-    const double span_px = std::max(14.0, opts.camera == "chase" ? H / 8.0 : H / 20.0);
+    const double span_px = std::max(14.0, opts.camera == "chase" ? H / 8.0 : H / 17.0);
     for (std::size_t i = 0; i < run.uav_count(); ++i) {
       const UavSample& u = now[i];
       const double scale = std::max(12.0, span_px * m_per_px(u.pos_m));

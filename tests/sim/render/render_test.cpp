@@ -114,6 +114,62 @@ TEST(FrameRenderer, TopCameraDrawsEachUavAtItsPixelInItsColour) {
   EXPECT_GT(g.g, g.b);
 }
 
+TEST(FrameRenderer, AirplaneIsOrientedAlongItsHeading) {
+  FixtureOptions fo;
+  fo.obstacles = false;
+  fo.uavs = 1;
+  const fs::path d = fixture("heading", fo);
+  const RunData run = load_run_dir(d);
+  RenderOptions o;
+  o.camera = "top";
+  o.trail_s = 0;
+  FrameRenderer r(run, o);
+  Image img;
+  const double t = 10.0;  // the lead flies due east: nose to +x pixels, left wing to -y pixels
+  r.render(t, img);
+  const auto q = r.project(testing::fixture_position(fo, 0, t));
+  ASSERT_TRUE(q.has_value());
+  const int cx = int(q->x()), cy = int(q->y());
+  auto is_plane = [&](double x, double y) { return dist(at(img, int(x), int(y)), uav_color(0)) < 60; };
+  // wingspan in pixels from the column through the centre
+  int top = cy, bottom = cy;
+  while (top > 0 && is_plane(cx, top - 1)) --top;
+  while (bottom < img.height - 1 && is_plane(cx, bottom + 1)) ++bottom;
+  const double span = bottom - top + 1;
+  ASSERT_GT(span, 10);
+  // body point (x forward, y left) in units of the wingspan -> pixel
+  auto body = [&](double bx, double by) { return is_plane(cx + bx * span, cy - by * span); };
+  EXPECT_TRUE(body(0.45, 0));      // nose
+  EXPECT_TRUE(body(-0.47, 0.15));  // horizontal tail
+  EXPECT_TRUE(body(0, 0.42));      // left wing
+  EXPECT_FALSE(body(0.3, 0.3));    // ahead of the wing
+  EXPECT_FALSE(body(0.47, 0.15));  // beside the nose: a plane flying west would have its tail here
+}
+
+TEST(FrameRenderer, OverviewAndOrbitKeepEveryUavInView) {
+  FixtureOptions fo;
+  fo.duration_s = 30;
+  const fs::path d = fixture("inview", fo);
+  const RunData run = load_run_dir(d);
+  for (const char* cam : {"overview", "orbit"}) {
+    RenderOptions o;
+    o.width = 64;
+    o.height = 48;
+    o.camera = cam;
+    FrameRenderer r(run, o);
+    Image img;
+    for (double t = 0; t <= 30; t += 0.5) {
+      r.render(t, img);
+      for (int k = 0; k < fo.uavs; ++k) {
+        const auto q = r.project(testing::fixture_position(fo, k, t));
+        ASSERT_TRUE(q.has_value()) << cam << " t=" << t << " uav " << k;
+        EXPECT_TRUE(q->x() >= 0 && q->x() <= 64 && q->y() >= 0 && q->y() <= 48)
+            << cam << " t=" << t << " uav " << k << " at " << q->x() << "," << q->y();
+      }
+    }
+  }
+}
+
 TEST(FrameRenderer, CollidingPairIsRed) {
   FixtureOptions fo;
   fo.collide = true;
