@@ -159,7 +159,7 @@ def plot_slot_distance(scene, t, data, phase, out):
     any_line = False
     for u in scene["uavs"]:
         i = u["index"]
-        if u["role"] == "leader":
+        if u["role"] != "wingman":  # leaders and independents have no slot
             continue
         d = np.linalg.norm(pos[:, i] - tgt[:, i], axis=1)
         d[phase[:, i] > 1] = np.nan  # only assemble (0) and formation (1)

@@ -220,6 +220,15 @@ Rgbf height_color(double u) {
   return stops.back();
 }
 
+// smallest 1, 2 or 5 x 10^k that is >= target (> 0)
+double nice_step(double target) {
+  const double p = std::pow(10.0, std::floor(std::log10(target)));
+  for (double m : {1.0, 2.0, 5.0}) {
+    if (m * p >= target) return m * p;
+  }
+  return 10 * p;
+}
+
 // ---- 1-d smoothing on a regular grid ----
 
 // gaussian-weighted average of v with sigma in samples, truncated at +-3 sigma, renormalised at the ends
@@ -262,7 +271,7 @@ struct FrameRenderer::Impl {
 
   // display lists
   GLuint list_base = 0;
-  GLuint l_plane = 0, l_sphere = 0, l_cyl = 0, l_box = 0, l_terrain = 0, l_ground = 0, l_sky = 0;
+  GLuint l_plane = 0, l_sphere = 0, l_cyl = 0, l_box = 0, l_terrain = 0, l_ground = 0, l_sky = 0, l_grid = 0;
 
   // camera keys every kKeyDt_s: smoothed centre and containing radius, smoothed lead heading
   static constexpr double kKeyDt_s = 0.5;
@@ -278,7 +287,7 @@ struct FrameRenderer::Impl {
   Matrix4d view = Matrix4d::Identity(), proj = Matrix4d::Identity();
   Vector3d eye_m = Vector3d::Zero();
   bool ortho_cam = false;
-  double fovy_rad = 50.0 * kPi / 180;
+  double fovy_rad = 55.0 * kPi / 180;
   std::vector<UavSample> now;
   std::vector<std::pair<std::size_t, std::size_t>> colliding;
   std::vector<bool> in_collision;
@@ -296,7 +305,7 @@ struct FrameRenderer::Impl {
     if (ft) FT_Done_FreeType(ft);
     if (ctx) {
       OSMesaMakeCurrent(ctx, fb.data(), GL_UNSIGNED_BYTE, W, H);
-      if (list_base) glDeleteLists(list_base, 7);
+      if (list_base) glDeleteLists(list_base, 8);
       OSMesaDestroyContext(ctx);
     }
   }
@@ -337,7 +346,7 @@ struct FrameRenderer::Impl {
     ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
     if (!ctx) throw std::runtime_error("OSMesaCreateContextExt failed");
     make_current();
-    list_base = glGenLists(7);
+    list_base = glGenLists(8);
     l_plane = list_base;
     l_sphere = list_base + 1;
     l_cyl = list_base + 2;
@@ -345,6 +354,7 @@ struct FrameRenderer::Impl {
     l_terrain = list_base + 4;
     l_ground = list_base + 5;
     l_sky = list_base + 6;
+    l_grid = list_base + 7;
     auto compile = [](GLuint l, const Mesh& m) {
       glNewList(l, GL_COMPILE);
       m.draw();
@@ -394,20 +404,55 @@ struct FrameRenderer::Impl {
     // the same colour as the heightfield's lowest ground, so its edge does not show
     const Rgbf gc = t.heightmap ? height_color(0) : kGrass;
     glColor3f(gc.r, gc.g, gc.b);
-    // a coarse grid of quads, so per-vertex lighting and fog behave over the large extent
-    const int n = 16;
+    // quads that grow geometrically away from the run: fog is computed per vertex, so the
+    // ground near the camera needs nearby vertices or it would take the far vertices' haze
+    std::vector<double> off = {0};
+    for (double d = ext / 8; d < half; d *= 2) off.push_back(d);
+    off.push_back(half);
+    std::vector<double> xs, ys;
+    for (auto it = off.rbegin(); it != off.rend(); ++it) {
+      xs.push_back(mid.x() - *it);
+      ys.push_back(mid.y() - *it);
+    }
+    for (std::size_t k = 1; k < off.size(); ++k) {
+      xs.push_back(mid.x() + off[k]);
+      ys.push_back(mid.y() + off[k]);
+    }
     glBegin(GL_QUADS);
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) {
-        const double x0 = mid.x() - half + 2 * half * i / n, x1 = mid.x() - half + 2 * half * (i + 1) / n;
-        const double y0 = mid.y() - half + 2 * half * j / n, y1 = mid.y() - half + 2 * half * (j + 1) / n;
-        glVertex3d(x0, y0, gz);
-        glVertex3d(x1, y0, gz);
-        glVertex3d(x1, y1, gz);
-        glVertex3d(x0, y1, gz);
+    for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
+      for (std::size_t j = 0; j + 1 < ys.size(); ++j) {
+        glVertex3d(xs[i], ys[j], gz);
+        glVertex3d(xs[i + 1], ys[j], gz);
+        glVertex3d(xs[i + 1], ys[j + 1], gz);
+        glVertex3d(xs[i], ys[j + 1], gz);
       }
     }
     glEnd();
+    glEndList();
+
+    // flat ground: a faint grid (1-2-5 x 10^k m, about 25 cells across the run) so motion and
+    // depth read even over featureless grass; drawn unlit, over the polygon-offset ground
+    glNewList(l_grid, GL_COMPILE);
+    if (!t.heightmap) {
+      const double step = nice_step(ext / 25);
+      const double reach = 3 * ext;
+      const double gx0 = std::floor((mid.x() - reach) / step) * step, gy0 = std::floor((mid.y() - reach) / step) * step;
+      glColor3f(kGrass.r * 0.82f, kGrass.g * 0.82f, kGrass.b * 0.82f);
+      // one segment per cell, for per-vertex fog (see the ground above)
+      const int cells = static_cast<int>(std::ceil(2 * reach / step)) + 1;
+      glBegin(GL_LINES);
+      for (int a = 0; a <= cells; ++a) {
+        for (int b = 0; b < cells; ++b) {
+          const double u = gx0 + a * step, v0 = gy0 + b * step, v1 = v0 + step;
+          glVertex3d(u, v0, gz);
+          glVertex3d(u, v1, gz);
+          const double w = gy0 + a * step, x0 = gx0 + b * step, x1 = x0 + step;
+          glVertex3d(x0, w, gz);
+          glVertex3d(x1, w, gz);
+        }
+      }
+      glEnd();
+    }
     glEndList();
 
     glNewList(l_terrain, GL_COMPILE);
@@ -556,7 +601,7 @@ struct FrameRenderer::Impl {
       const double r = std::max(150.0, key_at(key_radius_m, t_s) * 1.1 + 60);
       dist = r / std::sin(half_min);
       // elevation below half the vertical fov keeps the horizon in view
-      const double el = 15.0 * kPi / 180;
+      const double el = 18.0 * kPi / 180;
       double az = -110.0 * kPi / 180;  // from the south-south-west
       if (opts.camera == "orbit") az += 2 * kPi * (t_s - run.t_begin_s()) / 60.0;
       eye_m = center + dist * Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
@@ -684,7 +729,7 @@ struct FrameRenderer::Impl {
       marker(u.start_m, Shape::kCircle, c, s);
       if (u.target_m) marker(*u.target_m, Shape::kTriangle, c, s);
       const Phase ph = now[i].phase;
-      if (!u.leader && (ph == Phase::kAssemble || ph == Phase::kFormation)) {
+      if (u.role == "wingman" && (ph == Phase::kAssemble || ph == Phase::kFormation)) {
         marker(now[i].target_m, Shape::kDiamond, c, s * 0.6);
       }
     }
@@ -888,6 +933,10 @@ struct FrameRenderer::Impl {
     glPolygonOffset(1, 1);
     glCallList(l_ground);
     glDisable(GL_POLYGON_OFFSET_FILL);
+    glDisable(GL_LIGHTING);
+    glLineWidth(1.0f);
+    glCallList(l_grid);
+    glEnable(GL_LIGHTING);
     glCallList(l_terrain);
     draw_obstacles();
 

@@ -162,9 +162,11 @@ void load_scene(const fs::path& file, RunData& run) {
     UavInfo& info = run.uavs[i];
     info.index = i;
     info.id = c.str(u, p, "id");
-    const std::string role = c.str(u, p, "role");
-    if (role != "leader" && role != "wingman") c.bad(p + "role", "expected \"leader\" or \"wingman\"");
-    info.leader = role == "leader";
+    info.role = c.str(u, p, "role");
+    if (info.role != "leader" && info.role != "wingman" && info.role != "independent") {
+      c.bad(p + "role", "expected \"leader\", \"wingman\" or \"independent\", got \"" + info.role + "\"");
+    }
+    info.leader = info.role == "leader";
     info.rgb = parse_hex_color(c, c.str(u, p, "color"), p + "color");
     info.collision_radius_m = c.positive(u, p, "collision_radius_m");
     info.speed_min_mps = c.num(u, p, "speed_min_mps");

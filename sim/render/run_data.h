@@ -36,7 +36,8 @@ struct UavSample {
 struct UavInfo {
   std::string id;
   std::size_t index = 0;
-  bool leader = false;
+  std::string role;     // "leader", "wingman" or "independent" (no formation)
+  bool leader = false;  // role == "leader"
   std::array<unsigned char, 3> rgb{};  // from "color" ("#rrggbb")
   double collision_radius_m = 0;       // > 0
   double speed_min_mps = 0, speed_max_mps = 0;
