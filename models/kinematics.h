@@ -1,0 +1,64 @@
+// models/kinematics.h: the paper's direction-restricted fixed-wing model, eq. (1)-(6).
+//
+// State P = [x y z theta psi] (eq. 1) plus the velocity matrix V = [v_l v_theta v_psi] (eq. 3).
+// Each tick the planner picks a trend f = (f_l, f_theta, f_psi), each in {-1, 0, 1} (eq. 5), and
+// eq. (4) sets the velocities held over the tick:
+//   v_l(t + dt)   = v_l(t) + f_l * a_l * dt   (clamped to [v_min, v_max]; ramps within the tick)
+//   v_theta       = f_theta * a_theta          (the paper's a_theta is a rate, rad/s)
+//   v_psi         = f_psi * a_psi
+// Eq. (6) is then integrated exactly over the tick (see step()).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+
+#include "models/airframe.h"
+
+namespace uavsim {
+
+// Kinematic state of one UAV in the inertial frame (x east, y north, z up).
+// yaw_rad is measured from +x towards +y and kept in (-pi, pi]; pitch_rad is positive nose-up.
+// pitch_rate_rps / yaw_rate_rps are the rates commanded for the tick that ends at this state.
+struct KinState {
+  Eigen::Vector3d pos_m = Eigen::Vector3d::Zero();
+  double pitch_rad = 0.0;
+  double yaw_rad = 0.0;
+  double speed_mps = 0.0;
+  double pitch_rate_rps = 0.0;
+  double yaw_rate_rps = 0.0;
+};
+
+// Trend matrix f of eq. (5): the diagonal (f_l, f_theta, f_psi), each -1, 0 or +1.
+struct Trend {
+  std::int8_t f_l = 0;
+  std::int8_t f_pitch = 0;
+  std::int8_t f_yaw = 0;
+  friend bool operator==(const Trend&, const Trend&) = default;
+};
+
+// all 27 trend actions, (0,0,0) first, then in a fixed order: the planner's tie-break rule
+const std::array<Trend, 27>& all_trends();
+
+// unit vector along the nose: (cos theta cos psi, cos theta sin psi, sin theta), eq. (6)
+Eigen::Vector3d heading_vector(double pitch_rad, double yaw_rad);
+
+// wraps an angle to (-pi, pi]
+double wrap_angle(double a_rad);
+
+// Advances `s` by `dt_s` seconds with trend `f` held, integrating eq. (6) exactly:
+// the rates are constant, v_l ramps at a_l until it meets its limit, and pitch stops at
+// +-pitch_limit_rad. The tick splits at those two events into at most three pieces, each of
+// which is integrated with 8-point Gauss-Legendre quadrature (error < 1e-9 m for dt <= 2 s).
+// Preconditions: dt_s > 0 and finite; s within the airframe's limits.
+KinState step(const Airframe& a, const KinState& s, Trend f, double dt_s);
+
+// commanded rates of trend f (eq. 4 rows 2-3)
+inline double pitch_rate_of(const Airframe& a, Trend f) { return f.f_pitch * a.pitch_rate_max_rps; }
+inline double yaw_rate_of(const Airframe& a, Trend f) { return f.f_yaw * a.yaw_rate_max_rps; }
+
+// true when trend f would act the same as a trend with fewer non-zero entries from state s
+// (accelerating at v_max, braking at v_min, pitching further at the pitch limit).
+bool trend_is_redundant(const Airframe& a, const KinState& s, Trend f);
+
+}  // namespace uavsim

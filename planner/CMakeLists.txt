@@ -1,0 +1,2 @@
+add_library(uavsim_planner apf_planner.cpp formation.cpp geometry.cpp mission.cpp priority.cpp)
+target_link_libraries(uavsim_planner PUBLIC uavsim_models)

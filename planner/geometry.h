@@ -1,0 +1,32 @@
+// planner/geometry.h: small geometric helpers shared by the planner and the simulator.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace uavsim {
+
+// Closest approach of two points moving linearly over one interval: a from a0 to a1 and b from
+// b0 to b1. Returns the minimum distance and, in *s_out (if given), the interval fraction
+// s in [0, 1] at which it occurs (the earliest one on ties).
+double closest_approach(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
+                        const Eigen::Vector3d& b0, const Eigen::Vector3d& b1,
+                        double* s_out = nullptr);
+
+// A static obstacle: sphere, axis-aligned box or vertical cylinder, in the inertial frame.
+struct Obstacle {
+  enum class Type { kSphere, kBox, kCylinder };
+  Type type = Type::kSphere;
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  // cylinder: only x, y are used
+  double radius_m = 0.0;                               // sphere, cylinder
+  Eigen::Vector3d half_extents_m = Eigen::Vector3d::Zero();  // box
+  double z_min_m = 0.0, z_max_m = 0.0;                       // cylinder
+
+  // axis-aligned bounds
+  Eigen::Vector3d lo() const;
+  Eigen::Vector3d hi() const;
+};
+
+// Euclidean distance from p to the obstacle's surface; negative inside (exact for all three).
+double signed_distance(const Obstacle& o, const Eigen::Vector3d& p);
+
+}  // namespace uavsim

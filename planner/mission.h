@@ -1,0 +1,123 @@
+// planner/mission.h: the formation manager: mission phases and every UAV's target, each tick.
+//
+// The lead plane (UAV 0) follows its preset waypoints (section 4.1); each wingman's target is its
+// slot, recomputed every tick from the leader's current state by eq. (7). Events switch the
+// formation or disperse the group, triggered by time or by the leader reaching a waypoint. After
+// dispersal each UAV flies to its own target area and, on arrival, orbits it (a fixed-wing cannot
+// stop).
+//
+// Where we depart from a literal reading of eq. (7): the trend matrix lets the leader turn only
+// at the full rate or not at all, so its instantaneous attitude is a staircase, and slots
+// computed from it jump by tens of metres a tick at a 300 m offset. The manager therefore keeps
+// a smooth *formation frame*: the leader's position with a reference attitude whose turn rate is
+// bounded so every slot's speed stays inside the wingmen's range, and whose turn acceleration is
+// bounded so no slot accelerates faster than the wingmen can. The leader flies this frame's
+// heading (within one trend step of it), and eq. (7) rotates the slots by the frame's attitude.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "models/airframe.h"
+#include "models/kinematics.h"
+
+namespace uavsim {
+
+enum class Phase : std::uint8_t { kAssemble, kFormation, kDisperse, kLoiter };
+const char* phase_name(Phase p);
+
+struct FormationDef {
+  std::string name;                          // shape name or "custom"
+  std::vector<Eigen::Vector3d> slots_body_m;  // slot k: wingman k+1 in scene order
+};
+
+struct MissionEvent {
+  std::optional<double> at_time_s;  // fires when t_s >= at_time_s ...
+  std::optional<int> at_waypoint;   // ... or when the leader has reached waypoint at_waypoint
+  enum class Action : std::uint8_t { kFormation, kDisperse } action = Action::kDisperse;
+  int formation = -1;  // kFormation: index into Mission::formations
+};
+
+// Immutable mission description (part of the Scene).
+struct Mission {
+  std::vector<FormationDef> formations;      // [0] is flown first; empty: every UAV disperses at t=0
+  std::vector<Eigen::Vector3d> waypoints_m;  // the lead plane's route
+  double waypoint_radius_m = 300.0;          // capture radius of a waypoint
+  double cruise_speed_mps = 160.0;           // the leader's speed, and the speed to target areas
+  double assembly_tolerance_m = 20.0;        // a wingman within this of its slot is "in formation"
+  double arrival_radius_m = 300.0;           // within this of its target area a UAV has arrived
+  double loiter_radius_m = 600.0;            // orbit radius over a target area
+  std::vector<MissionEvent> events;          // fire in order, each once
+  std::vector<std::optional<Eigen::Vector3d>> targets_m;  // per UAV: its dispersal target area
+  // how the formation frame may turn (see above)
+  double turn_speed_margin_mps = 20.0;  // slots keep this far inside the wingmen's speed range
+  double turn_rate_fraction = 0.7;      // frame turn rate <= this x the wingmen's rate limit
+  double turn_accel_fraction = 0.5;     // slot acceleration <= this x the wingmen's acceleration
+
+  bool has_formation() const { return !formations.empty(); }
+};
+
+// What a UAV flies towards this tick.
+struct Target {
+  // kVelocity: fly this velocity (the leader flying the formation frame; pos_m is its waypoint)
+  enum class Kind : std::uint8_t { kVelocity, kSlot, kArea, kLoiter };
+  Kind kind = Kind::kVelocity;
+  Eigen::Vector3d pos_m = Eigen::Vector3d::Zero();    // waypoint, slot (world), area or orbit centre
+  Eigen::Vector3d vel_mps = Eigen::Vector3d::Zero();  // kSlot: slot velocity; kVelocity: command
+  double speed_mps = 0.0;                             // desired speed (kWaypoint, kArea, kLoiter)
+  double radius_m = 0.0;                              // orbit radius (kLoiter)
+};
+
+// Limits of the formation frame, from the wingmen's airframes and the mission's fractions.
+struct FormationLimits {
+  double speed_lo_mps = 0.0, speed_hi_mps = 0.0;  // band every slot's speed must stay in
+  double rate_cap_rps = 0.0;                      // frame turn rate cap
+  double accel_mps2 = 0.0;                        // largest slot speed change per second
+  double pitch_max_rad = 0.0;                     // the frame climbs and dives at most this steeply
+  // airframes[0] is the leader's, the rest the wingmen's
+  static FormationLimits from(const Mission& m, std::span<const Airframe> airframes);
+};
+
+// The formation frame: the leader's position with a smoothly turning reference attitude.
+struct FormationFrame {
+  double pitch_rad = 0.0, yaw_rad = 0.0;
+  double pitch_rate_rps = 0.0, yaw_rate_rps = 0.0;
+  // the frame as a leader state at position p and speed v, advanced by ahead_s at its rates
+  KinState as_leader(const Eigen::Vector3d& p_m, double speed_mps, double ahead_s = 0.0) const;
+};
+
+// Mutable mission progress (part of SimState). Sized by reset(); never reallocates afterwards.
+struct MissionState {
+  FormationFrame frame;
+  std::int64_t frame_updates = 0;
+  int formation = 0;              // current formation (index into Mission::formations)
+  int waypoint = 0;               // the leader's next waypoint; == size() when the route is done
+  std::size_t next_event = 0;
+  bool dispersed = false;
+  bool assembled = false;         // every wingman reached its current slot since the last change
+  std::optional<double> first_assembly_time_s;
+  std::vector<Phase> phase;
+  std::vector<std::optional<double>> arrival_time_s;
+
+  void reset(const Mission& m, std::span<const KinState> uavs);
+};
+
+// The formation-manager stage: fires due events, advances the leader's route, turns the
+// formation frame, updates phases and fills targets[i] for every UAV (`uavs`: states at t_s).
+void update_mission(const Mission& m, const FormationLimits& lim, std::span<const KinState> uavs,
+                    double t_s, double dt_s, MissionState& ms, std::span<Target> targets);
+
+// A wingman's target: eq. (7) on the formation frame of a leader at `leader_pos_m`, flying at
+// `leader_speed_mps`, with the frame advanced by ahead_s.
+Target slot_target(const FormationFrame& f, const Eigen::Vector3d& leader_pos_m,
+                   double leader_speed_mps, const Eigen::Vector3d& slot_body_m, double ahead_s);
+
+// Velocity field onto a counter-clockwise orbit of `radius_m` about `centre_m` at speed_mps.
+Eigen::Vector3d orbit_velocity(const Eigen::Vector3d& centre_m, double radius_m, double speed_mps,
+                               const Eigen::Vector3d& p_m, double radial_gain, double climb_gain_per_s);
+
+}  // namespace uavsim

@@ -1,0 +1,637 @@
+#include "sim/scene.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "planner/formation.h"
+
+namespace uavsim {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+bool Expectations::empty() const {
+  return !collisions && !terrain_collisions && !obstacle_collisions && !constraint_violations &&
+         !min_separation_m && !min_terrain_clearance_m && !max_assembly_time_s &&
+         !max_formation_error_rms_m && !max_formation_error_max_m && !all_arrive;
+}
+
+std::int64_t Scene::ticks() const {
+  return static_cast<std::int64_t>(std::llround(duration_s / dt_s));
+}
+
+namespace {
+
+constexpr int kMaxDepth = 64;
+constexpr std::uintmax_t kMaxFileBytes = 64u << 20;
+
+// Reads one scene file, keeping the file name for every message.
+class Reader {
+ public:
+  explicit Reader(fs::path file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& msg) const {
+    throw InputError(file_.string() + ": " + (path.empty() ? "" : path + ": ") + msg);
+  }
+
+  // unknown keys are errors: they are usually typos
+  void keys(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
+    if (!j.is_object()) fail(path.empty() ? "(top level)" : path, "must be an object, got " + kind(j));
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      bool ok = false;
+      for (const char* a : allowed) ok = ok || it.key() == a;
+      if (!ok) {
+        std::string list;
+        for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+        fail(join(path, it.key()), "unknown key; valid keys here: " + list);
+      }
+    }
+  }
+
+  static std::string join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+  static std::string idx(const std::string& path, std::size_t i) {
+    return path + "[" + std::to_string(i) + "]";
+  }
+  static std::string kind(const json& j) {
+    if (j.is_string()) return "a string";
+    if (j.is_boolean()) return "a boolean";
+    if (j.is_number()) return "a number";
+    if (j.is_array()) return "an array";
+    if (j.is_object()) return "an object";
+    return "null";
+  }
+
+  double num(const json& j, const std::string& path) const {
+    if (!j.is_number())
+      fail(path, "must be a number, got " + kind(j) +
+                     (j.is_string() ? " (NaN and infinities are not accepted)" : ""));
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) fail(path, "must be a finite number");
+    return v;
+  }
+
+  // a number in [lo, hi] (bounds inclusive unless open_lo)
+  double num(const json& obj, const std::string& path, const char* key, double def, double lo,
+             double hi, bool open_lo = false) const {
+    if (!obj.contains(key)) return def;
+    const std::string p = join(path, key);
+    const double v = num(obj.at(key), p);
+    if (v < lo || v > hi || (open_lo && v == lo)) {
+      std::ostringstream os;
+      os << "is " << v << "; must lie in " << (open_lo ? "(" : "[") << lo << ", " << hi << "]";
+      fail(p, os.str());
+    }
+    return v;
+  }
+
+  std::int64_t integer(const json& obj, const std::string& path, const char* key, std::int64_t def,
+                       std::int64_t lo, std::int64_t hi) const {
+    if (!obj.contains(key)) return def;
+    const std::string p = join(path, key);
+    const json& j = obj.at(key);
+    if (!j.is_number_integer()) fail(p, "must be a whole number, got " + kind(j));
+    if (j.is_number_unsigned() && j.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
+      fail(p, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    const std::int64_t v = j.get<std::int64_t>();
+    if (v < lo || v > hi)
+      fail(p, "is " + std::to_string(v) + "; must lie in [" + std::to_string(lo) + ", " +
+                  std::to_string(hi) + "]");
+    return v;
+  }
+
+  std::string str(const json& obj, const std::string& path, const char* key,
+                  const std::string& def) const {
+    if (!obj.contains(key)) return def;
+    const json& j = obj.at(key);
+    if (!j.is_string()) fail(join(path, key), "must be a string, got " + kind(j));
+    return j.get<std::string>();
+  }
+
+  bool boolean(const json& obj, const std::string& path, const char* key, bool def) const {
+    if (!obj.contains(key)) return def;
+    const json& j = obj.at(key);
+    if (!j.is_boolean()) fail(join(path, key), "must be true or false, got " + kind(j));
+    return j.get<bool>();
+  }
+
+  template <int N>
+  Eigen::Matrix<double, N, 1> vec(const json& j, const std::string& path) const {
+    if (!j.is_array() || j.size() != N)
+      fail(path, "must be an array of " + std::to_string(N) + " numbers, got " +
+                     (j.is_array() ? std::to_string(j.size()) + " elements" : kind(j)));
+    Eigen::Matrix<double, N, 1> v;
+    for (int k = 0; k < N; ++k) v[k] = num(j[k], idx(path, k));
+    return v;
+  }
+
+  const json& array(const json& obj, const std::string& path, const char* key) const {
+    const json& j = obj.at(key);
+    if (!j.is_array()) fail(join(path, key), "must be an array, got " + kind(j));
+    return j;
+  }
+
+  const fs::path& file() const { return file_; }
+
+ private:
+  fs::path file_;
+};
+
+// Bracket depth outside strings, checked before parsing so absurd nesting is refused up front.
+void check_depth(const Reader& r, const std::string& text) {
+  int depth = 0, line = 1;
+  bool in_str = false, esc = false;
+  for (char c : text) {
+    if (c == '\n') ++line;
+    if (in_str) {
+      if (esc) esc = false;
+      else if (c == '\\') esc = true;
+      else if (c == '"') in_str = false;
+      continue;
+    }
+    if (c == '"') in_str = true;
+    else if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth)
+        r.fail("", "nesting deeper than " + std::to_string(kMaxDepth) + " levels at line " +
+                       std::to_string(line) + "; a scene needs a handful");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
+void read_airframe(const Reader& r, const json& j, const std::string& path, Airframe& a) {
+  r.keys(j, path,
+         {"collision_radius_m", "speed_init_mps", "speed_min_mps", "speed_max_mps", "accel_up_mps2",
+          "accel_down_mps2", "pitch_rate_max_rps", "yaw_rate_max_rps", "pitch_limit_rad"});
+  const double big = 1e7;
+  a.collision_radius_m = r.num(j, path, "collision_radius_m", a.collision_radius_m, 0, 1e5, true);
+  a.speed_min_mps = r.num(j, path, "speed_min_mps", a.speed_min_mps, 0, big, true);
+  a.speed_max_mps = r.num(j, path, "speed_max_mps", a.speed_max_mps, 0, big, true);
+  a.speed_init_mps = r.num(j, path, "speed_init_mps", a.speed_init_mps, 0, big, true);
+  a.accel_up_mps2 = r.num(j, path, "accel_up_mps2", a.accel_up_mps2, 0, big, true);
+  a.accel_down_mps2 = r.num(j, path, "accel_down_mps2", a.accel_down_mps2, 0, big, true);
+  a.pitch_rate_max_rps = r.num(j, path, "pitch_rate_max_rps", a.pitch_rate_max_rps, 0,
+                               2 * std::numbers::pi, true);
+  a.yaw_rate_max_rps =
+      r.num(j, path, "yaw_rate_max_rps", a.yaw_rate_max_rps, 0, 2 * std::numbers::pi, true);
+  a.pitch_limit_rad = r.num(j, path, "pitch_limit_rad", a.pitch_limit_rad, 0, 1.5707, true);
+  // cross-field rules (speed_min <= speed_init <= speed_max)
+  const std::string err = a.validate();
+  if (!err.empty()) {
+    const auto colon = err.find(':');
+    r.fail(Reader::join(path, err.substr(0, colon)), err.substr(colon + 2));
+  }
+}
+
+void read_planner(const Reader& r, const json& j, const std::string& path, PlannerParams& p) {
+  r.keys(j, path,
+         {"horizon_s", "sample_dt_s", "terrain_lookahead_s", "slot_gain_per_s", "max_correction_mps",
+          "slot_integral_gain_per_s2", "slot_integral_zone_m", "slot_integral_max_mps",
+          "separation_margin_m", "obstacle_margin_m", "terrain_clearance_m", "repulsion_weight",
+          "collision_weight", "loiter_gain", "climb_gain_per_s"});
+  const double big = 1e9;
+  p.horizon_s = r.num(j, path, "horizon_s", p.horizon_s, 0, 60, true);
+  p.sample_dt_s = r.num(j, path, "sample_dt_s", p.sample_dt_s, 0, 10, true);
+  p.terrain_lookahead_s = r.num(j, path, "terrain_lookahead_s", p.terrain_lookahead_s, 0, 120);
+  p.slot_gain_per_s = r.num(j, path, "slot_gain_per_s", p.slot_gain_per_s, 0, 100, true);
+  p.max_correction_mps = r.num(j, path, "max_correction_mps", p.max_correction_mps, 0, big, true);
+  p.separation_margin_m = r.num(j, path, "separation_margin_m", p.separation_margin_m, 0, big, true);
+  p.obstacle_margin_m = r.num(j, path, "obstacle_margin_m", p.obstacle_margin_m, 0, big, true);
+  p.terrain_clearance_m = r.num(j, path, "terrain_clearance_m", p.terrain_clearance_m, 0, big, true);
+  p.repulsion_weight = r.num(j, path, "repulsion_weight", p.repulsion_weight, 0, big, true);
+  p.collision_weight = r.num(j, path, "collision_weight", p.collision_weight, 0, big, true);
+  p.slot_integral_gain_per_s2 =
+      r.num(j, path, "slot_integral_gain_per_s2", p.slot_integral_gain_per_s2, 0, 100, true);
+  p.slot_integral_zone_m = r.num(j, path, "slot_integral_zone_m", p.slot_integral_zone_m, 0, big, true);
+  p.slot_integral_max_mps = r.num(j, path, "slot_integral_max_mps", p.slot_integral_max_mps, 0, big, true);
+  p.loiter_gain = r.num(j, path, "loiter_gain", p.loiter_gain, 0, 100, true);
+  p.climb_gain_per_s = r.num(j, path, "climb_gain_per_s", p.climb_gain_per_s, 0, 100, true);
+  const std::string err = p.validate();
+  if (!err.empty()) {
+    const auto colon = err.find(':');
+    r.fail(Reader::join(path, err.substr(0, colon)), err.substr(colon + 2));
+  }
+}
+
+FormationDef read_formation(const Reader& r, const json& j, const std::string& path,
+                            int n_wingmen) {
+  r.keys(j, path, {"shape", "spacing_m", "angle_deg", "slots_body_m"});
+  FormationDef f;
+  if (j.contains("slots_body_m")) {
+    if (j.contains("shape")) r.fail(Reader::join(path, "shape"), "give either shape or slots_body_m, not both");
+    const json& s = r.array(j, path, "slots_body_m");
+    const std::string sp = Reader::join(path, "slots_body_m");
+    for (std::size_t k = 0; k < s.size(); ++k) f.slots_body_m.push_back(r.vec<3>(s[k], Reader::idx(sp, k)));
+    if (static_cast<int>(f.slots_body_m.size()) != n_wingmen)
+      r.fail(sp, "has " + std::to_string(f.slots_body_m.size()) + " slots; the scene has " +
+                     std::to_string(n_wingmen) + " wingmen (uavs[1..])");
+    f.name = "custom";
+    return f;
+  }
+  if (!j.contains("shape")) r.fail(path, "needs a shape (or slots_body_m)");
+  f.name = r.str(j, path, "shape", "v");
+  const double spacing = r.num(j, path, "spacing_m", 200.0, 0, 1e6, true);
+  const double angle = r.num(j, path, "angle_deg", 45.0, 0, 90, true);
+  const auto& names = formation_shape_names();
+  if (std::find(names.begin(), names.end(), f.name) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    r.fail(Reader::join(path, "shape"), "unknown shape '" + f.name + "'; valid: " + list);
+  }
+  const std::string err = make_slots(f.name, n_wingmen, spacing, angle, f.slots_body_m);
+  if (!err.empty()) r.fail(Reader::join(path, "shape"), err);
+  return f;
+}
+
+void check_formation(const Reader& r, const Scene& s, const FormationDef& f, const std::string& path) {
+  double rmax = 0;
+  for (const auto& u : s.uavs) rmax = std::max(rmax, u.airframe.collision_radius_m);
+  const double d = min_slot_separation(f.slots_body_m);
+  if (d < 2 * rmax) {
+    std::ostringstream os;
+    os << "infeasible formation: two members would be " << d
+       << " m apart; slots must be at least 2 R_o = " << 2 * rmax << " m apart";
+    r.fail(path, os.str());
+  }
+}
+
+TerrainSpec read_terrain(const Reader& r, const json& j, const std::string& path,
+                         std::optional<Heightmap>& hm) {
+  r.keys(j, path, {"ground_z_m", "heightmap", "origin_m", "size_m", "height_min_m", "height_max_m"});
+  TerrainSpec t;
+  t.ground_z_m = r.num(j, path, "ground_z_m", 0.0, -1e5, 1e5);
+  if (!j.contains("heightmap")) {
+    for (const char* k : {"origin_m", "size_m", "height_min_m", "height_max_m"})
+      if (j.contains(k)) r.fail(Reader::join(path, k), "only valid together with terrain.heightmap");
+    return t;
+  }
+  if (j.contains("ground_z_m")) r.fail(Reader::join(path, "ground_z_m"), "give either ground_z_m or heightmap");
+  t.kind = TerrainSpec::Kind::kHeightmap;
+  const std::string rel = r.str(j, path, "heightmap", "");
+  if (rel.empty()) r.fail(Reader::join(path, "heightmap"), "must name a PNG file");
+  t.heightmap = fs::path(rel).is_absolute() ? fs::path(rel) : r.file().parent_path() / rel;
+  for (const char* k : {"size_m", "height_max_m"})
+    if (!j.contains(k)) r.fail(Reader::join(path, k), "is required with a heightmap");
+  const Eigen::Vector2d origin =
+      j.contains("origin_m") ? r.vec<2>(j.at("origin_m"), Reader::join(path, "origin_m"))
+                             : Eigen::Vector2d::Zero();
+  const Eigen::Vector2d size = r.vec<2>(j.at("size_m"), Reader::join(path, "size_m"));
+  if (size.x() <= 0 || size.y() <= 0 || size.maxCoeff() > 1e7)
+    r.fail(Reader::join(path, "size_m"), "both extents must lie in (0, 1e7] m");
+  const double h0 = r.num(j, path, "height_min_m", 0.0, -1e5, 1e5);
+  const double h1 = r.num(j, path, "height_max_m", 0.0, -1e5, 1e5);
+  if (!(h1 > h0)) r.fail(Reader::join(path, "height_max_m"), "must be greater than height_min_m");
+  try {
+    hm = load_heightmap_png(t.heightmap, origin, size, h0, h1);
+  } catch (const std::runtime_error& e) {
+    r.fail(Reader::join(path, "heightmap"), e.what());
+  }
+  return t;
+}
+
+Obstacle read_obstacle(const Reader& r, const json& j, const std::string& path) {
+  r.keys(j, path, {"type", "center_m", "radius_m", "half_extents_m", "z_min_m", "z_max_m"});
+  Obstacle o;
+  const std::string type = r.str(j, path, "type", "");
+  auto need = [&](const char* k) {
+    if (!j.contains(k)) r.fail(Reader::join(path, k), "is required for a " + type);
+  };
+  auto refuse = [&](std::initializer_list<const char*> ks) {
+    for (const char* k : ks)
+      if (j.contains(k)) r.fail(Reader::join(path, k), "does not apply to a " + type);
+  };
+  need("center_m");
+  if (type == "sphere") {
+    refuse({"half_extents_m", "z_min_m", "z_max_m"});
+    need("radius_m");
+    o.type = Obstacle::Type::kSphere;
+    o.center_m = r.vec<3>(j.at("center_m"), Reader::join(path, "center_m"));
+    o.radius_m = r.num(j, path, "radius_m", 0, 0, 1e6, true);
+  } else if (type == "box") {
+    refuse({"radius_m", "z_min_m", "z_max_m"});
+    need("half_extents_m");
+    o.type = Obstacle::Type::kBox;
+    o.center_m = r.vec<3>(j.at("center_m"), Reader::join(path, "center_m"));
+    o.half_extents_m = r.vec<3>(j.at("half_extents_m"), Reader::join(path, "half_extents_m"));
+    if (o.half_extents_m.minCoeff() <= 0)
+      r.fail(Reader::join(path, "half_extents_m"), "every half extent must be > 0");
+  } else if (type == "cylinder") {
+    refuse({"half_extents_m"});
+    need("radius_m");
+    need("z_max_m");
+    o.type = Obstacle::Type::kCylinder;
+    const Eigen::Vector2d c = r.vec<2>(j.at("center_m"), Reader::join(path, "center_m"));
+    o.center_m << c.x(), c.y(), 0.0;
+    o.radius_m = r.num(j, path, "radius_m", 0, 0, 1e6, true);
+    o.z_min_m = r.num(j, path, "z_min_m", 0.0, -1e5, 1e5);
+    o.z_max_m = r.num(j, path, "z_max_m", 0.0, -1e5, 1e5);
+    if (!(o.z_max_m > o.z_min_m)) r.fail(Reader::join(path, "z_max_m"), "must be greater than z_min_m");
+  } else {
+    r.fail(Reader::join(path, "type"), "must be \"sphere\", \"box\" or \"cylinder\"");
+  }
+  return o;
+}
+
+void read_expect(const Reader& r, const json& j, const std::string& path, Expectations& e) {
+  r.keys(j, path,
+         {"collisions", "terrain_collisions", "obstacle_collisions", "constraint_violations",
+          "min_separation_m", "min_terrain_clearance_m", "max_assembly_time_s",
+          "max_formation_error_rms_m", "max_formation_error_max_m", "all_arrive"});
+  auto i = [&](const char* k, std::optional<int>& out) {
+    if (j.contains(k)) out = static_cast<int>(r.integer(j, path, k, 0, 0, 1000000000));
+  };
+  auto d = [&](const char* k, std::optional<double>& out) {
+    if (j.contains(k)) out = r.num(j, path, k, 0, 0, 1e9);
+  };
+  i("collisions", e.collisions);
+  i("terrain_collisions", e.terrain_collisions);
+  i("obstacle_collisions", e.obstacle_collisions);
+  i("constraint_violations", e.constraint_violations);
+  d("min_separation_m", e.min_separation_m);
+  d("min_terrain_clearance_m", e.min_terrain_clearance_m);
+  d("max_assembly_time_s", e.max_assembly_time_s);
+  d("max_formation_error_rms_m", e.max_formation_error_rms_m);
+  d("max_formation_error_max_m", e.max_formation_error_max_m);
+  if (j.contains("all_arrive")) e.all_arrive = r.boolean(j, path, "all_arrive", true);
+}
+
+SweepSpec read_sweep(const Reader& r, const json& j, const std::string& path) {
+  r.keys(j, path,
+         {"position_jitter_m", "yaw_jitter_deg", "speed_jitter_mps", "min_start_separation_m",
+          "min_time_to_conflict_s", "runs"});
+  SweepSpec s;
+  if (j.contains("position_jitter_m")) {
+    s.position_jitter_m = r.vec<3>(j.at("position_jitter_m"), Reader::join(path, "position_jitter_m"));
+    if (s.position_jitter_m.minCoeff() < 0 || s.position_jitter_m.maxCoeff() > 1e6)
+      r.fail(Reader::join(path, "position_jitter_m"), "each jitter must lie in [0, 1e6] m");
+  }
+  s.yaw_jitter_deg = r.num(j, path, "yaw_jitter_deg", 0.0, 0, 180);
+  s.speed_jitter_mps = r.num(j, path, "speed_jitter_mps", 0.0, 0, 1e4);
+  s.min_start_separation_m = r.num(j, path, "min_start_separation_m", 0.0, 0, 1e7);
+  s.min_time_to_conflict_s = r.num(j, path, "min_time_to_conflict_s", 0.0, 0, 1e5);
+  s.runs = static_cast<int>(r.integer(j, path, "runs", 100, 1, 1000000));
+  return s;
+}
+
+void read_mission(const Reader& r, const json& j, const std::string& path, Scene& s) {
+  r.keys(j, path,
+         {"formation", "waypoints_m", "waypoint_radius_m", "cruise_speed_mps",
+          "assembly_tolerance_m", "arrival_radius_m", "loiter_radius_m", "events",
+          "turn_speed_margin_mps", "turn_rate_fraction", "turn_accel_fraction"});
+  Mission& m = s.mission;
+  const int n_wing = static_cast<int>(s.uavs.size()) - 1;
+  if (j.contains("formation")) {
+    const std::string fp = Reader::join(path, "formation");
+    m.formations.push_back(read_formation(r, j.at("formation"), fp, n_wing));
+    check_formation(r, s, m.formations.back(), fp);
+  }
+  if (j.contains("waypoints_m")) {
+    const json& w = r.array(j, path, "waypoints_m");
+    const std::string wp = Reader::join(path, "waypoints_m");
+    for (std::size_t k = 0; k < w.size(); ++k) m.waypoints_m.push_back(r.vec<3>(w[k], Reader::idx(wp, k)));
+  }
+  m.waypoint_radius_m = r.num(j, path, "waypoint_radius_m", m.waypoint_radius_m, 0, 1e6, true);
+  m.cruise_speed_mps = r.num(j, path, "cruise_speed_mps", m.cruise_speed_mps, 0, 1e7, true);
+  m.assembly_tolerance_m = r.num(j, path, "assembly_tolerance_m", m.assembly_tolerance_m, 0, 1e6, true);
+  m.arrival_radius_m = r.num(j, path, "arrival_radius_m", m.arrival_radius_m, 0, 1e7, true);
+  m.loiter_radius_m = r.num(j, path, "loiter_radius_m", m.loiter_radius_m, 0, 1e7, true);
+  m.turn_speed_margin_mps = r.num(j, path, "turn_speed_margin_mps", m.turn_speed_margin_mps, 0, 1e6);
+  m.turn_rate_fraction = r.num(j, path, "turn_rate_fraction", m.turn_rate_fraction, 0, 1, true);
+  m.turn_accel_fraction = r.num(j, path, "turn_accel_fraction", m.turn_accel_fraction, 0, 1, true);
+  if (m.has_formation() && m.waypoints_m.empty())
+    r.fail(Reader::join(path, "waypoints_m"), "a formation needs at least one waypoint for the lead plane");
+
+  if (j.contains("events")) {
+    const json& ev = r.array(j, path, "events");
+    const std::string ep = Reader::join(path, "events");
+    for (std::size_t k = 0; k < ev.size(); ++k) {
+      const std::string p = Reader::idx(ep, k);
+      const json& e = ev[k];
+      r.keys(e, p, {"at_time_s", "at_waypoint", "action", "formation"});
+      MissionEvent me;
+      if (e.contains("at_time_s") == e.contains("at_waypoint"))
+        r.fail(p, "needs exactly one trigger: at_time_s or at_waypoint");
+      if (e.contains("at_time_s")) me.at_time_s = r.num(e, p, "at_time_s", 0, 0, 1e9);
+      if (e.contains("at_waypoint")) {
+        if (m.waypoints_m.empty()) r.fail(Reader::join(p, "at_waypoint"), "the mission has no waypoints_m");
+        me.at_waypoint = static_cast<int>(r.integer(e, p, "at_waypoint", 0, 0,
+                                                    static_cast<std::int64_t>(m.waypoints_m.size()) - 1));
+      }
+      const std::string action = r.str(e, p, "action", "");
+      if (action == "disperse") {
+        me.action = MissionEvent::Action::kDisperse;
+        if (e.contains("formation")) r.fail(Reader::join(p, "formation"), "does not apply to action \"disperse\"");
+      } else if (action == "formation") {
+        if (!m.has_formation()) r.fail(Reader::join(p, "action"), "a formation change needs mission.formation first");
+        if (!e.contains("formation")) r.fail(Reader::join(p, "formation"), "is required for action \"formation\"");
+        const std::string fp = Reader::join(p, "formation");
+        m.formations.push_back(read_formation(r, e.at("formation"), fp, n_wing));
+        check_formation(r, s, m.formations.back(), fp);
+        me.action = MissionEvent::Action::kFormation;
+        me.formation = static_cast<int>(m.formations.size()) - 1;
+      } else {
+        r.fail(Reader::join(p, "action"), "must be \"disperse\" or \"formation\"");
+      }
+      m.events.push_back(me);
+    }
+  }
+}
+
+}  // namespace
+
+void apply_overrides(Scene& s, const SceneOverrides& ov) {
+  if (ov.dt_s) {
+    if (!std::isfinite(*ov.dt_s) || *ov.dt_s <= 0 || *ov.dt_s > 1.0)
+      throw InputError("--dt: must lie in (0, 1] seconds");
+    s.dt_s = *ov.dt_s;
+  }
+  if (ov.duration_s) {
+    if (!std::isfinite(*ov.duration_s) || *ov.duration_s <= 0 || *ov.duration_s > 1e6)
+      throw InputError("--duration: must lie in (0, 1e6] seconds");
+    s.duration_s = *ov.duration_s;
+  }
+  if (ov.model && !parse_model(*ov.model, &s.model))
+    throw InputError("--model: must be \"paper\" or \"pointmass\", got \"" + *ov.model + "\"");
+  if (ov.avoidance && !parse_avoidance(*ov.avoidance, &s.avoidance))
+    throw InputError("--avoidance: must be \"priority\", \"mutual\" or \"none\", got \"" +
+                     *ov.avoidance + "\"");
+  if (ov.seed) s.seed = *ov.seed;
+  if (s.ticks() < 1) throw InputError("--duration: must cover at least one tick of dt_s");
+  if (s.ticks() > 100'000'000) throw InputError("--duration: more than 1e8 ticks; raise --dt or shorten it");
+}
+
+void validate_scene(const Scene& s) {
+  const Reader r(s.file);
+  const Mission& m = s.mission;
+  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
+    const UavSpec& u = s.uavs[i];
+    const std::string p = Reader::idx("uavs", i);
+    const Airframe& a = u.airframe;
+    if (u.initial.speed_mps < a.speed_min_mps || u.initial.speed_mps > a.speed_max_mps)
+      r.fail(p + ".speed_mps", "must lie within the airframe's [speed_min_mps, speed_max_mps]");
+    if (std::abs(u.initial.pitch_rad) > a.pitch_limit_rad)
+      r.fail(p + ".pitch_deg", "must lie within the airframe's pitch_limit_rad");
+    for (std::size_t j = 0; j < i; ++j) {
+      const double d = (u.initial.pos_m - s.uavs[j].initial.pos_m).norm();
+      const double need = a.collision_radius_m + s.uavs[j].airframe.collision_radius_m;
+      if (d < need) {
+        std::ostringstream os;
+        os << "starts " << d << " m from uavs[" << j << "] ('" << s.uavs[j].id
+           << "'): their collision spheres overlap (need >= " << need << " m)";
+        r.fail(p + ".position_m", os.str());
+      }
+    }
+    // the cruise and orbit must be flyable by everyone
+    const double margin = m.turn_speed_margin_mps;
+    if (m.has_formation() && (m.cruise_speed_mps < a.speed_min_mps + margin ||
+                              m.cruise_speed_mps > a.speed_max_mps - margin)) {
+      std::ostringstream os;
+      os << "must lie in [" << a.speed_min_mps + margin << ", " << a.speed_max_mps - margin
+         << "] m/s so that " << p << " can fly faster and slower than its slot"
+         << " (speed range minus mission.turn_speed_margin_mps)";
+      r.fail("mission.cruise_speed_mps", os.str());
+    }
+    if (!m.has_formation() && (m.cruise_speed_mps < a.speed_min_mps || m.cruise_speed_mps > a.speed_max_mps))
+      r.fail("mission.cruise_speed_mps", "must lie within " + p + "'s speed range");
+    const double turn_r = m.cruise_speed_mps / a.yaw_rate_max_rps;
+    if (m.loiter_radius_m < 1.25 * turn_r) {
+      std::ostringstream os;
+      os << "must be at least " << 1.25 * turn_r << " m: 1.25 x the turn radius of " << p
+         << " at the cruise speed (cruise_speed_mps / yaw_rate_max_rps = " << turn_r << " m)";
+      r.fail("mission.loiter_radius_m", os.str());
+    }
+  }
+  bool disperses = !m.has_formation();
+  for (const auto& e : m.events) disperses = disperses || e.action == MissionEvent::Action::kDisperse;
+  if (disperses) {
+    for (std::size_t i = 0; i < s.uavs.size(); ++i)
+      if (!m.targets_m[i])
+        r.fail(Reader::idx("uavs", i) + ".target_m",
+               "is required: the mission disperses (every UAV flies to its own target area)");
+  }
+}
+
+Scene parse_scene(const std::string& text, const fs::path& file, const SceneOverrides& ov) {
+  const Reader r(file);
+  check_depth(r, text);
+  json root;
+  try {
+    root = json::parse(text, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
+  } catch (const json::parse_error& e) {
+    std::string msg = e.what();
+    if (const auto b = msg.find("] "); msg.rfind("[json.exception", 0) == 0 && b != std::string::npos)
+      msg = msg.substr(b + 2);
+    r.fail("", "malformed JSON: " + msg);
+  }
+  r.keys(root, "",
+         {"name", "description", "dt_s", "duration_s", "seed", "model", "avoidance", "airframe",
+          "planner", "mission", "uavs", "priority_order", "terrain", "obstacles",
+          "separation_watch_m", "expect", "sweep"});
+
+  Scene s;
+  s.file = file;
+  s.name = r.str(root, "", "name", file.stem().string());
+  s.description = r.str(root, "", "description", "");
+  s.dt_s = r.num(root, "", "dt_s", s.dt_s, 0, 1.0, true);
+  s.duration_s = r.num(root, "", "duration_s", s.duration_s, 0, 1e6, true);
+  s.seed = static_cast<std::uint64_t>(r.integer(root, "", "seed", 1, 0, INT64_MAX));
+  {
+    const std::string model = r.str(root, "", "model", "paper");
+    if (!parse_model(model, &s.model)) r.fail("model", "must be \"paper\" or \"pointmass\"");
+    const std::string av = r.str(root, "", "avoidance", "priority");
+    if (!parse_avoidance(av, &s.avoidance)) r.fail("avoidance", "must be \"priority\", \"mutual\" or \"none\"");
+  }
+  s.separation_watch_m = r.num(root, "", "separation_watch_m", s.separation_watch_m, 0, 1e7, true);
+  if (root.contains("planner")) read_planner(r, root.at("planner"), "planner", s.planner);
+
+  Airframe base;
+  if (root.contains("airframe")) read_airframe(r, root.at("airframe"), "airframe", base);
+
+  // uavs, in priority order by default
+  if (!root.contains("uavs")) r.fail("uavs", "is required: an array of UAVs, the lead plane first");
+  const json& ua = r.array(root, "", "uavs");
+  if (ua.empty()) r.fail("uavs", "must hold at least one UAV");
+  if (ua.size() > kMaxUavs)
+    r.fail("uavs", "holds " + std::to_string(ua.size()) + " UAVs; at most " + std::to_string(kMaxUavs) + " are supported");
+  std::map<std::string, int> ids;
+  for (std::size_t i = 0; i < ua.size(); ++i) {
+    const std::string p = Reader::idx("uavs", i);
+    const json& u = ua[i];
+    r.keys(u, p, {"id", "position_m", "yaw_deg", "pitch_deg", "speed_mps", "target_m", "airframe"});
+    UavSpec spec;
+    spec.id = r.str(u, p, "id", "uav" + std::to_string(i));
+    if (spec.id.empty()) r.fail(p + ".id", "must not be empty");
+    if (auto [it, fresh] = ids.emplace(spec.id, static_cast<int>(i)); !fresh)
+      r.fail(p + ".id", "duplicate id '" + spec.id + "' (also uavs[" + std::to_string(it->second) + "])");
+    spec.airframe = base;
+    if (u.contains("airframe")) read_airframe(r, u.at("airframe"), p + ".airframe", spec.airframe);
+    if (!u.contains("position_m")) r.fail(p + ".position_m", "is required");
+    spec.initial.pos_m = r.vec<3>(u.at("position_m"), p + ".position_m");
+    if (spec.initial.pos_m.cwiseAbs().maxCoeff() > 1e8) r.fail(p + ".position_m", "must lie within 1e8 m of the origin");
+    spec.initial.yaw_rad = wrap_angle(r.num(u, p, "yaw_deg", 0.0, -360, 360) * std::numbers::pi / 180);
+    spec.initial.pitch_rad = r.num(u, p, "pitch_deg", 0.0, -89, 89) * std::numbers::pi / 180;
+    spec.initial.speed_mps = r.num(u, p, "speed_mps", spec.airframe.speed_init_mps, 0, 1e7, true);
+    s.mission.targets_m.push_back(u.contains("target_m")
+                                      ? std::optional<Eigen::Vector3d>(r.vec<3>(u.at("target_m"), p + ".target_m"))
+                                      : std::nullopt);
+    s.uavs.push_back(spec);
+  }
+
+  // explicit priority order
+  s.priority = Priority::by_index(static_cast<int>(s.uavs.size()));
+  if (root.contains("priority_order")) {
+    const json& po = r.array(root, "", "priority_order");
+    if (po.size() != s.uavs.size())
+      r.fail("priority_order", "must list every UAV id exactly once (" + std::to_string(s.uavs.size()) + " ids)");
+    std::vector<int> order;
+    std::set<int> seen;
+    for (std::size_t k = 0; k < po.size(); ++k) {
+      const std::string p = Reader::idx("priority_order", k);
+      if (!po[k].is_string()) r.fail(p, "must be a UAV id string");
+      const auto it = ids.find(po[k].get<std::string>());
+      if (it == ids.end()) r.fail(p, "unknown UAV id '" + po[k].get<std::string>() + "'");
+      if (!seen.insert(it->second).second) r.fail(p, "id '" + it->first + "' is listed twice");
+      order.push_back(it->second);
+    }
+    s.priority = Priority::from_order(order);
+  }
+
+  if (root.contains("mission")) read_mission(r, root.at("mission"), "mission", s);
+  if (root.contains("terrain")) s.terrain = read_terrain(r, root.at("terrain"), "terrain", s.heightmap);
+  if (root.contains("obstacles")) {
+    const json& ob = r.array(root, "", "obstacles");
+    for (std::size_t k = 0; k < ob.size(); ++k) s.obstacles.push_back(read_obstacle(r, ob[k], Reader::idx("obstacles", k)));
+  }
+  if (root.contains("expect")) read_expect(r, root.at("expect"), "expect", s.expect);
+  if (root.contains("sweep")) s.sweep = read_sweep(r, root.at("sweep"), "sweep");
+
+  validate_scene(s);
+  apply_overrides(s, ov);
+  return s;
+}
+
+Scene load_scene(const fs::path& file, const SceneOverrides& ov) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw InputError(file.string() + ": no such scene file");
+  if (fs::is_directory(file, ec)) throw InputError(file.string() + ": is a directory, not a scene file");
+  const auto size = fs::file_size(file, ec);
+  if (ec) throw InputError(file.string() + ": cannot be read: " + ec.message());
+  if (size > kMaxFileBytes) throw InputError(file.string() + ": larger than 64 MiB; not a scene file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string() + ": cannot be opened for reading");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(file.string() + ": read error");
+  return parse_scene(ss.str(), file, ov);
+}
+
+}  // namespace uavsim

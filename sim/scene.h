@@ -1,0 +1,116 @@
+// sim/scene.h: a scene: everything constant about one simulation (MuJoCo's mjModel).
+//
+// Loaded from a JSON file (comments allowed; format in scenes/README.md), validated completely,
+// then never changed: the tick loop takes it as `const Scene&`.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "models/airframe.h"
+#include "models/kinematics.h"
+#include "planner/apf_planner.h"
+#include "planner/geometry.h"
+#include "planner/mission.h"
+#include "planner/priority.h"
+#include "sim/heightmap.h"
+
+namespace uavsim {
+
+// Bad user input: a scene file, a flag or a heightmap. what() is one line naming the file, the
+// key path and what would be valid. Command-line tools print it and exit with code 2.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct UavSpec {
+  std::string id;
+  Airframe airframe;
+  KinState initial;  // position, attitude, speed (rates zero)
+};
+
+struct TerrainSpec {
+  enum class Kind { kFlat, kHeightmap } kind = Kind::kFlat;
+  double ground_z_m = 0.0;           // kFlat: the ground plane's height
+  std::filesystem::path heightmap;   // kHeightmap: resolved path of the PNG
+};
+
+// What a scene must achieve; checked by tests and `uavsim check`. Unset fields are not checked.
+struct Expectations {
+  std::optional<int> collisions;             // UAV-UAV collision episodes, at most
+  std::optional<int> terrain_collisions;     // at most
+  std::optional<int> obstacle_collisions;    // at most
+  std::optional<int> constraint_violations;  // at most
+  std::optional<double> min_separation_m;    // at least
+  std::optional<double> min_terrain_clearance_m;  // at least
+  std::optional<double> max_assembly_time_s;      // assembled by then (never assembling fails)
+  std::optional<double> max_formation_error_rms_m;
+  std::optional<double> max_formation_error_max_m;
+  std::optional<bool> all_arrive;            // every UAV reaches its target area
+  bool empty() const;
+};
+
+// Randomized variants of a scene for `uavsim sweep` (issue: collision regression).
+struct SweepSpec {
+  Eigen::Vector3d position_jitter_m = Eigen::Vector3d::Zero();  // uniform +- per axis
+  double yaw_jitter_deg = 0.0;                                  // uniform +-
+  double speed_jitter_mps = 0.0;                                // uniform +-, clamped to limits
+  // a variant is feasible when its starts are at least this far apart ...
+  double min_start_separation_m = 0.0;
+  // ... and no pair flying straight on from its start comes within 2 R_o sooner than this
+  double min_time_to_conflict_s = 0.0;
+  int runs = 100;
+};
+
+struct Scene {
+  std::filesystem::path file;  // where it was loaded from (for messages)
+  std::string name;
+  std::string description;
+  double dt_s = 0.1;
+  double duration_s = 120.0;
+  std::uint64_t seed = 1;
+  ModelKind model = ModelKind::kPaper;
+  Avoidance avoidance = Avoidance::kPriority;
+  PlannerParams planner;
+  Mission mission;
+  std::vector<UavSpec> uavs;  // in priority order by default: index 0 is the lead plane
+  Priority priority;
+  TerrainSpec terrain;
+  std::optional<Heightmap> heightmap;  // loaded when terrain.kind == kHeightmap
+  std::vector<Obstacle> obstacles;
+  double separation_watch_m = 2000.0;  // pairs closer than this are measured in continuous time
+  Expectations expect;
+  std::optional<SweepSpec> sweep;
+
+  std::size_t size() const { return uavs.size(); }
+  std::int64_t ticks() const;  // number of ticks in duration_s
+};
+
+// Command-line overrides of scene values; each is validated as a flag (named in the message).
+struct SceneOverrides {
+  std::optional<double> dt_s;
+  std::optional<double> duration_s;
+  std::optional<std::string> model;
+  std::optional<std::string> avoidance;
+  std::optional<std::uint64_t> seed;
+};
+
+inline constexpr std::size_t kMaxUavs = 10000;
+
+// Loads, resolves defaults and validates. Throws InputError on any problem.
+Scene load_scene(const std::filesystem::path& file, const SceneOverrides& ov = {});
+// The same from text in memory (`file` is used in messages and to resolve relative paths).
+Scene parse_scene(const std::string& text, const std::filesystem::path& file,
+                  const SceneOverrides& ov = {});
+// Applies overrides to an already validated scene (used by sweeps and tests).
+void apply_overrides(Scene& s, const SceneOverrides& ov);
+// Re-checks invariants after a scene was changed in code (e.g. sweep jitter). Throws InputError.
+void validate_scene(const Scene& s);
+
+}  // namespace uavsim

@@ -1,0 +1,1 @@
+# suites mirror the source folders

@@ -1,0 +1,29 @@
+// tools/uavsim.cpp: the uavsim command line.
+#include <cstdio>
+#include <exception>
+
+#include "tools/commands.h"
+
+int main(int argc, char** argv) {
+  using namespace uavsim;
+  CLI::App app{"uavsim: fixed-wing UAV formation flight simulator (direction-restricted kinematics, "
+               "lead plane - wingman formations, priority avoidance, APF planner)"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  cli::add_run_command(app, exit_code);
+  cli::install_signal_handlers();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 prints usage errors itself; bad flags are bad input: exit 2 (help: 0)
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "uavsim: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uavsim: internal error: %s\n", e.what());
+    return 1;
+  }
+  return exit_code;
+}
