@@ -44,6 +44,8 @@ set_target_properties(lodepng::lodepng PROPERTIES
   IMPORTED_LOCATION ${LODEPNG_LIBRARY}
   INTERFACE_INCLUDE_DIRECTORIES ${LODEPNG_INCLUDE_DIR})
 
+include(CTest)  # defines BUILD_TESTING (the render bench reuses a test fixture)
+
 add_subdirectory(models)
 add_subdirectory(planner)
 add_subdirectory(sim)
@@ -52,7 +54,6 @@ if(UAVSIM_RENDER AND EXISTS ${CMAKE_SOURCE_DIR}/sim/render/CMakeLists.txt)
 endif()
 add_subdirectory(tools)
 
-include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   include(GoogleTest)
@@ -67,4 +68,7 @@ if(BUILD_TESTING)
     gtest_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} DISCOVERY_TIMEOUT 60)
   endfunction()
   add_subdirectory(tests)
+endif()
+if(UAVSIM_FUZZ AND EXISTS ${CMAKE_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -80,6 +80,9 @@ class Simulator {
   const Metrics& run(const std::atomic<bool>* stop = nullptr, const ProgressFn& progress = {});
 
   const SimState& state() const { return s_; }
+  // Replaces UAV i's current state (fault-injection tests and tools; not used by runs).
+  // The next tick plans and integrates from it; a non-finite value is caught by integrate.
+  void override_state(int i, const KinState& k) { s_.uav[i] = k; }
   const Scene& scene() const { return scene_; }
   const BulletWorld& world() const { return *world_; }
 
