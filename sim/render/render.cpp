@@ -71,6 +71,8 @@ void validate_options(const RenderOptions& o) {
 std::vector<double> frame_times(const RunData& run, const RenderOptions& o) {
   validate_options(o);
   const double t0 = run.t_begin_s(), t1 = run.t_end_s();
+  // a run of a single tick has one frame, unless a range was asked for
+  if (t0 == t1 && !o.from_s && !o.to_s) return {t0};
   const double from = o.from_s.value_or(t0), to = o.to_s.value_or(t1);
   const std::string range = std::string("[").append(num(t0)) + ", " + num(t1) + "] s";
   // a tolerance of a microsecond so --to 200 matches a last tick printed as 199.99999999999997

@@ -56,7 +56,8 @@ using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 void validate_options(const RenderOptions& opts);
 
 // frame times from..to every 1/fps s: floor((to - from) * fps) + 1 frames (a D-second run at F
-// fps gives D*F+1). throws RenderInputError if from/to fall outside the run or from >= to.
+// fps gives D*F+1); a one-tick run gives one frame. throws RenderInputError if from/to fall
+// outside the run or from >= to.
 std::vector<double> frame_times(const RunData& run, const RenderOptions& opts);
 
 // renders every frame time to OUT/frame_%05d.png (OUT = opts.out_dir or RUN_DIR/frames, created if

@@ -143,7 +143,8 @@ void load_scene(const fs::path& file, RunData& run) {
   if (!j.is_object()) fail(file, "top level", "expected a JSON object");
   run.scene_name = c.str(j, "", "scene");
   run.dt_s = c.positive(j, "", "dt_s");
-  run.duration_s = c.positive(j, "", "duration_s");
+  run.duration_s = c.num(j, "", "duration_s");
+  if (run.duration_s < 0) c.bad("duration_s", "must be >= 0");
 
   const json& uavs = c.get(j, "", "uavs");
   if (!uavs.is_array() || uavs.empty()) c.bad("uavs", "expected a non-empty array");

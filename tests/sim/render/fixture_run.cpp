@@ -45,7 +45,10 @@ std::string fmt(double v) {
 }
 
 std::string vec(const Eigen::Vector3d& v) {
-  return "[" + fmt(v.x()) + "," + fmt(v.y()) + "," + fmt(v.z()) + "]";
+  // appended piecewise: gcc 12's -Wrestrict misfires on "literal" + std::string (PR 105329)
+  std::string s = "[";
+  s.append(fmt(v.x())).append(",").append(fmt(v.y())).append(",").append(fmt(v.z())).append("]");
+  return s;
 }
 
 const char* phase_at(const FixtureOptions& o, double t_s) {
@@ -72,7 +75,10 @@ void write_fixture_run(const std::filesystem::path& dir, const FixtureOptions& o
       << ",\"model\":\"paper\",\"avoidance\":\"priority\",\"uavs\":[";
     for (int k = 0; k < n; ++k) {
       const Eigen::Vector3d start = fixture_position(o, k, 0);
-      f << (k ? "," : "") << "{\"id\":\"" << (k == 0 ? std::string("lead") : "w" + std::to_string(k))
+      f << (k ? "," : "") << "{\"id\":\"";
+      if (k == 0) f << "lead";
+      else f << 'w' << k;
+      f
         << "\",\"index\":" << k << ",\"role\":\"" << (k == 0 ? "leader" : "wingman") << "\",\"color\":\""
         << to_hex(uav_color(std::size_t(k)))
         << "\",\"collision_radius_m\":50,\"speed_min_mps\":100,\"speed_max_mps\":300,"

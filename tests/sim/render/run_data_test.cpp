@@ -190,6 +190,14 @@ TEST(RenderOptions, FrameTimesFollowFpsAndRange) {
   EXPECT_DOUBLE_EQ(sub[1], 3.0);
   o.to_s = 25;
   expect_input_error([&] { frame_times(run, o); }, {"--to", "within the run"});
+  // a single-tick run gives a single frame
+  const fs::path d1 = fresh_dir("onetick");
+  FixtureOptions one;
+  one.duration_s = 0;
+  write_fixture_run(d1, one);
+  const RunData r1 = load_run_dir(d1);
+  EXPECT_EQ(r1.tick_count(), 1u);
+  EXPECT_EQ(frame_times(r1, RenderOptions{}).size(), 1u);
 }
 
 }  // namespace
