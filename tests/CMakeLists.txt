@@ -1,10 +1,18 @@
-# suites mirror the source folders: models/x.cpp <-> tests/models/x_test.cpp
-uavsim_add_test(models_test SOURCES models/kinematics_test.cpp models/pointmass_test.cpp
-                LIBS uavsim_models)
-uavsim_add_test(planner_test SOURCES planner/formation_test.cpp planner/priority_test.cpp
-                planner/apf_planner_test.cpp planner/geometry_test.cpp LIBS uavsim_planner)
-uavsim_add_test(sim_test SOURCES sim/scene_test.cpp sim/world_test.cpp sim/sim_test.cpp
-                sim/scenes_test.cpp LIBS uavsim_sim)
-if(TARGET uavsim_render)
-  add_subdirectory(sim/render)
-endif()
+# suites mirror the source folders: models/x.cpp <-> tests/models/x_test.cpp. One test binary per
+# folder, from every *_test.cpp in it.
+foreach(dir models planner sim tools)
+  file(GLOB suite_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+  if(suite_sources)
+    set(libs uavsim_${dir})
+    if(dir STREQUAL "tools")
+      set(libs uavsim_cli)
+    endif()
+    uavsim_add_test(${dir}_test SOURCES ${suite_sources} LIBS ${libs})
+  endif()
+endforeach()
+# suites with their own build rules
+foreach(sub sim/render robustness)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
