@@ -3,6 +3,7 @@
 //   encode-only:   one frame's RGBA -> PNG bytes (lodepng + zlib)
 //   end-to-end:    render_run on a synthetic run directory (draw + encoder pool + atomic writes)
 // each reports "frames/s" as a rate counter. args: width, height.
+// run: build/uavsim_bench --benchmark_filter='BM_(Render|Encode|EndToEnd)'
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -83,4 +84,4 @@ BENCHMARK(BM_RenderOnly)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::k
 BENCHMARK(BM_EncodeOnly)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EndToEnd)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
 
-BENCHMARK_MAIN();
+// no BENCHMARK_MAIN(): the binary links benchmark::benchmark_main (tools/CMakeLists.txt)
