@@ -2,7 +2,6 @@
 #include "sim/render/run_data.h"
 
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 
@@ -32,6 +31,14 @@ std::string slurp(const fs::path& p) {
 }
 
 void spit(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
+
+// s with the first `from` replaced by `to` (from must occur)
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const std::size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
 
 // runs fn, expects RenderInputError whose message contains every needle
 template <class Fn>
@@ -141,10 +148,10 @@ TEST(RunData, BadSceneNamesTheKey) {
   s.replace(s.find("#ff7f0e"), 7, "orange!");
   spit(d / "run_scene.json", s);
   expect_input_error([&] { load_run_dir(d); }, {"run_scene.json", "uavs[1].color", "#rrggbb"});
-  s = std::regex_replace(good, std::regex("\"dt_s\":0.1"), "\"dt_s\":-1");
+  s = replaced(good, "\"dt_s\":0.1", "\"dt_s\":-1");
   spit(d / "run_scene.json", s);
   expect_input_error([&] { load_run_dir(d); }, {"run_scene.json", "dt_s", "> 0"});
-  s = std::regex_replace(good, std::regex("\"kind\":\"flat\""), "\"kind\":\"lava\"");
+  s = replaced(good, "\"kind\":\"flat\"", "\"kind\":\"lava\"");
   spit(d / "run_scene.json", s);
   expect_input_error([&] { load_run_dir(d); }, {"terrain.kind", "lava"});
   spit(d / "run_scene.json", "{\"scene\":");
