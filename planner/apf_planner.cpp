@@ -194,7 +194,7 @@ Decision ApfPlanner::plan(const PlanContext& ctx, int i, const Target& tg, doubl
         sk = step(a, sk, f, p_.sample_dt_s);
         cand.pos_m[k] = sk.pos_m;
       }
-      c += repulsion(ctx, i, cand, sk.speed_mps * heading_vector(sk.pitch_rad, sk.yaw_rad));
+      c += repulsion(ctx, i, cand, s.speed_mps * heading_vector(sk.pitch_rad, sk.yaw_rad));
       if (c < best.cost) {
         best.cost = c;
         best.f = f;
@@ -217,7 +217,7 @@ Decision ApfPlanner::plan(const PlanContext& ctx, int i, const Target& tg, doubl
     for (int k = 1; k <= n; ++k) cand.pos_m[k] = s.pos_m + v * (k * p_.sample_dt_s);
     double c = (v - vd).squaredNorm() * inv_v2;
     if (c >= best.cost) continue;
-    c += repulsion(ctx, i, cand, v);
+    c += repulsion(ctx, i, cand, s.speed_mps * v.normalized());
     if (c < best.cost) {
       best.cost = c;
       best.vel_cmd_mps = v;

@@ -43,7 +43,7 @@ bool parse_model(const std::string& s, ModelKind* out);
 struct PlannerParams {
   double horizon_s = 3.0;              // how long each primitive is held in the prediction
   double sample_dt_s = 0.5;            // spacing of predicted samples (closest approach between)
-  double terrain_lookahead_s = 6.0;    // terrain is also checked this far ahead, flying straight
+  double terrain_lookahead_s = 8.0;    // terrain is also checked this far ahead, flying straight
   double slot_gain_per_s = 0.6;        // K: attraction of a wingman to its slot
   double max_correction_mps = 200.0;   // cap on K * error
   double slot_integral_gain_per_s2 = 0.15;  // Ki: integral attraction to the slot
@@ -115,6 +115,8 @@ class ApfPlanner {
  private:
   Eigen::Vector3d desired_velocity(const Target& tg, const Eigen::Vector3d& goal_m,
                                    const Eigen::Vector3d& p_m, const PlannerMemory& mem) const;
+  // end_vel_mps: the terrain look-ahead beyond the primitive flies straight along its final
+  // heading at the UAV's CURRENT speed, so that braking cannot shorten what it looks at
   double repulsion(const PlanContext& ctx, int i, const Prediction& cand,
                    const Eigen::Vector3d& end_vel_mps) const;
   double barrier(double d, double d_contact, double margin) const;

@@ -1,0 +1,195 @@
+// The APF planner: it only ever commands what the model can fly, its plan IS the model's
+// prediction (no smoothing), attraction steers toward the target, repulsion acts only on the
+// teammates the priority rule names, and terrain pushes it up.
+#include "planner/apf_planner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <random>
+
+namespace uavsim {
+namespace {
+
+// a world without Bullet: all UAVs in a list, terrain from a function
+class FakeWorld : public WorldQuery {
+ public:
+  std::vector<KinState>* uavs = nullptr;
+  std::function<double(double, double)> ground = [](double, double) { return 0.0; };
+  double top = 0.0;
+  void uavs_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& out) const override {
+    for (std::size_t i = 0; i < uavs->size(); ++i) {
+      const Eigen::Vector3d& p = (*uavs)[i].pos_m;
+      if ((p.array() >= lo.array() - 50).all() && (p.array() <= hi.array() + 50).all()) out.push_back(int(i));
+    }
+  }
+  void obstacles_in_box(const Eigen::Vector3d&, const Eigen::Vector3d&, std::vector<int>&) const override {}
+  double terrain_height_below(const Eigen::Vector3d& p, double) const override { return ground(p.x(), p.y()); }
+  double terrain_max_z() const override { return top; }
+};
+
+struct Rig {
+  std::vector<Airframe> air;
+  std::vector<KinState> st;
+  std::vector<Prediction> pred;
+  std::vector<PlannerMemory> mem;
+  Priority prio;
+  FakeWorld world;
+  ApfPlanner planner;
+  PlanContext ctx;
+
+  explicit Rig(std::vector<KinState> states, Avoidance av = Avoidance::kPriority,
+               ModelKind model = ModelKind::kPaper)
+      : air(states.size()), st(std::move(states)), pred(st.size()), mem(st.size()),
+        prio(Priority::by_index(int(st.size()))) {
+    world.uavs = &st;
+    ctx.model = model;
+    ctx.avoidance = av;
+    ctx.priority = &prio;
+    ctx.airframes = air;
+    ctx.states = st;
+    ctx.predictions = pred;
+    ctx.world = &world;
+    ctx.dt_s = 0.1;
+    for (std::size_t i = 0; i < st.size(); ++i) planner.predict_hold(ctx, int(i), &pred[i]);
+  }
+  Decision plan(int i, const Target& tg) { return planner.plan(ctx, i, tg, 0.0, mem[i], &pred[i]); }
+};
+
+KinState at(double x, double y, double z, double yaw_deg, double v = 160) {
+  KinState k;
+  k.pos_m = {x, y, z};
+  k.yaw_rad = yaw_deg * std::numbers::pi / 180;
+  k.speed_mps = v;
+  return k;
+}
+
+Target velocity(const Eigen::Vector3d& v) {
+  Target t;
+  t.kind = Target::Kind::kVelocity;
+  t.vel_mps = v;
+  return t;
+}
+
+Target slot(const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  Target t;
+  t.kind = Target::Kind::kSlot;
+  t.pos_m = p;
+  t.vel_mps = v;
+  return t;
+}
+
+TEST(ApfPlanner, ThePlanIsTheModelsOwnPredictionOfAFlyableTrend) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    Rig r({at(0, 0, 1000, 180 * u(rng), 130 + 60 * (u(rng) + 1))});
+    const Airframe a;
+    r.st[0].pitch_rad = 0.5 * u(rng);
+    Target tg = slot({2000 * u(rng), 2000 * u(rng), 1000 + 300 * u(rng)}, {150 * u(rng), 150 * u(rng), 0});
+    const Decision d = r.plan(0, tg);
+    for (auto v : {d.f.f_l, d.f.f_pitch, d.f.f_yaw}) ASSERT_TRUE(v >= -1 && v <= 1);
+    ASSERT_FALSE(trend_is_redundant(a, r.st[0], d.f)) << "trial " << trial;
+    KinState k = r.st[0];
+    for (int s = 1; s <= r.pred[0].n; ++s) {
+      k = step(a, k, d.f, r.planner.params().sample_dt_s);
+      ASSERT_EQ(k.pos_m, r.pred[0].pos_m[s]) << "trial " << trial << " sample " << s;
+    }
+  }
+}
+
+TEST(ApfPlanner, WingmanSpeedsUpBehindItsSlotAndBrakesAheadOfIt) {
+  const Eigen::Vector3d v_slot(160, 0, 0);
+  {
+    Rig r({at(0, 0, 1000, 0)});
+    EXPECT_EQ(r.plan(0, slot({300, 0, 1000}, v_slot)).f.f_l, 1);
+  }
+  {
+    Rig r({at(0, 0, 1000, 0)});
+    EXPECT_EQ(r.plan(0, slot({-300, 0, 1000}, v_slot)).f.f_l, -1);
+  }
+  {
+    Rig r({at(0, 0, 1000, 0)});  // slot to the left (north of an east-bound UAV): turn left
+    EXPECT_EQ(r.plan(0, slot({0, 300, 1000}, v_slot)).f.f_yaw, 1);
+  }
+  {
+    Rig r({at(0, 0, 1000, 0)});  // slot above: pitch up
+    EXPECT_EQ(r.plan(0, slot({0, 0, 1100}, v_slot)).f.f_pitch, 1);
+  }
+  {
+    Rig r({at(0, 0, 1000, 0)});  // on its slot at its speed: hold
+    EXPECT_EQ(r.plan(0, slot({0, 0, 1000}, v_slot)).f, (Trend{0, 0, 0}));
+  }
+}
+
+TEST(ApfPlanner, LowerPriorityUavAvoidsAHeadOnSeniorAndIgnoresAJuniorByTheRule) {
+  // UAV 0 flies west at UAV 1, which wants to fly east straight through it
+  std::vector<KinState> s = {at(600, 0, 1000, 180), at(0, 0, 1000, 0)};
+  const Target east = velocity({160, 0, 0}), west = velocity({-160, 0, 0});
+  {
+    Rig r(s, Avoidance::kPriority);
+    r.plan(0, west);
+    const Decision d = r.plan(1, east);
+    EXPECT_FALSE(d.f.f_pitch == 0 && d.f.f_yaw == 0) << "the junior must deviate";
+  }
+  {
+    // the senior ignores the junior: its decision is the same with the junior present or not
+    Rig with(s, Avoidance::kPriority), alone({s[0]}, Avoidance::kPriority);
+    EXPECT_EQ(with.plan(0, west).f, alone.plan(0, west).f);
+    EXPECT_EQ(with.plan(0, west).f, (Trend{0, 0, 0}));
+  }
+  {
+    Rig r(s, Avoidance::kNone);
+    r.plan(0, west);
+    EXPECT_EQ(r.plan(1, east).f, (Trend{0, 0, 0})) << "no avoidance: straight on";
+  }
+  {
+    Rig r(s, Avoidance::kMutual);  // the senior now avoids too
+    EXPECT_FALSE(r.plan(0, west).f == (Trend{0, 0, 0}));
+  }
+}
+
+TEST(ApfPlanner, TerrainAheadMakesItLeaveTheStraightPath) {
+  // a wall of terrain 1 km ahead (within the 8 s look-ahead at 160 m/s), 800 m high
+  Rig r({at(0, 0, 300, 0)});
+  r.world.ground = [](double x, double) { return x > 1000 ? 800.0 : 0.0; };
+  r.world.top = 800;
+  const Decision d = r.plan(0, velocity({160, 0, 0}));
+  EXPECT_TRUE(d.f.f_pitch == 1 || d.f.f_yaw != 0) << "climb or turn away, not straight on";
+  EXPECT_NE(d.f.f_l, -1) << "braking only shortens what it sees, it is no escape";
+  // the same over flat ground: straight and level
+  Rig flat({at(0, 0, 300, 0)});
+  EXPECT_EQ(flat.plan(0, velocity({160, 0, 0})).f, (Trend{0, 0, 0}));
+  // terrain rising under it: climb (turning does not help over a plateau)
+  Rig plateau({at(0, 0, 300, 0)});
+  plateau.world.ground = [](double, double) { return 200.0; };
+  plateau.world.top = 200;
+  EXPECT_EQ(plateau.plan(0, velocity({160, 0, 0})).f.f_pitch, 1);
+}
+
+TEST(ApfPlanner, PointMassTurnsAtOnceTowardItsTarget) {
+  Rig r({at(0, 0, 1000, 180)}, Avoidance::kPriority, ModelKind::kPointMass);
+  Target t;
+  t.kind = Target::Kind::kArea;
+  t.pos_m = {5000, 0, 1000};
+  t.speed_mps = 160;
+  const Decision d = r.plan(0, t);
+  EXPECT_NEAR(d.vel_cmd_mps.x(), 160, 1e-9);  // reversed in one tick
+  EXPECT_NEAR(d.vel_cmd_mps.y(), 0, 1e-9);
+}
+
+TEST(PlannerParams, ValidateNamesTheField) {
+  PlannerParams p;
+  EXPECT_EQ(p.validate(), "");
+  p.sample_dt_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(p.validate().rfind("sample_dt_s", 0), 0u);
+  p = PlannerParams{};
+  p.horizon_s = 100;
+  EXPECT_EQ(p.validate().rfind("horizon_s", 0), 0u);
+}
+
+}  // namespace
+}  // namespace uavsim
