@@ -1,0 +1,81 @@
+// tools/cmd_render.cpp: `uavsim render`: run a scene (or take an earlier run) and render frames.
+//
+// Frames are always drawn from the recorded trajectory.csv, so `render SCENE` and
+// `render --replay DIR` of the same run give the same frames byte for byte.
+#include <cstdio>
+#include <memory>
+
+#include "sim/render/render.h"
+#include "tools/commands.h"
+
+namespace uavsim::cli {
+
+void add_render_command(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("render", "simulate a scene (or --replay a run) and render PNG frames");
+  auto scene_path = std::make_shared<std::string>();
+  auto replay = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto flags = std::make_shared<SceneFlags>();
+  auto o = std::make_shared<render::RenderOptions>();
+  auto from = std::make_shared<double>(), to = std::make_shared<double>();
+  auto quiet = std::make_shared<bool>(false);
+  auto* scene_opt = cmd->add_option("scene", *scene_path, "scene file (JSON) to simulate first");
+  auto* replay_opt = cmd->add_option("--replay", *replay, "render an existing run directory instead");
+  scene_opt->excludes(replay_opt);
+  cmd->add_option("--out", *out, "output directory for the run and DIR/frames (with a scene)");
+  cmd->add_option("--width", o->width, "frame width in pixels (16..8192)")->capture_default_str();
+  cmd->add_option("--height", o->height, "frame height in pixels (16..8192)")->capture_default_str();
+  cmd->add_option("--fps", o->fps, "frames per simulated second")->capture_default_str();
+  cmd->add_option("--camera", o->camera, "overview | chase | top | orbit")->capture_default_str();
+  auto* from_opt = cmd->add_option("--from", *from, "first frame time, s (default: start)");
+  auto* to_opt = cmd->add_option("--to", *to, "last frame time, s (default: end)");
+  cmd->add_option("--trail", o->trail_s, "trail length, s")->capture_default_str();
+  cmd->add_flag("--spheres", o->spheres, "draw each UAV's collision sphere");
+  cmd->add_option("--encoders", o->encoder_threads, "PNG encoder threads (0..64)")->capture_default_str();
+  cmd->add_flag("-q,--quiet", *quiet, "no progress output");
+  flags->add_to(*cmd);
+  cmd->callback([=, &exit_code] {
+    if (scene_path->empty() == replay->empty())
+      throw InputError("render: give a scene file or --replay DIR (one of them)");
+    if (!scene_path->empty() && out->empty()) throw InputError("--out: required when rendering a scene");
+    if (from_opt->count()) o->from_s = *from;
+    if (to_opt->count()) o->to_s = *to;
+    o->stop = &interrupted();
+    // bad render flags are refused before anything is simulated or written
+    try {
+      render::validate_options(*o);
+    } catch (const render::RenderInputError& e) {
+      throw InputError(e.what());
+    }
+    std::string run_dir = *replay;
+    if (!scene_path->empty()) {
+      const Scene scene = load_scene(*scene_path, flags->overrides());
+      const Metrics m = run_scene_to_dir(scene, *out, *quiet);
+      print_summary(scene, m, *out);
+      if (!m.completed) {
+        exit_code = m.numerical_faults ? 1 : 130;
+        return;
+      }
+      run_dir = *out;
+    }
+    Progress bar("render", *quiet);
+    render::RenderStats st;
+    try {
+      st = render::render_run(run_dir, *o, [&](std::size_t done, std::size_t total) {
+        bar.update(static_cast<std::int64_t>(done), static_cast<std::int64_t>(total));
+      });
+    } catch (const render::RenderInputError& e) {
+      throw InputError(e.what());
+    }
+    bar.finish();
+    std::printf("frames     %zu of %zu (%dx%d, %g fps, camera %s) in %.2f s: %.1f frames/s\n", st.frames,
+                st.frames_total, o->width, o->height, o->fps, o->camera.c_str(), st.wall_s, st.fps);
+    std::printf("frames in  %s/frames/frame_%%05d.png\n", run_dir.c_str());
+    if (st.interrupted) {
+      std::printf("interrupted: %zu complete frames kept\n", st.frames);
+      exit_code = 130;
+    }
+  });
+}
+
+}  // namespace uavsim::cli
