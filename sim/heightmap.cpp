@@ -53,10 +53,20 @@ Heightmap load_heightmap_png(const std::filesystem::path& file, const Eigen::Vec
     throw std::runtime_error(file.string() + ": heightmap is " + std::to_string(w) + "x" +
                              std::to_string(h) + " pixels; at most " + std::to_string(max_side) +
                              " on a side are accepted");
+  // decode to 16-bit RGBA, which lodepng can convert every PNG type to (palette included; its
+  // grey conversion refuses palettes), then require grey pixels
   std::vector<unsigned char> img;
-  if (unsigned err = lodepng::decode(img, w, h, bytes, LCT_GREY, 16))
+  if (unsigned err = lodepng::decode(img, w, h, bytes, LCT_RGBA, 16))
     throw std::runtime_error(file.string() + ": not a valid PNG: " + lodepng_error_text(err));
-
+  auto channel = [&](std::size_t px, int c) {
+    const std::size_t o = 8 * px + 2 * c;  // big-endian 16-bit samples
+    return (static_cast<unsigned>(img[o]) << 8) | img[o + 1];
+  };
+  for (std::size_t px = 0; px < static_cast<std::size_t>(w) * h; ++px) {
+    if (channel(px, 0) != channel(px, 1) || channel(px, 0) != channel(px, 2))
+      throw std::runtime_error(file.string() + ": pixel (" + std::to_string(px % w) + ", " +
+                               std::to_string(px / w) + ") is coloured; a heightmap must be grayscale");
+  }
   Heightmap hm;
   hm.nx = static_cast<int>(w);
   hm.ny = static_cast<int>(h);
@@ -68,8 +78,7 @@ Heightmap load_heightmap_png(const std::filesystem::path& file, const Eigen::Vec
   for (unsigned row = 0; row < h; ++row) {
     const unsigned iy = h - 1 - row;  // image row 0 is the north edge
     for (unsigned ix = 0; ix < w; ++ix) {
-      const std::size_t o = 2 * (static_cast<std::size_t>(row) * w + ix);
-      const unsigned v = (static_cast<unsigned>(img[o]) << 8) | img[o + 1];  // big-endian
+      const unsigned v = channel(static_cast<std::size_t>(row) * w + ix, 0);
       hm.z_m[static_cast<std::size_t>(iy) * w + ix] = hmin + (hmax - hmin) * (v / 65535.0);
     }
   }

@@ -28,9 +28,9 @@ struct Heightmap {
   double max_height() const;
 };
 
-// Decodes an 8- or 16-bit PNG (any colour type; converted to 16-bit grey) into a heightmap.
-// Throws std::runtime_error naming the file and what is wrong (missing, not a PNG, too small,
-// larger than max_side pixels on a side).
+// Decodes a grayscale PNG (any bit depth; grey, grey+alpha, or palette/RGB whose pixels are grey)
+// into a heightmap. Throws std::runtime_error naming the file and what is wrong (missing, not a
+// PNG, coloured pixels, too small, larger than max_side pixels on a side).
 Heightmap load_heightmap_png(const std::filesystem::path& file, const Eigen::Vector2d& origin_m,
                              const Eigen::Vector2d& size_m, double height_min_m,
                              double height_max_m, int max_side = 4096);

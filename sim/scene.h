@@ -94,11 +94,11 @@ struct Scene {
 
 // Command-line overrides of scene values; each is validated as a flag (named in the message).
 struct SceneOverrides {
-  std::optional<double> dt_s;
-  std::optional<double> duration_s;
-  std::optional<std::string> model;
-  std::optional<std::string> avoidance;
-  std::optional<std::uint64_t> seed;
+  std::optional<double> dt_s = {};
+  std::optional<double> duration_s = {};
+  std::optional<std::string> model = {};
+  std::optional<std::string> avoidance = {};
+  std::optional<std::uint64_t> seed = {};
 };
 
 inline constexpr std::size_t kMaxUavs = 10000;

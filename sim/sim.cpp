@@ -214,7 +214,8 @@ void Simulator::stage_sync() { world_->sync(s_.prev, s_.uav); }
 
 void Simulator::stage_detect() {
   Metrics& m = s_.metrics;
-  const double t0 = s_.t_s, dt = scene_.dt_s;
+  // the tick just integrated spans [t0, t0 + dt]; the clock already reads its end
+  const double dt = scene_.dt_s, t0 = s_.t_s - dt;
   world_->detect(s_.prev, s_.uav, contacts_);
 
   // continuous-time separation: closest approach over the tick's two exact half-steps

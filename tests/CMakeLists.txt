@@ -6,6 +6,8 @@ foreach(dir models planner sim tools)
     set(libs uavsim_${dir})
     if(dir STREQUAL "tools")
       set(libs uavsim_cli)
+    elseif(dir STREQUAL "sim")
+      list(APPEND libs lodepng::lodepng)  # tests write their own heightmaps
     endif()
     uavsim_add_test(${dir}_test SOURCES ${suite_sources} LIBS ${libs})
   endif()
