@@ -338,6 +338,8 @@ Obstacle read_obstacle(const Reader& r, const json& j, const std::string& path) 
   } else {
     r.fail(Reader::join(path, "type"), "must be \"sphere\", \"box\" or \"cylinder\"");
   }
+  if (o.center_m.cwiseAbs().maxCoeff() > 1e8) r.fail(Reader::join(path, "center_m"), "must lie within 1e8 m of the origin");
+  if (o.half_extents_m.maxCoeff() > 1e6) r.fail(Reader::join(path, "half_extents_m"), "every half extent must be <= 1e6 m");
   return o;
 }
 
@@ -397,7 +399,10 @@ void read_mission(const Reader& r, const json& j, const std::string& path, Scene
   if (j.contains("waypoints_m")) {
     const json& w = r.array(j, path, "waypoints_m");
     const std::string wp = Reader::join(path, "waypoints_m");
-    for (std::size_t k = 0; k < w.size(); ++k) m.waypoints_m.push_back(r.vec<3>(w[k], Reader::idx(wp, k)));
+    for (std::size_t k = 0; k < w.size(); ++k) {
+      m.waypoints_m.push_back(r.vec<3>(w[k], Reader::idx(wp, k)));
+      if (m.waypoints_m.back().cwiseAbs().maxCoeff() > 1e8) r.fail(Reader::idx(wp, k), "must lie within 1e8 m of the origin");
+    }
   }
   m.waypoint_radius_m = r.num(j, path, "waypoint_radius_m", m.waypoint_radius_m, 0, 1e6, true);
   m.cruise_speed_mps = r.num(j, path, "cruise_speed_mps", m.cruise_speed_mps, 0, 1e7, true);
@@ -526,7 +531,8 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
   json root;
   try {
     root = json::parse(text, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for numbers beyond double (1e999)
     std::string msg = e.what();
     if (const auto b = msg.find("] "); msg.rfind("[json.exception", 0) == 0 && b != std::string::npos)
       msg = msg.substr(b + 2);
@@ -583,6 +589,8 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
     s.mission.targets_m.push_back(u.contains("target_m")
                                       ? std::optional<Eigen::Vector3d>(r.vec<3>(u.at("target_m"), p + ".target_m"))
                                       : std::nullopt);
+    if (s.mission.targets_m.back() && s.mission.targets_m.back()->cwiseAbs().maxCoeff() > 1e8)
+      r.fail(p + ".target_m", "must lie within 1e8 m of the origin");
     s.uavs.push_back(spec);
   }
 
@@ -615,6 +623,9 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
   if (root.contains("sweep")) s.sweep = read_sweep(r, root.at("sweep"), "sweep");
 
   validate_scene(s);
+  // the tick count, named by the file's keys (apply_overrides names the flags)
+  if (s.ticks() < 1) r.fail("duration_s", "must cover at least one tick of dt_s");
+  if (s.ticks() > 100'000'000) r.fail("duration_s", "is more than 1e8 ticks of dt_s; raise dt_s or shorten it");
   apply_overrides(s, ov);
   return s;
 }

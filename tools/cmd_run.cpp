@@ -7,6 +7,7 @@
 
 #include "sim/recorder.h"
 #include "sim/sim.h"
+#include "sim/sweep.h"
 
 namespace uavsim::cli {
 
@@ -69,12 +70,23 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto out = std::make_shared<std::string>();
   auto flags = std::make_shared<SceneFlags>();
   auto quiet = std::make_shared<bool>(false);
+  auto variant = std::make_shared<std::optional<std::uint64_t>>();
   cmd->add_option("scene", *scene_path, "scene file (JSON)")->required();
+  cmd->add_option("--variant", *variant,
+                  "run the sweep variant with this seed (as printed by `uavsim sweep`) instead of the scene itself");
   cmd->add_option("--out", *out, "output directory (created if missing)")->required();
   cmd->add_flag("-q,--quiet", *quiet, "no progress output");
   flags->add_to(*cmd);
   cmd->callback([=, &exit_code] {
-    const Scene scene = load_scene(*scene_path, flags->overrides());
+    Scene scene = load_scene(*scene_path, flags->overrides());
+    if (*variant) {
+      // the same jitter the sweep applied (sim/sweep.h), then the scene's own checks
+      scene = make_variant(scene, **variant);
+      if (const std::string why = infeasibility(scene, *scene.sweep); !why.empty())
+        std::fprintf(stderr, "uavsim: note: variant %llu is infeasible (a sweep skips it): %s\n",
+                     static_cast<unsigned long long>(**variant), why.c_str());
+      validate_scene(scene);
+    }
     const Metrics m = run_scene_to_dir(scene, *out, *quiet);
     print_summary(scene, m, *out);
     exit_code = m.completed ? 0 : (m.numerical_faults ? 1 : 130);

@@ -1,0 +1,71 @@
+// Determinism (CONVENTIONS "Determinism"): same scene and seed give a byte-identical trajectory,
+// whatever the thread count. The hash is FNV-1a over the exact trajectory.csv bytes.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "helpers.h"
+#include "sim/sim.h"
+#include "sim/sweep.h"
+
+namespace uavsim::test {
+namespace {
+
+const fs::path kFig7 = kSourceDir / "scenes/paper_fig7.json";
+
+TEST(Determinism, SameSceneTwiceGivesSameHash) {
+  const Scene s = load_scene(kFig7);
+  const Metrics a = run_headless(s);
+  const Metrics b = run_headless(s);
+  ASSERT_TRUE(a.completed);
+  EXPECT_EQ(a.trajectory_hash.rfind("fnv1a64:", 0), 0u) << a.trajectory_hash;
+  EXPECT_EQ(a.trajectory_hash, b.trajectory_hash);
+  EXPECT_EQ(a.ticks, b.ticks);
+}
+
+// also a different scene must give a different hash (the hash is not a constant)
+TEST(Determinism, HashDependsOnTheTrajectory) {
+  const Scene s = load_scene(kFig7);
+  const Scene v = make_variant(s, 12345);
+  EXPECT_NE(run_headless(s).trajectory_hash, run_headless(v).trajectory_hash);
+}
+
+// two simulators on two threads at once (separate scenes and Bullet worlds): the same bytes as
+// one thread alone; catches hidden shared state in the planner or the world
+TEST(Determinism, TwoThreadsGiveTheSameHashAsOne) {
+  const Scene s = load_scene(kFig7);
+  const Scene v = make_variant(s, 99);
+  const std::string solo_s = run_headless(s).trajectory_hash;
+  const std::string solo_v = run_headless(v).trajectory_hash;
+  for (int round = 0; round < 3; ++round) {
+    std::string h1, h2, h3;
+    std::thread t1([&] { h1 = run_headless(s).trajectory_hash; });
+    std::thread t2([&] { h2 = run_headless(v).trajectory_hash; });
+    t1.join();
+    t2.join();
+    std::thread t3([&] { h3 = run_headless(s).trajectory_hash; });
+    const std::string h4 = run_headless(s).trajectory_hash;
+    t3.join();
+    EXPECT_EQ(h1, solo_s) << "round " << round;
+    EXPECT_EQ(h2, solo_v) << "round " << round;
+    EXPECT_EQ(h3, solo_s) << "round " << round;
+    EXPECT_EQ(h4, solo_s) << "round " << round;
+  }
+}
+
+// the headless hash is the hash of the file `uavsim run` writes
+TEST(Determinism, HeadlessHashMatchesWrittenTrajectory) {
+  TempDir tmp;
+  const CmdResult r = run_uavsim("run " + quote(kFig7) + " -q --out " + quote(tmp / "out"));
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const std::string csv = read_text(tmp / "out/trajectory.csv");
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : csv) h = (h ^ c) * 0x100000001b3ull;
+  char want[32];
+  std::snprintf(want, sizeof want, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  EXPECT_EQ(run_headless(load_scene(kFig7)).trajectory_hash, want);
+  EXPECT_NE(r.out.find(want), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace uavsim::test

@@ -1,0 +1,53 @@
+// Golden trajectory hashes of every shipped scene (label "slow"). A mismatch means a trajectory
+// changed: if that was intended (planner tuning), regenerate the file with
+//   tools/update-golden BUILD_DIR
+// and review the diff of tests/robustness/golden_hashes.json like any other change.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "helpers.h"
+#include "sim/sim.h"
+
+namespace uavsim::test {
+namespace {
+
+const fs::path kGolden = kSourceDir / "tests/robustness/golden_hashes.json";
+
+std::vector<fs::path> shipped_scenes() {
+  std::vector<fs::path> v;
+  for (const auto& e : fs::directory_iterator(kSourceDir / "scenes"))
+    if (e.is_regular_file() && e.path().extension() == ".json") v.push_back(e.path());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+TEST(Golden, EveryShippedSceneHasAGoldenHash) {
+  ASSERT_TRUE(fs::exists(kGolden)) << kGolden << " is missing; create it with tools/update-golden BUILD_DIR";
+  const auto golden = nlohmann::json::parse(read_text(kGolden)).at("scenes");
+  const auto scenes = shipped_scenes();
+  ASSERT_FALSE(scenes.empty());
+  for (const auto& p : scenes)
+    EXPECT_TRUE(golden.contains(p.filename().string()))
+        << "scenes/" << p.filename().string() << " has no golden hash; run tools/update-golden BUILD_DIR";
+  for (auto it = golden.begin(); it != golden.end(); ++it)
+    EXPECT_TRUE(fs::exists(kSourceDir / "scenes" / it.key()))
+        << "golden hash for scenes/" << it.key() << ", which no longer exists; run tools/update-golden";
+}
+
+TEST(Golden, ShippedScenesMatchTheirGoldenHashes) {
+  ASSERT_TRUE(fs::exists(kGolden)) << kGolden << " is missing; create it with tools/update-golden BUILD_DIR";
+  const auto golden = nlohmann::json::parse(read_text(kGolden)).at("scenes");
+  for (const auto& p : shipped_scenes()) {
+    const std::string name = p.filename().string();
+    if (!golden.contains(name)) continue;  // reported above
+    const std::string want = golden.at(name).get<std::string>();
+    const std::string got = run_headless(load_scene(p)).trajectory_hash;
+    EXPECT_EQ(got, want) << "scenes/" << name << ": trajectory hash " << got << ", golden " << want
+                         << ". If the change is intended, regenerate with tools/update-golden BUILD_DIR "
+                            "and review the diff.";
+  }
+}
+
+}  // namespace
+}  // namespace uavsim::test

@@ -1,0 +1,110 @@
+// tests/robustness/helpers.h: temp dirs, running the real uavsim binary, scene text helpers.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "sim/scene.h"
+
+namespace uavsim::test {
+
+namespace fs = std::filesystem;
+
+inline const fs::path kSourceDir = UAVSIM_SOURCE_DIR;
+inline const std::string kUavsim = std::string(UAVSIM_BINARY_DIR) + "/uavsim";
+
+// a fresh directory under /tmp, removed with everything in it
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string t = (fs::temp_directory_path() / "uavsim-rb-XXXXXX").string();
+    if (!::mkdtemp(t.data())) throw std::runtime_error("mkdtemp failed");
+    path = t;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::permissions(path, fs::perms::owner_all, fs::perm_options::add, ec);
+    fs::remove_all(path, ec);
+  }
+  fs::path operator/(const std::string& s) const { return path / s; }
+};
+
+inline std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+inline void write_text(const fs::path& p, const std::string& s) {
+  std::ofstream out(p, std::ios::binary);
+  out << s;
+}
+
+struct CmdResult {
+  int rc = -1;
+  std::string out;  // stdout (and stderr when merged)
+};
+
+// runs `uavsim ARGS`; stderr is merged into out unless stderr_to is given
+inline CmdResult run_uavsim(const std::string& args, const std::string& stderr_to = "") {
+  const std::string cmd = kUavsim + " " + args + (stderr_to.empty() ? " 2>&1" : " 2>" + stderr_to);
+  CmdResult r;
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = ::pclose(p);
+  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+// single-quoted for the shell (test paths hold no quotes)
+inline std::string quote(const fs::path& p) {
+  std::string q(1, '\'');
+  q += p.string();
+  q += '\'';
+  return q;
+}
+
+// scene files are JSON with comments; nlohmann reads them with ignore_comments
+inline nlohmann::json read_scene_json(const fs::path& p) {
+  return nlohmann::json::parse(read_text(p), nullptr, true, /*ignore_comments=*/true);
+}
+
+inline Scene scene_from_json(const nlohmann::json& j, const fs::path& file = "test_scene.json") {
+  return parse_scene(j.dump(), file);
+}
+
+// two UAVs flying straight at each other (or side by side) with no avoidance: the analytic
+// oracle for the collision checks. `lateral_m` offsets b's line from a's.
+inline nlohmann::json pass_pair(double dt_s, double speed_mps, double gap_m, double lateral_m,
+                                double duration_s = 20) {
+  using nlohmann::json;
+  return json{{"name", "pair"},
+              {"dt_s", dt_s},
+              {"duration_s", duration_s},
+              {"avoidance", "none"},
+              {"airframe", {{"speed_init_mps", speed_mps}}},
+              {"mission", {{"cruise_speed_mps", speed_mps}, {"loiter_radius_m", 1000}}},
+              {"uavs",
+               json::array({json{{"id", "a"},
+                                 {"position_m", {-gap_m / 2, 0, 1000}},
+                                 {"yaw_deg", 0},
+                                 {"target_m", {40000, 0, 1000}}},
+                            json{{"id", "b"},
+                                 {"position_m", {gap_m / 2, lateral_m, 1000}},
+                                 {"yaw_deg", 180},
+                                 {"target_m", {-40000, lateral_m, 1000}}}})}};
+}
+
+}  // namespace uavsim::test

@@ -1,0 +1,85 @@
+// Numerical guard (CONVENTIONS "Errors", MuJoCo mj_warning): a non-finite state is counted once,
+// reported with the UAV and time, stops the run that tick, and never reaches trajectory.csv.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "helpers.h"
+#include "sim/recorder.h"
+#include "sim/sim.h"
+
+namespace uavsim::test {
+namespace {
+
+struct Fault {
+  const char* name;
+  void (*apply)(KinState&);
+};
+
+class NumericalGuard : public ::testing::TestWithParam<Fault> {};
+
+TEST_P(NumericalGuard, InjectedFaultStopsTheRunAndIsReported) {
+  const Scene s = load_scene(kSourceDir / "scenes/paper_fig7.json");
+  TempDir tmp;
+  const fs::path out = tmp / "out";
+  Metrics m;
+  constexpr int kTick = 50;
+  {
+    RunRecorder rec(out);
+    Simulator sim(s, &rec);
+    for (int k = 0; k < kTick; ++k) ASSERT_TRUE(sim.step());
+    ASSERT_EQ(sim.state().tick, kTick);
+    KinState bad = sim.state().uav[2];
+    GetParam().apply(bad);
+    sim.override_state(2, bad);
+    m = sim.run();
+    EXPECT_EQ(sim.state().tick, kTick) << "the run must stop in the tick the fault appeared";
+    rec.commit(s, m);
+  }
+  EXPECT_EQ(m.numerical_faults, 1);
+  EXPECT_FALSE(m.completed);
+  EXPECT_EQ(m.ticks, kTick);
+
+  // a warning event naming the UAV and the time
+  int warnings = 0;
+  std::istringstream ev(read_text(out / "events.jsonl"));
+  for (std::string line; std::getline(ev, line);) {
+    const auto e = nlohmann::json::parse(line);
+    if (e.value("type", "") != "warning") continue;
+    ++warnings;
+    EXPECT_EQ(e.value("uav", ""), s.uavs[2].id) << line;
+    ASSERT_TRUE(e.contains("t_s")) << line;
+    EXPECT_GE(e["t_s"].get<double>(), kTick * s.dt_s - 1e-9) << line;
+    EXPECT_LE(e["t_s"].get<double>(), (kTick + 1) * s.dt_s + 1e-9) << line;
+  }
+  EXPECT_EQ(warnings, 1);
+
+  // nothing non-finite in the trajectory; the rows before the fault are all there
+  const std::string csv = read_text(out / "trajectory.csv");
+  std::istringstream rows(csv);
+  std::string line;
+  std::getline(rows, line);  // header
+  int n = 0;
+  while (std::getline(rows, line)) {
+    ++n;
+    std::istringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) {
+      if (c.empty() || std::isalpha(static_cast<unsigned char>(c[0]))) continue;  // phase names
+      const double v = std::strtod(c.c_str(), nullptr);
+      ASSERT_TRUE(std::isfinite(v)) << "row " << n << ": " << line;
+    }
+    for (const char* bad : {"nan", "inf"}) ASSERT_EQ(line.find(bad), std::string::npos) << "row " << n << ": " << line;
+  }
+  EXPECT_GE(n, kTick * static_cast<int>(s.size()));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, NumericalGuard,
+    ::testing::Values(Fault{"NaNPosition", [](KinState& k) { k.pos_m.x() = std::nan(""); }},
+                      Fault{"NaNYaw", [](KinState& k) { k.yaw_rad = std::nan(""); }},
+                      Fault{"InfSpeed", [](KinState& k) { k.speed_mps = std::numeric_limits<double>::infinity(); }}),
+    [](const auto& p) { return std::string(p.param.name); });
+
+}  // namespace
+}  // namespace uavsim::test
