@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 #include <vector>
 
 #include "planner/formation.h"
@@ -29,23 +30,28 @@ Mission v_mission() {
   return m;
 }
 
-std::vector<KinState> three_in_v(const Mission& m) {
-  std::vector<KinState> u(3);
-  for (auto& k : u) k.speed_mps = 160;
-  u[0].pos_m = {0, 0, 1000};
-  for (int i = 1; i < 3; ++i) u[i].pos_m = slot_to_world(u[0], m.formations[0].slots_body_m[i - 1]);
-  return u;
-}
+// a leader at the origin heading east with two wingmen in their V slots, Table 1 airframes
+struct Rig {
+  Mission m;
+  std::vector<Airframe> af = std::vector<Airframe>(3);
+  FormationLimits lim;
+  std::vector<KinState> u = std::vector<KinState>(3);
+  MissionState ms;
+  std::vector<Target> t = std::vector<Target>(3);
+
+  explicit Rig(Mission mission) : m(std::move(mission)), lim(FormationLimits::from(m, af)) {
+    for (auto& k : u) k.speed_mps = 160;
+    u[0].pos_m = {0, 0, 1000};
+    for (int i = 1; i < 3; ++i) u[i].pos_m = slot_to_world(u[0], m.formations[0].slots_body_m[i - 1]);
+    ms.reset(m, u);
+  }
+  void update(double t_s, double dt_s = 0.1) { update_mission(m, lim, u, t_s, dt_s, ms, t); }
+};
 
 TEST(Mission, SlotsFollowEq7AndAssemblyIsDetected) {
-  const Mission m = v_mission();
-  const std::vector<Airframe> af(3);
-  const auto lim = FormationLimits::from(m, af);
-  auto u = three_in_v(m);
-  MissionState ms;
-  ms.reset(m, u);
-  std::vector<Target> t(3);
-  update_mission(m, lim, u, 0.0, 0.1, ms, t);
+  Rig r(v_mission());
+  auto& [t, u, ms] = std::tie(r.t, r.u, r.ms);
+  r.update(0.0);
   EXPECT_EQ(t[0].kind, Target::Kind::kVelocity);
   EXPECT_EQ(t[1].kind, Target::Kind::kSlot);
   EXPECT_LT((t[1].pos_m - u[1].pos_m).norm(), 1e-9);
@@ -64,27 +70,23 @@ TEST(Mission, EventsFireByTimeAndByWaypointThenDispersalAndOrbit) {
   disperse.at_waypoint = 0;
   disperse.action = MissionEvent::Action::kDisperse;
   m.events = {change, disperse};
-  const std::vector<Airframe> af(3);
-  const auto lim = FormationLimits::from(m, af);
-  auto u = three_in_v(m);
-  MissionState ms;
-  ms.reset(m, u);
-  std::vector<Target> t(3);
-  update_mission(m, lim, u, 9.9, 0.1, ms, t);
+  Rig r(m);
+  auto& [t, u, ms] = std::tie(r.t, r.u, r.ms);
+  r.update(9.9);
   EXPECT_EQ(ms.formation, 0);
-  update_mission(m, lim, u, 10.0, 0.1, ms, t);
+  r.update(10.0);
   EXPECT_EQ(ms.formation, 1);
   EXPECT_FALSE(ms.assembled);  // the wingmen must re-assemble into the column
   EXPECT_EQ(ms.phase[1], Phase::kAssemble);
   // the leader reaches waypoint 0: the group disperses to its own target areas
   u[0].pos_m = {4900, 0, 1000};
-  update_mission(m, lim, u, 40.0, 0.1, ms, t);
+  r.update(40.0);
   EXPECT_TRUE(ms.dispersed);
   EXPECT_EQ(t[2].kind, Target::Kind::kArea);
   EXPECT_EQ(t[2].pos_m, *m.targets_m[2]);
   // arrival: within arrival_radius_m, then orbit
   u[2].pos_m = *m.targets_m[2] + Eigen::Vector3d(100, 0, 0);
-  update_mission(m, lim, u, 80.0, 0.1, ms, t);
+  r.update(80.0);
   EXPECT_EQ(ms.phase[2], Phase::kLoiter);
   EXPECT_EQ(t[2].kind, Target::Kind::kLoiter);
   EXPECT_EQ(ms.arrival_time_s[2], 80.0);
@@ -106,17 +108,13 @@ TEST(Mission, WithoutFormationEveryoneDispersesAtOnce) {
 TEST(FormationFrame, TurnsWithinTheSlotSpeedBandAndAccelerationLimit) {
   Mission m = v_mission();
   m.waypoints_m = {{0, 20000, 1000}};  // due north of a leader heading east
-  const std::vector<Airframe> af(3);
-  const auto lim = FormationLimits::from(m, af);
-  auto u = three_in_v(m);
-  MissionState ms;
-  ms.reset(m, u);
-  std::vector<Target> t(3);
+  Rig r(m);
+  auto& [t, u, ms, lim] = std::tie(r.t, r.u, r.ms, r.lim);
   const double dt = 0.1;
   std::vector<double> prev_speed(3, -1);
   double max_rate = 0;
   for (int k = 0; k < 600; ++k) {
-    update_mission(m, lim, u, k * dt, dt, ms, t);
+    r.update(k * dt, dt);
     max_rate = std::max(max_rate, std::abs(ms.frame.yaw_rate_rps));
     for (int i = 1; i < 3; ++i) {
       const double sp = t[i].vel_mps.norm();
