@@ -50,7 +50,7 @@ struct Rig {
 
 TEST(Mission, SlotsFollowEq7AndAssemblyIsDetected) {
   Rig r(v_mission());
-  auto& [t, u, ms] = std::tie(r.t, r.u, r.ms);
+  auto [t, u, ms] = std::tie(r.t, r.u, r.ms);
   r.update(0.0);
   EXPECT_EQ(t[0].kind, Target::Kind::kVelocity);
   EXPECT_EQ(t[1].kind, Target::Kind::kSlot);
@@ -71,7 +71,7 @@ TEST(Mission, EventsFireByTimeAndByWaypointThenDispersalAndOrbit) {
   disperse.action = MissionEvent::Action::kDisperse;
   m.events = {change, disperse};
   Rig r(m);
-  auto& [t, u, ms] = std::tie(r.t, r.u, r.ms);
+  auto [t, u, ms] = std::tie(r.t, r.u, r.ms);
   r.update(9.9);
   EXPECT_EQ(ms.formation, 0);
   r.update(10.0);
@@ -109,7 +109,7 @@ TEST(FormationFrame, TurnsWithinTheSlotSpeedBandAndAccelerationLimit) {
   Mission m = v_mission();
   m.waypoints_m = {{0, 20000, 1000}};  // due north of a leader heading east
   Rig r(m);
-  auto& [t, u, ms, lim] = std::tie(r.t, r.u, r.ms, r.lim);
+  auto [t, u, ms, lim] = std::tie(r.t, r.u, r.ms, r.lim);
   const double dt = 0.1;
   std::vector<double> prev_speed(3, -1);
   double max_rate = 0;
