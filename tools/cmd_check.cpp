@@ -66,8 +66,13 @@ std::string xml_escape(const std::string& s) {
   return o;
 }
 
+// "5" -> "== 5"; "<= 0", ">= 100" as they are
+std::string with_op(const std::string& expected) {
+  return expected.find_first_of("<>=") == 0 ? expected : "== " + expected;
+}
+
 std::string row_text(const ExpectResult& r) {
-  return r.figure + " " + r.measured + " (want " + r.expected + ")" + (r.where.empty() ? "" : ", " + r.where);
+  return r.figure + " " + r.measured + " (want " + with_op(r.expected) + ")" + (r.where.empty() ? "" : ", " + r.where);
 }
 
 std::string failure_text(const Outcome& o) {
@@ -179,7 +184,7 @@ void add_check_command(CLI::App& app, int& exit_code) {
       std::string figures;
       if (o.no_expectations) figures = "no expectations";
       for (const auto& r : o.rows)
-        figures += (figures.empty() ? "" : ", ") + r.figure + " " + r.measured + " " + r.expected;
+        figures += (figures.empty() ? "" : ", ") + r.figure + " " + r.measured + " " + with_op(r.expected);
       std::printf("%-*s  %s  %s\n", static_cast<int>(width), scenes[i].name.c_str(), o.pass ? "PASS" : "FAIL",
                   figures.c_str());
     }

@@ -105,7 +105,8 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       std::printf("FAIL run %d (seed %llu):", r.index, static_cast<unsigned long long>(r.seed));
       for (const auto& row : r.rows)
         if (!row.pass)
-          std::printf(" %s %s (want %s%s%s);", row.figure.c_str(), row.measured.c_str(), row.expected.c_str(),
+          std::printf(" %s %s (want %s%s%s);", row.figure.c_str(), row.measured.c_str(),
+                      (row.expected.find_first_of("<>=") == 0 ? row.expected : "== " + row.expected).c_str(),
                       row.where.empty() ? "" : ", ", row.where.c_str());
       std::printf("\n  replay: uavsim run %s --variant %llu%s --out out/replay-%d\n",
                   shell_quote(*scene_path).c_str(), static_cast<unsigned long long>(r.seed),

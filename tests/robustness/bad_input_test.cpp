@@ -34,6 +34,7 @@ struct BadCase {
   const char* name;
   std::function<std::string(const Ctx&)> setup;  // writes files, returns the uavsim arguments
   const char* fragment;                          // must appear in the output
+  friend void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
 };
 
 // a scene edited by f, run as usual

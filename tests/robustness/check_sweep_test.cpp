@@ -234,6 +234,24 @@ TEST(SweepRun, StopKeepsTheRunsThatFinished) {
   EXPECT_EQ(full.runs[1].metrics.trajectory_hash, r.runs[1].metrics.trajectory_hash);
 }
 
+TEST(SweepRun, InfeasibleVariantsAreSkippedNotRun) {
+  Scene s = load_scene(kData / "pair_pass.json");
+  s.sweep->min_start_separation_m = 1e6;  // the pair starts ~1 km apart: never feasible
+  const SweepResult r = run_sweep(s, 3, 1, 2);
+  ASSERT_EQ(r.runs.size(), 3u);
+  for (const SweepRun& x : r.runs) {
+    EXPECT_FALSE(x.feasible);
+    EXPECT_FALSE(x.done);
+    EXPECT_FALSE(x.pass);
+    EXPECT_EQ(x.metrics.ticks, 0);
+    EXPECT_NE(x.skip_reason.find("west and east start"), std::string::npos) << x.skip_reason;
+  }
+  const auto j = sweep_json(r);
+  EXPECT_EQ(j["aggregate"]["feasible"], 0);
+  EXPECT_EQ(j["aggregate"]["skipped"], 3);
+  EXPECT_TRUE(j["aggregate"]["collision_rate"].is_null());
+}
+
 // ---- sweep: the command
 
 TEST(SweepCommand, JobsDoNotChangeTheResults) {

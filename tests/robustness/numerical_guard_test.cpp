@@ -15,6 +15,7 @@ namespace {
 struct Fault {
   const char* name;
   void (*apply)(KinState&);
+  friend void PrintTo(const Fault& c, std::ostream* os) { *os << c.name; }
 };
 
 class NumericalGuard : public ::testing::TestWithParam<Fault> {};

@@ -27,6 +27,7 @@ struct PassCase {
   const char* name;
   double dt_s, lateral_m;
   int collisions;  // expected
+  friend void PrintTo(const PassCase& c, std::ostream* os) { *os << c.name; }
 };
 
 class Tunnelling : public ::testing::TestWithParam<PassCase> {};
