@@ -5,11 +5,14 @@ foreach(dir models planner sim tools)
   if(suite_sources)
     set(libs uavsim_${dir})
     if(dir STREQUAL "tools")
-      set(libs uavsim_cli)
+      set(libs uavsim_cli lodepng::lodepng)
     elseif(dir STREQUAL "sim")
       list(APPEND libs lodepng::lodepng)  # tests write their own heightmaps
     endif()
     uavsim_add_test(${dir}_test SOURCES ${suite_sources} LIBS ${libs})
+    if(dir STREQUAL "tools")
+      add_dependencies(tools_test uavsim)  # runs the real executable
+    endif()
   endif()
 endforeach()
 # suites with their own build rules

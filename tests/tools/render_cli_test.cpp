@@ -1,0 +1,75 @@
+// `uavsim render` through the real binary: rendering a scene directly and replaying its run
+// directory give byte-identical frames; frame count and size follow the flags; bad flags are
+// refused with exit 2 before anything is written.
+#include <gtest/gtest.h>
+#include <lodepng.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kUavsim = std::string(UAVSIM_BINARY_DIR) + "/uavsim";
+const std::string kScene = std::string(UAVSIM_SOURCE_DIR) + "/scenes/paper_fig7.json";
+
+int run(const std::string& args) {
+  const int rc = std::system((kUavsim + " " + args + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("uavsim_render_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+TEST(RenderCli, DirectAndReplayFramesAreByteIdentical) {
+  const fs::path direct = fresh("direct"), headless = fresh("headless");
+  const std::string flags = " --duration 2 --width 160 --height 120 --fps 5 -q";
+  ASSERT_EQ(run("render " + kScene + " --out " + direct.string() + flags), 0);
+  ASSERT_EQ(run("run " + kScene + " --duration 2 -q --out " + headless.string()), 0);
+  ASSERT_EQ(run("render --replay " + headless.string() + " --width 160 --height 120 --fps 5 -q"), 0);
+  // 2 s at 5 fps: 11 frames of 160 x 120
+  for (int k = 0; k <= 10; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05d.png", k);
+    const fs::path a = direct / "frames" / name, b = headless / "frames" / name;
+    ASSERT_TRUE(fs::exists(a)) << a;
+    ASSERT_EQ(bytes(a), bytes(b)) << name;
+    if (k == 0) {
+      std::vector<unsigned char> img;
+      unsigned w = 0, h = 0;
+      ASSERT_EQ(lodepng::decode(img, w, h, a.string()), 0u);
+      EXPECT_EQ(w, 160u);
+      EXPECT_EQ(h, 120u);
+    }
+  }
+  EXPECT_FALSE(fs::exists(direct / "frames" / "frame_00011.png"));
+  EXPECT_EQ(bytes(direct / "trajectory.csv"), bytes(headless / "trajectory.csv"));
+  fs::remove_all(direct);
+  fs::remove_all(headless);
+}
+
+TEST(RenderCli, BadFlagsExitTwoAndWriteNothing) {
+  const fs::path out = fresh("bad");
+  EXPECT_EQ(run("render " + kScene + " --out " + out.string() + " --width 8"), 2);
+  EXPECT_EQ(run("render " + kScene + " --out " + out.string() + " --camera sideways"), 2);
+  EXPECT_EQ(run("render " + kScene + " --out " + out.string() + " --fps 0"), 2);
+  EXPECT_EQ(run("render --replay " + out.string()), 2);  // no such run directory
+  EXPECT_EQ(run("render " + kScene), 2);                 // --out missing
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
