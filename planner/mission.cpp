@@ -109,9 +109,13 @@ bool reached(const Mission& m, const KinState& lead, const Eigen::Vector3d& w) {
   return d.norm() <= 2.0 * m.waypoint_radius_m && d.dot(h) < 0.0;
 }
 
-// turn rate towards an angle error e, time-optimally under a rate cap and a rate-change cap
+// Turn rate towards an angle error e under a rate cap and a rate-change cap: the time-optimal
+// profile sqrt(2 a |e|) far from the goal, and linear (gain kGain) near it, where the square root
+// has infinite gain and would chatter, amplifying any perturbation tick after tick.
 double turn_rate(double e, double rate, double rate_cap, double accel, double dt) {
-  const double want = std::copysign(std::min(rate_cap, std::sqrt(2.0 * accel * std::abs(e))), e);
+  constexpr double kGain = 0.5;  // 1/s
+  const double far = std::sqrt(2.0 * accel * std::abs(e)), near = kGain * std::abs(e);
+  const double want = std::copysign(std::min({rate_cap, far, near}), e);
   rate += std::clamp(want - rate, -accel * dt, accel * dt);
   return std::clamp(rate, -rate_cap, rate_cap);
 }

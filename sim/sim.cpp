@@ -288,6 +288,17 @@ void Simulator::finish(bool completed, std::string reason) {
 
 bool Simulator::step() {
   if (finished_) return false;
+  // a non-finite state is caught the tick it appears (integrate refuses to produce one; this
+  // catches one injected from outside) and never reaches the record stage
+  for (std::size_t i = 0; i < s_.uav.size(); ++i) {
+    if (!finite(s_.uav[i])) {
+      ++s_.metrics.numerical_faults;
+      emit(s_.t_s, "warning", {{"kind", "non_finite_state"}, {"uav", scene_.uavs[i].id},
+                               {"message", "non-finite state; run stopped"}});
+      finish(false, "non-finite state");
+      return false;
+    }
+  }
   if (s_.tick == 0) {
     // clearance at the start
     for (const auto& k : s_.uav)
