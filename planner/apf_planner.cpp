@@ -48,7 +48,7 @@ std::string PlannerParams::validate() const {
   const struct {
     const char* name;
     double v;
-  } non_negative[] = {{"terrain_lookahead_s", terrain_lookahead_s}};
+  } non_negative[] = {{"terrain_lookahead_s", terrain_lookahead_s}, {"closing_margin_s", closing_margin_s}};
   for (const auto& f : non_negative)
     if (!std::isfinite(f.v) || f.v < 0) return std::string(f.name) + ": must be a finite number >= 0";
   if (horizon_s / sample_dt_s > kMaxSamples + 0.5)
@@ -102,15 +102,23 @@ double ApfPlanner::repulsion(const PlanContext& ctx, int i, const Prediction& ca
                              const Eigen::Vector3d& end_vel) const {
   const double ri = ctx.airframes[i].collision_radius_m;
   double c = 0.0;
-  // teammates it must avoid: closest approach of the two primitives, segment by segment
+  // teammates it must avoid: closest approach of the two primitives, segment by segment. The
+  // barrier widens with their relative speed: a teammate closing fast is given room early,
+  // one flying alongside (formation flight) only the fixed margin.
+  const KinState& si = ctx.states[i];
+  const Eigen::Vector3d vi = si.speed_mps * heading_vector(si.pitch_rad, si.yaw_rad);
   for (int j : neighbours_) {
     const Prediction& pj = ctx.predictions[j];
+    const KinState& sj = ctx.states[j];
+    const double closing =
+        (vi - sj.speed_mps * heading_vector(sj.pitch_rad, sj.yaw_rad)).norm();
     const int n = std::min(cand.n, pj.n);
     double dmin = (cand.pos_m[0] - pj.pos_m[0]).norm();
     for (int k = 1; k <= n; ++k)
       dmin = std::min(dmin, closest_approach(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
                                              pj.pos_m[k]));
-    c += barrier(dmin, ri + ctx.airframes[j].collision_radius_m, p_.separation_margin_m);
+    c += barrier(dmin, ri + ctx.airframes[j].collision_radius_m,
+                 p_.separation_margin_m + p_.closing_margin_s * closing);
   }
   // static obstacles
   for (int o : obstacles_) {

@@ -221,7 +221,10 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   bool all_in = true;
   for (std::size_t i = 1; i < n; ++i) {
     targets[i] = slot_target(ms.frame, lead.pos_m, lead.speed_mps, f.slots_body_m[i - 1], 0.0);
-    all_in = all_in && (uavs[i].pos_m - targets[i].pos_m).norm() <= m.assembly_tolerance_m;
+    // in its slot and moving with it: a wingman passing through at speed has not assembled
+    const Eigen::Vector3d v = uavs[i].speed_mps * heading_vector(uavs[i].pitch_rad, uavs[i].yaw_rad);
+    all_in = all_in && (uavs[i].pos_m - targets[i].pos_m).norm() <= m.assembly_tolerance_m &&
+             (v - targets[i].vel_mps).norm() <= m.assembly_speed_tolerance_mps;
   }
   if (!ms.assembled && all_in) {
     ms.assembled = true;

@@ -48,7 +48,8 @@ struct Mission {
   std::vector<Eigen::Vector3d> waypoints_m;  // the lead plane's route
   double waypoint_radius_m = 300.0;          // capture radius of a waypoint
   double cruise_speed_mps = 160.0;           // the leader's speed, and the speed to target areas
-  double assembly_tolerance_m = 20.0;        // a wingman within this of its slot is "in formation"
+  double assembly_tolerance_m = 20.0;        // a wingman within this of its slot ...
+  double assembly_speed_tolerance_mps = 10.0;  // ... moving with it (velocity) is "in formation"
   double arrival_radius_m = 300.0;           // within this of its target area a UAV has arrived
   double loiter_radius_m = 600.0;            // orbit radius over a target area
   std::vector<MissionEvent> events;          // fire in order, each once

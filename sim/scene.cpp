@@ -41,6 +41,13 @@ class Reader {
     throw InputError(file_.string() + ": " + (path.empty() ? "" : path + ": ") + msg);
   }
 
+  // a model-side validate() result, "<field>: <what is valid>", reported at path.field
+  void fail_on(const std::string& path, const std::string& err) const {
+    if (err.empty()) return;
+    const auto colon = err.find(':');
+    fail(join(path, err.substr(0, colon)), err.substr(colon + 2));
+  }
+
   // unknown keys are errors: they are usually typos
   void keys(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
     if (!j.is_object()) fail(path.empty() ? "(top level)" : path, "must be an object, got " + kind(j));
@@ -185,18 +192,14 @@ void read_airframe(const Reader& r, const json& j, const std::string& path, Airf
       r.num(j, path, "yaw_rate_max_rps", a.yaw_rate_max_rps, 0, 2 * std::numbers::pi, true);
   a.pitch_limit_rad = r.num(j, path, "pitch_limit_rad", a.pitch_limit_rad, 0, 1.5707, true);
   // cross-field rules (speed_min <= speed_init <= speed_max)
-  const std::string err = a.validate();
-  if (!err.empty()) {
-    const auto colon = err.find(':');
-    r.fail(Reader::join(path, err.substr(0, colon)), err.substr(colon + 2));
-  }
+  r.fail_on(path, a.validate());
 }
 
 void read_planner(const Reader& r, const json& j, const std::string& path, PlannerParams& p) {
   r.keys(j, path,
          {"horizon_s", "sample_dt_s", "terrain_lookahead_s", "slot_gain_per_s", "max_correction_mps",
           "slot_integral_gain_per_s2", "slot_integral_zone_m", "slot_integral_max_mps",
-          "separation_margin_m", "obstacle_margin_m", "terrain_clearance_m", "repulsion_weight",
+          "separation_margin_m", "closing_margin_s", "obstacle_margin_m", "terrain_clearance_m", "repulsion_weight",
           "collision_weight", "loiter_gain", "climb_gain_per_s"});
   const double big = 1e9;
   p.horizon_s = r.num(j, path, "horizon_s", p.horizon_s, 0, 60, true);
@@ -205,6 +208,7 @@ void read_planner(const Reader& r, const json& j, const std::string& path, Plann
   p.slot_gain_per_s = r.num(j, path, "slot_gain_per_s", p.slot_gain_per_s, 0, 100, true);
   p.max_correction_mps = r.num(j, path, "max_correction_mps", p.max_correction_mps, 0, big, true);
   p.separation_margin_m = r.num(j, path, "separation_margin_m", p.separation_margin_m, 0, big, true);
+  p.closing_margin_s = r.num(j, path, "closing_margin_s", p.closing_margin_s, 0, 60);
   p.obstacle_margin_m = r.num(j, path, "obstacle_margin_m", p.obstacle_margin_m, 0, big, true);
   p.terrain_clearance_m = r.num(j, path, "terrain_clearance_m", p.terrain_clearance_m, 0, big, true);
   p.repulsion_weight = r.num(j, path, "repulsion_weight", p.repulsion_weight, 0, big, true);
@@ -215,11 +219,7 @@ void read_planner(const Reader& r, const json& j, const std::string& path, Plann
   p.slot_integral_max_mps = r.num(j, path, "slot_integral_max_mps", p.slot_integral_max_mps, 0, big, true);
   p.loiter_gain = r.num(j, path, "loiter_gain", p.loiter_gain, 0, 100, true);
   p.climb_gain_per_s = r.num(j, path, "climb_gain_per_s", p.climb_gain_per_s, 0, 100, true);
-  const std::string err = p.validate();
-  if (!err.empty()) {
-    const auto colon = err.find(':');
-    r.fail(Reader::join(path, err.substr(0, colon)), err.substr(colon + 2));
-  }
+  r.fail_on(path, p.validate());
 }
 
 FormationDef read_formation(const Reader& r, const json& j, const std::string& path,
@@ -387,7 +387,7 @@ SweepSpec read_sweep(const Reader& r, const json& j, const std::string& path) {
 void read_mission(const Reader& r, const json& j, const std::string& path, Scene& s) {
   r.keys(j, path,
          {"formation", "waypoints_m", "waypoint_radius_m", "cruise_speed_mps",
-          "assembly_tolerance_m", "arrival_radius_m", "loiter_radius_m", "events",
+          "assembly_tolerance_m", "assembly_speed_tolerance_mps", "arrival_radius_m", "loiter_radius_m", "events",
           "turn_speed_margin_mps", "turn_rate_fraction", "turn_accel_fraction"});
   Mission& m = s.mission;
   const int n_wing = static_cast<int>(s.uavs.size()) - 1;
@@ -407,6 +407,8 @@ void read_mission(const Reader& r, const json& j, const std::string& path, Scene
   m.waypoint_radius_m = r.num(j, path, "waypoint_radius_m", m.waypoint_radius_m, 0, 1e6, true);
   m.cruise_speed_mps = r.num(j, path, "cruise_speed_mps", m.cruise_speed_mps, 0, 1e7, true);
   m.assembly_tolerance_m = r.num(j, path, "assembly_tolerance_m", m.assembly_tolerance_m, 0, 1e6, true);
+  m.assembly_speed_tolerance_mps =
+      r.num(j, path, "assembly_speed_tolerance_mps", m.assembly_speed_tolerance_mps, 0, 1e6, true);
   m.arrival_radius_m = r.num(j, path, "arrival_radius_m", m.arrival_radius_m, 0, 1e7, true);
   m.loiter_radius_m = r.num(j, path, "loiter_radius_m", m.loiter_radius_m, 0, 1e7, true);
   m.turn_speed_margin_mps = r.num(j, path, "turn_speed_margin_mps", m.turn_speed_margin_mps, 0, 1e6);
