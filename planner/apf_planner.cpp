@@ -61,6 +61,7 @@ std::string PlannerParams::validate() const {
 
 ApfPlanner::ApfPlanner(const PlannerParams& p) : p_(p) {
   neighbours_.reserve(256);
+  neighbour_margin_.reserve(256);
   obstacles_.reserve(64);
 }
 
@@ -102,23 +103,16 @@ double ApfPlanner::repulsion(const PlanContext& ctx, int i, const Prediction& ca
                              const Eigen::Vector3d& end_vel) const {
   const double ri = ctx.airframes[i].collision_radius_m;
   double c = 0.0;
-  // teammates it must avoid: closest approach of the two primitives, segment by segment. The
-  // barrier widens with their relative speed: a teammate closing fast is given room early,
-  // one flying alongside (formation flight) only the fixed margin.
-  const KinState& si = ctx.states[i];
-  const Eigen::Vector3d vi = si.speed_mps * heading_vector(si.pitch_rad, si.yaw_rad);
-  for (int j : neighbours_) {
+  // teammates it must avoid: closest approach of the two primitives, segment by segment
+  for (std::size_t nb = 0; nb < neighbours_.size(); ++nb) {
+    const int j = neighbours_[nb];
     const Prediction& pj = ctx.predictions[j];
-    const KinState& sj = ctx.states[j];
-    const double closing =
-        (vi - sj.speed_mps * heading_vector(sj.pitch_rad, sj.yaw_rad)).norm();
     const int n = std::min(cand.n, pj.n);
     double dmin = (cand.pos_m[0] - pj.pos_m[0]).norm();
     for (int k = 1; k <= n; ++k)
       dmin = std::min(dmin, closest_approach(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
                                              pj.pos_m[k]));
-    c += barrier(dmin, ri + ctx.airframes[j].collision_radius_m,
-                 p_.separation_margin_m + p_.closing_margin_s * closing);
+    c += barrier(dmin, ri + ctx.airframes[j].collision_radius_m, neighbour_margin_[nb]);
   }
   // static obstacles
   for (int o : obstacles_) {
@@ -154,16 +148,27 @@ Decision ApfPlanner::plan(const PlanContext& ctx, int i, const Target& tg, doubl
   const double dt = ctx.dt_s;
   const Eigen::Vector3d goal = tg.pos_m + tg.vel_mps * (ctx.t_s + dt - target_time_s);
 
-  // what it must avoid near its reach over the horizon: one broadphase query each
-  const double reach = p_.horizon_s * (a.speed_max_mps + ctx.max_speed_mps) +
-                       a.collision_radius_m + ctx.max_radius_m +
-                       std::max(p_.separation_margin_m, p_.obstacle_margin_m);
+  // what it must avoid near its reach over the horizon (barrier margins included): one
+  // broadphase query each
+  const double closing_max = a.speed_max_mps + ctx.max_speed_mps;
+  const double reach = p_.horizon_s * closing_max + a.collision_radius_m + ctx.max_radius_m +
+                       std::max(p_.separation_margin_m + p_.closing_margin_s * closing_max,
+                                p_.obstacle_margin_m);
   const Eigen::Vector3d lo = s.pos_m.array() - reach, hi = s.pos_m.array() + reach;
   neighbours_.clear();
   if (ctx.avoidance != Avoidance::kNone && ctx.world) {
     ctx.world->uavs_in_box(lo, hi, neighbours_);
     std::erase_if(neighbours_, [&](int j) { return !must_avoid(ctx.avoidance, *ctx.priority, i, j); });
     std::sort(neighbours_.begin(), neighbours_.end());  // fixed summation order
+  }
+  // The teammate barrier widens with the pair's relative speed: a teammate closing fast is
+  // given room early, one flying alongside (formation flight) only the fixed margin.
+  neighbour_margin_.clear();
+  const Eigen::Vector3d v_now = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
+  for (int j : neighbours_) {
+    const KinState& sj = ctx.states[j];
+    const double closing = (v_now - sj.speed_mps * heading_vector(sj.pitch_rad, sj.yaw_rad)).norm();
+    neighbour_margin_.push_back(p_.separation_margin_m + p_.closing_margin_s * closing);
   }
   obstacles_.clear();
   if (ctx.world && !ctx.obstacles.empty()) {

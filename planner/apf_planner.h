@@ -123,7 +123,8 @@ class ApfPlanner {
   double barrier(double d, double d_contact, double margin) const;
 
   PlannerParams p_;
-  std::vector<int> neighbours_;  // scratch, reserved once
+  std::vector<int> neighbours_;         // scratch, reserved once
+  std::vector<double> neighbour_margin_;  // barrier margin of each neighbour this tick
   std::vector<int> obstacles_;
 };
 
