@@ -9,12 +9,12 @@ namespace uavsim {
 // Airframe limits. Defaults are the paper's Table 1; every field can be overridden per scene and
 // per UAV. All values must be finite; `validate()` names the first one that is not acceptable.
 struct Airframe {
-  double collision_radius_m = 50.0;    // R_o: a separation below r_i + r_j is a collision
-  double speed_init_mps = 100.0;       // initial v_l
-  double speed_min_mps = 100.0;        // v_l lower bound (> 0, assumption 3 of section 3.2)
-  double speed_max_mps = 300.0;        // v_l upper bound
-  double accel_up_mps2 = 10.0;         // a_l when f_l > 0
-  double accel_down_mps2 = 40.0;       // |a_l| when f_l < 0
+  double collision_radius_m = 50.0;  // R_o: a separation below r_i + r_j is a collision
+  double speed_init_mps = 100.0;     // initial v_l
+  double speed_min_mps = 100.0;      // v_l lower bound (> 0, assumption 3 of section 3.2)
+  double speed_max_mps = 300.0;      // v_l upper bound
+  double accel_up_mps2 = 10.0;       // a_l when f_l > 0
+  double accel_down_mps2 = 40.0;     // |a_l| when f_l < 0
   double pitch_rate_max_rps = std::numbers::pi / 6;  // a_theta: |v_theta| for f_theta = +-1
   double yaw_rate_max_rps = std::numbers::pi / 6;    // a_psi: |v_psi| for f_psi = +-1
   // the paper allows -pi/2..pi/2; a real airframe climbs and dives less steeply. Not in Table 1,

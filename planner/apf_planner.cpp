@@ -11,9 +11,12 @@ namespace uavsim {
 const char* model_name(ModelKind m) { return m == ModelKind::kPaper ? "paper" : "pointmass"; }
 
 bool parse_model(const std::string& s, ModelKind* out) {
-  if (s == "paper") *out = ModelKind::kPaper;
-  else if (s == "pointmass") *out = ModelKind::kPointMass;
-  else return false;
+  if (s == "paper")
+    *out = ModelKind::kPaper;
+  else if (s == "pointmass")
+    *out = ModelKind::kPointMass;
+  else
+    return false;
   return true;
 }
 
@@ -44,15 +47,19 @@ std::string PlannerParams::validate() const {
                   {"loiter_gain", loiter_gain},
                   {"climb_gain_per_s", climb_gain_per_s}};
   for (const auto& f : positive)
-    if (!std::isfinite(f.v) || f.v <= 0) return std::string(f.name) + ": must be a finite number > 0";
+    if (!std::isfinite(f.v) || f.v <= 0)
+      return std::string(f.name) + ": must be a finite number > 0";
   const struct {
     const char* name;
     double v;
-  } non_negative[] = {{"terrain_lookahead_s", terrain_lookahead_s}, {"closing_margin_s", closing_margin_s}};
+  } non_negative[] = {{"terrain_lookahead_s", terrain_lookahead_s},
+                      {"closing_margin_s", closing_margin_s}};
   for (const auto& f : non_negative)
-    if (!std::isfinite(f.v) || f.v < 0) return std::string(f.name) + ": must be a finite number >= 0";
+    if (!std::isfinite(f.v) || f.v < 0)
+      return std::string(f.name) + ": must be a finite number >= 0";
   if (horizon_s / sample_dt_s > kMaxSamples + 0.5)
-    return "horizon_s: at most " + std::to_string(kMaxSamples) + " samples (horizon_s / sample_dt_s)";
+    return "horizon_s: at most " + std::to_string(kMaxSamples) +
+           " samples (horizon_s / sample_dt_s)";
   if (horizon_s < sample_dt_s) return "horizon_s: must be >= sample_dt_s";
   if (terrain_lookahead_s / sample_dt_s > 4 * kMaxSamples)
     return "terrain_lookahead_s: at most " + std::to_string(4 * kMaxSamples) + " samples";
@@ -66,12 +73,13 @@ ApfPlanner::ApfPlanner(const PlannerParams& p) : p_(p) {
 }
 
 Eigen::Vector3d ApfPlanner::desired_velocity(const Target& tg, const Eigen::Vector3d& goal,
-                                             const Eigen::Vector3d& p, const PlannerMemory& mem) const {
+                                             const Eigen::Vector3d& p,
+                                             const PlannerMemory& mem) const {
   switch (tg.kind) {
     case Target::Kind::kSlot: {
       // PI attraction to the moving slot, with its velocity fed forward (speed matching)
-      Eigen::Vector3d corr =
-          p_.slot_gain_per_s * (goal - p) + p_.slot_integral_gain_per_s2 * mem.slot_error_integral_ms;
+      Eigen::Vector3d corr = p_.slot_gain_per_s * (goal - p) +
+                             p_.slot_integral_gain_per_s2 * mem.slot_error_integral_ms;
       const double n = corr.norm();
       if (n > p_.max_correction_mps) corr *= p_.max_correction_mps / n;
       return tg.vel_mps + corr;
@@ -85,7 +93,8 @@ Eigen::Vector3d ApfPlanner::desired_velocity(const Target& tg, const Eigen::Vect
       return tg.speed_mps * d / n;
     }
     case Target::Kind::kLoiter:
-      return orbit_velocity(goal, tg.radius_m, tg.speed_mps, p, p_.loiter_gain, p_.climb_gain_per_s);
+      return orbit_velocity(goal, tg.radius_m, tg.speed_mps, p, p_.loiter_gain,
+                            p_.climb_gain_per_s);
   }
   return Eigen::Vector3d::Zero();
 }
@@ -110,8 +119,8 @@ double ApfPlanner::repulsion(const PlanContext& ctx, int i, const Prediction& ca
     const int n = std::min(cand.n, pj.n);
     double dmin = (cand.pos_m[0] - pj.pos_m[0]).norm();
     for (int k = 1; k <= n; ++k)
-      dmin = std::min(dmin, closest_approach(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
-                                             pj.pos_m[k]));
+      dmin = std::min(
+          dmin, closest_approach(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1], pj.pos_m[k]));
     c += barrier(dmin, ri + ctx.airframes[j].collision_radius_m, neighbour_margin_[nb]);
   }
   // static obstacles
@@ -129,8 +138,9 @@ double ApfPlanner::repulsion(const PlanContext& ctx, int i, const Prediction& ca
     const int extra = p_.terrain_samples();
     for (int k = 1; k <= cand.n + extra; ++k) {
       const Eigen::Vector3d q =
-          k <= cand.n ? cand.pos_m[k]
-                      : Eigen::Vector3d(cand.pos_m[cand.n] + end_vel * ((k - cand.n) * p_.sample_dt_s));
+          k <= cand.n
+              ? cand.pos_m[k]
+              : Eigen::Vector3d(cand.pos_m[cand.n] + end_vel * ((k - cand.n) * p_.sample_dt_s));
       if (q.z() > ceiling) continue;
       const double h = ctx.world->terrain_height_below(q, std::numeric_limits<double>::infinity());
       if (std::isfinite(h)) agl_min = std::min(agl_min, q.z() - h);  // else no terrain there
@@ -151,14 +161,15 @@ Decision ApfPlanner::plan(const PlanContext& ctx, int i, const Target& tg, doubl
   // what it must avoid near its reach over the horizon (barrier margins included): one
   // broadphase query each
   const double closing_max = a.speed_max_mps + ctx.max_speed_mps;
-  const double reach = p_.horizon_s * closing_max + a.collision_radius_m + ctx.max_radius_m +
-                       std::max(p_.separation_margin_m + p_.closing_margin_s * closing_max,
-                                p_.obstacle_margin_m);
+  const double reach =
+      p_.horizon_s * closing_max + a.collision_radius_m + ctx.max_radius_m +
+      std::max(p_.separation_margin_m + p_.closing_margin_s * closing_max, p_.obstacle_margin_m);
   const Eigen::Vector3d lo = s.pos_m.array() - reach, hi = s.pos_m.array() + reach;
   neighbours_.clear();
   if (ctx.avoidance != Avoidance::kNone && ctx.world) {
     ctx.world->uavs_in_box(lo, hi, neighbours_);
-    std::erase_if(neighbours_, [&](int j) { return !must_avoid(ctx.avoidance, *ctx.priority, i, j); });
+    std::erase_if(neighbours_,
+                  [&](int j) { return !must_avoid(ctx.avoidance, *ctx.priority, i, j); });
     std::sort(neighbours_.begin(), neighbours_.end());  // fixed summation order
   }
   // The teammate barrier widens with the pair's relative speed: a teammate closing fast is

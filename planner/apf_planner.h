@@ -41,22 +41,22 @@ bool parse_model(const std::string& s, ModelKind* out);
 // Planner tuning. All distances in metres, times in seconds. Defaults are what the shipped
 // scenes use; every field can be overridden in a scene's "planner" block.
 struct PlannerParams {
-  double horizon_s = 3.0;              // how long each primitive is held in the prediction
-  double sample_dt_s = 0.5;            // spacing of predicted samples (closest approach between)
-  double terrain_lookahead_s = 8.0;    // terrain is also checked this far ahead, flying straight
-  double slot_gain_per_s = 0.6;        // K: attraction of a wingman to its slot
-  double max_correction_mps = 200.0;   // cap on K * error
+  double horizon_s = 3.0;             // how long each primitive is held in the prediction
+  double sample_dt_s = 0.5;           // spacing of predicted samples (closest approach between)
+  double terrain_lookahead_s = 8.0;   // terrain is also checked this far ahead, flying straight
+  double slot_gain_per_s = 0.6;       // K: attraction of a wingman to its slot
+  double max_correction_mps = 200.0;  // cap on K * error
   double slot_integral_gain_per_s2 = 0.15;  // Ki: integral attraction to the slot
-  double slot_integral_zone_m = 50.0;  // the integral runs only this close to the slot
-  double slot_integral_max_mps = 30.0; // cap on Ki * integral
-  double separation_margin_m = 50.0;   // teammate repulsion acts within r_i + r_j + margin ...
-  double closing_margin_s = 0.5;       // ... plus this many seconds of their relative speed
+  double slot_integral_zone_m = 50.0;       // the integral runs only this close to the slot
+  double slot_integral_max_mps = 30.0;      // cap on Ki * integral
+  double separation_margin_m = 50.0;        // teammate repulsion acts within r_i + r_j + margin ...
+  double closing_margin_s = 0.5;            // ... plus this many seconds of their relative speed
   double obstacle_margin_m = 100.0;    // obstacle repulsion acts within r_i + margin of a surface
   double terrain_clearance_m = 200.0;  // terrain repulsion acts below this height above ground
   double repulsion_weight = 4.0;
   double collision_weight = 1000.0;
-  double loiter_gain = 2.0;            // radial attraction onto an orbit
-  double climb_gain_per_s = 0.3;       // vertical attraction onto an orbit's altitude
+  double loiter_gain = 2.0;       // radial attraction onto an orbit
+  double climb_gain_per_s = 0.3;  // vertical attraction onto an orbit's altitude
 
   static constexpr int kMaxSamples = 48;
   int samples() const;          // primitive samples after t (horizon_s / sample_dt_s)
@@ -78,7 +78,7 @@ struct PlannerMemory {
 
 // What the planner chose for one UAV.
 struct Decision {
-  Trend f;                                       // paper model
+  Trend f;                                                // paper model
   Eigen::Vector3d vel_cmd_mps = Eigen::Vector3d::Zero();  // point-mass model
   double cost = 0.0;
 };
@@ -89,14 +89,14 @@ struct PlanContext {
   Avoidance avoidance = Avoidance::kPriority;
   const Priority* priority = nullptr;
   std::span<const Airframe> airframes;
-  std::span<const KinState> states;        // current states (time t)
-  std::span<const Prediction> predictions; // teammates' primitives (committed ones first)
+  std::span<const KinState> states;         // current states (time t)
+  std::span<const Prediction> predictions;  // teammates' primitives (committed ones first)
   std::span<const Obstacle> obstacles;
   const WorldQuery* world = nullptr;
   double t_s = 0.0;
   double dt_s = 0.1;
-  double max_speed_mps = 300.0;     // the fastest airframe in the scene (sizes neighbour queries)
-  double max_radius_m = 50.0;       // the largest collision radius in the scene
+  double max_speed_mps = 300.0;  // the fastest airframe in the scene (sizes neighbour queries)
+  double max_radius_m = 50.0;    // the largest collision radius in the scene
 };
 
 class ApfPlanner {
@@ -123,7 +123,7 @@ class ApfPlanner {
   double barrier(double d, double d_contact, double margin) const;
 
   PlannerParams p_;
-  std::vector<int> neighbours_;         // scratch, reserved once
+  std::vector<int> neighbours_;           // scratch, reserved once
   std::vector<double> neighbour_margin_;  // barrier margin of each neighbour this tick
   std::vector<int> obstacles_;
 };

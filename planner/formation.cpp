@@ -11,9 +11,9 @@ Eigen::Matrix3d body_to_world(double pitch_rad, double yaw_rad) {
   const double ct = std::cos(pitch_rad), st = std::sin(pitch_rad);
   const double cp = std::cos(yaw_rad), sp = std::sin(yaw_rad);
   Eigen::Matrix3d r;
-  r.col(0) << ct * cp, ct * sp, st;     // forward (eq. 6 heading)
-  r.col(1) << sp, -cp, 0.0;             // right, horizontal
-  r.col(2) << -st * cp, -st * sp, ct;   // up
+  r.col(0) << ct * cp, ct * sp, st;    // forward (eq. 6 heading)
+  r.col(1) << sp, -cp, 0.0;            // right, horizontal
+  r.col(2) << -st * cp, -st * sp, ct;  // up
   return r;
 }
 
@@ -29,13 +29,14 @@ Eigen::Vector3d slot_velocity(const KinState& leader, const Eigen::Vector3d& slo
   const Eigen::Vector3d dfwd(-st * cp * wt - ct * sp * wp, -st * sp * wt + ct * cp * wp, ct * wt);
   const Eigen::Vector3d dright(cp * wp, sp * wp, 0.0);
   const Eigen::Vector3d dup(-ct * cp * wt + st * sp * wp, -ct * sp * wt - st * cp * wp, -st * wt);
-  const Eigen::Vector3d lead_v = leader.speed_mps * heading_vector(leader.pitch_rad, leader.yaw_rad);
+  const Eigen::Vector3d lead_v =
+      leader.speed_mps * heading_vector(leader.pitch_rad, leader.yaw_rad);
   return lead_v + dfwd * slot_body_m.x() + dright * slot_body_m.y() + dup * slot_body_m.z();
 }
 
 const std::vector<std::string>& formation_shape_names() {
-  static const std::vector<std::string> kNames = {"v",      "wedge", "line_abreast", "echelon_left",
-                                                  "echelon_right", "column", "diamond"};
+  static const std::vector<std::string> kNames = {
+      "v", "wedge", "line_abreast", "echelon_left", "echelon_right", "column", "diamond"};
   return kNames;
 }
 
@@ -46,7 +47,7 @@ std::string make_slots(const std::string& shape, int n, double spacing_m, double
   const double a = angle_deg * std::numbers::pi / 180.0;
   const double back = std::cos(a), side = std::sin(a);
   for (int k = 0; k < n; ++k) {
-    const int rank = k / 2 + 1;                 // alternating shapes: 1, 1, 2, 2, ...
+    const int rank = k / 2 + 1;                   // alternating shapes: 1, 1, 2, 2, ...
     const double lr = (k % 2 == 0) ? 1.0 : -1.0;  // first to the right, then left
     Eigen::Vector3d s;
     if (shape == "v" || shape == "wedge") {
@@ -59,8 +60,8 @@ std::string make_slots(const std::string& shape, int n, double spacing_m, double
     } else if (shape == "column") {
       s << -(k + 1) * spacing_m, 0.0, 0.0;
     } else if (shape == "diamond") {
-      if (n > 3) return "a diamond holds the leader and at most 3 wingmen (got " +
-                        std::to_string(n) + ")";
+      if (n > 3)
+        return "a diamond holds the leader and at most 3 wingmen (got " + std::to_string(n) + ")";
       const double d = spacing_m * std::sqrt(0.5);
       if (k == 0) s << -d, d, 0.0;
       if (k == 1) s << -d, -d, 0.0;
@@ -118,7 +119,8 @@ double max_formation_turn_rate(const std::vector<Eigen::Vector3d>& slots, double
   double w = cap;
   for (const auto& s : slots) {
     const double lateral = pitch_axis ? s.z() : s.y();
-    for (double sign : {1.0, -1.0}) w = std::min(w, slot_rate_limit(s.x(), sign * lateral, v, lo, hi, cap));
+    for (double sign : {1.0, -1.0})
+      w = std::min(w, slot_rate_limit(s.x(), sign * lateral, v, lo, hi, cap));
   }
   return w;
 }

@@ -16,8 +16,8 @@ double closest_approach(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
 struct Obstacle {
   enum class Type { kSphere, kBox, kCylinder };
   Type type = Type::kSphere;
-  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  // cylinder: only x, y are used
-  double radius_m = 0.0;                               // sphere, cylinder
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();        // cylinder: only x, y are used
+  double radius_m = 0.0;                                     // sphere, cylinder
   Eigen::Vector3d half_extents_m = Eigen::Vector3d::Zero();  // box
   double z_min_m = 0.0, z_max_m = 0.0;                       // cylinder
 

@@ -36,12 +36,14 @@ FormationLimits FormationLimits::from(const Mission& m, std::span<const Airframe
   }
   for (std::size_t i = 0; i < af.size(); ++i) {
     const Airframe& a = af[i];
-    l.rate_cap_rps = std::min(l.rate_cap_rps, m.turn_rate_fraction * std::min(a.yaw_rate_max_rps, a.pitch_rate_max_rps));
+    l.rate_cap_rps = std::min(
+        l.rate_cap_rps, m.turn_rate_fraction * std::min(a.yaw_rate_max_rps, a.pitch_rate_max_rps));
     l.pitch_max_rad = std::min(l.pitch_max_rad, 0.5 * a.pitch_limit_rad);
     if (i == 0) continue;
     l.speed_lo_mps = std::max(l.speed_lo_mps, a.speed_min_mps + m.turn_speed_margin_mps);
     l.speed_hi_mps = std::min(l.speed_hi_mps, a.speed_max_mps - m.turn_speed_margin_mps);
-    l.accel_mps2 = std::min(l.accel_mps2, m.turn_accel_fraction * std::min(a.accel_up_mps2, a.accel_down_mps2));
+    l.accel_mps2 = std::min(l.accel_mps2,
+                            m.turn_accel_fraction * std::min(a.accel_up_mps2, a.accel_down_mps2));
   }
   return l;
 }
@@ -133,31 +135,37 @@ void turn_frame(const Mission& m, const FormationLimits& lim, const KinState& le
   // the frame integrates the rates it chose a tick ago
   if (ms.frame_updates++ > 0) {
     f.yaw_rad = wrap_angle(f.yaw_rad + f.yaw_rate_rps * dt);
-    f.pitch_rad = std::clamp(f.pitch_rad + f.pitch_rate_rps * dt, -lim.pitch_max_rad, lim.pitch_max_rad);
+    f.pitch_rad =
+        std::clamp(f.pitch_rad + f.pitch_rate_rps * dt, -lim.pitch_max_rad, lim.pitch_max_rad);
   }
   // where the leader should head: its waypoint, or an orbit of the last one
   Eigen::Vector3d dir;
   if (ms.waypoint < static_cast<int>(m.waypoints_m.size())) {
     dir = m.waypoints_m[ms.waypoint] - lead.pos_m;
   } else {
-    dir = orbit_velocity(m.waypoints_m.back(), m.loiter_radius_m, m.cruise_speed_mps, lead.pos_m, 2.0, 0.3);
+    dir = orbit_velocity(m.waypoints_m.back(), m.loiter_radius_m, m.cruise_speed_mps, lead.pos_m,
+                         2.0, 0.3);
   }
   double yaw_goal = std::atan2(dir.y(), dir.x());
-  double pitch_goal = std::clamp(std::atan2(dir.z(), std::hypot(dir.x(), dir.y())), -lim.pitch_max_rad,
-                                 lim.pitch_max_rad);
+  double pitch_goal = std::clamp(std::atan2(dir.z(), std::hypot(dir.x(), dir.y())),
+                                 -lim.pitch_max_rad, lim.pitch_max_rad);
   // a leader pushed off the frame (terrain, obstacles) takes the frame with it
   if (std::abs(wrap_angle(lead.yaw_rad - f.yaw_rad)) > 0.15) yaw_goal = lead.yaw_rad;
   if (std::abs(lead.pitch_rad - f.pitch_rad) > 0.1) pitch_goal = lead.pitch_rad;
 
   const auto& slots = m.formations[ms.formation].slots_body_m;
   const double v = lead.speed_mps;
-  const double cap_y = max_formation_turn_rate(slots, v, lim.speed_lo_mps, lim.speed_hi_mps, lim.rate_cap_rps, false);
-  const double cap_p = max_formation_turn_rate(slots, v, lim.speed_lo_mps, lim.speed_hi_mps, lim.rate_cap_rps, true);
+  const double cap_y = max_formation_turn_rate(slots, v, lim.speed_lo_mps, lim.speed_hi_mps,
+                                               lim.rate_cap_rps, false);
+  const double cap_p =
+      max_formation_turn_rate(slots, v, lim.speed_lo_mps, lim.speed_hi_mps, lim.rate_cap_rps, true);
   const double arm_y = lever_arm(slots, false), arm_p = lever_arm(slots, true);
   const double acc_y = arm_y > 1.0 ? lim.accel_mps2 / arm_y : 10.0 * lim.rate_cap_rps;
   const double acc_p = arm_p > 1.0 ? lim.accel_mps2 / arm_p : 10.0 * lim.rate_cap_rps;
-  f.yaw_rate_rps = turn_rate(wrap_angle(yaw_goal - f.yaw_rad), f.yaw_rate_rps, cap_y, std::min(acc_y, 1e3), dt);
-  f.pitch_rate_rps = turn_rate(pitch_goal - f.pitch_rad, f.pitch_rate_rps, cap_p, std::min(acc_p, 1e3), dt);
+  f.yaw_rate_rps =
+      turn_rate(wrap_angle(yaw_goal - f.yaw_rad), f.yaw_rate_rps, cap_y, std::min(acc_y, 1e3), dt);
+  f.pitch_rate_rps =
+      turn_rate(pitch_goal - f.pitch_rad, f.pitch_rate_rps, cap_p, std::min(acc_p, 1e3), dt);
 }
 
 }  // namespace
@@ -177,8 +185,8 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   // due events, in order
   while (ms.next_event < m.events.size()) {
     const MissionEvent& e = m.events[ms.next_event];
-    const bool due = (e.at_time_s && t_s >= *e.at_time_s) ||
-                     (e.at_waypoint && ms.waypoint > *e.at_waypoint);
+    const bool due =
+        (e.at_time_s && t_s >= *e.at_time_s) || (e.at_waypoint && ms.waypoint > *e.at_waypoint);
     if (!due) break;
     if (e.action == MissionEvent::Action::kDisperse) {
       ms.dispersed = true;
@@ -196,7 +204,8 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
       tg.vel_mps.setZero();
       tg.speed_mps = m.cruise_speed_mps;
       tg.radius_m = m.loiter_radius_m;
-      if (ms.phase[i] != Phase::kLoiter && (uavs[i].pos_m - tg.pos_m).norm() <= m.arrival_radius_m) {
+      if (ms.phase[i] != Phase::kLoiter &&
+          (uavs[i].pos_m - tg.pos_m).norm() <= m.arrival_radius_m) {
         ms.phase[i] = Phase::kLoiter;
         ms.arrival_time_s[i] = t_s;
       }
@@ -222,7 +231,8 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   for (std::size_t i = 1; i < n; ++i) {
     targets[i] = slot_target(ms.frame, lead.pos_m, lead.speed_mps, f.slots_body_m[i - 1], 0.0);
     // in its slot and moving with it: a wingman passing through at speed has not assembled
-    const Eigen::Vector3d v = uavs[i].speed_mps * heading_vector(uavs[i].pitch_rad, uavs[i].yaw_rad);
+    const Eigen::Vector3d v =
+        uavs[i].speed_mps * heading_vector(uavs[i].pitch_rad, uavs[i].yaw_rad);
     all_in = all_in && (uavs[i].pos_m - targets[i].pos_m).norm() <= m.assembly_tolerance_m &&
              (v - targets[i].vel_mps).norm() <= m.assembly_speed_tolerance_mps;
   }

@@ -31,7 +31,7 @@ enum class Phase : std::uint8_t { kAssemble, kFormation, kDisperse, kLoiter };
 const char* phase_name(Phase p);
 
 struct FormationDef {
-  std::string name;                          // shape name or "custom"
+  std::string name;                           // shape name or "custom"
   std::vector<Eigen::Vector3d> slots_body_m;  // slot k: wingman k+1 in scene order
 };
 
@@ -44,15 +44,15 @@ struct MissionEvent {
 
 // Immutable mission description (part of the Scene).
 struct Mission {
-  std::vector<FormationDef> formations;      // [0] is flown first; empty: every UAV disperses at t=0
-  std::vector<Eigen::Vector3d> waypoints_m;  // the lead plane's route
-  double waypoint_radius_m = 300.0;          // capture radius of a waypoint
-  double cruise_speed_mps = 160.0;           // the leader's speed, and the speed to target areas
-  double assembly_tolerance_m = 20.0;        // a wingman within this of its slot ...
+  std::vector<FormationDef> formations;  // [0] is flown first; empty: every UAV disperses at t=0
+  std::vector<Eigen::Vector3d> waypoints_m;    // the lead plane's route
+  double waypoint_radius_m = 300.0;            // capture radius of a waypoint
+  double cruise_speed_mps = 160.0;             // the leader's speed, and the speed to target areas
+  double assembly_tolerance_m = 20.0;          // a wingman within this of its slot ...
   double assembly_speed_tolerance_mps = 10.0;  // ... moving with it (velocity) is "in formation"
-  double arrival_radius_m = 300.0;           // within this of its target area a UAV has arrived
-  double loiter_radius_m = 600.0;            // orbit radius over a target area
-  std::vector<MissionEvent> events;          // fire in order, each once
+  double arrival_radius_m = 300.0;             // within this of its target area a UAV has arrived
+  double loiter_radius_m = 600.0;              // orbit radius over a target area
+  std::vector<MissionEvent> events;            // fire in order, each once
   std::vector<std::optional<Eigen::Vector3d>> targets_m;  // per UAV: its dispersal target area
   // how the formation frame may turn (see above)
   double turn_speed_margin_mps = 20.0;  // slots keep this far inside the wingmen's speed range
@@ -67,7 +67,7 @@ struct Target {
   // kVelocity: fly this velocity (the leader flying the formation frame; pos_m is its waypoint)
   enum class Kind : std::uint8_t { kVelocity, kSlot, kArea, kLoiter };
   Kind kind = Kind::kVelocity;
-  Eigen::Vector3d pos_m = Eigen::Vector3d::Zero();    // waypoint, slot (world), area or orbit centre
+  Eigen::Vector3d pos_m = Eigen::Vector3d::Zero();  // waypoint, slot (world), area or orbit centre
   Eigen::Vector3d vel_mps = Eigen::Vector3d::Zero();  // kSlot: slot velocity; kVelocity: command
   double speed_mps = 0.0;                             // desired speed (kWaypoint, kArea, kLoiter)
   double radius_m = 0.0;                              // orbit radius (kLoiter)
@@ -95,11 +95,11 @@ struct FormationFrame {
 struct MissionState {
   FormationFrame frame;
   std::int64_t frame_updates = 0;
-  int formation = 0;              // current formation (index into Mission::formations)
-  int waypoint = 0;               // the leader's next waypoint; == size() when the route is done
+  int formation = 0;  // current formation (index into Mission::formations)
+  int waypoint = 0;   // the leader's next waypoint; == size() when the route is done
   std::size_t next_event = 0;
   bool dispersed = false;
-  bool assembled = false;         // every wingman reached its current slot since the last change
+  bool assembled = false;  // every wingman reached its current slot since the last change
   std::optional<double> first_assembly_time_s;
   std::vector<Phase> phase;
   std::vector<std::optional<double>> arrival_time_s;
@@ -119,6 +119,7 @@ Target slot_target(const FormationFrame& f, const Eigen::Vector3d& leader_pos_m,
 
 // Velocity field onto a counter-clockwise orbit of `radius_m` about `centre_m` at speed_mps.
 Eigen::Vector3d orbit_velocity(const Eigen::Vector3d& centre_m, double radius_m, double speed_mps,
-                               const Eigen::Vector3d& p_m, double radial_gain, double climb_gain_per_s);
+                               const Eigen::Vector3d& p_m, double radial_gain,
+                               double climb_gain_per_s);
 
 }  // namespace uavsim

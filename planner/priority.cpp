@@ -15,10 +15,14 @@ const char* avoidance_name(Avoidance a) {
 }
 
 bool parse_avoidance(const std::string& s, Avoidance* out) {
-  if (s == "priority") *out = Avoidance::kPriority;
-  else if (s == "mutual") *out = Avoidance::kMutual;
-  else if (s == "none") *out = Avoidance::kNone;
-  else return false;
+  if (s == "priority")
+    *out = Avoidance::kPriority;
+  else if (s == "mutual")
+    *out = Avoidance::kMutual;
+  else if (s == "none")
+    *out = Avoidance::kNone;
+  else
+    return false;
   return true;
 }
 

@@ -19,16 +19,22 @@ std::string num(double v) {
 std::vector<ExpectResult> check_expectations(const Scene& s, const Metrics& m) {
   std::vector<ExpectResult> out;
   const Expectations& e = s.expect;
-  auto at_most = [&](const char* name, std::optional<int> want, long long got, std::string where = "") {
-    if (want) out.push_back({name, "<= " + std::to_string(*want), std::to_string(got), std::move(where), got <= *want});
+  auto at_most = [&](const char* name, std::optional<int> want, long long got,
+                     std::string where = "") {
+    if (want)
+      out.push_back({name, "<= " + std::to_string(*want), std::to_string(got), std::move(where),
+                     got <= *want});
   };
-  auto at_least = [&](const char* name, std::optional<double> want, double got, std::string where = "") {
+  auto at_least = [&](const char* name, std::optional<double> want, double got,
+                      std::string where = "") {
     if (want) out.push_back({name, ">= " + num(*want), num(got), std::move(where), got >= *want});
   };
-  if (!m.completed) out.push_back({"completed", "true", "false (" + m.stop_reason + ")", "", false});
+  if (!m.completed)
+    out.push_back({"completed", "true", "false (" + m.stop_reason + ")", "", false});
   std::string pair_where;
   if (m.min_separation_pair.first >= 0)
-    pair_where = "t=" + num(m.min_separation_time_s) + " s, " + s.uavs[m.min_separation_pair.first].id + "-" +
+    pair_where = "t=" + num(m.min_separation_time_s) + " s, " +
+                 s.uavs[m.min_separation_pair.first].id + "-" +
                  s.uavs[m.min_separation_pair.second].id;
   at_most("collisions", e.collisions, m.collisions, pair_where);
   at_most("terrain_collisions", e.terrain_collisions, m.terrain_collisions);
@@ -43,17 +49,21 @@ std::vector<ExpectResult> check_expectations(const Scene& s, const Metrics& m) {
   if (e.max_formation_error_rms_m)
     out.push_back({"formation_error_rms_m", "<= " + num(*e.max_formation_error_rms_m),
                    m.formation_error_samples ? num(m.formation_error_rms_m()) : "none", "",
-                   m.formation_error_samples > 0 && m.formation_error_rms_m() <= *e.max_formation_error_rms_m});
+                   m.formation_error_samples > 0 &&
+                       m.formation_error_rms_m() <= *e.max_formation_error_rms_m});
   if (e.max_formation_error_max_m)
-    out.push_back({"formation_error_max_m", "<= " + num(*e.max_formation_error_max_m),
-                   m.formation_error_samples ? num(m.formation_error_max_m) : "none", "",
-                   m.formation_error_samples > 0 && m.formation_error_max_m <= *e.max_formation_error_max_m});
+    out.push_back(
+        {"formation_error_max_m", "<= " + num(*e.max_formation_error_max_m),
+         m.formation_error_samples ? num(m.formation_error_max_m) : "none", "",
+         m.formation_error_samples > 0 && m.formation_error_max_m <= *e.max_formation_error_max_m});
   if (e.all_arrive && *e.all_arrive) {
     std::string missing;
     int arrived = 0;
     for (std::size_t i = 0; i < m.per_uav.size(); ++i) {
-      if (m.per_uav[i].arrival_time_s) ++arrived;
-      else missing += (missing.empty() ? "" : ",") + s.uavs[i].id;
+      if (m.per_uav[i].arrival_time_s)
+        ++arrived;
+      else
+        missing += (missing.empty() ? "" : ",") + s.uavs[i].id;
     }
     out.push_back({"arrivals", std::to_string(m.per_uav.size()), std::to_string(arrived),
                    missing.empty() ? "" : "never arrived: " + missing, missing.empty()});

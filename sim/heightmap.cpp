@@ -65,7 +65,8 @@ Heightmap load_heightmap_png(const std::filesystem::path& file, const Eigen::Vec
   for (std::size_t px = 0; px < static_cast<std::size_t>(w) * h; ++px) {
     if (channel(px, 0) != channel(px, 1) || channel(px, 0) != channel(px, 2))
       throw std::runtime_error(file.string() + ": pixel (" + std::to_string(px % w) + ", " +
-                               std::to_string(px / w) + ") is coloured; a heightmap must be grayscale");
+                               std::to_string(px / w) +
+                               ") is coloured; a heightmap must be grayscale");
   }
   Heightmap hm;
   hm.nx = static_cast<int>(w);

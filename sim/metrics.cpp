@@ -7,7 +7,8 @@
 namespace uavsim {
 
 double Metrics::formation_error_rms_m() const {
-  return formation_error_samples ? std::sqrt(formation_error_sq_sum / formation_error_samples) : 0.0;
+  return formation_error_samples ? std::sqrt(formation_error_sq_sum / formation_error_samples)
+                                 : 0.0;
 }
 
 bool Metrics::all_arrived() const {
@@ -17,9 +18,13 @@ bool Metrics::all_arrived() const {
 }
 
 namespace {
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 template <class T>
-nlohmann::json opt(const std::optional<T>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+nlohmann::json opt(const std::optional<T>& v) {
+  return v ? nlohmann::json(*v) : nlohmann::json();
+}
 }  // namespace
 
 nlohmann::json Metrics::to_json(const Scene& scene) const {

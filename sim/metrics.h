@@ -1,9 +1,9 @@
 // sim/metrics.h: what a run measured (written as DIR/metrics.json).
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <cstdint>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
@@ -16,7 +16,7 @@ struct Scene;
 struct UavMetrics {
   double path_length_m = 0.0;
   std::optional<double> arrival_time_s;
-  double max_yaw_rate_rps = 0.0;    // largest |yaw rate| commanded (effective, point-mass)
+  double max_yaw_rate_rps = 0.0;  // largest |yaw rate| commanded (effective, point-mass)
   double max_pitch_rate_rps = 0.0;
   double max_speed_mps = 0.0;
   double min_speed_mps = std::numeric_limits<double>::infinity();
@@ -24,11 +24,11 @@ struct UavMetrics {
 };
 
 struct Metrics {
-  std::int64_t ticks = 0;      // ticks simulated
+  std::int64_t ticks = 0;  // ticks simulated
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
-  bool completed = false;      // false: interrupted or stopped by a numerical fault
-  std::string stop_reason;     // why it ended early (empty when completed)
+  bool completed = false;   // false: interrupted or stopped by a numerical fault
+  std::string stop_reason;  // why it ended early (empty when completed)
 
   // continuous-time separation over every pair within the scene's separation_watch_m
   double min_separation_m = std::numeric_limits<double>::infinity();

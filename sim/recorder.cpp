@@ -183,7 +183,9 @@ nlohmann::json run_scene_json(const Scene& scene) {
     uavs.push_back({{"id", u.id},
                     {"index", i},
                     {"priority_rank", scene.priority.rank[i]},
-                    {"role", i == 0 && scene.mission.has_formation() ? "leader" : (scene.mission.has_formation() ? "wingman" : "independent")},
+                    {"role", i == 0 && scene.mission.has_formation()
+                                 ? "leader"
+                                 : (scene.mission.has_formation() ? "wingman" : "independent")},
                     {"color", to_hex(uav_color(i))},
                     {"collision_radius_m", a.collision_radius_m},
                     {"speed_min_mps", a.speed_min_mps},
@@ -224,7 +226,9 @@ nlohmann::json run_scene_json(const Scene& scene) {
         obs.push_back({{"type", "sphere"}, {"center_m", v3(o.center_m)}, {"radius_m", o.radius_m}});
         break;
       case Obstacle::Type::kBox:
-        obs.push_back({{"type", "box"}, {"center_m", v3(o.center_m)}, {"half_extents_m", v3(o.half_extents_m)}});
+        obs.push_back({{"type", "box"},
+                       {"center_m", v3(o.center_m)},
+                       {"half_extents_m", v3(o.half_extents_m)}});
         break;
       case Obstacle::Type::kCylinder:
         obs.push_back({{"type", "cylinder"},

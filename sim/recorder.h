@@ -20,7 +20,8 @@ inline constexpr char kTrajectoryHeader[] =
 struct Fnv1a {
   std::uint64_t h = 0xcbf29ce484222325ull;
   void update(const char* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ static_cast<unsigned char>(p[i])) * 0x100000001b3ull;
+    for (std::size_t i = 0; i < n; ++i)
+      h = (h ^ static_cast<unsigned char>(p[i])) * 0x100000001b3ull;
   }
   std::string hex() const;
 };

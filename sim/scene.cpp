@@ -1,11 +1,10 @@
 #include "sim/scene.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -49,8 +48,10 @@ class Reader {
   }
 
   // unknown keys are errors: they are usually typos
-  void keys(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
-    if (!j.is_object()) fail(path.empty() ? "(top level)" : path, "must be an object, got " + kind(j));
+  void keys(const json& j, const std::string& path,
+            std::initializer_list<const char*> allowed) const {
+    if (!j.is_object())
+      fail(path.empty() ? "(top level)" : path, "must be an object, got " + kind(j));
     for (auto it = j.begin(); it != j.end(); ++it) {
       bool ok = false;
       for (const char* a : allowed) ok = ok || it.key() == a;
@@ -159,12 +160,16 @@ void check_depth(const Reader& r, const std::string& text) {
   for (char c : text) {
     if (c == '\n') ++line;
     if (in_str) {
-      if (esc) esc = false;
-      else if (c == '\\') esc = true;
-      else if (c == '"') in_str = false;
+      if (esc)
+        esc = false;
+      else if (c == '\\')
+        esc = true;
+      else if (c == '"')
+        in_str = false;
       continue;
     }
-    if (c == '"') in_str = true;
+    if (c == '"')
+      in_str = true;
     else if (c == '[' || c == '{') {
       if (++depth > kMaxDepth)
         r.fail("", "nesting deeper than " + std::to_string(kMaxDepth) + " levels at line " +
@@ -186,8 +191,8 @@ void read_airframe(const Reader& r, const json& j, const std::string& path, Airf
   a.speed_init_mps = r.num(j, path, "speed_init_mps", a.speed_init_mps, 0, big, true);
   a.accel_up_mps2 = r.num(j, path, "accel_up_mps2", a.accel_up_mps2, 0, big, true);
   a.accel_down_mps2 = r.num(j, path, "accel_down_mps2", a.accel_down_mps2, 0, big, true);
-  a.pitch_rate_max_rps = r.num(j, path, "pitch_rate_max_rps", a.pitch_rate_max_rps, 0,
-                               2 * std::numbers::pi, true);
+  a.pitch_rate_max_rps =
+      r.num(j, path, "pitch_rate_max_rps", a.pitch_rate_max_rps, 0, 2 * std::numbers::pi, true);
   a.yaw_rate_max_rps =
       r.num(j, path, "yaw_rate_max_rps", a.yaw_rate_max_rps, 0, 2 * std::numbers::pi, true);
   a.pitch_limit_rad = r.num(j, path, "pitch_limit_rad", a.pitch_limit_rad, 0, 1.5707, true);
@@ -196,27 +201,32 @@ void read_airframe(const Reader& r, const json& j, const std::string& path, Airf
 }
 
 void read_planner(const Reader& r, const json& j, const std::string& path, PlannerParams& p) {
-  r.keys(j, path,
-         {"horizon_s", "sample_dt_s", "terrain_lookahead_s", "slot_gain_per_s", "max_correction_mps",
-          "slot_integral_gain_per_s2", "slot_integral_zone_m", "slot_integral_max_mps",
-          "separation_margin_m", "closing_margin_s", "obstacle_margin_m", "terrain_clearance_m", "repulsion_weight",
-          "collision_weight", "loiter_gain", "climb_gain_per_s"});
+  r.keys(
+      j, path,
+      {"horizon_s", "sample_dt_s", "terrain_lookahead_s", "slot_gain_per_s", "max_correction_mps",
+       "slot_integral_gain_per_s2", "slot_integral_zone_m", "slot_integral_max_mps",
+       "separation_margin_m", "closing_margin_s", "obstacle_margin_m", "terrain_clearance_m",
+       "repulsion_weight", "collision_weight", "loiter_gain", "climb_gain_per_s"});
   const double big = 1e9;
   p.horizon_s = r.num(j, path, "horizon_s", p.horizon_s, 0, 60, true);
   p.sample_dt_s = r.num(j, path, "sample_dt_s", p.sample_dt_s, 0, 10, true);
   p.terrain_lookahead_s = r.num(j, path, "terrain_lookahead_s", p.terrain_lookahead_s, 0, 120);
   p.slot_gain_per_s = r.num(j, path, "slot_gain_per_s", p.slot_gain_per_s, 0, 100, true);
   p.max_correction_mps = r.num(j, path, "max_correction_mps", p.max_correction_mps, 0, big, true);
-  p.separation_margin_m = r.num(j, path, "separation_margin_m", p.separation_margin_m, 0, big, true);
+  p.separation_margin_m =
+      r.num(j, path, "separation_margin_m", p.separation_margin_m, 0, big, true);
   p.closing_margin_s = r.num(j, path, "closing_margin_s", p.closing_margin_s, 0, 60);
   p.obstacle_margin_m = r.num(j, path, "obstacle_margin_m", p.obstacle_margin_m, 0, big, true);
-  p.terrain_clearance_m = r.num(j, path, "terrain_clearance_m", p.terrain_clearance_m, 0, big, true);
+  p.terrain_clearance_m =
+      r.num(j, path, "terrain_clearance_m", p.terrain_clearance_m, 0, big, true);
   p.repulsion_weight = r.num(j, path, "repulsion_weight", p.repulsion_weight, 0, big, true);
   p.collision_weight = r.num(j, path, "collision_weight", p.collision_weight, 0, big, true);
   p.slot_integral_gain_per_s2 =
       r.num(j, path, "slot_integral_gain_per_s2", p.slot_integral_gain_per_s2, 0, 100, true);
-  p.slot_integral_zone_m = r.num(j, path, "slot_integral_zone_m", p.slot_integral_zone_m, 0, big, true);
-  p.slot_integral_max_mps = r.num(j, path, "slot_integral_max_mps", p.slot_integral_max_mps, 0, big, true);
+  p.slot_integral_zone_m =
+      r.num(j, path, "slot_integral_zone_m", p.slot_integral_zone_m, 0, big, true);
+  p.slot_integral_max_mps =
+      r.num(j, path, "slot_integral_max_mps", p.slot_integral_max_mps, 0, big, true);
   p.loiter_gain = r.num(j, path, "loiter_gain", p.loiter_gain, 0, 100, true);
   p.climb_gain_per_s = r.num(j, path, "climb_gain_per_s", p.climb_gain_per_s, 0, 100, true);
   r.fail_on(path, p.validate());
@@ -227,10 +237,12 @@ FormationDef read_formation(const Reader& r, const json& j, const std::string& p
   r.keys(j, path, {"shape", "spacing_m", "angle_deg", "slots_body_m"});
   FormationDef f;
   if (j.contains("slots_body_m")) {
-    if (j.contains("shape")) r.fail(Reader::join(path, "shape"), "give either shape or slots_body_m, not both");
+    if (j.contains("shape"))
+      r.fail(Reader::join(path, "shape"), "give either shape or slots_body_m, not both");
     const json& s = r.array(j, path, "slots_body_m");
     const std::string sp = Reader::join(path, "slots_body_m");
-    for (std::size_t k = 0; k < s.size(); ++k) f.slots_body_m.push_back(r.vec<3>(s[k], Reader::idx(sp, k)));
+    for (std::size_t k = 0; k < s.size(); ++k)
+      f.slots_body_m.push_back(r.vec<3>(s[k], Reader::idx(sp, k)));
     if (static_cast<int>(f.slots_body_m.size()) != n_wingmen)
       r.fail(sp, "has " + std::to_string(f.slots_body_m.size()) + " slots; the scene has " +
                      std::to_string(n_wingmen) + " wingmen (uavs[1..])");
@@ -252,7 +264,8 @@ FormationDef read_formation(const Reader& r, const json& j, const std::string& p
   return f;
 }
 
-void check_formation(const Reader& r, const Scene& s, const FormationDef& f, const std::string& path) {
+void check_formation(const Reader& r, const Scene& s, const FormationDef& f,
+                     const std::string& path) {
   double rmax = 0;
   for (const auto& u : s.uavs) rmax = std::max(rmax, u.airframe.collision_radius_m);
   const double d = min_slot_separation(f.slots_body_m);
@@ -266,24 +279,27 @@ void check_formation(const Reader& r, const Scene& s, const FormationDef& f, con
 
 TerrainSpec read_terrain(const Reader& r, const json& j, const std::string& path,
                          std::optional<Heightmap>& hm) {
-  r.keys(j, path, {"ground_z_m", "heightmap", "origin_m", "size_m", "height_min_m", "height_max_m"});
+  r.keys(j, path,
+         {"ground_z_m", "heightmap", "origin_m", "size_m", "height_min_m", "height_max_m"});
   TerrainSpec t;
   t.ground_z_m = r.num(j, path, "ground_z_m", 0.0, -1e5, 1e5);
   if (!j.contains("heightmap")) {
     for (const char* k : {"origin_m", "size_m", "height_min_m", "height_max_m"})
-      if (j.contains(k)) r.fail(Reader::join(path, k), "only valid together with terrain.heightmap");
+      if (j.contains(k))
+        r.fail(Reader::join(path, k), "only valid together with terrain.heightmap");
     return t;
   }
-  if (j.contains("ground_z_m")) r.fail(Reader::join(path, "ground_z_m"), "give either ground_z_m or heightmap");
+  if (j.contains("ground_z_m"))
+    r.fail(Reader::join(path, "ground_z_m"), "give either ground_z_m or heightmap");
   t.kind = TerrainSpec::Kind::kHeightmap;
   const std::string rel = r.str(j, path, "heightmap", "");
   if (rel.empty()) r.fail(Reader::join(path, "heightmap"), "must name a PNG file");
   t.heightmap = fs::path(rel).is_absolute() ? fs::path(rel) : r.file().parent_path() / rel;
   for (const char* k : {"size_m", "height_max_m"})
     if (!j.contains(k)) r.fail(Reader::join(path, k), "is required with a heightmap");
-  const Eigen::Vector2d origin =
-      j.contains("origin_m") ? r.vec<2>(j.at("origin_m"), Reader::join(path, "origin_m"))
-                             : Eigen::Vector2d::Zero();
+  const Eigen::Vector2d origin = j.contains("origin_m")
+                                     ? r.vec<2>(j.at("origin_m"), Reader::join(path, "origin_m"))
+                                     : Eigen::Vector2d::Zero();
   const Eigen::Vector2d size = r.vec<2>(j.at("size_m"), Reader::join(path, "size_m"));
   if (size.x() <= 0 || size.y() <= 0 || size.maxCoeff() > 1e7)
     r.fail(Reader::join(path, "size_m"), "both extents must lie in (0, 1e7] m");
@@ -334,12 +350,15 @@ Obstacle read_obstacle(const Reader& r, const json& j, const std::string& path) 
     o.radius_m = r.num(j, path, "radius_m", 0, 0, 1e6, true);
     o.z_min_m = r.num(j, path, "z_min_m", 0.0, -1e5, 1e5);
     o.z_max_m = r.num(j, path, "z_max_m", 0.0, -1e5, 1e5);
-    if (!(o.z_max_m > o.z_min_m)) r.fail(Reader::join(path, "z_max_m"), "must be greater than z_min_m");
+    if (!(o.z_max_m > o.z_min_m))
+      r.fail(Reader::join(path, "z_max_m"), "must be greater than z_min_m");
   } else {
     r.fail(Reader::join(path, "type"), "must be \"sphere\", \"box\" or \"cylinder\"");
   }
-  if (o.center_m.cwiseAbs().maxCoeff() > 1e8) r.fail(Reader::join(path, "center_m"), "must lie within 1e8 m of the origin");
-  if (o.half_extents_m.maxCoeff() > 1e6) r.fail(Reader::join(path, "half_extents_m"), "every half extent must be <= 1e6 m");
+  if (o.center_m.cwiseAbs().maxCoeff() > 1e8)
+    r.fail(Reader::join(path, "center_m"), "must lie within 1e8 m of the origin");
+  if (o.half_extents_m.maxCoeff() > 1e6)
+    r.fail(Reader::join(path, "half_extents_m"), "every half extent must be <= 1e6 m");
   return o;
 }
 
@@ -372,7 +391,8 @@ SweepSpec read_sweep(const Reader& r, const json& j, const std::string& path) {
           "min_time_to_conflict_s", "runs"});
   SweepSpec s;
   if (j.contains("position_jitter_m")) {
-    s.position_jitter_m = r.vec<3>(j.at("position_jitter_m"), Reader::join(path, "position_jitter_m"));
+    s.position_jitter_m =
+        r.vec<3>(j.at("position_jitter_m"), Reader::join(path, "position_jitter_m"));
     if (s.position_jitter_m.minCoeff() < 0 || s.position_jitter_m.maxCoeff() > 1e6)
       r.fail(Reader::join(path, "position_jitter_m"), "each jitter must lie in [0, 1e6] m");
   }
@@ -385,10 +405,11 @@ SweepSpec read_sweep(const Reader& r, const json& j, const std::string& path) {
 }
 
 void read_mission(const Reader& r, const json& j, const std::string& path, Scene& s) {
-  r.keys(j, path,
-         {"formation", "waypoints_m", "waypoint_radius_m", "cruise_speed_mps",
-          "assembly_tolerance_m", "assembly_speed_tolerance_mps", "arrival_radius_m", "loiter_radius_m", "events",
-          "turn_speed_margin_mps", "turn_rate_fraction", "turn_accel_fraction"});
+  r.keys(
+      j, path,
+      {"formation", "waypoints_m", "waypoint_radius_m", "cruise_speed_mps", "assembly_tolerance_m",
+       "assembly_speed_tolerance_mps", "arrival_radius_m", "loiter_radius_m", "events",
+       "turn_speed_margin_mps", "turn_rate_fraction", "turn_accel_fraction"});
   Mission& m = s.mission;
   const int n_wing = static_cast<int>(s.uavs.size()) - 1;
   if (j.contains("formation")) {
@@ -401,21 +422,25 @@ void read_mission(const Reader& r, const json& j, const std::string& path, Scene
     const std::string wp = Reader::join(path, "waypoints_m");
     for (std::size_t k = 0; k < w.size(); ++k) {
       m.waypoints_m.push_back(r.vec<3>(w[k], Reader::idx(wp, k)));
-      if (m.waypoints_m.back().cwiseAbs().maxCoeff() > 1e8) r.fail(Reader::idx(wp, k), "must lie within 1e8 m of the origin");
+      if (m.waypoints_m.back().cwiseAbs().maxCoeff() > 1e8)
+        r.fail(Reader::idx(wp, k), "must lie within 1e8 m of the origin");
     }
   }
   m.waypoint_radius_m = r.num(j, path, "waypoint_radius_m", m.waypoint_radius_m, 0, 1e6, true);
   m.cruise_speed_mps = r.num(j, path, "cruise_speed_mps", m.cruise_speed_mps, 0, 1e7, true);
-  m.assembly_tolerance_m = r.num(j, path, "assembly_tolerance_m", m.assembly_tolerance_m, 0, 1e6, true);
+  m.assembly_tolerance_m =
+      r.num(j, path, "assembly_tolerance_m", m.assembly_tolerance_m, 0, 1e6, true);
   m.assembly_speed_tolerance_mps =
       r.num(j, path, "assembly_speed_tolerance_mps", m.assembly_speed_tolerance_mps, 0, 1e6, true);
   m.arrival_radius_m = r.num(j, path, "arrival_radius_m", m.arrival_radius_m, 0, 1e7, true);
   m.loiter_radius_m = r.num(j, path, "loiter_radius_m", m.loiter_radius_m, 0, 1e7, true);
-  m.turn_speed_margin_mps = r.num(j, path, "turn_speed_margin_mps", m.turn_speed_margin_mps, 0, 1e6);
+  m.turn_speed_margin_mps =
+      r.num(j, path, "turn_speed_margin_mps", m.turn_speed_margin_mps, 0, 1e6);
   m.turn_rate_fraction = r.num(j, path, "turn_rate_fraction", m.turn_rate_fraction, 0, 1, true);
   m.turn_accel_fraction = r.num(j, path, "turn_accel_fraction", m.turn_accel_fraction, 0, 1, true);
   if (m.has_formation() && m.waypoints_m.empty())
-    r.fail(Reader::join(path, "waypoints_m"), "a formation needs at least one waypoint for the lead plane");
+    r.fail(Reader::join(path, "waypoints_m"),
+           "a formation needs at least one waypoint for the lead plane");
 
   if (j.contains("events")) {
     const json& ev = r.array(j, path, "events");
@@ -429,17 +454,21 @@ void read_mission(const Reader& r, const json& j, const std::string& path, Scene
         r.fail(p, "needs exactly one trigger: at_time_s or at_waypoint");
       if (e.contains("at_time_s")) me.at_time_s = r.num(e, p, "at_time_s", 0, 0, 1e9);
       if (e.contains("at_waypoint")) {
-        if (m.waypoints_m.empty()) r.fail(Reader::join(p, "at_waypoint"), "the mission has no waypoints_m");
-        me.at_waypoint = static_cast<int>(r.integer(e, p, "at_waypoint", 0, 0,
-                                                    static_cast<std::int64_t>(m.waypoints_m.size()) - 1));
+        if (m.waypoints_m.empty())
+          r.fail(Reader::join(p, "at_waypoint"), "the mission has no waypoints_m");
+        me.at_waypoint = static_cast<int>(r.integer(
+            e, p, "at_waypoint", 0, 0, static_cast<std::int64_t>(m.waypoints_m.size()) - 1));
       }
       const std::string action = r.str(e, p, "action", "");
       if (action == "disperse") {
         me.action = MissionEvent::Action::kDisperse;
-        if (e.contains("formation")) r.fail(Reader::join(p, "formation"), "does not apply to action \"disperse\"");
+        if (e.contains("formation"))
+          r.fail(Reader::join(p, "formation"), "does not apply to action \"disperse\"");
       } else if (action == "formation") {
-        if (!m.has_formation()) r.fail(Reader::join(p, "action"), "a formation change needs mission.formation first");
-        if (!e.contains("formation")) r.fail(Reader::join(p, "formation"), "is required for action \"formation\"");
+        if (!m.has_formation())
+          r.fail(Reader::join(p, "action"), "a formation change needs mission.formation first");
+        if (!e.contains("formation"))
+          r.fail(Reader::join(p, "formation"), "is required for action \"formation\"");
         const std::string fp = Reader::join(p, "formation");
         m.formations.push_back(read_formation(r, e.at("formation"), fp, n_wing));
         check_formation(r, s, m.formations.back(), fp);
@@ -473,7 +502,8 @@ void apply_overrides(Scene& s, const SceneOverrides& ov) {
                      *ov.avoidance + "\"");
   if (ov.seed) s.seed = *ov.seed;
   if (s.ticks() < 1) throw InputError("--duration: must cover at least one tick of dt_s");
-  if (s.ticks() > 100'000'000) throw InputError("--duration: more than 1e8 ticks; raise --dt or shorten it");
+  if (s.ticks() > 100'000'000)
+    throw InputError("--duration: more than 1e8 ticks; raise --dt or shorten it");
 }
 
 void validate_scene(const Scene& s) {
@@ -507,7 +537,8 @@ void validate_scene(const Scene& s) {
          << " (speed range minus mission.turn_speed_margin_mps)";
       r.fail("mission.cruise_speed_mps", os.str());
     }
-    if (!m.has_formation() && (m.cruise_speed_mps < a.speed_min_mps || m.cruise_speed_mps > a.speed_max_mps))
+    if (!m.has_formation() &&
+        (m.cruise_speed_mps < a.speed_min_mps || m.cruise_speed_mps > a.speed_max_mps))
       r.fail("mission.cruise_speed_mps", "must lie within " + p + "'s speed range");
     const double turn_r = m.cruise_speed_mps / a.yaw_rate_max_rps;
     if (m.loiter_radius_m < 1.25 * turn_r) {
@@ -518,7 +549,8 @@ void validate_scene(const Scene& s) {
     }
   }
   bool disperses = !m.has_formation();
-  for (const auto& e : m.events) disperses = disperses || e.action == MissionEvent::Action::kDisperse;
+  for (const auto& e : m.events)
+    disperses = disperses || e.action == MissionEvent::Action::kDisperse;
   if (disperses) {
     for (std::size_t i = 0; i < s.uavs.size(); ++i)
       if (!m.targets_m[i])
@@ -536,7 +568,8 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
   } catch (const json::exception& e) {
     // parse_error, and out_of_range for numbers beyond double (1e999)
     std::string msg = e.what();
-    if (const auto b = msg.find("] "); msg.rfind("[json.exception", 0) == 0 && b != std::string::npos)
+    if (const auto b = msg.find("] ");
+        msg.rfind("[json.exception", 0) == 0 && b != std::string::npos)
       msg = msg.substr(b + 2);
     r.fail("", "malformed JSON: " + msg);
   }
@@ -556,7 +589,8 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
     const std::string model = r.str(root, "", "model", "paper");
     if (!parse_model(model, &s.model)) r.fail("model", "must be \"paper\" or \"pointmass\"");
     const std::string av = r.str(root, "", "avoidance", "priority");
-    if (!parse_avoidance(av, &s.avoidance)) r.fail("avoidance", "must be \"priority\", \"mutual\" or \"none\"");
+    if (!parse_avoidance(av, &s.avoidance))
+      r.fail("avoidance", "must be \"priority\", \"mutual\" or \"none\"");
   }
   s.separation_watch_m = r.num(root, "", "separation_watch_m", s.separation_watch_m, 0, 1e7, true);
   if (root.contains("planner")) read_planner(r, root.at("planner"), "planner", s.planner);
@@ -569,7 +603,8 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
   const json& ua = r.array(root, "", "uavs");
   if (ua.empty()) r.fail("uavs", "must hold at least one UAV");
   if (ua.size() > kMaxUavs)
-    r.fail("uavs", "holds " + std::to_string(ua.size()) + " UAVs; at most " + std::to_string(kMaxUavs) + " are supported");
+    r.fail("uavs", "holds " + std::to_string(ua.size()) + " UAVs; at most " +
+                       std::to_string(kMaxUavs) + " are supported");
   std::map<std::string, int> ids;
   for (std::size_t i = 0; i < ua.size(); ++i) {
     const std::string p = Reader::idx("uavs", i);
@@ -579,18 +614,21 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
     spec.id = r.str(u, p, "id", "uav" + std::to_string(i));
     if (spec.id.empty()) r.fail(p + ".id", "must not be empty");
     if (auto [it, fresh] = ids.emplace(spec.id, static_cast<int>(i)); !fresh)
-      r.fail(p + ".id", "duplicate id '" + spec.id + "' (also uavs[" + std::to_string(it->second) + "])");
+      r.fail(p + ".id",
+             "duplicate id '" + spec.id + "' (also uavs[" + std::to_string(it->second) + "])");
     spec.airframe = base;
     if (u.contains("airframe")) read_airframe(r, u.at("airframe"), p + ".airframe", spec.airframe);
     if (!u.contains("position_m")) r.fail(p + ".position_m", "is required");
     spec.initial.pos_m = r.vec<3>(u.at("position_m"), p + ".position_m");
-    if (spec.initial.pos_m.cwiseAbs().maxCoeff() > 1e8) r.fail(p + ".position_m", "must lie within 1e8 m of the origin");
-    spec.initial.yaw_rad = wrap_angle(r.num(u, p, "yaw_deg", 0.0, -360, 360) * std::numbers::pi / 180);
+    if (spec.initial.pos_m.cwiseAbs().maxCoeff() > 1e8)
+      r.fail(p + ".position_m", "must lie within 1e8 m of the origin");
+    spec.initial.yaw_rad =
+        wrap_angle(r.num(u, p, "yaw_deg", 0.0, -360, 360) * std::numbers::pi / 180);
     spec.initial.pitch_rad = r.num(u, p, "pitch_deg", 0.0, -89, 89) * std::numbers::pi / 180;
     spec.initial.speed_mps = r.num(u, p, "speed_mps", spec.airframe.speed_init_mps, 0, 1e7, true);
-    s.mission.targets_m.push_back(u.contains("target_m")
-                                      ? std::optional<Eigen::Vector3d>(r.vec<3>(u.at("target_m"), p + ".target_m"))
-                                      : std::nullopt);
+    s.mission.targets_m.push_back(u.contains("target_m") ? std::optional<Eigen::Vector3d>(r.vec<3>(
+                                                               u.at("target_m"), p + ".target_m"))
+                                                         : std::nullopt);
     if (s.mission.targets_m.back() && s.mission.targets_m.back()->cwiseAbs().maxCoeff() > 1e8)
       r.fail(p + ".target_m", "must lie within 1e8 m of the origin");
     s.uavs.push_back(spec);
@@ -601,7 +639,8 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
   if (root.contains("priority_order")) {
     const json& po = r.array(root, "", "priority_order");
     if (po.size() != s.uavs.size())
-      r.fail("priority_order", "must list every UAV id exactly once (" + std::to_string(s.uavs.size()) + " ids)");
+      r.fail("priority_order",
+             "must list every UAV id exactly once (" + std::to_string(s.uavs.size()) + " ids)");
     std::vector<int> order;
     std::set<int> seen;
     for (std::size_t k = 0; k < po.size(); ++k) {
@@ -616,10 +655,12 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
   }
 
   if (root.contains("mission")) read_mission(r, root.at("mission"), "mission", s);
-  if (root.contains("terrain")) s.terrain = read_terrain(r, root.at("terrain"), "terrain", s.heightmap);
+  if (root.contains("terrain"))
+    s.terrain = read_terrain(r, root.at("terrain"), "terrain", s.heightmap);
   if (root.contains("obstacles")) {
     const json& ob = r.array(root, "", "obstacles");
-    for (std::size_t k = 0; k < ob.size(); ++k) s.obstacles.push_back(read_obstacle(r, ob[k], Reader::idx("obstacles", k)));
+    for (std::size_t k = 0; k < ob.size(); ++k)
+      s.obstacles.push_back(read_obstacle(r, ob[k], Reader::idx("obstacles", k)));
   }
   if (root.contains("expect")) read_expect(r, root.at("expect"), "expect", s.expect);
   if (root.contains("sweep")) s.sweep = read_sweep(r, root.at("sweep"), "sweep");
@@ -627,7 +668,8 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
   validate_scene(s);
   // the tick count, named by the file's keys (apply_overrides names the flags)
   if (s.ticks() < 1) r.fail("duration_s", "must cover at least one tick of dt_s");
-  if (s.ticks() > 100'000'000) r.fail("duration_s", "is more than 1e8 ticks of dt_s; raise dt_s or shorten it");
+  if (s.ticks() > 100'000'000)
+    r.fail("duration_s", "is more than 1e8 ticks of dt_s; raise dt_s or shorten it");
   apply_overrides(s, ov);
   return s;
 }
@@ -635,10 +677,12 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
 Scene load_scene(const fs::path& file, const SceneOverrides& ov) {
   std::error_code ec;
   if (!fs::exists(file, ec)) throw InputError(file.string() + ": no such scene file");
-  if (fs::is_directory(file, ec)) throw InputError(file.string() + ": is a directory, not a scene file");
+  if (fs::is_directory(file, ec))
+    throw InputError(file.string() + ": is a directory, not a scene file");
   const auto size = fs::file_size(file, ec);
   if (ec) throw InputError(file.string() + ": cannot be read: " + ec.message());
-  if (size > kMaxFileBytes) throw InputError(file.string() + ": larger than 64 MiB; not a scene file");
+  if (size > kMaxFileBytes)
+    throw InputError(file.string() + ": larger than 64 MiB; not a scene file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(file.string() + ": cannot be opened for reading");
   std::ostringstream ss;

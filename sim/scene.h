@@ -37,22 +37,22 @@ struct UavSpec {
 
 struct TerrainSpec {
   enum class Kind { kFlat, kHeightmap } kind = Kind::kFlat;
-  double ground_z_m = 0.0;           // kFlat: the ground plane's height
-  std::filesystem::path heightmap;   // kHeightmap: resolved path of the PNG
+  double ground_z_m = 0.0;          // kFlat: the ground plane's height
+  std::filesystem::path heightmap;  // kHeightmap: resolved path of the PNG
 };
 
 // What a scene must achieve; checked by tests and `uavsim check`. Unset fields are not checked.
 struct Expectations {
-  std::optional<int> collisions;             // UAV-UAV collision episodes, at most
-  std::optional<int> terrain_collisions;     // at most
-  std::optional<int> obstacle_collisions;    // at most
-  std::optional<int> constraint_violations;  // at most
-  std::optional<double> min_separation_m;    // at least
+  std::optional<int> collisions;                  // UAV-UAV collision episodes, at most
+  std::optional<int> terrain_collisions;          // at most
+  std::optional<int> obstacle_collisions;         // at most
+  std::optional<int> constraint_violations;       // at most
+  std::optional<double> min_separation_m;         // at least
   std::optional<double> min_terrain_clearance_m;  // at least
   std::optional<double> max_assembly_time_s;      // assembled by then (never assembling fails)
   std::optional<double> max_formation_error_rms_m;
   std::optional<double> max_formation_error_max_m;
-  std::optional<bool> all_arrive;            // every UAV reaches its target area
+  std::optional<bool> all_arrive;  // every UAV reaches its target area
   bool empty() const;
 };
 

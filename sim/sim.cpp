@@ -16,7 +16,8 @@ namespace {
 
 bool finite(const KinState& k) {
   return k.pos_m.allFinite() && std::isfinite(k.pitch_rad) && std::isfinite(k.yaw_rad) &&
-         std::isfinite(k.speed_mps) && std::isfinite(k.pitch_rate_rps) && std::isfinite(k.yaw_rate_rps);
+         std::isfinite(k.speed_mps) && std::isfinite(k.pitch_rate_rps) &&
+         std::isfinite(k.yaw_rate_rps);
 }
 
 // tolerance on model limits: round-off only
@@ -103,8 +104,10 @@ void Simulator::stage_targets() {
   }
   for (std::size_t i = 0; i < s_.uav.size(); ++i) {
     if (ms.phase[i] != phase_before_[i] && s_.tick > 0)
-      emit(s_.t_s, "phase", {{"uav", scene_.uavs[i].id}, {"from", phase_name(phase_before_[i])},
-                             {"to", phase_name(ms.phase[i])}});
+      emit(s_.t_s, "phase",
+           {{"uav", scene_.uavs[i].id},
+            {"from", phase_name(phase_before_[i])},
+            {"to", phase_name(ms.phase[i])}});
     if (ms.phase[i] == Phase::kLoiter && phase_before_[i] != Phase::kLoiter) {
       s_.metrics.per_uav[i].arrival_time_s = ms.arrival_time_s[i];
       emit(s_.t_s, "arrival", {{"uav", scene_.uavs[i].id}});
@@ -128,7 +131,8 @@ void Simulator::stage_plan() {
   ctx_.t_s = s_.t_s;
   // mutual avoidance needs a guess for teammates that plan later: their last command held
   if (scene_.avoidance == Avoidance::kMutual)
-    for (std::size_t i = 0; i < n; ++i) planner_.predict_hold(ctx_, static_cast<int>(i), &s_.pred[i]);
+    for (std::size_t i = 0; i < n; ++i)
+      planner_.predict_hold(ctx_, static_cast<int>(i), &s_.pred[i]);
 
   bool leader_done = false;
   KinState leader_next;
@@ -190,18 +194,22 @@ bool Simulator::stage_integrate() {
     }
     if (!finite(nx) || !half.pos_m.allFinite()) {
       ++s_.metrics.numerical_faults;
-      emit(s_.t_s + dt, "warning", {{"kind", "non_finite_state"}, {"uav", scene_.uavs[i].id},
-                                    {"message", "the model produced a non-finite state; run stopped"}});
+      emit(s_.t_s + dt, "warning",
+           {{"kind", "non_finite_state"},
+            {"uav", scene_.uavs[i].id},
+            {"message", "the model produced a non-finite state; run stopped"}});
       return false;
     }
     // model limits (Table 1): speed range, rates, pitch limit, acceleration
     const double accel = (nx.speed_mps - cur.speed_mps) / dt;
-    violated = violated || nx.speed_mps < a.speed_min_mps - kEps || nx.speed_mps > a.speed_max_mps + kEps ||
+    violated = violated || nx.speed_mps < a.speed_min_mps - kEps ||
+               nx.speed_mps > a.speed_max_mps + kEps ||
                std::abs(s_.cmd_pitch_rate_rps[i]) > a.pitch_rate_max_rps + kEps ||
                std::abs(s_.cmd_yaw_rate_rps[i]) > a.yaw_rate_max_rps + kEps ||
-               std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps || accel > a.accel_up_mps2 + 1e-6 ||
-               -accel > a.accel_down_mps2 + 1e-6;
-    s_.metrics.per_uav[i].path_length_m += (half.pos_m - cur.pos_m).norm() + (nx.pos_m - half.pos_m).norm();
+               std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps ||
+               accel > a.accel_up_mps2 + 1e-6 || -accel > a.accel_down_mps2 + 1e-6;
+    s_.metrics.per_uav[i].path_length_m +=
+        (half.pos_m - cur.pos_m).norm() + (nx.pos_m - half.pos_m).norm();
     s_.prev[i] = cur;
     s_.mid_m[i] = half.pos_m;
     s_.uav[i] = nx;
@@ -223,8 +231,10 @@ void Simulator::stage_detect() {
   s_.pairs_in_contact_next.clear();
   for (const auto& [i, j] : watch_pairs_) {
     double s1 = 0, s2 = 0;
-    const double d1 = closest_approach(s_.prev[i].pos_m, s_.mid_m[i], s_.prev[j].pos_m, s_.mid_m[j], &s1);
-    const double d2 = closest_approach(s_.mid_m[i], s_.uav[i].pos_m, s_.mid_m[j], s_.uav[j].pos_m, &s2);
+    const double d1 =
+        closest_approach(s_.prev[i].pos_m, s_.mid_m[i], s_.prev[j].pos_m, s_.mid_m[j], &s1);
+    const double d2 =
+        closest_approach(s_.mid_m[i], s_.uav[i].pos_m, s_.mid_m[j], s_.uav[j].pos_m, &s2);
     const double d = std::min(d1, d2);
     const double when = t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2);
     if (d < m.min_separation_m) {
@@ -234,21 +244,25 @@ void Simulator::stage_detect() {
     }
     m.per_uav[i].min_separation_m = std::min(m.per_uav[i].min_separation_m, d);
     m.per_uav[j].min_separation_m = std::min(m.per_uav[j].min_separation_m, d);
-    const double contact = scene_.uavs[i].airframe.collision_radius_m + scene_.uavs[j].airframe.collision_radius_m;
+    const double contact =
+        scene_.uavs[i].airframe.collision_radius_m + scene_.uavs[j].airframe.collision_radius_m;
     if (d < contact) s_.pairs_in_contact_next.emplace_back(i, j);
   }
   // Bullet's narrowphase pairs at the tick's end (the continuous test already covers them; merged
   // so the two can never disagree)
   for (const auto& p : contacts_.uav_pairs) s_.pairs_in_contact_next.push_back(p);
   std::sort(s_.pairs_in_contact_next.begin(), s_.pairs_in_contact_next.end());
-  s_.pairs_in_contact_next.erase(std::unique(s_.pairs_in_contact_next.begin(), s_.pairs_in_contact_next.end()),
-                                 s_.pairs_in_contact_next.end());
+  s_.pairs_in_contact_next.erase(
+      std::unique(s_.pairs_in_contact_next.begin(), s_.pairs_in_contact_next.end()),
+      s_.pairs_in_contact_next.end());
   for (const auto& p : s_.pairs_in_contact_next) {
     if (!std::binary_search(s_.pairs_in_contact.begin(), s_.pairs_in_contact.end(), p)) {
       ++m.collisions;
-      emit(t0 + dt, "collision", {{"kind", "uav"}, {"uavs", {scene_.uavs[p.first].id, scene_.uavs[p.second].id}},
-                                  {"uav_index", {p.first, p.second}},
-                                  {"separation_m", (s_.uav[p.first].pos_m - s_.uav[p.second].pos_m).norm()}});
+      emit(t0 + dt, "collision",
+           {{"kind", "uav"},
+            {"uavs", {scene_.uavs[p.first].id, scene_.uavs[p.second].id}},
+            {"uav_index", {p.first, p.second}},
+            {"separation_m", (s_.uav[p.first].pos_m - s_.uav[p.second].pos_m).norm()}});
     }
   }
   std::swap(s_.pairs_in_contact, s_.pairs_in_contact_next);
@@ -257,22 +271,27 @@ void Simulator::stage_detect() {
   std::vector<std::uint8_t>& tc = s_.terrain_contact;
   std::size_t k = 0;
   for (std::size_t i = 0; i < tc.size(); ++i) {
-    const bool touching = k < contacts_.terrain.size() && contacts_.terrain[k] == static_cast<int>(i);
+    const bool touching =
+        k < contacts_.terrain.size() && contacts_.terrain[k] == static_cast<int>(i);
     if (touching) ++k;
     if (touching && !tc[i]) {
       ++m.terrain_collisions;
-      emit(t0 + dt, "collision", {{"kind", "terrain"}, {"uav", scene_.uavs[i].id},
-                                  {"height_above_terrain_m", world_->height_above_terrain(s_.uav[i].pos_m)}});
+      emit(t0 + dt, "collision",
+           {{"kind", "terrain"},
+            {"uav", scene_.uavs[i].id},
+            {"height_above_terrain_m", world_->height_above_terrain(s_.uav[i].pos_m)}});
     }
     tc[i] = touching;
-    m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, world_->height_above_terrain(s_.uav[i].pos_m));
+    m.min_terrain_clearance_m =
+        std::min(m.min_terrain_clearance_m, world_->height_above_terrain(s_.uav[i].pos_m));
   }
   // static obstacles
   s_.obstacle_contacts_next.assign(contacts_.obstacles.begin(), contacts_.obstacles.end());
   for (const auto& p : s_.obstacle_contacts_next) {
     if (!std::binary_search(s_.obstacle_contacts.begin(), s_.obstacle_contacts.end(), p)) {
       ++m.obstacle_collisions;
-      emit(t0 + dt, "collision", {{"kind", "obstacle"}, {"uav", scene_.uavs[p.first].id}, {"obstacle", p.second}});
+      emit(t0 + dt, "collision",
+           {{"kind", "obstacle"}, {"uav", scene_.uavs[p.first].id}, {"obstacle", p.second}});
     }
   }
   std::swap(s_.obstacle_contacts, s_.obstacle_contacts_next);
@@ -293,8 +312,10 @@ bool Simulator::step() {
   for (std::size_t i = 0; i < s_.uav.size(); ++i) {
     if (!finite(s_.uav[i])) {
       ++s_.metrics.numerical_faults;
-      emit(s_.t_s, "warning", {{"kind", "non_finite_state"}, {"uav", scene_.uavs[i].id},
-                               {"message", "non-finite state; run stopped"}});
+      emit(s_.t_s, "warning",
+           {{"kind", "non_finite_state"},
+            {"uav", scene_.uavs[i].id},
+            {"message", "non-finite state; run stopped"}});
       finish(false, "non-finite state");
       return false;
     }
@@ -302,7 +323,8 @@ bool Simulator::step() {
   if (s_.tick == 0) {
     // clearance at the start
     for (const auto& k : s_.uav)
-      s_.metrics.min_terrain_clearance_m = std::min(s_.metrics.min_terrain_clearance_m, world_->height_above_terrain(k.pos_m));
+      s_.metrics.min_terrain_clearance_m =
+          std::min(s_.metrics.min_terrain_clearance_m, world_->height_above_terrain(k.pos_m));
   }
   stage_targets();
   stage_plan();
@@ -333,13 +355,15 @@ const Metrics& Simulator::run(const std::atomic<bool>* stop, const ProgressFn& p
       stage_plan();
       stage_record();
       finish(false, "interrupted");
-      emit(s_.t_s, "warning", {{"kind", "interrupted"}, {"message", "run interrupted; outputs hold the ticks done"}});
+      emit(s_.t_s, "warning",
+           {{"kind", "interrupted"}, {"message", "run interrupted; outputs hold the ticks done"}});
       break;
     }
     if (progress && s_.tick % every == 0) progress(s_.tick, total);
   }
   if (progress) progress(s_.tick, total);
-  s_.metrics.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s_.metrics.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s_.metrics;
 }
 

@@ -34,14 +34,14 @@ struct SimState {
   std::int64_t tick = 0;
   double t_s = 0.0;
   // hot, per tick
-  std::vector<KinState> uav;       // state at t
-  std::vector<KinState> prev;      // state at t - dt
+  std::vector<KinState> uav;           // state at t
+  std::vector<KinState> prev;          // state at t - dt
   std::vector<Eigen::Vector3d> mid_m;  // position at t - dt/2 (exact), for the continuous checks
-  std::vector<Trend> cmd;          // trend chosen at t (paper model)
+  std::vector<Trend> cmd;              // trend chosen at t (paper model)
   std::vector<Eigen::Vector3d> vel_cmd_mps;  // velocity chosen at t (point-mass model)
   std::vector<double> cmd_pitch_rate_rps, cmd_yaw_rate_rps;  // rates applied over [t, t + dt]
-  std::vector<Target> target;      // targets at t (recorded)
-  std::vector<Prediction> pred;    // primitives chosen at t
+  std::vector<Target> target;                                // targets at t (recorded)
+  std::vector<Prediction> pred;                              // primitives chosen at t
   std::vector<PlannerMemory> memory;
   MissionState mission;
   // contact bookkeeping for episode counting (sorted)

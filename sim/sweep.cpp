@@ -32,9 +32,10 @@ double uniform_pm1(std::mt19937_64& g) {
 
 const SweepSpec& sweep_spec(const Scene& s) {
   if (!s.sweep)
-    throw InputError(s.file.string() +
-                     ": sweep: the scene has no \"sweep\" block (position_jitter_m, yaw_jitter_deg, "
-                     "speed_jitter_mps, min_start_separation_m, min_time_to_conflict_s, runs)");
+    throw InputError(
+        s.file.string() +
+        ": sweep: the scene has no \"sweep\" block (position_jitter_m, yaw_jitter_deg, "
+        "speed_jitter_mps, min_start_separation_m, min_time_to_conflict_s, runs)");
   return *s.sweep;
 }
 
@@ -78,7 +79,8 @@ std::string infeasibility(const Scene& v, const SweepSpec& sp) {
       const double T = sp.min_time_to_conflict_s;
       const double t = w2 > 0 ? std::clamp(-p.dot(w) / w2, 0.0, T) : 0.0;
       const double d = (p + t * w).norm();
-      const double contact = v.uavs[i].airframe.collision_radius_m + v.uavs[j].airframe.collision_radius_m;
+      const double contact =
+          v.uavs[i].airframe.collision_radius_m + v.uavs[j].airframe.collision_radius_m;
       if (d < contact) {
         std::snprintf(msg, sizeof msg,
                       "%s and %s flying straight on come within %.1f m (< %g m) at t=%.2f s "
@@ -167,13 +169,16 @@ double percentile(const std::vector<double>& sorted, double p) {
   if (sorted.empty()) return std::nan("");
   if (p <= 0) return sorted.front();
   const double rank = std::ceil(p / 100.0 * static_cast<double>(sorted.size()));
-  const auto i = static_cast<std::size_t>(std::clamp(rank, 1.0, static_cast<double>(sorted.size()))) - 1;
+  const auto i =
+      static_cast<std::size_t>(std::clamp(rank, 1.0, static_cast<double>(sorted.size()))) - 1;
   return sorted[i];
 }
 
 namespace {
 
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 nlohmann::json percentiles(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -227,20 +232,24 @@ nlohmann::json sweep_json(const SweepResult& r) {
     }
     runs.push_back(std::move(j));
   }
-  json agg = {{"runs", r.runs.size()},
-              {"runs_requested", r.runs_requested},
-              {"feasible", feasible},
-              {"skipped", static_cast<int>(r.runs.size()) - feasible},
-              {"passed", passed},
-              {"failed", done - passed},
-              {"with_collision", with_collision},
-              {"collision_rate", feasible ? json(static_cast<double>(with_collision) / feasible) : json()},
-              {"min_separation_m", percentiles(sep)},
-              // over the feasible runs that assembled; "assembled" counts them
-              {"assembled", assembled},
-              {"assembly_time_s", percentiles(asm_t)}};
-  return {{"scene", r.scene_name}, {"sweep_seed", r.sweep_seed}, {"interrupted", r.interrupted},
-          {"aggregate", agg}, {"runs", runs}};
+  json agg = {
+      {"runs", r.runs.size()},
+      {"runs_requested", r.runs_requested},
+      {"feasible", feasible},
+      {"skipped", static_cast<int>(r.runs.size()) - feasible},
+      {"passed", passed},
+      {"failed", done - passed},
+      {"with_collision", with_collision},
+      {"collision_rate", feasible ? json(static_cast<double>(with_collision) / feasible) : json()},
+      {"min_separation_m", percentiles(sep)},
+      // over the feasible runs that assembled; "assembled" counts them
+      {"assembled", assembled},
+      {"assembly_time_s", percentiles(asm_t)}};
+  return {{"scene", r.scene_name},
+          {"sweep_seed", r.sweep_seed},
+          {"interrupted", r.interrupted},
+          {"aggregate", agg},
+          {"runs", runs}};
 }
 
 namespace {

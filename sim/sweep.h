@@ -49,11 +49,11 @@ struct SweepRun {
   int index = 0;
   std::uint64_t seed = 0;
   bool feasible = false;
-  std::string skip_reason;  // when not feasible
-  bool done = false;        // ran to its end (false: skipped, or not reached before a stop)
-  Metrics metrics;          // when done
+  std::string skip_reason;         // when not feasible
+  bool done = false;               // ran to its end (false: skipped, or not reached before a stop)
+  Metrics metrics;                 // when done
   std::vector<ExpectResult> rows;  // check_expectations of the variant
-  bool pass = false;        // feasible, done and every expectation met
+  bool pass = false;               // feasible, done and every expectation met
   int arrivals() const;
 };
 
@@ -72,7 +72,8 @@ using SweepProgressFn = std::function<void(int done, int total)>;
 // flight are dropped and the result holds the runs that finished (interrupted = true).
 // progress is called from worker threads, serialised.
 SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
-                      const std::atomic<bool>* stop = nullptr, const SweepProgressFn& progress = {});
+                      const std::atomic<bool>* stop = nullptr,
+                      const SweepProgressFn& progress = {});
 
 // nearest-rank percentile of sorted values (p in [0, 100]; p = 0 is the minimum); NaN when empty
 double percentile(const std::vector<double>& sorted, double p);

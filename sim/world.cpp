@@ -1,7 +1,7 @@
 #include "sim/world.h"
 
-#include <btBulletCollisionCommon.h>
 #include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
+#include <btBulletCollisionCommon.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,7 +18,9 @@ constexpr int kGroupUav = 1, kGroupTerrain = 2, kGroupObstacle = 4;
 constexpr int kKindShift = 24;
 enum Kind { kUav = 1, kTerrain = 2, kObstacle = 3 };
 int tag(Kind k, int index) { return (k << kKindShift) | index; }
-Kind kind_of(const btCollisionObject* o) { return static_cast<Kind>(o->getUserIndex() >> kKindShift); }
+Kind kind_of(const btCollisionObject* o) {
+  return static_cast<Kind>(o->getUserIndex() >> kKindShift);
+}
 int index_of(const btCollisionObject* o) { return o->getUserIndex() & ((1 << kKindShift) - 1); }
 
 btVector3 bt(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -67,7 +69,8 @@ BulletWorld::BulletWorld(const Scene& scene) : impl_(std::make_unique<Impl>()) {
     // Bullet centres the shape on its bounds
     btTransform tr;
     tr.setIdentity();
-    tr.setOrigin(btVector3(hm.origin_m.x() + 0.5 * hm.size_m.x(), hm.origin_m.y() + 0.5 * hm.size_m.y(),
+    tr.setOrigin(btVector3(hm.origin_m.x() + 0.5 * hm.size_m.x(),
+                           hm.origin_m.y() + 0.5 * hm.size_m.y(),
                            0.5 * (hm.height_min_m + hm.height_max_m)));
     w.terrain = std::make_unique<btCollisionObject>();
     w.terrain->setWorldTransform(tr);
@@ -75,7 +78,8 @@ BulletWorld::BulletWorld(const Scene& scene) : impl_(std::make_unique<Impl>()) {
     terrain_max_z_ = hm.max_height();
     terrain_min_z_ = *std::min_element(hm.z_m.begin(), hm.z_m.end());
   } else {
-    w.terrain_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), scene.terrain.ground_z_m);
+    w.terrain_shape =
+        std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), scene.terrain.ground_z_m);
     w.terrain = std::make_unique<btCollisionObject>();
     terrain_max_z_ = terrain_min_z_ = scene.terrain.ground_z_m;
   }
@@ -219,8 +223,10 @@ void BulletWorld::detect(std::span<const KinState> before, std::span<const KinSt
     SweepHits cb(w.uavs[i].get());
     w.world.convexSweepTest(w.uav_shapes[i].get(), from, to, cb);
     for (const btCollisionObject* h : cb.hits) {
-      if (kind_of(h) == kTerrain) out.terrain.push_back(static_cast<int>(i));
-      else if (kind_of(h) == kObstacle) out.obstacles.emplace_back(static_cast<int>(i), index_of(h));
+      if (kind_of(h) == kTerrain)
+        out.terrain.push_back(static_cast<int>(i));
+      else if (kind_of(h) == kObstacle)
+        out.obstacles.emplace_back(static_cast<int>(i), index_of(h));
     }
   }
   // one entry per UAV / pair, in a fixed order

@@ -40,7 +40,8 @@ class BulletWorld final : public WorldQuery {
 
   // Narrowphase at the new poses (UAV-UAV, UAV-terrain, UAV-obstacle), plus a sphere sweep of
   // each UAV's tick against terrain and obstacles so a fast pass is not missed.
-  void detect(std::span<const KinState> before, std::span<const KinState> after, ContactReport& out);
+  void detect(std::span<const KinState> before, std::span<const KinState> after,
+              ContactReport& out);
 
   // Pairs (i < j) whose swept spheres come within `watch_m` of each other this tick (broadphase).
   void pairs_within(double watch_m, std::vector<std::pair<int, int>>& out) const;

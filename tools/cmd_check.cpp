@@ -52,15 +52,27 @@ std::string xml_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      case '\'': o += "&apos;"; break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '&':
+        o += "&amp;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      case '\'':
+        o += "&apos;";
+        break;
       default:
         // control characters other than tab and newline are not allowed in XML 1.0
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') o += ' ';
-        else o += c;
+        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t')
+          o += ' ';
+        else
+          o += c;
     }
   }
   return o;
@@ -72,7 +84,8 @@ std::string with_op(const std::string& expected) {
 }
 
 std::string row_text(const ExpectResult& r) {
-  return r.figure + " " + r.measured + " (want " + with_op(r.expected) + ")" + (r.where.empty() ? "" : ", " + r.where);
+  return r.figure + " " + r.measured + " (want " + with_op(r.expected) + ")" +
+         (r.where.empty() ? "" : ", " + r.where);
 }
 
 std::string failure_text(const Outcome& o) {
@@ -87,9 +100,10 @@ std::string junit(const std::vector<Scene>& scenes, const std::vector<Outcome>& 
   int failures = 0;
   for (const auto& o : outs) failures += !o.pass;
   std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  x += "<testsuites tests=\"" + std::to_string(outs.size()) + "\" failures=\"" + std::to_string(failures) + "\">\n";
-  x += "  <testsuite name=\"uavsim check\" tests=\"" + std::to_string(outs.size()) + "\" failures=\"" +
+  x += "<testsuites tests=\"" + std::to_string(outs.size()) + "\" failures=\"" +
        std::to_string(failures) + "\">\n";
+  x += "  <testsuite name=\"uavsim check\" tests=\"" + std::to_string(outs.size()) +
+       "\" failures=\"" + std::to_string(failures) + "\">\n";
   for (std::size_t i = 0; i < outs.size(); ++i) {
     // no wall times: the file is the same for any --jobs
     x += "    <testcase classname=\"scenes\" name=\"" + xml_escape(scenes[i].name) + "\" file=\"" +
@@ -100,8 +114,9 @@ std::string junit(const std::vector<Scene>& scenes, const std::vector<Outcome>& 
     }
     const std::string msg = failure_text(outs[i]);
     const auto nl = msg.find('\n');
-    x += ">\n      <failure message=\"" + xml_escape(nl == std::string::npos ? msg : msg.substr(0, nl) + " ...") +
-         "\">" + xml_escape(msg) + "</failure>\n    </testcase>\n";
+    x += ">\n      <failure message=\"" +
+         xml_escape(nl == std::string::npos ? msg : msg.substr(0, nl) + " ...") + "\">" +
+         xml_escape(msg) + "</failure>\n    </testcase>\n";
   }
   x += "  </testsuite>\n</testsuites>\n";
   return x;
@@ -110,27 +125,35 @@ std::string junit(const std::vector<Scene>& scenes, const std::vector<Outcome>& 
 }  // namespace
 
 void add_check_command(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("check", "run scenes and compare each with its expect block (regression suite)");
+  auto* cmd = app.add_subcommand(
+      "check", "run scenes and compare each with its expect block (regression suite)");
   auto paths = std::make_shared<std::vector<std::string>>();
   auto junit_file = std::make_shared<std::string>();
-  auto jobs = std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  auto jobs =
+      std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   auto flags = std::make_shared<SceneFlags>();
   auto quiet = std::make_shared<bool>(false);
-  cmd->add_option("scenes", *paths, "scene files or directories (default: scenes/; *.json directly in a directory)");
+  cmd->add_option("scenes", *paths,
+                  "scene files or directories (default: scenes/; *.json directly in a directory)");
   cmd->add_option("--junit", *junit_file, "also write a JUnit XML report to this file");
-  cmd->add_option("-j,--jobs", *jobs, "scenes run in parallel (default: hardware threads); output does not depend on it");
+  cmd->add_option(
+      "-j,--jobs", *jobs,
+      "scenes run in parallel (default: hardware threads); output does not depend on it");
   cmd->add_flag("-q,--quiet", *quiet, "no progress output");
   flags->add_to(*cmd);
   cmd->callback([=, &exit_code] {
-    if (*jobs < 1 || *jobs > 1024) throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(*jobs));
-    const std::vector<fs::path> files = collect(paths->empty() ? std::vector<std::string>{"scenes"} : *paths);
+    if (*jobs < 1 || *jobs > 1024)
+      throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(*jobs));
+    const std::vector<fs::path> files =
+        collect(paths->empty() ? std::vector<std::string>{"scenes"} : *paths);
     if (!junit_file->empty()) {
       std::error_code ec;
       const fs::path jf(*junit_file);
       const fs::path parent = jf.has_parent_path() ? jf.parent_path() : fs::path(".");
       if (fs::is_directory(jf, ec)) throw InputError("--junit " + *junit_file + ": is a directory");
       if (!fs::is_directory(parent, ec))
-        throw InputError("--junit " + *junit_file + ": folder " + parent.string() + " does not exist");
+        throw InputError("--junit " + *junit_file + ": folder " + parent.string() +
+                         " does not exist");
     }
     // every scene is loaded before anything runs: a bad file is reported alone (exit 2)
     std::vector<Scene> scenes;
@@ -156,7 +179,8 @@ void add_check_command(CLI::App& app, int& exit_code) {
         o.pass = !o.no_expectations && all_pass(o.rows);
         std::lock_guard<std::mutex> lock(mu);
         outs[k] = std::move(o);
-        bar.update(static_cast<std::int64_t>(++done), static_cast<std::int64_t>(scenes.size()), scenes[k].name);
+        bar.update(static_cast<std::int64_t>(++done), static_cast<std::int64_t>(scenes.size()),
+                   scenes[k].name);
       }
     };
     const int nthreads = std::max(1, std::min<int>(*jobs, static_cast<int>(scenes.size())));
@@ -177,16 +201,18 @@ void add_check_command(CLI::App& app, int& exit_code) {
       const Outcome& o = outs[i];
       if (!o.ran) {
         ++missing;
-        std::printf("%-*s  ----  not run (interrupted)\n", static_cast<int>(width), scenes[i].name.c_str());
+        std::printf("%-*s  ----  not run (interrupted)\n", static_cast<int>(width),
+                    scenes[i].name.c_str());
         continue;
       }
       (o.pass ? passed : failed)++;
       std::string figures;
       if (o.no_expectations) figures = "no expectations";
       for (const auto& r : o.rows)
-        figures += (figures.empty() ? "" : ", ") + r.figure + " " + r.measured + " " + with_op(r.expected);
-      std::printf("%-*s  %s  %s\n", static_cast<int>(width), scenes[i].name.c_str(), o.pass ? "PASS" : "FAIL",
-                  figures.c_str());
+        figures +=
+            (figures.empty() ? "" : ", ") + r.figure + " " + r.measured + " " + with_op(r.expected);
+      std::printf("%-*s  %s  %s\n", static_cast<int>(width), scenes[i].name.c_str(),
+                  o.pass ? "PASS" : "FAIL", figures.c_str());
     }
     bool header = false;
     for (std::size_t i = 0; i < scenes.size(); ++i) {
@@ -195,11 +221,12 @@ void add_check_command(CLI::App& app, int& exit_code) {
       if (!header) std::printf("\nfailures:\n");
       header = true;
       if (o.no_expectations)
-        std::printf("  %s (%s): no expectations (add an \"expect\" block)\n", scenes[i].name.c_str(),
-                    scenes[i].file.string().c_str());
+        std::printf("  %s (%s): no expectations (add an \"expect\" block)\n",
+                    scenes[i].name.c_str(), scenes[i].file.string().c_str());
       for (const auto& r : o.rows)
         if (!r.pass)
-          std::printf("  %s (%s): %s\n", scenes[i].name.c_str(), scenes[i].file.string().c_str(), row_text(r).c_str());
+          std::printf("  %s (%s): %s\n", scenes[i].name.c_str(), scenes[i].file.string().c_str(),
+                      row_text(r).c_str());
     }
     std::printf("\n%d passed, %d failed", passed, failed);
     if (missing) std::printf(", %d not run (interrupted)", missing);

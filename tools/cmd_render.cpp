@@ -11,7 +11,8 @@
 namespace uavsim::cli {
 
 void add_render_command(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("render", "simulate a scene (or --replay a run) and render PNG frames");
+  auto* cmd =
+      app.add_subcommand("render", "simulate a scene (or --replay a run) and render PNG frames");
   auto scene_path = std::make_shared<std::string>();
   auto replay = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
@@ -20,24 +21,28 @@ void add_render_command(CLI::App& app, int& exit_code) {
   auto from = std::make_shared<double>(), to = std::make_shared<double>();
   auto quiet = std::make_shared<bool>(false);
   auto* scene_opt = cmd->add_option("scene", *scene_path, "scene file (JSON) to simulate first");
-  auto* replay_opt = cmd->add_option("--replay", *replay, "render an existing run directory instead");
+  auto* replay_opt =
+      cmd->add_option("--replay", *replay, "render an existing run directory instead");
   scene_opt->excludes(replay_opt);
   cmd->add_option("--out", *out, "output directory for the run and DIR/frames (with a scene)");
   cmd->add_option("--width", o->width, "frame width in pixels (16..8192)")->capture_default_str();
-  cmd->add_option("--height", o->height, "frame height in pixels (16..8192)")->capture_default_str();
+  cmd->add_option("--height", o->height, "frame height in pixels (16..8192)")
+      ->capture_default_str();
   cmd->add_option("--fps", o->fps, "frames per simulated second")->capture_default_str();
   cmd->add_option("--camera", o->camera, "overview | chase | top | orbit")->capture_default_str();
   auto* from_opt = cmd->add_option("--from", *from, "first frame time, s (default: start)");
   auto* to_opt = cmd->add_option("--to", *to, "last frame time, s (default: end)");
   cmd->add_option("--trail", o->trail_s, "trail length, s")->capture_default_str();
   cmd->add_flag("--spheres", o->spheres, "draw each UAV's collision sphere");
-  cmd->add_option("--encoders", o->encoder_threads, "PNG encoder threads (0..64)")->capture_default_str();
+  cmd->add_option("--encoders", o->encoder_threads, "PNG encoder threads (0..64)")
+      ->capture_default_str();
   cmd->add_flag("-q,--quiet", *quiet, "no progress output");
   flags->add_to(*cmd);
   cmd->callback([=, &exit_code] {
     if (scene_path->empty() == replay->empty())
       throw InputError("render: give a scene file or --replay DIR (one of them)");
-    if (!scene_path->empty() && out->empty()) throw InputError("--out: required when rendering a scene");
+    if (!scene_path->empty() && out->empty())
+      throw InputError("--out: required when rendering a scene");
     if (from_opt->count()) o->from_s = *from;
     if (to_opt->count()) o->to_s = *to;
     o->stop = &interrupted();
@@ -68,8 +73,9 @@ void add_render_command(CLI::App& app, int& exit_code) {
       throw InputError(e.what());
     }
     bar.finish();
-    std::printf("frames     %zu of %zu (%dx%d, %g fps, camera %s) in %.2f s: %.1f frames/s\n", st.frames,
-                st.frames_total, o->width, o->height, o->fps, o->camera.c_str(), st.wall_s, st.fps);
+    std::printf("frames     %zu of %zu (%dx%d, %g fps, camera %s) in %.2f s: %.1f frames/s\n",
+                st.frames, st.frames_total, o->width, o->height, o->fps, o->camera.c_str(),
+                st.wall_s, st.fps);
     std::printf("frames in  %s/frames/frame_%%05d.png\n", run_dir.c_str());
     if (st.interrupted) {
       std::printf("interrupted: %zu complete frames kept\n", st.frames);

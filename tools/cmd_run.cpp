@@ -1,6 +1,4 @@
 // tools/cmd_run.cpp: `uavsim run SCENE --out DIR`: one headless simulation with its outputs.
-#include "tools/commands.h"
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +6,7 @@
 #include "sim/recorder.h"
 #include "sim/sim.h"
 #include "sim/sweep.h"
+#include "tools/commands.h"
 
 namespace uavsim::cli {
 
@@ -31,11 +30,13 @@ void print_summary(const Scene& scene, const Metrics& m, const std::string& out_
               m.completed ? "" : ("  [STOPPED: " + m.stop_reason + "]").c_str());
   std::string pair = "-";
   if (m.min_separation_pair.first >= 0)
-    pair = scene.uavs[m.min_separation_pair.first].id + "-" + scene.uavs[m.min_separation_pair.second].id +
+    pair = scene.uavs[m.min_separation_pair.first].id + "-" +
+           scene.uavs[m.min_separation_pair.second].id +
            " at t=" + fmt(m.min_separation_time_s, " s");
   std::printf("separation min %s (%s)\n", fmt(m.min_separation_m, " m").c_str(), pair.c_str());
-  std::printf("collisions uav %d, terrain %d, obstacle %d; min terrain clearance %s\n", m.collisions,
-              m.terrain_collisions, m.obstacle_collisions, fmt(m.min_terrain_clearance_m, " m").c_str());
+  std::printf("collisions uav %d, terrain %d, obstacle %d; min terrain clearance %s\n",
+              m.collisions, m.terrain_collisions, m.obstacle_collisions,
+              fmt(m.min_terrain_clearance_m, " m").c_str());
   std::printf("limits     %lld constraint violations, %d numerical faults\n",
               static_cast<long long>(m.constraint_violations), m.numerical_faults);
   if (scene.mission.has_formation())
@@ -47,7 +48,9 @@ void print_summary(const Scene& scene, const Metrics& m, const std::string& out_
   for (const auto& u : m.per_uav) arrived += u.arrival_time_s.has_value();
   std::printf("arrivals   %d of %zu\n", arrived, scene.size());
   std::printf("hash       %s\n", m.trajectory_hash.c_str());
-  if (!out_dir.empty()) std::printf("outputs    %s/{trajectory.csv,metrics.json,events.jsonl,run_scene.json}\n", out_dir.c_str());
+  if (!out_dir.empty())
+    std::printf("outputs    %s/{trajectory.csv,metrics.json,events.jsonl,run_scene.json}\n",
+                out_dir.c_str());
 }
 
 Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet) {
@@ -73,7 +76,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto variant = std::make_shared<std::optional<std::uint64_t>>();
   cmd->add_option("scene", *scene_path, "scene file (JSON)")->required();
   cmd->add_option("--variant", *variant,
-                  "run the sweep variant with this seed (as printed by `uavsim sweep`) instead of the scene itself");
+                  "run the sweep variant with this seed (as printed by `uavsim sweep`) instead of "
+                  "the scene itself");
   cmd->add_option("--out", *out, "output directory (created if missing)")->required();
   cmd->add_flag("-q,--quiet", *quiet, "no progress output");
   flags->add_to(*cmd);

@@ -21,8 +21,9 @@ namespace {
 
 // a word safe to paste into a POSIX shell
 std::string shell_quote(const std::string& s) {
-  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
-                                        "_-./=:+,") == std::string::npos)
+  if (!s.empty() &&
+      s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+                          "_-./=:+,") == std::string::npos)
     return s;
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -62,21 +63,28 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   auto scene_path = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto runs = std::make_shared<std::optional<int>>();
-  auto jobs = std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  auto jobs =
+      std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   auto flags = std::make_shared<SceneFlags>();
   auto quiet = std::make_shared<bool>(false);
   cmd->add_option("scene", *scene_path, "scene file (JSON) with a \"sweep\" block")->required();
-  cmd->add_option("--runs", *runs, "number of variants (default: the sweep block's runs; valid 1..1000000)");
-  cmd->add_option("--out", *out, "output directory for sweep.json and sweep.csv (created if missing)")->required();
-  cmd->add_option("-j,--jobs", *jobs, "worker threads (default: hardware threads); results do not depend on it");
+  cmd->add_option("--runs", *runs,
+                  "number of variants (default: the sweep block's runs; valid 1..1000000)");
+  cmd->add_option("--out", *out,
+                  "output directory for sweep.json and sweep.csv (created if missing)")
+      ->required();
+  cmd->add_option("-j,--jobs", *jobs,
+                  "worker threads (default: hardware threads); results do not depend on it");
   cmd->add_flag("-q,--quiet", *quiet, "no progress output");
   flags->add_to(*cmd);  // --seed is the sweep seed S: run k's variant seed is splitmix64(S, k)
   cmd->callback([=, &exit_code] {
     const Scene scene = load_scene(*scene_path, flags->overrides());
     const SweepSpec& spec = sweep_spec(scene);
     const int n = runs->value_or(spec.runs);
-    if (n < 1 || n > 1000000) throw InputError("--runs: must lie in [1, 1000000], got " + std::to_string(n));
-    if (*jobs < 1 || *jobs > 1024) throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(*jobs));
+    if (n < 1 || n > 1000000)
+      throw InputError("--runs: must lie in [1, 1000000], got " + std::to_string(n));
+    if (*jobs < 1 || *jobs > 1024)
+      throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(*jobs));
     prepare_out_dir("--out", *out);
 
     Progress bar("sweep " + scene.name, *quiet);
@@ -106,7 +114,8 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       for (const auto& row : r.rows)
         if (!row.pass)
           std::printf(" %s %s (want %s%s%s);", row.figure.c_str(), row.measured.c_str(),
-                      (row.expected.find_first_of("<>=") == 0 ? row.expected : "== " + row.expected).c_str(),
+                      (row.expected.find_first_of("<>=") == 0 ? row.expected : "== " + row.expected)
+                          .c_str(),
                       row.where.empty() ? "" : ", ", row.where.c_str());
       std::printf("\n  replay: uavsim run %s --variant %llu%s --out out/replay-%d\n",
                   shell_quote(*scene_path).c_str(), static_cast<unsigned long long>(r.seed),
@@ -115,7 +124,9 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
     const nlohmann::json agg = sweep_json(res)["aggregate"];
     auto pct = [&](const char* key) {
       const auto& p = agg[key];
-      auto g = [&](const char* k) { return p[k].is_null() ? std::string("-") : fmt_g(p[k].get<double>()); };
+      auto g = [&](const char* k) {
+        return p[k].is_null() ? std::string("-") : fmt_g(p[k].get<double>());
+      };
       return g("p0") + " / " + g("p5") + " / " + g("p50") + " / " + g("p95");
     };
     std::printf("sweep %s: %zu of %d runs, %d feasible (%zu skipped), %d passed, %d failed\n",
@@ -124,11 +135,12 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
     std::printf("collision rate %.4f (%d of %d feasible runs)\n",
                 feasible ? static_cast<double>(collided) / feasible : 0.0, collided, feasible);
     std::printf("min separation m   p0/p5/p50/p95: %s\n", pct("min_separation_m").c_str());
-    std::printf("assembly time s    p0/p5/p50/p95: %s (%d of %d assembled)\n", pct("assembly_time_s").c_str(),
-                agg["assembled"].get<int>(), feasible);
+    std::printf("assembly time s    p0/p5/p50/p95: %s (%d of %d assembled)\n",
+                pct("assembly_time_s").c_str(), agg["assembled"].get<int>(), feasible);
     std::printf("wrote %s/sweep.json, %s/sweep.csv\n", out->c_str(), out->c_str());
     if (res.interrupted) {
-      std::printf("INTERRUPTED: kept the %zu runs that finished; runs in flight were dropped\n", res.runs.size());
+      std::printf("INTERRUPTED: kept the %zu runs that finished; runs in flight were dropped\n",
+                  res.runs.size());
       exit_code = 130;
     } else {
       exit_code = failed ? 1 : 0;

@@ -10,7 +10,8 @@
 
 namespace uavsim::cli {
 
-// each registers a subcommand; its callback sets exit_code (0 ok, 1 failed, 2 bad input, 130 interrupted)
+// each registers a subcommand; its callback sets exit_code (0 ok, 1 failed, 2 bad input, 130
+// interrupted)
 void add_run_command(CLI::App& app, int& exit_code);
 void add_render_command(CLI::App& app, int& exit_code);  // tools/cmd_render.cpp
 void add_check_command(CLI::App& app, int& exit_code);   // tools/cmd_check.cpp

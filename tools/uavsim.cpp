@@ -6,8 +6,9 @@
 
 int main(int argc, char** argv) {
   using namespace uavsim;
-  CLI::App app{"uavsim: fixed-wing UAV formation flight simulator (direction-restricted kinematics, "
-               "lead plane - wingman formations, priority avoidance, APF planner)"};
+  CLI::App app{
+      "uavsim: fixed-wing UAV formation flight simulator (direction-restricted kinematics, "
+      "lead plane - wingman formations, priority avoidance, APF planner)"};
   app.require_subcommand(1);
   int exit_code = 0;
   cli::add_run_command(app, exit_code);

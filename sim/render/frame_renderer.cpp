@@ -2,6 +2,10 @@
 // airplanes, collision spheres, and a FreeType caption composited on the CPU.
 #include "sim/render/frame_renderer.h"
 
+#include <GL/gl.h>
+#include <GL/osmesa.h>
+#include <ft2build.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -10,10 +14,6 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
-
-#include <GL/gl.h>
-#include <GL/osmesa.h>
-#include <ft2build.h>
 #include FT_FREETYPE_H
 
 #include <Eigen/Geometry>
@@ -125,7 +125,8 @@ Mesh airplane_mesh() {
   Mesh m;
   const double fw = 0.05;  // fuselage half width
   // fuselage box and a pointed nose
-  m.slab({Vector3d(-0.5, -fw, 0), Vector3d(0.36, -fw, 0), Vector3d(0.36, fw, 0), Vector3d(-0.5, fw, 0)},
+  m.slab({Vector3d(-0.5, -fw, 0), Vector3d(0.36, -fw, 0), Vector3d(0.36, fw, 0),
+          Vector3d(-0.5, fw, 0)},
          Vector3d(0, 0, 2 * fw));
   const Vector3d nose(0.58, 0, 0);
   const Vector3d a(0.36, -fw, -fw), b(0.36, fw, -fw), c(0.36, fw, fw), d(0.36, -fw, fw);
@@ -145,7 +146,8 @@ Mesh airplane_mesh() {
           Vector3d(-0.52, 0.2, 0.02)},
          Vector3d(0, 0, 0.02));
   // vertical fin (plate in the x-z plane)
-  m.slab({Vector3d(-0.5, 0, fw), Vector3d(-0.36, 0, fw), Vector3d(-0.46, 0, 0.24), Vector3d(-0.52, 0, 0.24)},
+  m.slab({Vector3d(-0.5, 0, fw), Vector3d(-0.36, 0, fw), Vector3d(-0.46, 0, 0.24),
+          Vector3d(-0.52, 0, 0.24)},
          Vector3d(0, 0.02, 0));
   return m;
 }
@@ -197,7 +199,9 @@ Mesh box_mesh() {  // unit half extents
 struct Rgbf {
   float r, g, b;
 };
-Rgbf to_f(const std::array<unsigned char, 3>& c) { return {c[0] / 255.f, c[1] / 255.f, c[2] / 255.f}; }
+Rgbf to_f(const std::array<unsigned char, 3>& c) {
+  return {c[0] / 255.f, c[1] / 255.f, c[2] / 255.f};
+}
 Rgbf to_f(Rgb8 c) { return {c.r / 255.f, c.g / 255.f, c.b / 255.f}; }
 Rgbf mix(Rgbf a, Rgbf b, double u) {
   const float w = static_cast<float>(std::clamp(u, 0.0, 1.0));
@@ -231,7 +235,8 @@ double nice_step(double target) {
 
 // ---- 1-d smoothing on a regular grid ----
 
-// gaussian-weighted average of v with sigma in samples, truncated at +-3 sigma, renormalised at the ends
+// gaussian-weighted average of v with sigma in samples, truncated at +-3 sigma, renormalised at the
+// ends
 template <class T>
 std::vector<T> gaussian_smooth(const std::vector<T>& v, double sigma) {
   const int w = static_cast<int>(std::ceil(3 * sigma));
@@ -271,7 +276,8 @@ struct FrameRenderer::Impl {
 
   // display lists
   GLuint list_base = 0;
-  GLuint l_plane = 0, l_sphere = 0, l_cyl = 0, l_box = 0, l_terrain = 0, l_ground = 0, l_sky = 0, l_grid = 0;
+  GLuint l_plane = 0, l_sphere = 0, l_cyl = 0, l_box = 0, l_terrain = 0, l_ground = 0, l_sky = 0,
+         l_grid = 0;
 
   // camera keys every kKeyDt_s: smoothed centre and containing radius, smoothed lead heading
   static constexpr double kKeyDt_s = 0.5;
@@ -336,7 +342,8 @@ struct FrameRenderer::Impl {
       gl.advance = static_cast<int>(g->advance.x >> 6);
       gl.a.resize(std::size_t(gl.w) * gl.h);
       for (int y = 0; y < gl.h; ++y) {
-        for (int x = 0; x < gl.w; ++x) gl.a[y * gl.w + x] = g->bitmap.buffer[y * g->bitmap.pitch + x];
+        for (int x = 0; x < gl.w; ++x)
+          gl.a[y * gl.w + x] = g->bitmap.buffer[y * g->bitmap.pitch + x];
       }
     }
   }
@@ -436,7 +443,8 @@ struct FrameRenderer::Impl {
     if (!t.heightmap) {
       const double step = nice_step(ext / 25);
       const double reach = 3 * ext;
-      const double gx0 = std::floor((mid.x() - reach) / step) * step, gy0 = std::floor((mid.y() - reach) / step) * step;
+      const double gx0 = std::floor((mid.x() - reach) / step) * step,
+                   gy0 = std::floor((mid.y() - reach) / step) * step;
       glColor3f(kGrass.r * 0.82f, kGrass.g * 0.82f, kGrass.b * 0.82f);
       // one segment per cell, for per-vertex fog (see the ground above)
       const int cells = static_cast<int>(std::ceil(2 * reach / step)) + 1;
@@ -507,7 +515,8 @@ struct FrameRenderer::Impl {
     for (const Vector3d& w : run.waypoints_m) add(w);
     if (run.disperse_point_m) add(*run.disperse_point_m);
     const Terrain& t = run.terrain;
-    ground_z_m = t.heightmap ? *std::min_element(t.height_m.begin(), t.height_m.end()) : t.ground_z_m;
+    ground_z_m =
+        t.heightmap ? *std::min_element(t.height_m.begin(), t.height_m.end()) : t.ground_z_m;
   }
 
   void compute_camera_keys() {
@@ -542,7 +551,8 @@ struct FrameRenderer::Impl {
     std::vector<double> slide(nk);
     for (int k = 0; k < int(nk); ++k) {
       double m = 0;
-      for (int j = std::max(0, k - w); j <= std::min(int(nk) - 1, k + w); ++j) m = std::max(m, need[j]);
+      for (int j = std::max(0, k - w); j <= std::min(int(nk) - 1, k + w); ++j)
+        m = std::max(m, need[j]);
       slide[k] = m;
     }
     key_radius_m = gaussian_smooth(slide, sigma);
@@ -574,8 +584,10 @@ struct FrameRenderer::Impl {
       for (const UavInfo& u : run.uavs) rmax = std::max(rmax, u.collision_radius_m);
       double hw = (hi_m.x() - lo_m.x()) / 2 * 1.08 + rmax + 20;
       double hh = (hi_m.y() - lo_m.y()) / 2 * 1.08 + rmax + 20;
-      if (hw / hh > aspect) hh = hw / aspect;
-      else hw = hh * aspect;
+      if (hw / hh > aspect)
+        hh = hw / aspect;
+      else
+        hw = hh * aspect;
       const double top_z = std::max(hi_m.z(), ground_z_m) + 1000;
       const double zmin = ground_z_m - 10;
       eye_m = Vector3d(mid.x(), mid.y(), top_z);
@@ -604,7 +616,8 @@ struct FrameRenderer::Impl {
       const double el = 18.0 * kPi / 180;
       double az = -110.0 * kPi / 180;  // from the south-south-west
       if (opts.camera == "orbit") az += 2 * kPi * (t_s - run.t_begin_s()) / 60.0;
-      eye_m = center + dist * Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      eye_m = center + dist * Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                       std::sin(el));
       // keep the eye above the ground
       eye_m.z() = std::max(eye_m.z(), ground_z_m + 20);
     }
@@ -640,8 +653,8 @@ struct FrameRenderer::Impl {
   void draw_trails(double t_s) {
     if (opts.trail_s <= 0) return;
     const auto& ts = run.t_s;
-    const std::size_t a =
-        static_cast<std::size_t>(std::lower_bound(ts.begin(), ts.end(), t_s - opts.trail_s) - ts.begin());
+    const std::size_t a = static_cast<std::size_t>(
+        std::lower_bound(ts.begin(), ts.end(), t_s - opts.trail_s) - ts.begin());
     const std::size_t b =
         static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t_s) - ts.begin());
     glLineWidth(std::max(1.5f, H / 300.f));
@@ -721,7 +734,8 @@ struct FrameRenderer::Impl {
     glMatrixMode(GL_MODELVIEW);
     glLoadIdentity();
     const double s = std::max(4.0, H / 70.0);
-    for (const Vector3d& w : run.waypoints_m) marker(w, Shape::kPlus, Rgbf{0.95f, 0.95f, 0.95f}, s * 0.8);
+    for (const Vector3d& w : run.waypoints_m)
+      marker(w, Shape::kPlus, Rgbf{0.95f, 0.95f, 0.95f}, s * 0.8);
     if (run.disperse_point_m) marker(*run.disperse_point_m, Shape::kSquare, Rgbf{1, 1, 1}, s);
     for (std::size_t i = 0; i < run.uav_count(); ++i) {
       const UavInfo& u = run.uavs[i];
@@ -757,7 +771,8 @@ struct FrameRenderer::Impl {
     glColor3f(0.62f, 0.62f, 0.66f);
     for (const Obstacle& o : run.obstacles) {
       glPushMatrix();
-      glTranslated(o.center_m.x(), o.center_m.y(), o.type == Obstacle::Type::kCylinder ? o.z_min_m : o.center_m.z());
+      glTranslated(o.center_m.x(), o.center_m.y(),
+                   o.type == Obstacle::Type::kCylinder ? o.z_min_m : o.center_m.z());
       switch (o.type) {
         case Obstacle::Type::kSphere:
           glScaled(o.radius_m, o.radius_m, o.radius_m);
@@ -850,7 +865,8 @@ struct FrameRenderer::Impl {
     char buf[256];
     const char* ph = phase_name(now[0].phase);
     if (std::isfinite(min_sep_m)) {
-      std::snprintf(buf, sizeof buf, "t = %.1f s    phase: %s    min separation: %.1f m", t_s, ph, min_sep_m);
+      std::snprintf(buf, sizeof buf, "t = %.1f s    phase: %s    min separation: %.1f m", t_s, ph,
+                    min_sep_m);
     } else {
       std::snprintf(buf, sizeof buf, "t = %.1f s    phase: %s", t_s, ph);
     }
@@ -992,7 +1008,8 @@ struct FrameRenderer::Impl {
 FrameRenderer::FrameRenderer(const RunData& run, const RenderOptions& opts)
     : impl_(std::make_unique<Impl>(run, opts)) {
   validate_options(opts);
-  if (run.tick_count() == 0 || run.uav_count() == 0) throw RenderInputError("run has no ticks or no uavs");
+  if (run.tick_count() == 0 || run.uav_count() == 0)
+    throw RenderInputError("run has no ticks or no uavs");
   impl_->compute_bounds();
   impl_->compute_camera_keys();
   impl_->init_font();

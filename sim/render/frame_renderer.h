@@ -1,10 +1,9 @@
 // sim/render/frame_renderer.h: draws one frame of a run with OSMesa (llvmpipe) into an RGBA image.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <optional>
-
-#include <Eigen/Core>
 
 #include "sim/render/image.h"
 #include "sim/render/render.h"

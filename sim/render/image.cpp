@@ -1,6 +1,10 @@
 // sim/render/image.cpp: fast PNG encoding (lodepng + zlib's deflate) and atomic file writes.
 #include "sim/render/image.h"
 
+#include <lodepng.h>
+#include <unistd.h>
+#include <zlib.h>
+
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -8,10 +12,6 @@
 #include <string>
 #include <system_error>
 #include <thread>
-
-#include <lodepng.h>
-#include <unistd.h>
-#include <zlib.h>
 
 namespace uavsim::render {
 namespace {

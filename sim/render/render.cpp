@@ -41,30 +41,39 @@ struct Pipeline {
 
 void validate_options(const RenderOptions& o) {
   if (o.width < 16 || o.width > 8192) {
-    throw RenderInputError("--width: must be an integer in 16..8192, got " + std::to_string(o.width));
+    throw RenderInputError("--width: must be an integer in 16..8192, got " +
+                           std::to_string(o.width));
   }
   if (o.height < 16 || o.height > 8192) {
-    throw RenderInputError("--height: must be an integer in 16..8192, got " + std::to_string(o.height));
+    throw RenderInputError("--height: must be an integer in 16..8192, got " +
+                           std::to_string(o.height));
   }
   if (!std::isfinite(o.fps) || !(o.fps > 0) || o.fps > 1000) {
     throw RenderInputError("--fps: must be a finite number in (0, 1000], got " + num(o.fps));
   }
   if (o.camera != "overview" && o.camera != "chase" && o.camera != "top" && o.camera != "orbit") {
-    throw RenderInputError("--camera: must be one of overview, chase, top, orbit, got \"" + o.camera + "\"");
+    throw RenderInputError("--camera: must be one of overview, chase, top, orbit, got \"" +
+                           o.camera + "\"");
   }
   if (!std::isfinite(o.trail_s) || o.trail_s < 0) {
-    throw RenderInputError("--trail: must be a finite number >= 0 (seconds), got " + num(o.trail_s));
+    throw RenderInputError("--trail: must be a finite number >= 0 (seconds), got " +
+                           num(o.trail_s));
   }
-  if (o.from_s && !std::isfinite(*o.from_s)) throw RenderInputError("--from: must be finite, got " + num(*o.from_s));
-  if (o.to_s && !std::isfinite(*o.to_s)) throw RenderInputError("--to: must be finite, got " + num(*o.to_s));
+  if (o.from_s && !std::isfinite(*o.from_s))
+    throw RenderInputError("--from: must be finite, got " + num(*o.from_s));
+  if (o.to_s && !std::isfinite(*o.to_s))
+    throw RenderInputError("--to: must be finite, got " + num(*o.to_s));
   if (o.from_s && o.to_s && !(*o.from_s < *o.to_s)) {
-    throw RenderInputError("--from: must be less than --to, got " + num(*o.from_s) + " >= " + num(*o.to_s));
+    throw RenderInputError("--from: must be less than --to, got " + num(*o.from_s) +
+                           " >= " + num(*o.to_s));
   }
   if (o.encoder_threads < 0 || o.encoder_threads > 64) {
-    throw RenderInputError("--encoders: must be an integer in 0..64, got " + std::to_string(o.encoder_threads));
+    throw RenderInputError("--encoders: must be an integer in 0..64, got " +
+                           std::to_string(o.encoder_threads));
   }
   if (o.png_level < 1 || o.png_level > 9) {
-    throw RenderInputError("png level: must be an integer in 1..9, got " + std::to_string(o.png_level));
+    throw RenderInputError("png level: must be an integer in 1..9, got " +
+                           std::to_string(o.png_level));
   }
 }
 
@@ -77,9 +86,12 @@ std::vector<double> frame_times(const RunData& run, const RenderOptions& o) {
   const std::string range = std::string("[").append(num(t0)) + ", " + num(t1) + "] s";
   // a tolerance of a microsecond so --to 200 matches a last tick printed as 199.99999999999997
   const double eps = 1e-6;
-  if (from < t0 - eps || from > t1 + eps) throw RenderInputError("--from: must be within the run " + range + ", got " + num(from));
-  if (to < t0 - eps || to > t1 + eps) throw RenderInputError("--to: must be within the run " + range + ", got " + num(to));
-  if (!(from < to)) throw RenderInputError("--from: must be less than --to (" + num(from) + " >= " + num(to) + ")");
+  if (from < t0 - eps || from > t1 + eps)
+    throw RenderInputError("--from: must be within the run " + range + ", got " + num(from));
+  if (to < t0 - eps || to > t1 + eps)
+    throw RenderInputError("--to: must be within the run " + range + ", got " + num(to));
+  if (!(from < to))
+    throw RenderInputError("--from: must be less than --to (" + num(from) + " >= " + num(to) + ")");
   const auto n = static_cast<std::size_t>(std::floor((to - from) * o.fps + 1e-9)) + 1;
   std::vector<double> ts(n);
   // each time from its index, not accumulated, so late frames do not drift
@@ -104,10 +116,12 @@ RenderStats render_run(const RunData& run, const RenderOptions& opts, ProgressFn
   const fs::path out = opts.out_dir.empty() ? run.dir / "frames" : opts.out_dir;
   std::error_code ec;
   fs::create_directories(out, ec);
-  if (ec || !fs::is_directory(out)) throw RenderInputError(out.string() + ": cannot create directory");
+  if (ec || !fs::is_directory(out))
+    throw RenderInputError(out.string() + ": cannot create directory");
   for (const auto& e : fs::directory_iterator(out)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("frame_", 0) == 0 && name.find(".png") != std::string::npos) fs::remove(e.path(), ec);
+    if (name.rfind("frame_", 0) == 0 && name.find(".png") != std::string::npos)
+      fs::remove(e.path(), ec);
   }
   auto frame_path = [&](std::size_t k) {
     char buf[32];

@@ -2,7 +2,8 @@
 //
 //   uavsim::render::RenderOptions opts;            // 640x480, 10 fps, overview camera
 //   opts.stop = &g_stop;                           // set from a SIGINT handler
-//   auto stats = uavsim::render::render_run(dir, opts, [](std::size_t done, std::size_t total) {...});
+//   auto stats = uavsim::render::render_run(dir, opts, [](std::size_t done, std::size_t total)
+//   {...});
 //
 // Errors in the run directory or the options throw RenderInputError (CLI: print what(), exit 2).
 #pragma once
@@ -29,9 +30,10 @@ struct RenderOptions {
   std::optional<double> from_s;  // first frame time, s; default: first tick (--from)
   std::optional<double> to_s;    // last frame time, s; default: last tick; from < to (--to)
   double trail_s = 20;           // trail length, s of simulated time, finite, >= 0 (--trail)
-  bool spheres = false;          // translucent collision spheres of radius collision_radius_m (--spheres)
-  int encoder_threads = 2;       // PNG encoder threads, 0..64; 0 encodes on the calling thread (--encoders)
-  int png_level = 2;             // zlib level 1..9 (speed versus size)
+  bool spheres = false;  // translucent collision spheres of radius collision_radius_m (--spheres)
+  int encoder_threads =
+      2;              // PNG encoder threads, 0..64; 0 encodes on the calling thread (--encoders)
+  int png_level = 2;  // zlib level 1..9 (speed versus size)
   // polled once per frame; when it becomes true, rendering stops after the frames in flight are
   // written (complete PNGs only) and stats.interrupted is set. may be null.
   std::atomic<bool>* stop = nullptr;
@@ -40,12 +42,12 @@ struct RenderOptions {
 };
 
 struct RenderStats {
-  std::size_t frames = 0;       // PNGs written
-  std::size_t frames_total = 0; // frames the time range asked for
-  double wall_s = 0;            // wall-clock time of render_run
-  double fps = 0;               // frames / wall_s
-  double render_s = 0;          // time the calling thread spent drawing
-  bool interrupted = false;     // stopped by opts.stop
+  std::size_t frames = 0;        // PNGs written
+  std::size_t frames_total = 0;  // frames the time range asked for
+  double wall_s = 0;             // wall-clock time of render_run
+  double fps = 0;                // frames / wall_s
+  double render_s = 0;           // time the calling thread spent drawing
+  bool interrupted = false;      // stopped by opts.stop
 };
 
 // called on the calling thread with (frames written, frames total), at least once at the end

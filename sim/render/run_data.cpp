@@ -1,15 +1,15 @@
 // sim/render/run_data.cpp: run-directory reader (csv via from_chars so large runs load fast).
 #include "sim/render/run_data.h"
 
+#include <lodepng.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
-
-#include <lodepng.h>
-#include <nlohmann/json.hpp>
 
 namespace uavsim::render {
 namespace {
@@ -73,7 +73,8 @@ struct JsonCtx {
   }
   template <int N>
   Eigen::Matrix<double, N, 1> vec(const json& v, const std::string& key) const {
-    if (!v.is_array() || v.size() != N) bad(key, "expected an array of " + std::to_string(N) + " numbers");
+    if (!v.is_array() || v.size() != N)
+      bad(key, "expected an array of " + std::to_string(N) + " numbers");
     Eigen::Matrix<double, N, 1> out;
     for (int i = 0; i < N; ++i) out[i] = num(v[i], key + "[" + std::to_string(i) + "]");
     return out;
@@ -106,7 +107,8 @@ void load_heightmap(const JsonCtx& c, const json& t, Terrain& out) {
   const std::string png = c.str(t, "terrain.", "heightmap");
   out.origin_m = c.vec<2>(t, "terrain.", "origin_m");
   out.size_m = c.vec<2>(t, "terrain.", "size_m");
-  if (!(out.size_m.x() > 0 && out.size_m.y() > 0)) c.bad("terrain.size_m", "both sizes must be > 0");
+  if (!(out.size_m.x() > 0 && out.size_m.y() > 0))
+    c.bad("terrain.size_m", "both sizes must be > 0");
   const double h0 = c.num(t, "terrain.", "height_min_m");
   const double h1 = c.num(t, "terrain.", "height_max_m");
   if (!(h1 >= h0)) c.bad("terrain.height_max_m", "must be >= height_min_m");
@@ -165,7 +167,8 @@ void load_scene(const fs::path& file, RunData& run) {
     info.id = c.str(u, p, "id");
     info.role = c.str(u, p, "role");
     if (info.role != "leader" && info.role != "wingman" && info.role != "independent") {
-      c.bad(p + "role", "expected \"leader\", \"wingman\" or \"independent\", got \"" + info.role + "\"");
+      c.bad(p + "role",
+            "expected \"leader\", \"wingman\" or \"independent\", got \"" + info.role + "\"");
     }
     info.leader = info.role == "leader";
     info.rgb = parse_hex_color(c, c.str(u, p, "color"), p + "color");
@@ -231,11 +234,16 @@ void load_scene(const fs::path& file, RunData& run) {
 }
 
 bool parse_phase(std::string_view s, Phase& out) {
-  if (s == "assemble") out = Phase::kAssemble;
-  else if (s == "formation") out = Phase::kFormation;
-  else if (s == "disperse") out = Phase::kDisperse;
-  else if (s == "loiter") out = Phase::kLoiter;
-  else return false;
+  if (s == "assemble")
+    out = Phase::kAssemble;
+  else if (s == "formation")
+    out = Phase::kFormation;
+  else if (s == "disperse")
+    out = Phase::kDisperse;
+  else if (s == "loiter")
+    out = Phase::kLoiter;
+  else
+    return false;
   return true;
 }
 
@@ -269,27 +277,31 @@ void load_trajectory(const fs::path& file, RunData& run) {
     std::size_t cols = 0, s = 0;
     while (true) {
       std::size_t comma = line.find(',', s);
-      if (cols < kCsvColumns) f[cols] = line.substr(s, comma == std::string_view::npos ? comma : comma - s);
+      if (cols < kCsvColumns)
+        f[cols] = line.substr(s, comma == std::string_view::npos ? comma : comma - s);
       ++cols;
       if (comma == std::string_view::npos) break;
       s = comma + 1;
     }
     if (cols != kCsvColumns) {
-      fail(file, where, "expected " + std::to_string(kCsvColumns) + " fields, got " + std::to_string(cols));
+      fail(file, where,
+           "expected " + std::to_string(kCsvColumns) + " fields, got " + std::to_string(cols));
     }
     for (std::size_t k = 0; k + 1 < kCsvColumns; ++k) {
       const char* b = f[k].data();
       const char* e = b + f[k].size();
       auto [p, ec] = std::from_chars(b, e, v[k]);
       if (ec != std::errc() || p != e || !std::isfinite(v[k])) {
-        fail(file, where, "column " + std::string(column_name(k)) + " is not a finite number: \"" +
-                              std::string(f[k]) + "\"");
+        fail(file, where,
+             "column " + std::string(column_name(k)) + " is not a finite number: \"" +
+                 std::string(f[k]) + "\"");
       }
     }
     const std::size_t expect_uav = row % n;
     if (v[1] != static_cast<double>(expect_uav)) {
-      fail(file, where, "uav is " + std::string(f[1]) + ", expected " + std::to_string(expect_uav) +
-                            " (rows must be ordered by tick, then by uav 0.." + std::to_string(n - 1) + ")");
+      fail(file, where,
+           "uav is " + std::string(f[1]) + ", expected " + std::to_string(expect_uav) +
+               " (rows must be ordered by tick, then by uav 0.." + std::to_string(n - 1) + ")");
     }
     if (expect_uav == 0) {
       if (!run.t_s.empty() && !(v[0] > run.t_s.back())) {
@@ -308,16 +320,18 @@ void load_trajectory(const fs::path& file, RunData& run) {
     smp.yaw_rate_rps = v[9];
     smp.target_m = {v[13], v[14], v[15]};
     if (!parse_phase(f[16], smp.phase)) {
-      fail(file, where, "phase must be assemble, formation, disperse or loiter, got \"" +
-                            std::string(f[16]) + "\"");
+      fail(file, where,
+           "phase must be assemble, formation, disperse or loiter, got \"" + std::string(f[16]) +
+               "\"");
     }
     run.samples.push_back(smp);
     ++row;
   }
   if (row == 0) fail(file, "line 2", "no data rows");
   if (row % n != 0) {
-    fail(file, "line " + std::to_string(line_no), "last tick is incomplete (" + std::to_string(row % n) +
-                                                     " of " + std::to_string(n) + " uavs)");
+    fail(file, "line " + std::to_string(line_no),
+         "last tick is incomplete (" + std::to_string(row % n) + " of " + std::to_string(n) +
+             " uavs)");
   }
 }
 
@@ -330,10 +344,14 @@ double lerp_angle(double a, double b, double u) {
 
 const char* phase_name(Phase p) {
   switch (p) {
-    case Phase::kAssemble: return "assemble";
-    case Phase::kFormation: return "formation";
-    case Phase::kDisperse: return "disperse";
-    case Phase::kLoiter: return "loiter";
+    case Phase::kAssemble:
+      return "assemble";
+    case Phase::kFormation:
+      return "formation";
+    case Phase::kDisperse:
+      return "disperse";
+    case Phase::kLoiter:
+      return "loiter";
   }
   return "?";
 }
@@ -362,7 +380,8 @@ void sample_at(const RunData& run, double t_s, std::vector<UavSample>& out) {
     return;
   }
   // first tick with t > t_s, so ts[k-1] <= t_s < ts[k]
-  const std::size_t k = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t_s) - ts.begin());
+  const std::size_t k =
+      static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t_s) - ts.begin());
   const double u = (t_s - ts[k - 1]) / (ts[k] - ts[k - 1]);
   for (std::size_t i = 0; i < n; ++i) {
     const UavSample& a = run.at(k - 1, i);

@@ -1,7 +1,9 @@
-// sim/render/run_data.h: reads a run directory (trajectory.csv + run_scene.json) into per-tick arrays.
-// The renderer and the frame sequencer only see this; it has no link to the simulator's own Scene.
+// sim/render/run_data.h: reads a run directory (trajectory.csv + run_scene.json) into per-tick
+// arrays. The renderer and the frame sequencer only see this; it has no link to the simulator's own
+// Scene.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <cstddef>
 #include <filesystem>
@@ -10,12 +12,11 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
 namespace uavsim::render {
 
 // thrown for bad user input: a malformed run directory or an invalid option.
-// what() names the file and line/key, or the flag and its valid range; the CLI prints it and exits 2.
+// what() names the file and line/key, or the flag and its valid range; the CLI prints it and
+// exits 2.
 class RenderInputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -36,8 +37,8 @@ struct UavSample {
 struct UavInfo {
   std::string id;
   std::size_t index = 0;
-  std::string role;     // "leader", "wingman" or "independent" (no formation)
-  bool leader = false;  // role == "leader"
+  std::string role;                    // "leader", "wingman" or "independent" (no formation)
+  bool leader = false;                 // role == "leader"
   std::array<unsigned char, 3> rgb{};  // from "color" ("#rrggbb")
   double collision_radius_m = 0;       // > 0
   double speed_min_mps = 0, speed_max_mps = 0;
@@ -48,10 +49,10 @@ struct UavInfo {
 
 struct Obstacle {
   enum class Type { kSphere, kBox, kCylinder } type = Type::kSphere;
-  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  // cylinder: z unused
-  double radius_m = 0;                                 // sphere, cylinder
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();        // cylinder: z unused
+  double radius_m = 0;                                       // sphere, cylinder
   Eigen::Vector3d half_extents_m = Eigen::Vector3d::Zero();  // box
-  double z_min_m = 0, z_max_m = 0;                            // cylinder
+  double z_min_m = 0, z_max_m = 0;                           // cylinder
 };
 
 // terrain: flat at ground_z_m, or a heightfield sampled on a W x H grid (row 0 = south edge here,

@@ -43,7 +43,8 @@ TEST(Kinematics, ConstantYawRateTracesCircleOfRadiusVOverOmega) {
   const Trend f{0, 0, 1};
   const double w = a.yaw_rate_max_rps, R = s.speed_mps / w;
   // centre of the turn: to the left of the heading (counter-clockwise)
-  const Eigen::Vector2d c(s.pos_m.x() - R * std::sin(s.yaw_rad), s.pos_m.y() + R * std::cos(s.yaw_rad));
+  const Eigen::Vector2d c(s.pos_m.x() - R * std::sin(s.yaw_rad),
+                          s.pos_m.y() + R * std::cos(s.yaw_rad));
   const double dt = 0.1;
   for (int k = 1; k <= 500; ++k) {
     s = step(a, s, f, dt);
@@ -195,7 +196,8 @@ TEST(Kinematics, RandomStepsStayWithinLimits) {
     ASSERT_LE(std::abs(n.pitch_rad), a.pitch_limit_rad) << "seed " << seed << " trial " << trial;
     ASSERT_GT(n.yaw_rad, -kPi) << "seed " << seed << " trial " << trial;
     ASSERT_LE(n.yaw_rad, kPi) << "seed " << seed << " trial " << trial;
-    ASSERT_LE((n.pos_m - s.pos_m).norm(), a.speed_max_mps * dt + 1e-9) << "seed " << seed << " trial " << trial;
+    ASSERT_LE((n.pos_m - s.pos_m).norm(), a.speed_max_mps * dt + 1e-9)
+        << "seed " << seed << " trial " << trial;
   }
 }
 

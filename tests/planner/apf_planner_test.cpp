@@ -20,14 +20,19 @@ class FakeWorld : public WorldQuery {
   std::vector<KinState>* uavs = nullptr;
   std::function<double(double, double)> ground = [](double, double) { return 0.0; };
   double top = 0.0;
-  void uavs_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& out) const override {
+  void uavs_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+                   std::vector<int>& out) const override {
     for (std::size_t i = 0; i < uavs->size(); ++i) {
       const Eigen::Vector3d& p = (*uavs)[i].pos_m;
-      if ((p.array() >= lo.array() - 50).all() && (p.array() <= hi.array() + 50).all()) out.push_back(int(i));
+      if ((p.array() >= lo.array() - 50).all() && (p.array() <= hi.array() + 50).all())
+        out.push_back(int(i));
     }
   }
-  void obstacles_in_box(const Eigen::Vector3d&, const Eigen::Vector3d&, std::vector<int>&) const override {}
-  double terrain_height_below(const Eigen::Vector3d& p, double) const override { return ground(p.x(), p.y()); }
+  void obstacles_in_box(const Eigen::Vector3d&, const Eigen::Vector3d&,
+                        std::vector<int>&) const override {}
+  double terrain_height_below(const Eigen::Vector3d& p, double) const override {
+    return ground(p.x(), p.y());
+  }
   double terrain_max_z() const override { return top; }
 };
 
@@ -43,7 +48,10 @@ struct Rig {
 
   explicit Rig(std::vector<KinState> states, Avoidance av = Avoidance::kPriority,
                ModelKind model = ModelKind::kPaper)
-      : air(states.size()), st(std::move(states)), pred(st.size()), mem(st.size()),
+      : air(states.size()),
+        st(std::move(states)),
+        pred(st.size()),
+        mem(st.size()),
         prio(Priority::by_index(int(st.size()))) {
     world.uavs = &st;
     ctx.model = model;
@@ -89,7 +97,8 @@ TEST(ApfPlanner, ThePlanIsTheModelsOwnPredictionOfAFlyableTrend) {
     Rig r({at(0, 0, 1000, 180 * u(rng), 130 + 60 * (u(rng) + 1))});
     const Airframe a;
     r.st[0].pitch_rad = 0.5 * u(rng);
-    Target tg = slot({2000 * u(rng), 2000 * u(rng), 1000 + 300 * u(rng)}, {150 * u(rng), 150 * u(rng), 0});
+    Target tg =
+        slot({2000 * u(rng), 2000 * u(rng), 1000 + 300 * u(rng)}, {150 * u(rng), 150 * u(rng), 0});
     const Decision d = r.plan(0, tg);
     for (auto v : {d.f.f_l, d.f.f_pitch, d.f.f_yaw}) ASSERT_TRUE(v >= -1 && v <= 1);
     ASSERT_FALSE(trend_is_redundant(a, r.st[0], d.f)) << "trial " << trial;

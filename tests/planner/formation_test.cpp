@@ -10,7 +10,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
-
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -39,7 +38,8 @@ TEST(Formation, SlotRightOfLeaderHeadingNorthLiesEast) {
   EXPECT_NEAR(g.z() - l.pos_m.z(), 0, 1e-9);
   // forward of a leader heading east is +x; up is +z
   const KinState e = leader(0, 0);
-  EXPECT_NEAR((slot_to_world(e, {100, 0, 0}) - e.pos_m - Eigen::Vector3d(100, 0, 0)).norm(), 0, 1e-9);
+  EXPECT_NEAR((slot_to_world(e, {100, 0, 0}) - e.pos_m - Eigen::Vector3d(100, 0, 0)).norm(), 0,
+              1e-9);
   EXPECT_NEAR((slot_to_world(e, {0, 0, 50}) - e.pos_m - Eigen::Vector3d(0, 0, 50)).norm(), 0, 1e-9);
   // a slot ahead of a climbing leader climbs with it (eq. 9's intent)
   const KinState c = leader(0.3, 0);
@@ -54,7 +54,8 @@ TEST(Formation, RotationPreservesDistancesAtAnyAttitude) {
     // columns (forward, right, up): orthonormal, and a left-handed triple (right = -left)
     EXPECT_LT((r.transpose() * r - Eigen::Matrix3d::Identity()).norm(), 1e-12);
     EXPECT_NEAR(r.determinant(), -1.0, 1e-12);
-    const Eigen::Vector3d a(u(rng) * 500, u(rng) * 500, u(rng) * 100), b(u(rng) * 500, u(rng) * 500, 0);
+    const Eigen::Vector3d a(u(rng) * 500, u(rng) * 500, u(rng) * 100),
+        b(u(rng) * 500, u(rng) * 500, 0);
     const KinState l = leader(u(rng), u(rng) * kPi);
     EXPECT_NEAR((slot_to_world(l, a) - slot_to_world(l, b)).norm(), (a - b).norm(), 1e-9);
     EXPECT_NEAR((slot_to_world(l, a) - l.pos_m).norm(), a.norm(), 1e-9);
@@ -83,8 +84,8 @@ TEST(Formation, NamedShapes) {
   ASSERT_EQ(make_slots("v", 4, 200, 45, s), "");
   ASSERT_EQ(s.size(), 4u);
   const double d = 200 * std::sqrt(0.5);
-  EXPECT_NEAR((s[0] - Eigen::Vector3d(-d, d, 0)).norm(), 0, 1e-9);    // right, rank 1
-  EXPECT_NEAR((s[1] - Eigen::Vector3d(-d, -d, 0)).norm(), 0, 1e-9);   // left, rank 1
+  EXPECT_NEAR((s[0] - Eigen::Vector3d(-d, d, 0)).norm(), 0, 1e-9);   // right, rank 1
+  EXPECT_NEAR((s[1] - Eigen::Vector3d(-d, -d, 0)).norm(), 0, 1e-9);  // left, rank 1
   EXPECT_NEAR((s[3] - Eigen::Vector3d(-2 * d, -2 * d, 0)).norm(), 0, 1e-9);
   ASSERT_EQ(make_slots("line_abreast", 2, 150, 45, s), "");
   EXPECT_NEAR((s[1] - Eigen::Vector3d(0, -150, 0)).norm(), 0, 1e-9);
@@ -116,7 +117,8 @@ TEST(Formation, MaxTurnRateKeepsEverySlotInsideTheSpeedBand) {
     double mn = 1e9, mx = 0;
     for (const auto& s : slots)
       for (double sg : {1.0, -1.0}) {
-        const double sp = std::sqrt(omega * omega * s.x() * s.x() + std::pow(v + omega * sg * s.y(), 2));
+        const double sp =
+            std::sqrt(omega * omega * s.x() * s.x() + std::pow(v + omega * sg * s.y(), 2));
         mn = std::min(mn, sp);
         mx = std::max(mx, sp);
       }

@@ -42,7 +42,8 @@ struct Rig {
   explicit Rig(Mission mission) : m(std::move(mission)), lim(FormationLimits::from(m, af)) {
     for (auto& k : u) k.speed_mps = 160;
     u[0].pos_m = {0, 0, 1000};
-    for (int i = 1; i < 3; ++i) u[i].pos_m = slot_to_world(u[0], m.formations[0].slots_body_m[i - 1]);
+    for (int i = 1; i < 3; ++i)
+      u[i].pos_m = slot_to_world(u[0], m.formations[0].slots_body_m[i - 1]);
     ms.reset(m, u);
   }
   void update(double t_s, double dt_s = 0.1) { update_mission(m, lim, u, t_s, dt_s, ms, t); }

@@ -119,16 +119,20 @@ TEST(Check, JunitReportIsWellFormed) {
   TempDir tmp;
   make_suite(tmp);
   const fs::path xml = tmp / "report.xml";
-  const CmdResult r = run_uavsim("check -q --jobs 2 " + quote(tmp.path) + " --junit " + quote(xml), "/dev/null");
+  const CmdResult r =
+      run_uavsim("check -q --jobs 2 " + quote(tmp.path) + " --junit " + quote(xml), "/dev/null");
   EXPECT_EQ(r.rc, 1) << r.out;
   const std::string x = read_text(xml);
   EXPECT_EQ(xml_problem(x), "") << x;
   EXPECT_NE(x.find("<testsuites tests=\"3\" failures=\"1\">"), std::string::npos) << x;
   EXPECT_EQ(std::count(x.begin(), x.end(), '\n') > 3, true);
   std::size_t cases = 0;
-  for (auto p = x.find("<testcase "); p != std::string::npos; p = x.find("<testcase ", p + 1)) ++cases;
+  for (auto p = x.find("<testcase "); p != std::string::npos; p = x.find("<testcase ", p + 1))
+    ++cases;
   EXPECT_EQ(cases, 3u) << x;
-  EXPECT_NE(x.find("<failure message=\"min_separation_m 1000 (want &gt;= 1e+09)"), std::string::npos) << x;
+  EXPECT_NE(x.find("<failure message=\"min_separation_m 1000 (want &gt;= 1e+09)"),
+            std::string::npos)
+      << x;
   // the checker itself rejects broken XML
   EXPECT_NE(xml_problem("<?xml?><a><b></a>"), "");
   EXPECT_NE(xml_problem("<?xml?><a x=\"1>2\">&bogus;</a>"), "");
@@ -177,7 +181,8 @@ TEST(SweepVariant, IsAPureFunctionOfTheSeedAndStaysWithinTheJitter) {
       EXPECT_EQ(ka.yaw_rad, b.uavs[i].initial.yaw_rad);
       const Eigen::Vector3d d = (ka.pos_m - k0.pos_m).cwiseAbs();
       for (int c = 0; c < 3; ++c) EXPECT_LE(d[c], sp.position_jitter_m[c]);
-      EXPECT_LE(std::abs(wrap_angle(ka.yaw_rad - k0.yaw_rad)), sp.yaw_jitter_deg * M_PI / 180 + 1e-12);
+      EXPECT_LE(std::abs(wrap_angle(ka.yaw_rad - k0.yaw_rad)),
+                sp.yaw_jitter_deg * M_PI / 180 + 1e-12);
       EXPECT_GE(ka.speed_mps, base.uavs[i].airframe.speed_min_mps);
       EXPECT_LE(ka.speed_mps, base.uavs[i].airframe.speed_max_mps);
       EXPECT_LE(std::abs(ka.speed_mps - k0.speed_mps), sp.speed_jitter_mps);
@@ -185,7 +190,8 @@ TEST(SweepVariant, IsAPureFunctionOfTheSeedAndStaysWithinTheJitter) {
     }
     EXPECT_TRUE(moved);
   }
-  EXPECT_NE(make_variant(base, 1).uavs[0].initial.pos_m, make_variant(base, 2).uavs[0].initial.pos_m);
+  EXPECT_NE(make_variant(base, 1).uavs[0].initial.pos_m,
+            make_variant(base, 2).uavs[0].initial.pos_m);
 }
 
 // two UAVs head-on at 100 m/s each, 1000 m apart: they close at 200 m/s and touch (100 m) at 4.5 s
@@ -195,10 +201,12 @@ TEST(SweepFeasibility, MatchesTheStraightLineOracle) {
   sp.min_time_to_conflict_s = 4.4;
   EXPECT_EQ(infeasibility(s, sp), "");
   sp.min_time_to_conflict_s = 4.6;
-  EXPECT_NE(infeasibility(s, sp).find("a and b flying straight on come within"), std::string::npos) << infeasibility(s, sp);
+  EXPECT_NE(infeasibility(s, sp).find("a and b flying straight on come within"), std::string::npos)
+      << infeasibility(s, sp);
   sp.min_time_to_conflict_s = 0;
   sp.min_start_separation_m = 1000.5;
-  EXPECT_NE(infeasibility(s, sp).find("a and b start 1000.0 m apart"), std::string::npos) << infeasibility(s, sp);
+  EXPECT_NE(infeasibility(s, sp).find("a and b start 1000.0 m apart"), std::string::npos)
+      << infeasibility(s, sp);
   // flying apart never conflicts
   std::swap(s.uavs[0].initial.yaw_rad, s.uavs[1].initial.yaw_rad);
   sp.min_start_separation_m = 0;
@@ -267,14 +275,16 @@ TEST(SweepCommand, JobsDoNotChangeTheResults) {
   EXPECT_EQ(read_text(tmp / "j1/sweep.csv"), read_text(tmp / "j2/sweep.csv"));
   // stdout differs only in the output folder named
   std::string o2 = two.out;
-  for (auto p = o2.find("/j2/"); p != std::string::npos; p = o2.find("/j2/")) o2.replace(p, 4, "/j1/");
+  for (auto p = o2.find("/j2/"); p != std::string::npos; p = o2.find("/j2/"))
+    o2.replace(p, 4, "/j1/");
   EXPECT_EQ(one.out, o2);
 
   const auto j = nlohmann::json::parse(j1);
   EXPECT_EQ(j["aggregate"]["runs"], 6);
   EXPECT_EQ(j["runs"].size(), 6u);
   EXPECT_EQ(j["sweep_seed"], 11);
-  for (const auto& run : j["runs"]) EXPECT_EQ(run["seed"].get<std::uint64_t>(), variant_seed(11, run["index"].get<int>()));
+  for (const auto& run : j["runs"])
+    EXPECT_EQ(run["seed"].get<std::uint64_t>(), variant_seed(11, run["index"].get<int>()));
   // csv: header + one line per run
   const std::string csv = read_text(tmp / "j1/sweep.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
@@ -282,19 +292,24 @@ TEST(SweepCommand, JobsDoNotChangeTheResults) {
 
 TEST(SweepCommand, ReplayCommandReproducesTheRun) {
   TempDir tmp;
-  const CmdResult r = run_uavsim("sweep -q " + quote(kData / "pair_unmeetable.json") + " --runs 2 --out " + quote(tmp / "sw"), "/dev/null");
+  const CmdResult r = run_uavsim(
+      "sweep -q " + quote(kData / "pair_unmeetable.json") + " --runs 2 --out " + quote(tmp / "sw"),
+      "/dev/null");
   EXPECT_EQ(r.rc, 1) << r.out;  // every run fails the unmeetable expectation
   const auto j = nlohmann::json::parse(read_text(tmp / "sw/sweep.json"));
   const auto& run1 = j["runs"][1];
   ASSERT_TRUE(run1["feasible"].get<bool>()) << run1;
   const std::string seed = std::to_string(run1["seed"].get<std::uint64_t>());
   // the printed replay command names the variant seed
-  const std::string want = "replay: uavsim run " + (kData / "pair_unmeetable.json").string() + " --variant " + seed;
+  const std::string want =
+      "replay: uavsim run " + (kData / "pair_unmeetable.json").string() + " --variant " + seed;
   EXPECT_NE(r.out.find(want), std::string::npos) << r.out;
-  const CmdResult replay = run_uavsim("run -q " + quote(kData / "pair_unmeetable.json") + " --variant " + seed +
-                                      " --out " + quote(tmp / "replay"), "/dev/null");
+  const CmdResult replay = run_uavsim("run -q " + quote(kData / "pair_unmeetable.json") +
+                                          " --variant " + seed + " --out " + quote(tmp / "replay"),
+                                      "/dev/null");
   EXPECT_EQ(replay.rc, 0) << replay.out;
-  EXPECT_NE(replay.out.find(run1["trajectory_hash"].get<std::string>()), std::string::npos) << replay.out;
+  EXPECT_NE(replay.out.find(run1["trajectory_hash"].get<std::string>()), std::string::npos)
+      << replay.out;
 }
 
 }  // namespace

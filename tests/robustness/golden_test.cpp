@@ -23,29 +23,34 @@ std::vector<fs::path> shipped_scenes() {
 }
 
 TEST(Golden, EveryShippedSceneHasAGoldenHash) {
-  ASSERT_TRUE(fs::exists(kGolden)) << kGolden << " is missing; create it with tools/update-golden BUILD_DIR";
+  ASSERT_TRUE(fs::exists(kGolden))
+      << kGolden << " is missing; create it with tools/update-golden BUILD_DIR";
   const auto golden = nlohmann::json::parse(read_text(kGolden)).at("scenes");
   const auto scenes = shipped_scenes();
   ASSERT_FALSE(scenes.empty());
   for (const auto& p : scenes)
     EXPECT_TRUE(golden.contains(p.filename().string()))
-        << "scenes/" << p.filename().string() << " has no golden hash; run tools/update-golden BUILD_DIR";
+        << "scenes/" << p.filename().string()
+        << " has no golden hash; run tools/update-golden BUILD_DIR";
   for (auto it = golden.begin(); it != golden.end(); ++it)
     EXPECT_TRUE(fs::exists(kSourceDir / "scenes" / it.key()))
-        << "golden hash for scenes/" << it.key() << ", which no longer exists; run tools/update-golden";
+        << "golden hash for scenes/" << it.key()
+        << ", which no longer exists; run tools/update-golden";
 }
 
 TEST(Golden, ShippedScenesMatchTheirGoldenHashes) {
-  ASSERT_TRUE(fs::exists(kGolden)) << kGolden << " is missing; create it with tools/update-golden BUILD_DIR";
+  ASSERT_TRUE(fs::exists(kGolden))
+      << kGolden << " is missing; create it with tools/update-golden BUILD_DIR";
   const auto golden = nlohmann::json::parse(read_text(kGolden)).at("scenes");
   for (const auto& p : shipped_scenes()) {
     const std::string name = p.filename().string();
     if (!golden.contains(name)) continue;  // reported above
     const std::string want = golden.at(name).get<std::string>();
     const std::string got = run_headless(load_scene(p)).trajectory_hash;
-    EXPECT_EQ(got, want) << "scenes/" << name << ": trajectory hash " << got << ", golden " << want
-                         << ". If the change is intended, regenerate with tools/update-golden BUILD_DIR "
-                            "and review the diff.";
+    EXPECT_EQ(got, want)
+        << "scenes/" << name << ": trajectory hash " << got << ", golden " << want
+        << ". If the change is intended, regenerate with tools/update-golden BUILD_DIR "
+           "and review the diff.";
   }
 }
 

@@ -96,15 +96,14 @@ inline nlohmann::json pass_pair(double dt_s, double speed_mps, double gap_m, dou
               {"avoidance", "none"},
               {"airframe", {{"speed_init_mps", speed_mps}}},
               {"mission", {{"cruise_speed_mps", speed_mps}, {"loiter_radius_m", 1000}}},
-              {"uavs",
-               json::array({json{{"id", "a"},
-                                 {"position_m", {-gap_m / 2, 0, 1000}},
-                                 {"yaw_deg", 0},
-                                 {"target_m", {40000, 0, 1000}}},
-                            json{{"id", "b"},
-                                 {"position_m", {gap_m / 2, lateral_m, 1000}},
-                                 {"yaw_deg", 180},
-                                 {"target_m", {-40000, lateral_m, 1000}}}})}};
+              {"uavs", json::array({json{{"id", "a"},
+                                         {"position_m", {-gap_m / 2, 0, 1000}},
+                                         {"yaw_deg", 0},
+                                         {"target_m", {40000, 0, 1000}}},
+                                    json{{"id", "b"},
+                                         {"position_m", {gap_m / 2, lateral_m, 1000}},
+                                         {"yaw_deg", 180},
+                                         {"target_m", {-40000, lateral_m, 1000}}}})}};
 }
 
 }  // namespace uavsim::test

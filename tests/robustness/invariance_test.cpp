@@ -19,7 +19,9 @@ struct Recorder : TickObserver {
     for (const auto& k : s.uav) row.push_back(k.pos_m);
     pos.push_back(std::move(row));
   }
-  void on_event(const Event& e) override { events.emplace_back(e.t_s, e.type + " " + e.data.dump()); }
+  void on_event(const Event& e) override {
+    events.emplace_back(e.t_s, e.type + " " + e.data.dump());
+  }
 };
 
 nlohmann::json shifted(nlohmann::json j, const Eigen::Vector3d& d) {
@@ -55,9 +57,11 @@ TEST(TranslationInvariance, Fig7ShiftedBy50kmMinus30km) {
   // the first event that differs (collision events carry a separation value: compared by time)
   for (std::size_t k = 0; k < std::min(ra.events.size(), rb.events.size()); ++k) {
     const bool collision = ra.events[k].second.rfind("collision", 0) == 0;
-    if (ra.events[k].first != rb.events[k].first || (!collision && ra.events[k].second != rb.events[k].second)) {
-      ADD_FAILURE() << "event " << k << " differs: t=" << ra.events[k].first << " " << ra.events[k].second
-                    << " vs shifted t=" << rb.events[k].first << " " << rb.events[k].second;
+    if (ra.events[k].first != rb.events[k].first ||
+        (!collision && ra.events[k].second != rb.events[k].second)) {
+      ADD_FAILURE() << "event " << k << " differs: t=" << ra.events[k].first << " "
+                    << ra.events[k].second << " vs shifted t=" << rb.events[k].first << " "
+                    << rb.events[k].second;
       break;
     }
   }

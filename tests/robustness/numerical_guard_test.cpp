@@ -70,7 +70,8 @@ TEST_P(NumericalGuard, InjectedFaultStopsTheRunAndIsReported) {
       const double v = std::strtod(c.c_str(), nullptr);
       ASSERT_TRUE(std::isfinite(v)) << "row " << n << ": " << line;
     }
-    for (const char* bad : {"nan", "inf"}) ASSERT_EQ(line.find(bad), std::string::npos) << "row " << n << ": " << line;
+    for (const char* bad : {"nan", "inf"})
+      ASSERT_EQ(line.find(bad), std::string::npos) << "row " << n << ": " << line;
   }
   EXPECT_GE(n, kTick * static_cast<int>(s.size()));
 }
@@ -79,7 +80,10 @@ INSTANTIATE_TEST_SUITE_P(
     Faults, NumericalGuard,
     ::testing::Values(Fault{"NaNPosition", [](KinState& k) { k.pos_m.x() = std::nan(""); }},
                       Fault{"NaNYaw", [](KinState& k) { k.yaw_rad = std::nan(""); }},
-                      Fault{"InfSpeed", [](KinState& k) { k.speed_mps = std::numeric_limits<double>::infinity(); }}),
+                      Fault{"InfSpeed",
+                            [](KinState& k) {
+                              k.speed_mps = std::numeric_limits<double>::infinity();
+                            }}),
     [](const auto& p) { return std::string(p.param.name); });
 
 }  // namespace

@@ -52,11 +52,12 @@ TEST(Soak, OneHourFlightIsCleanAndMemoryIsSteady) {
   EXPECT_EQ(m.numerical_faults, 0);
   EXPECT_EQ(m.constraint_violations, 0);
   for (const auto& r : check_expectations(s, m))
-    EXPECT_TRUE(r.pass) << r.figure << " " << r.measured << " (want " << r.expected << ") " << r.where;
+    EXPECT_TRUE(r.pass) << r.figure << " " << r.measured << " (want " << r.expected << ") "
+                        << r.where;
   ASSERT_GT(rss_10, 0);
   ASSERT_GT(rss_60, 0);
-  EXPECT_LT(std::abs(rss_60 - rss_10), 1024) << "VmRSS " << rss_10 << " KiB after 10 min, " << rss_60
-                                             << " KiB after 60 min of simulated time";
+  EXPECT_LT(std::abs(rss_60 - rss_10), 1024) << "VmRSS " << rss_10 << " KiB after 10 min, "
+                                             << rss_60 << " KiB after 60 min of simulated time";
 }
 
 }  // namespace

@@ -34,7 +34,8 @@ class Tunnelling : public ::testing::TestWithParam<PassCase> {};
 
 TEST_P(Tunnelling, PassAt300mps) {
   const PassCase c = GetParam();
-  // gap chosen so the pair crosses mid-tick at dt 0.5: 150 m apart at one tick end, -150 m at the next
+  // gap chosen so the pair crosses mid-tick at dt 0.5: 150 m apart at one tick end, -150 m at the
+  // next
   const Scene s = scene_from_json(pass_pair(c.dt_s, 300, 3150, c.lateral_m));
   TickSeparation ticks;
   Simulator sim(s, &ticks);
@@ -48,12 +49,14 @@ TEST_P(Tunnelling, PassAt300mps) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Cases, Tunnelling,
-    ::testing::Values(PassCase{"HeadOn_dt0_1", 0.1, 0, 1}, PassCase{"HeadOn_dt0_5", 0.5, 0, 1},
-                      PassCase{"Grazing99m_dt0_1", 0.1, 99, 1}, PassCase{"Grazing99m_dt0_5", 0.5, 99, 1},
-                      PassCase{"Miss101m_dt0_1", 0.1, 101, 0}, PassCase{"Miss101m_dt0_5", 0.5, 101, 0}),
-    [](const auto& p) { return std::string(p.param.name); });
+INSTANTIATE_TEST_SUITE_P(Cases, Tunnelling,
+                         ::testing::Values(PassCase{"HeadOn_dt0_1", 0.1, 0, 1},
+                                           PassCase{"HeadOn_dt0_5", 0.5, 0, 1},
+                                           PassCase{"Grazing99m_dt0_1", 0.1, 99, 1},
+                                           PassCase{"Grazing99m_dt0_5", 0.5, 99, 1},
+                                           PassCase{"Miss101m_dt0_1", 0.1, 101, 0},
+                                           PassCase{"Miss101m_dt0_5", 0.5, 101, 0}),
+                         [](const auto& p) { return std::string(p.param.name); });
 
 // When it happened: the head-on pair crosses at t = 3150 m / 600 m/s = 5.25 s, inside the tick
 // [5.0, 5.5] at dt 0.5 and [5.2, 5.3] at dt 0.1. The closest approach is timed within its tick and
@@ -81,8 +84,9 @@ TEST_P(CollisionTime, ClosestApproachAndEventLieInTheCrossingTick) {
   EXPECT_NEAR(ev.collisions[0].t_s, contact_tick_end, 1e-9) << ev.collisions[0].data.dump();
 }
 
-INSTANTIATE_TEST_SUITE_P(Dt, CollisionTime, ::testing::Values(0.1, 0.5),
-                         [](const auto& p) { return p.param == 0.1 ? std::string("dt0_1") : std::string("dt0_5"); });
+INSTANTIATE_TEST_SUITE_P(Dt, CollisionTime, ::testing::Values(0.1, 0.5), [](const auto& p) {
+  return p.param == 0.1 ? std::string("dt0_1") : std::string("dt0_5");
+});
 
 // a 65 x 65 heightmap, 6.4 km square: a north-south ridge along x = 3200 m with a flat crest 3 km
 // wide at 1000 m, falling linearly to 0 over 1 km either side
@@ -92,7 +96,8 @@ fs::path write_ridge_png(const fs::path& dir) {
   for (unsigned row = 0; row < n; ++row)
     for (unsigned col = 0; col < n; ++col) {
       const double x = col * 100.0;
-      const double h = 1000.0 * std::clamp(1.0 - (std::abs(x - 3200.0) - 1500.0) / 1000.0, 0.0, 1.0);
+      const double h =
+          1000.0 * std::clamp(1.0 - (std::abs(x - 3200.0) - 1500.0) / 1000.0, 0.0, 1.0);
       const unsigned g = static_cast<unsigned>(std::lround(h / 1000.0 * 65535));
       img[2 * (row * n + col)] = static_cast<unsigned char>(g >> 8);  // 16-bit grey, big-endian
       img[2 * (row * n + col) + 1] = static_cast<unsigned char>(g & 0xff);
@@ -121,8 +126,11 @@ TEST_P(RidgeDive, IsATerrainCollision) {
       {"airframe", {{"speed_init_mps", 300}}},
       {"mission", {{"cruise_speed_mps", 300}, {"loiter_radius_m", 1000}}},
       {"terrain", {{"heightmap", png.string()}, {"size_m", {6400, 6400}}, {"height_max_m", 1000}}},
-      {"uavs", nlohmann::json::array({{{"id", "diver"}, {"position_m", {3200, 1000, 1150}}, {"yaw_deg", 90},
-                                       {"pitch_deg", -45}, {"target_m", {3200, 6000, 1150}}}})}};
+      {"uavs", nlohmann::json::array({{{"id", "diver"},
+                                       {"position_m", {3200, 1000, 1150}},
+                                       {"yaw_deg", 90},
+                                       {"pitch_deg", -45},
+                                       {"target_m", {3200, 6000, 1150}}}})}};
   const Scene s = parse_scene(j.dump(), tmp / "ridge.json");
   ASSERT_TRUE(s.heightmap.has_value());
   EXPECT_NEAR(s.heightmap->height_at(3200, 2000), 1000.0, 1e-6);  // the oracle's crest
@@ -131,8 +139,9 @@ TEST_P(RidgeDive, IsATerrainCollision) {
   EXPECT_LT(m.min_terrain_clearance_m, 50.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Dt, RidgeDive, ::testing::Values(0.1, 0.5),
-                         [](const auto& p) { return p.param == 0.1 ? std::string("dt0_1") : std::string("dt0_5"); });
+INSTANTIATE_TEST_SUITE_P(Dt, RidgeDive, ::testing::Values(0.1, 0.5), [](const auto& p) {
+  return p.param == 0.1 ? std::string("dt0_1") : std::string("dt0_5");
+});
 
 }  // namespace
 }  // namespace uavsim::test

@@ -9,7 +9,8 @@ namespace uavsim {
 namespace {
 
 TEST(Expect, RowsCompareEachFigureTheRightWay) {
-  Scene s = test::scene_from(R"({"uavs": [{"id": "a", "position_m": [0, 0, 500], "target_m": [1, 1, 1]},
+  Scene s =
+      test::scene_from(R"({"uavs": [{"id": "a", "position_m": [0, 0, 500], "target_m": [1, 1, 1]},
       {"id": "b", "position_m": [0, 500, 500], "target_m": [1, 1, 1]}],
       "expect": {"collisions": 0, "min_separation_m": 100, "max_assembly_time_s": 60, "all_arrive": true}})");
   Metrics m;

@@ -39,25 +39,34 @@ TEST(Scene, ErrorsNameFileKeyAndWhatIsValid) {
   const std::string uav = R"({"id": "a", "position_m": [0, 0, 500]})";
   auto has = [](const std::string& msg, std::initializer_list<const char*> parts) {
     for (const char* p : parts)
-      if (msg.find(p) == std::string::npos) return testing::AssertionFailure() << "'" << p << "' not in: " << msg;
+      if (msg.find(p) == std::string::npos)
+        return testing::AssertionFailure() << "'" << p << "' not in: " << msg;
     return testing::AssertionSuccess();
   };
-  EXPECT_TRUE(has(error_of(R"({"uavs": [)" + uav + R"(], "dt": 0.1})"), {"bad.json", "dt", "unknown key", "dt_s"}));
-  EXPECT_TRUE(has(error_of(R"({"uavs": [{"id": "a", "position_m": [0, 0]}]})"), {"uavs[0].position_m", "3 numbers"}));
-  EXPECT_TRUE(has(error_of(R"({"uavs": [{"id": "a", "position_m": [0, 0, 5], "airframe": {"collision_radius_m": -1}}]})"),
-                  {"uavs[0].airframe.collision_radius_m", "must lie in"}));
+  EXPECT_TRUE(has(error_of(R"({"uavs": [)" + uav + R"(], "dt": 0.1})"),
+                  {"bad.json", "dt", "unknown key", "dt_s"}));
+  EXPECT_TRUE(has(error_of(R"({"uavs": [{"id": "a", "position_m": [0, 0]}]})"),
+                  {"uavs[0].position_m", "3 numbers"}));
+  EXPECT_TRUE(has(
+      error_of(
+          R"({"uavs": [{"id": "a", "position_m": [0, 0, 5], "airframe": {"collision_radius_m": -1}}]})"),
+      {"uavs[0].airframe.collision_radius_m", "must lie in"}));
   EXPECT_TRUE(has(error_of(R"({"uavs": [)" + uav + "," + uav + "]}"), {"uavs[1].id", "duplicate"}));
   EXPECT_TRUE(has(error_of(R"({"uavs": []})"), {"uavs", "at least one"}));
-  EXPECT_TRUE(has(error_of(R"({"uavs": [)" + uav + R"(], "dt_s": "NaN"})"), {"dt_s", "must be a number"}));
+  EXPECT_TRUE(
+      has(error_of(R"({"uavs": [)" + uav + R"(], "dt_s": "NaN"})"), {"dt_s", "must be a number"}));
   EXPECT_TRUE(has(error_of(R"({"uavs": [)" + uav + R"(, {"id": "b", "position_m": [0, 500, 5]},
       {"id": "c", "position_m": [0, 900, 5]}], "mission": {"formation": {"shape": "v", "spacing_m": 60},
-      "waypoints_m": [[1, 2, 3]]}})"), {"mission.formation", "infeasible", "2 R_o = 100"}));
+      "waypoints_m": [[1, 2, 3]]}})"),
+                  {"mission.formation", "infeasible", "2 R_o = 100"}));
   EXPECT_TRUE(has(error_of(R"({"uavs": [)" + uav + R"(, {"id": "b", "position_m": [0, 500, 5]}],
       "mission": {"formation": {"shape": "v"}, "waypoints_m": [[1, 2, 3]], "cruise_speed_mps": 105}})"),
                   {"mission.cruise_speed_mps", "must lie in"}));
   EXPECT_TRUE(has(error_of(R"({"uavs": [)" + uav + R"(]})"), {"uavs[0].target_m", "required"}));
-  EXPECT_TRUE(has(error_of(R"({"uavs": [)" + uav + R"(], "terrain": {"heightmap": "nope.png", "size_m": [1, 1],
-      "height_max_m": 5}})"), {"terrain.heightmap", "nope.png"}));
+  EXPECT_TRUE(has(
+      error_of(R"({"uavs": [)" + uav + R"(], "terrain": {"heightmap": "nope.png", "size_m": [1, 1],
+      "height_max_m": 5}})"),
+      {"terrain.heightmap", "nope.png"}));
   EXPECT_TRUE(has(error_of(std::string(200, '[')), {"bad.json", "nesting deeper"}));
   EXPECT_TRUE(has(error_of("{\"uavs\": [" + uav), {"bad.json", "malformed JSON"}));
 }
@@ -69,7 +78,8 @@ TEST(Scene, CommentsAreAllowed) {
 }
 
 TEST(Scene, FlagOverridesAreValidatedAsFlags) {
-  Scene s = test::scene_from(R"({"uavs": [{"id": "a", "position_m": [0, 0, 5], "target_m": [1, 1, 1]}]})");
+  Scene s = test::scene_from(
+      R"({"uavs": [{"id": "a", "position_m": [0, 0, 5], "target_m": [1, 1, 1]}]})");
   EXPECT_THROW(apply_overrides(s, SceneOverrides{.dt_s = -1.0}), InputError);
   EXPECT_THROW(apply_overrides(s, SceneOverrides{.model = std::string("foo")}), InputError);
   try {

@@ -34,8 +34,8 @@ TEST_P(ShippedScene, MeetsItsExpectations) {
   EXPECT_EQ(m.constraint_violations, 0);
   EXPECT_EQ(m.numerical_faults, 0);
   for (const auto& r : check_expectations(s, m))
-    EXPECT_TRUE(r.pass) << GetParam() << ": " << r.figure << " measured " << r.measured << ", expected "
-                        << r.expected << " " << r.where;
+    EXPECT_TRUE(r.pass) << GetParam() << ": " << r.figure << " measured " << r.measured
+                        << ", expected " << r.expected << " " << r.where;
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, ShippedScene, ::testing::ValuesIn(shipped_scenes()),
@@ -65,7 +65,8 @@ std::vector<double> slot_times(Scene s, Avoidance a) {
   do {
     const auto& st = sim.state();
     for (std::size_t i = 1; i < s.size(); ++i)
-      if (first[i] < 0 && (st.uav[i].pos_m - st.target[i].pos_m).norm() <= s.mission.assembly_tolerance_m &&
+      if (first[i] < 0 &&
+          (st.uav[i].pos_m - st.target[i].pos_m).norm() <= s.mission.assembly_tolerance_m &&
           st.tick > 0)
         first[i] = st.t_s;
   } while (sim.step());

@@ -79,15 +79,17 @@ TEST(Sim, OutputFilesHeaderRowsAndExactNumbers) {
   std::stringstream ss;
   ss << mj.rdbuf();
   const auto j = nlohmann::json::parse(ss.str());
-  for (const char* key : {"uavs", "ticks", "dt_s", "sim_time_s", "wall_time_s", "min_separation_m",
-                          "min_separation_pair", "min_separation_time_s", "collisions", "terrain_collisions",
-                          "obstacle_collisions", "min_terrain_clearance_m", "constraint_violations",
-                          "assembly_time_s", "formation_error_rms_m", "formation_error_max_m", "per_uav"})
+  for (const char* key :
+       {"uavs", "ticks", "dt_s", "sim_time_s", "wall_time_s", "min_separation_m",
+        "min_separation_pair", "min_separation_time_s", "collisions", "terrain_collisions",
+        "obstacle_collisions", "min_terrain_clearance_m", "constraint_violations",
+        "assembly_time_s", "formation_error_rms_m", "formation_error_max_m", "per_uav"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["ticks"], 50);
   EXPECT_EQ(j["per_uav"].size(), 5u);
   EXPECT_EQ(j["trajectory_hash"], m.trajectory_hash);
-  for (const char* key : {"id", "path_length_m", "arrival_time_s", "max_yaw_rate_rps", "max_pitch_rate_rps"})
+  for (const char* key :
+       {"id", "path_length_m", "arrival_time_s", "max_yaw_rate_rps", "max_pitch_rate_rps"})
     EXPECT_TRUE(j["per_uav"][0].contains(key)) << key;
   // the written file hashes to what the headless run reports
   EXPECT_EQ(run_headless(s).trajectory_hash, m.trajectory_hash);
@@ -122,7 +124,8 @@ TEST(Sim, PointMassModelBreaksTheRateLimitsAndTheyAreCounted) {
   double max_rate = 0;
   for (const auto& u : pm.per_uav) max_rate = std::max(max_rate, u.max_yaw_rate_rps);
   EXPECT_GT(max_rate, s.uavs[0].airframe.yaw_rate_max_rps * 10);
-  for (const auto& u : paper.per_uav) EXPECT_LE(u.max_yaw_rate_rps, s.uavs[0].airframe.yaw_rate_max_rps + 1e-12);
+  for (const auto& u : paper.per_uav)
+    EXPECT_LE(u.max_yaw_rate_rps, s.uavs[0].airframe.yaw_rate_max_rps + 1e-12);
 }
 
 TEST(Sim, InterruptedRunKeepsWhatItComputed) {

@@ -14,7 +14,8 @@ namespace {
 
 std::string two_uavs(double dx, const std::string& extra = "") {
   return R"({"uavs": [{"id": "a", "position_m": [0, 0, 1000], "target_m": [0, 0, 0]},
-      {"id": "b", "target_m": [0, 0, 0], "position_m": [)" + std::to_string(dx) + R"(, 0, 1000]}])" + extra + "}";
+      {"id": "b", "target_m": [0, 0, 0], "position_m": [)" +
+         std::to_string(dx) + R"(, 0, 1000]}])" + extra + "}";
 }
 
 std::vector<KinState> states_of(const Scene& s) {
@@ -69,8 +70,9 @@ TEST(BulletWorld, HeightfieldClearanceMatchesAnalyticTriangulation) {
   test::write_png16(dir / "hm.png", 33, 17, [](unsigned c, unsigned r) {
     return static_cast<unsigned>((c * 7919u + r * 104729u + c * r * 31u) % 65536u);
   });
-  const std::string json = R"({"terrain": {"heightmap": ")" + (dir / "hm.png").string() +
-                           R"(", "origin_m": [-1000, 500], "size_m": [3200, 1600], "height_min_m": 100,
+  const std::string json =
+      R"({"terrain": {"heightmap": ")" + (dir / "hm.png").string() +
+      R"(", "origin_m": [-1000, 500], "size_m": [3200, 1600], "height_min_m": 100,
       "height_max_m": 700}, "uavs": [{"id": "a", "position_m": [0, 0, 3000], "target_m": [0, 0, 0]}]})";
   const Scene s = test::scene_from(json);
   ASSERT_TRUE(s.heightmap.has_value());
@@ -95,7 +97,8 @@ TEST(BulletWorld, HeightfieldClearanceMatchesAnalyticTriangulation) {
 TEST(BulletWorld, TerrainAndObstacleContactsOfSpheres) {
   const auto dir = test::temp_dir("hf2");
   // a plateau 400 m high (grey 65535) with one corner at 0, so the PNG is not constant
-  test::write_png16(dir / "flat.png", 5, 5, [](unsigned c, unsigned r) { return c == 0 && r == 0 ? 0u : 65535u; });
+  test::write_png16(dir / "flat.png", 5, 5,
+                    [](unsigned c, unsigned r) { return c == 0 && r == 0 ? 0u : 65535u; });
   const std::string json = R"({"terrain": {"heightmap": ")" + (dir / "flat.png").string() +
                            R"(", "size_m": [4000, 4000], "height_max_m": 400},
       "obstacles": [{"type": "cylinder", "center_m": [3000, 3000], "radius_m": 100, "z_max_m": 2000}],
@@ -104,7 +107,7 @@ TEST(BulletWorld, TerrainAndObstacleContactsOfSpheres) {
   const Scene s = test::scene_from(json);
   BulletWorld w(s);
   auto k = states_of(s), before = k;
-  k[0].pos_m.z() = 440;                // 40 m above ground, radius 50: touching
+  k[0].pos_m.z() = 440;                   // 40 m above ground, radius 50: touching
   k[1].pos_m = {3000 - 140, 3000, 1000};  // 40 m from the cylinder's surface: touching
   w.sync(before, k);
   ContactReport c;
@@ -116,7 +119,8 @@ TEST(BulletWorld, TerrainAndObstacleContactsOfSpheres) {
   // a fast dive straight through the ground within one tick is caught by the sweep
   before = states_of(s);
   k = before;
-  k[0].pos_m.z() = -300;  // 1000 m down to 700 m below the plateau in one tick: only the sweep sees it
+  k[0].pos_m.z() =
+      -300;  // 1000 m down to 700 m below the plateau in one tick: only the sweep sees it
   k[1] = before[1];
   w.sync(before, k);
   w.detect(before, k, c);

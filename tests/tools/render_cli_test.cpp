@@ -30,7 +30,8 @@ std::string bytes(const fs::path& p) {
 }
 
 fs::path fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavsim_render_cli_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("uavsim_render_cli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }
@@ -40,7 +41,8 @@ TEST(RenderCli, DirectAndReplayFramesAreByteIdentical) {
   const std::string flags = " --duration 2 --width 160 --height 120 --fps 5 -q";
   ASSERT_EQ(run("render " + kScene + " --out " + direct.string() + flags), 0);
   ASSERT_EQ(run("run " + kScene + " --duration 2 -q --out " + headless.string()), 0);
-  ASSERT_EQ(run("render --replay " + headless.string() + " --width 160 --height 120 --fps 5 -q"), 0);
+  ASSERT_EQ(run("render --replay " + headless.string() + " --width 160 --height 120 --fps 5 -q"),
+            0);
   // 2 s at 5 fps: 11 frames of 160 x 120
   for (int k = 0; k <= 10; ++k) {
     char name[32];

@@ -52,7 +52,8 @@ void BM_RenderOnly(benchmark::State& state) {
     benchmark::DoNotOptimize(img.rgba.data());
     t = t + 0.1 > 60 ? 0 : t + 0.1;
   }
-  state.counters["frames/s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames/s"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_EncodeOnly(benchmark::State& state) {
@@ -65,7 +66,8 @@ void BM_EncodeOnly(benchmark::State& state) {
     bytes = png.size();
     benchmark::DoNotOptimize(png.data());
   }
-  state.counters["frames/s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames/s"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["png_kB"] = double(bytes) / 1024;
 }
 
@@ -80,8 +82,20 @@ void BM_EndToEnd(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_RenderOnly)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_EncodeOnly)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_EndToEnd)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderOnly)
+    ->Args({640, 480})
+    ->Args({1280, 720})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_EncodeOnly)
+    ->Args({640, 480})
+    ->Args({1280, 720})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_EndToEnd)
+    ->Args({640, 480})
+    ->Args({1280, 720})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // no BENCHMARK_MAIN(): the binary links benchmark::benchmark_main (tools/CMakeLists.txt)

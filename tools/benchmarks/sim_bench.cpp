@@ -26,7 +26,8 @@ Scene swarm_scene(int n) {
   std::uniform_real_distribution<double> xy(0.0, side), z(800.0, 1200.0), yaw(-180.0, 180.0);
   std::ostringstream os;
   os.precision(17);
-  os << "{\"name\": \"swarm" << n << "\", \"duration_s\": 600, \"mission\": {\"cruise_speed_mps\": 160},"
+  os << "{\"name\": \"swarm" << n
+     << "\", \"duration_s\": 600, \"mission\": {\"cruise_speed_mps\": 160},"
      << " \"uavs\": [";
   for (int i = 0; i < n; ++i) {
     // starts on a jittered grid so no two spheres overlap
@@ -34,8 +35,8 @@ Scene swarm_scene(int n) {
     const double x = (i % per_row) * 600.0 + std::uniform_real_distribution<double>(0, 300)(rng);
     const double y = (i / per_row) * 600.0 + std::uniform_real_distribution<double>(0, 300)(rng);
     os << (i ? "," : "") << "{\"id\": \"u" << i << "\", \"position_m\": [" << x << ", " << y << ", "
-       << z(rng) << "], \"yaw_deg\": " << yaw(rng) << ", \"target_m\": [" << xy(rng) << ", " << xy(rng)
-       << ", 1000]}";
+       << z(rng) << "], \"yaw_deg\": " << yaw(rng) << ", \"target_m\": [" << xy(rng) << ", "
+       << xy(rng) << ", 1000]}";
   }
   os << "]}";
   return parse_scene(os.str(), "swarm.json");
@@ -50,8 +51,8 @@ void run_ticks(benchmark::State& state, const Scene& scene) {
       state.ResumeTiming();
     }
   }
-  state.counters["ticks_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                      benchmark::Counter::kIsRate);
+  state.counters["ticks_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["uav_ticks_per_s"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * scene.size(), benchmark::Counter::kIsRate);
 }

@@ -1,14 +1,14 @@
 // tests/sim/render/fixture_run.cpp: the synthetic run directory (analytic paths, exact format).
 #include "tests/sim/render/fixture_run.h"
 
+#include <lodepng.h>
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <lodepng.h>
 
 #include "sim/palette.h"
 
@@ -71,20 +71,23 @@ void write_fixture_run(const std::filesystem::path& dir, const FixtureOptions& o
   // run_scene.json
   {
     std::ofstream f(dir / "run_scene.json");
-    f << "{\"scene\":\"render_fixture\",\"dt_s\":" << fmt(o.dt_s) << ",\"duration_s\":" << fmt(o.duration_s)
+    f << "{\"scene\":\"render_fixture\",\"dt_s\":" << fmt(o.dt_s)
+      << ",\"duration_s\":" << fmt(o.duration_s)
       << ",\"model\":\"paper\",\"avoidance\":\"priority\",\"uavs\":[";
     for (int k = 0; k < n; ++k) {
       const Eigen::Vector3d start = fixture_position(o, k, 0);
       f << (k ? "," : "") << "{\"id\":\"";
-      if (k == 0) f << "lead";
-      else f << 'w' << k;
-      f
-        << "\",\"index\":" << k << ",\"role\":\"" << (k == 0 ? "leader" : "wingman") << "\",\"color\":\""
-        << to_hex(uav_color(std::size_t(k)))
+      if (k == 0)
+        f << "lead";
+      else
+        f << 'w' << k;
+      f << "\",\"index\":" << k << ",\"role\":\"" << (k == 0 ? "leader" : "wingman")
+        << "\",\"color\":\"" << to_hex(uav_color(std::size_t(k)))
         << "\",\"collision_radius_m\":50,\"speed_min_mps\":100,\"speed_max_mps\":300,"
            "\"pitch_rate_max_rps\":0.5236,\"yaw_rate_max_rps\":0.5236,\"pitch_limit_rad\":0.7854,"
-        << "\"start_m\":" << vec(start) << ",\"target_m\":"
-        << (k == 0 ? "null" : vec(disperse + Eigen::Vector3d(0, 400.0 * k, 0))) << "}";
+        << "\"start_m\":" << vec(start)
+        << ",\"target_m\":" << (k == 0 ? "null" : vec(disperse + Eigen::Vector3d(0, 400.0 * k, 0)))
+        << "}";
     }
     f << "],\"waypoints_m\":[" << vec({kSpeed_mps * o.duration_s * 0.5, 0, 1000}) << ","
       << vec({kSpeed_mps * o.duration_s, 0, 1000}) << "],\"disperse_point_m\":" << vec(disperse);
@@ -101,7 +104,8 @@ void write_fixture_run(const std::filesystem::path& dir, const FixtureOptions& o
         }
       }
       const auto png = std::filesystem::absolute(dir / "heightmap.png");
-      if (lodepng::encode(png.string(), px, w, h, LCT_GREY, 16)) throw std::runtime_error("heightmap encode");
+      if (lodepng::encode(png.string(), px, w, h, LCT_GREY, 16))
+        throw std::runtime_error("heightmap encode");
       f << ",\"terrain\":{\"kind\":\"heightmap\",\"heightmap\":\"" << png.string()
         << "\",\"origin_m\":[-2000,-4000],\"size_m\":[" << fmt(kSpeed_mps * o.duration_s + 4000)
         << ",8000],\"height_min_m\":0,\"height_max_m\":700}";
@@ -112,7 +116,8 @@ void write_fixture_run(const std::filesystem::path& dir, const FixtureOptions& o
     if (o.obstacles) {
       f << "{\"type\":\"sphere\",\"center_m\":[1000,900,600],\"radius_m\":150},"
            "{\"type\":\"box\",\"center_m\":[2000,-900,300],\"half_extents_m\":[100,150,300]},"
-           "{\"type\":\"cylinder\",\"center_m\":[500,-1200],\"radius_m\":120,\"z_min_m\":0,\"z_max_m\":900}";
+           "{\"type\":\"cylinder\",\"center_m\":[500,-1200],\"radius_m\":120,\"z_min_m\":0,\"z_max_"
+           "m\":900}";
     }
     f << "]}\n";
   }
@@ -121,7 +126,8 @@ void write_fixture_run(const std::filesystem::path& dir, const FixtureOptions& o
   std::vector<std::string> events;
   {
     std::ofstream f(dir / "trajectory.csv");
-    f << "t_s,uav,x_m,y_m,z_m,pitch_rad,yaw_rad,speed_mps,pitch_rate_rps,yaw_rate_rps,f_l,f_pitch,f_yaw,"
+    f << "t_s,uav,x_m,y_m,z_m,pitch_rad,yaw_rad,speed_mps,pitch_rate_rps,yaw_rate_rps,f_l,f_pitch,"
+         "f_yaw,"
          "target_x_m,target_y_m,target_z_m,phase\n";
     const auto ticks = static_cast<long>(std::lround(o.duration_s / o.dt_s));
     for (long i = 0; i <= ticks; ++i) {
@@ -132,23 +138,28 @@ void write_fixture_run(const std::filesystem::path& dir, const FixtureOptions& o
         const Eigen::Vector3d v = velocity(o, k, t);
         const double speed = v.norm();
         const Eigen::Vector3d lead = fixture_position(o, 0, t);
-        Eigen::Vector3d target = k == 0 ? Eigen::Vector3d(kSpeed_mps * o.duration_s, 0, 1000) : lead + slot(o, k);
+        Eigen::Vector3d target =
+            k == 0 ? Eigen::Vector3d(kSpeed_mps * o.duration_s, 0, 1000) : lead + slot(o, k);
         if (std::string(ph) == "disperse") target = disperse;
-        f << fmt(t) << ',' << k << ',' << fmt(p.x()) << ',' << fmt(p.y()) << ',' << fmt(p.z()) << ','
-          << fmt(std::asin(v.z() / speed)) << ',' << fmt(std::atan2(v.y(), v.x())) << ',' << fmt(speed)
-          << ",0,0,0,0,0," << fmt(target.x()) << ',' << fmt(target.y()) << ',' << fmt(target.z()) << ','
-          << ph << '\n';
-        for (int j = 0; j < k; ++j) min_sep = std::min(min_sep, (p - fixture_position(o, j, t)).norm());
+        f << fmt(t) << ',' << k << ',' << fmt(p.x()) << ',' << fmt(p.y()) << ',' << fmt(p.z())
+          << ',' << fmt(std::asin(v.z() / speed)) << ',' << fmt(std::atan2(v.y(), v.x())) << ','
+          << fmt(speed) << ",0,0,0,0,0," << fmt(target.x()) << ',' << fmt(target.y()) << ','
+          << fmt(target.z()) << ',' << ph << '\n';
+        for (int j = 0; j < k; ++j)
+          min_sep = std::min(min_sep, (p - fixture_position(o, j, t)).norm());
       }
     }
   }
   {
     std::ofstream f(dir / "metrics.json");
-    f << "{\"min_separation_m\":" << fmt(min_sep) << ",\"collisions\":" << (o.collide ? 1 : 0) << "}\n";
+    f << "{\"min_separation_m\":" << fmt(min_sep) << ",\"collisions\":" << (o.collide ? 1 : 0)
+      << "}\n";
   }
   {
     std::ofstream f(dir / "events.jsonl");
-    if (o.collide) f << "{\"t_s\":0,\"type\":\"collision\",\"kind\":\"uav\",\"uavs\":[1,2],\"separation_m\":60}\n";
+    if (o.collide)
+      f << "{\"t_s\":0,\"type\":\"collision\",\"kind\":\"uav\",\"uavs\":[1,2],\"separation_m\":60}"
+           "\n";
   }
 }
 

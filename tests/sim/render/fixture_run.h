@@ -3,17 +3,17 @@
 // renderer can be tested (and benchmarked) without the simulator.
 #pragma once
 
-#include <filesystem>
-
 #include <Eigen/Core>
+#include <filesystem>
 
 namespace uavsim::render::testing {
 
 struct FixtureOptions {
   double duration_s = 20;  // last tick time
   double dt_s = 0.1;
-  int uavs = 5;            // 1..9: leader + a V of wingmen
-  bool collide = false;    // wingman 2 flies 60 m from wingman 1 (radii 50 + 50 m): a collision throughout
+  int uavs = 5;  // 1..9: leader + a V of wingmen
+  bool collide =
+      false;  // wingman 2 flies 60 m from wingman 1 (radii 50 + 50 m): a collision throughout
   bool heightmap = false;  // a 16-bit heightmap PNG with a gaussian hill instead of flat ground
   bool obstacles = true;   // one sphere, one box, one cylinder
 };

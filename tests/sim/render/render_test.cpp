@@ -2,18 +2,18 @@
 // invariants checked: the default camera shows sky above the ground; a UAV is drawn in its own
 // palette colour at its projected pixel; a colliding pair turns red; renders are byte-identical;
 // frame count and size follow the options; an interrupted render leaves only complete PNGs.
-#include "sim/render/frame_renderer.h"
+#include "sim/render/render.h"
+
+#include <gtest/gtest.h>
+#include <lodepng.h>
 
 #include <atomic>
 #include <fstream>
 #include <iterator>
 #include <string>
 
-#include <gtest/gtest.h>
-#include <lodepng.h>
-
 #include "sim/palette.h"
-#include "sim/render/render.h"
+#include "sim/render/frame_renderer.h"
 #include "tests/sim/render/fixture_run.h"
 
 namespace uavsim::render {
@@ -37,7 +37,9 @@ Px at(const Image& img, int x, int y) {
   const auto* p = img.px(x, y);
   return {p[0], p[1], p[2]};
 }
-int dist(Px a, Rgb8 b) { return std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)}); }
+int dist(Px a, Rgb8 b) {
+  return std::max({std::abs(a.r - b.r), std::abs(a.g - b.g), std::abs(a.b - b.b)});
+}
 
 // mean colour of one image row
 Px row_mean(const Image& img, int y) {
@@ -101,8 +103,8 @@ TEST(FrameRenderer, TopCameraDrawsEachUavAtItsPixelInItsColour) {
     const int x = int(q->x()), y = int(q->y());
     ASSERT_TRUE(x >= 0 && x < 640 && y >= 0 && y < 480);
     const Px p = at(img, x, y);
-    EXPECT_LT(dist(p, uav_color(std::size_t(k))), 40) << "uav " << k << " at " << x << "," << y << ": "
-                                                        << p.r << " " << p.g << " " << p.b;
+    EXPECT_LT(dist(p, uav_color(std::size_t(k))), 40)
+        << "uav " << k << " at " << x << "," << y << ": " << p.r << " " << p.g << " " << p.b;
     EXPECT_EQ(nearest_palette(p), std::size_t(k));
   }
   // and a point of open ground far from every UAV is not any UAV colour
@@ -130,7 +132,9 @@ TEST(FrameRenderer, AirplaneIsOrientedAlongItsHeading) {
   const auto q = r.project(testing::fixture_position(fo, 0, t));
   ASSERT_TRUE(q.has_value());
   const int cx = int(q->x()), cy = int(q->y());
-  auto is_plane = [&](double x, double y) { return dist(at(img, int(x), int(y)), uav_color(0)) < 60; };
+  auto is_plane = [&](double x, double y) {
+    return dist(at(img, int(x), int(y)), uav_color(0)) < 60;
+  };
   // wingspan in pixels from the column through the centre
   int top = cy, bottom = cy;
   while (top > 0 && is_plane(cx, top - 1)) --top;
@@ -193,7 +197,8 @@ TEST(FrameRenderer, CollidingPairIsRed) {
   // the others keep their colours
   for (int k : {0, 3}) {
     const auto q = r.project(testing::fixture_position(fo, k, t));
-    EXPECT_LT(dist(at(img, int(q->x()), int(q->y())), uav_color(std::size_t(k))), 40) << "uav " << k;
+    EXPECT_LT(dist(at(img, int(q->x()), int(q->y())), uav_color(std::size_t(k))), 40)
+        << "uav " << k;
   }
 }
 
@@ -356,7 +361,8 @@ TEST(EncodePng, RoundTripsThroughLodepng) {
   img.width = 37;
   img.height = 21;
   img.rgba.resize(37 * 21 * 4);
-  for (std::size_t k = 0; k < img.rgba.size(); ++k) img.rgba[k] = static_cast<unsigned char>(k * 7 % 251);
+  for (std::size_t k = 0; k < img.rgba.size(); ++k)
+    img.rgba[k] = static_cast<unsigned char>(k * 7 % 251);
   const auto png = encode_png(img, 1);
   std::vector<unsigned char> px;
   unsigned w = 0, h = 0;

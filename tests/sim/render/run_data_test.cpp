@@ -1,11 +1,11 @@
 // tests/sim/render/run_data_test.cpp: the run-directory reader and the option checks.
 #include "sim/render/run_data.h"
 
+#include <gtest/gtest.h>
+
 #include <fstream>
 #include <sstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "sim/render/render.h"
 #include "tests/sim/render/fixture_run.h"
@@ -47,7 +47,8 @@ void expect_input_error(Fn fn, std::initializer_list<std::string> needles) {
     fn();
     ADD_FAILURE() << "no RenderInputError thrown";
   } catch (const RenderInputError& e) {
-    for (const auto& n : needles) EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
+    for (const auto& n : needles)
+      EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
   }
 }
 
@@ -128,7 +129,8 @@ TEST(RunData, BadCsvNamesTheLine) {
   expect_input_error([&] { load_run_dir(d); }, {"trajectory.csv", "line 3", "x_m"});
   // a row out of order
   std::string swapped = good;
-  const std::size_t l2 = swapped.find('\n') + 1, l3 = swapped.find('\n', l2) + 1, l4 = swapped.find('\n', l3) + 1;
+  const std::size_t l2 = swapped.find('\n') + 1, l3 = swapped.find('\n', l2) + 1,
+                    l4 = swapped.find('\n', l3) + 1;
   const std::string row2 = swapped.substr(l2, l3 - l2), row3 = swapped.substr(l3, l4 - l3);
   swapped.replace(l2, l4 - l2, row3 + row2);
   spit(d / "trajectory.csv", swapped);
@@ -170,7 +172,8 @@ TEST(RenderOptions, InvalidValuesNameTheFlag) {
   expect_input_error(with([](RenderOptions& o) { o.fps = 0; }), {"--fps"});
   expect_input_error(with([](RenderOptions& o) { o.fps = std::nan(""); }), {"--fps", "finite"});
   expect_input_error(with([](RenderOptions& o) { o.fps = INFINITY; }), {"--fps"});
-  expect_input_error(with([](RenderOptions& o) { o.camera = "drone"; }), {"--camera", "overview, chase, top, orbit"});
+  expect_input_error(with([](RenderOptions& o) { o.camera = "drone"; }),
+                     {"--camera", "overview, chase, top, orbit"});
   expect_input_error(with([](RenderOptions& o) { o.trail_s = -1; }), {"--trail"});
   expect_input_error(with([](RenderOptions& o) { o.from_s = 5, o.to_s = 5; }), {"--from", "--to"});
   expect_input_error(with([](RenderOptions& o) { o.encoder_threads = -1; }), {"--encoders"});
