@@ -22,6 +22,16 @@ const char* phase_name(Phase p) {
   return "?";
 }
 
+bool parse_phase(std::string_view s, Phase* out) {
+  for (Phase p : {Phase::kAssemble, Phase::kFormation, Phase::kDisperse, Phase::kLoiter}) {
+    if (s == phase_name(p)) {
+      *out = p;
+      return true;
+    }
+  }
+  return false;
+}
+
 FormationLimits FormationLimits::from(const Mission& m, std::span<const Airframe> af) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   FormationLimits l;

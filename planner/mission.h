@@ -20,6 +20,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "models/airframe.h"
@@ -28,7 +29,9 @@
 namespace uavsim {
 
 enum class Phase : std::uint8_t { kAssemble, kFormation, kDisperse, kLoiter };
+// the phase's name in trajectory.csv; parse_phase is its inverse (false for any other text)
 const char* phase_name(Phase p);
+bool parse_phase(std::string_view s, Phase* out);
 
 struct FormationDef {
   std::string name;                           // shape name or "custom"

@@ -1,4 +1,5 @@
 # sim/render: OSMesa (llvmpipe) frames and PNG sequences of a run directory.
+# reads run directories with the simulator's own phase names (planner/mission.h).
 # expects the parent to define lodepng::lodepng, Eigen3::Eigen, ZLIB::ZLIB, Threads::Threads and
 # nlohmann_json::nlohmann_json; finds OSMesa and FreeType itself.
 find_package(PkgConfig REQUIRED)
@@ -14,6 +15,6 @@ add_library(uavsim_render STATIC
 target_include_directories(uavsim_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 target_compile_features(uavsim_render PUBLIC cxx_std_20)
 target_link_libraries(uavsim_render
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen uavsim_planner
   PRIVATE lodepng::lodepng ZLIB::ZLIB Threads::Threads nlohmann_json::nlohmann_json
           PkgConfig::OSMESA PkgConfig::FREETYPE2)

@@ -233,20 +233,6 @@ void load_scene(const fs::path& file, RunData& run) {
   }
 }
 
-bool parse_phase(std::string_view s, Phase& out) {
-  if (s == "assemble")
-    out = Phase::kAssemble;
-  else if (s == "formation")
-    out = Phase::kFormation;
-  else if (s == "disperse")
-    out = Phase::kDisperse;
-  else if (s == "loiter")
-    out = Phase::kLoiter;
-  else
-    return false;
-  return true;
-}
-
 void load_trajectory(const fs::path& file, RunData& run) {
   const std::string text = read_file(file);
   const std::size_t n = run.uavs.size();
@@ -319,7 +305,7 @@ void load_trajectory(const fs::path& file, RunData& run) {
     smp.pitch_rate_rps = v[8];
     smp.yaw_rate_rps = v[9];
     smp.target_m = {v[13], v[14], v[15]};
-    if (!parse_phase(f[16], smp.phase)) {
+    if (!uavsim::parse_phase(f[16], &smp.phase)) {
       fail(file, where,
            "phase must be assemble, formation, disperse or loiter, got \"" + std::string(f[16]) +
                "\"");
@@ -341,20 +327,6 @@ double lerp_angle(double a, double b, double u) {
 }
 
 }  // namespace
-
-const char* phase_name(Phase p) {
-  switch (p) {
-    case Phase::kAssemble:
-      return "assemble";
-    case Phase::kFormation:
-      return "formation";
-    case Phase::kDisperse:
-      return "disperse";
-    case Phase::kLoiter:
-      return "loiter";
-  }
-  return "?";
-}
 
 RunData load_run_dir(const fs::path& dir) {
   RunData run;

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "planner/mission.h"
+
 namespace uavsim::render {
 
 // thrown for bad user input: a malformed run directory or an invalid option.
@@ -22,8 +24,9 @@ class RenderInputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class Phase : unsigned char { kAssemble, kFormation, kDisperse, kLoiter };
-const char* phase_name(Phase p);
+// the simulator's phases, with the one name table the CSV writer uses
+using uavsim::Phase;
+using uavsim::phase_name;
 
 // one row of trajectory.csv (inertial frame: x east, y north, z up; metres, radians)
 struct UavSample {

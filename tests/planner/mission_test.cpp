@@ -150,3 +150,21 @@ TEST(Mission, OrbitFieldCirculatesCounterClockwiseOntoTheCircle) {
 
 }  // namespace
 }  // namespace uavsim
+
+namespace uavsim {
+namespace {
+
+TEST(Phase, NamesRoundTripAndOthersAreRefused) {
+  for (Phase p : {Phase::kAssemble, Phase::kFormation, Phase::kDisperse, Phase::kLoiter}) {
+    Phase back = Phase::kLoiter == p ? Phase::kAssemble : Phase::kLoiter;
+    ASSERT_TRUE(parse_phase(phase_name(p), &back));
+    EXPECT_EQ(back, p);
+  }
+  Phase x = Phase::kFormation;
+  EXPECT_FALSE(parse_phase("Formation", &x));
+  EXPECT_FALSE(parse_phase("", &x));
+  EXPECT_EQ(x, Phase::kFormation);  // untouched on failure
+}
+
+}  // namespace
+}  // namespace uavsim
