@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <numbers>
 
@@ -34,26 +35,50 @@ double wrap_angle(double a_rad) {
 
 namespace {
 
-// 8-point Gauss-Legendre on [-1, 1]
-constexpr double kGlX[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
-                            0.9602898564975363};
-constexpr double kGlW[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
-                            0.1012285362903763};
+// F(w) = integral over [0, T] of (v0 + acc tau) e^{i w tau} d tau, the speed profile's weight on
+// a heading turning at w. For |w T| <= 2 its power series (no cancellation, no trigonometry):
+//   F = v0 T sum (iwT)^n / (n! (n+1)) + acc T^2 sum (iwT)^n / (n! (n+2));
+// beyond, the closed form v0 (e^{iwT} - 1)/(iw) + acc (T e^{iwT}/(iw) + (e^{iwT} - 1)/w^2).
+std::complex<double> speed_weight(double v0, double acc, double w, double T) {
+  static constexpr auto kInv = [] {
+    std::array<double, 48> r{};
+    for (std::size_t n = 1; n < r.size(); ++n) r[n] = 1.0 / static_cast<double>(n);
+    return r;
+  }();
+  const double x = w * T;
+  if (std::abs(x) <= 2.0) {
+    // term = (ix)^n / n!, multiplied by i x / (n + 1) each step (in real arithmetic)
+    double tr = 1.0, ti = 0.0, s0r = 0.0, s0i = 0.0, s1r = 0.0, s1i = 0.0;
+    for (std::size_t n = 0; n + 2 < kInv.size(); ++n) {
+      s0r += tr * kInv[n + 1];
+      s0i += ti * kInv[n + 1];
+      s1r += tr * kInv[n + 2];
+      s1i += ti * kInv[n + 2];
+      const double k = x * kInv[n + 1];
+      const double nr = -ti * k, ni = tr * k;
+      tr = nr;
+      ti = ni;
+      if (std::abs(tr) + std::abs(ti) < 1e-17) break;
+    }
+    const double a0 = v0 * T, a1 = acc * T * T;
+    return {a0 * s0r + a1 * s1r, a0 * s0i + a1 * s1i};
+  }
+  const std::complex<double> e = std::polar(1.0, x), iw(0.0, w);
+  return v0 * (e - 1.0) / iw + acc * (T * e / iw + (e - 1.0) / (w * w));
+}
 
 // displacement over one smooth piece: integral of (v0 + acc tau) * heading(theta0 + wt tau,
-// psi0 + wp tau) for tau in [0, T]   (eq. 6)
+// psi0 + wp tau) for tau in [0, T]   (eq. 6), in closed form. With
+// cos(th)cos(ps) = (cos(th+ps) + cos(th-ps))/2, cos(th)sin(ps) = (sin(th+ps) - sin(th-ps))/2:
+//   x = Re(e^{i(th0+ps0)} F(wt+wp) + e^{i(th0-ps0)} F(wt-wp)) / 2
+//   y = Im(e^{i(th0+ps0)} F(wt+wp) - e^{i(th0-ps0)} F(wt-wp)) / 2
+//   z = Im(e^{i th0} F(wt))
 Eigen::Vector3d integrate_piece(double v0, double acc, double theta0, double wt, double psi0,
                                 double wp, double T) {
-  const double h = 0.5 * T;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (int i = 0; i < 4; ++i) {
-    for (int sgn = -1; sgn <= 1; sgn += 2) {
-      const double tau = h + sgn * h * kGlX[i];
-      const double v = v0 + acc * tau;
-      sum += kGlW[i] * v * heading_vector(theta0 + wt * tau, psi0 + wp * tau);
-    }
-  }
-  return h * sum;
+  const std::complex<double> sum = std::polar(1.0, theta0 + psi0) * speed_weight(v0, acc, wt + wp, T);
+  const std::complex<double> diff = std::polar(1.0, theta0 - psi0) * speed_weight(v0, acc, wt - wp, T);
+  const std::complex<double> vert = std::polar(1.0, theta0) * speed_weight(v0, acc, wt, T);
+  return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()), vert.imag()};
 }
 
 }  // namespace

@@ -49,7 +49,7 @@ double wrap_angle(double a_rad);
 // Advances `s` by `dt_s` seconds with trend `f` held, integrating eq. (6) exactly:
 // the rates are constant, v_l ramps at a_l until it meets its limit, and pitch stops at
 // +-pitch_limit_rad. The tick splits at those two events into at most three pieces, each of
-// which is integrated with 8-point Gauss-Legendre quadrature (error < 1e-9 m for dt <= 2 s).
+// which is integrated in closed form (three sin/cos pairs a piece; round-off only).
 // Preconditions: dt_s > 0 and finite; s within the airframe's limits.
 KinState step(const Airframe& a, const KinState& s, Trend f, double dt_s);
 

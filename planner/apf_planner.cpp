@@ -174,13 +174,25 @@ Decision ApfPlanner::plan(const PlanContext& ctx, int i, const Target& tg, doubl
   }
   // The teammate barrier widens with the pair's relative speed: a teammate closing fast is
   // given room early, one flying alongside (formation flight) only the fixed margin.
+  // A neighbour whose primitive cannot come inside the barrier within the horizon, however the
+  // two fly, adds exactly nothing: drop it. Each moves at most (v + a_up * H) * H from where it
+  // is now.
   neighbour_margin_.clear();
   const Eigen::Vector3d v_now = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
+  const double H = p_.horizon_s;
+  const double reach_i = (s.speed_mps + a.accel_up_mps2 * H) * H;
+  std::size_t kept = 0;
   for (int j : neighbours_) {
     const KinState& sj = ctx.states[j];
+    const Airframe& aj = ctx.airframes[j];
     const double closing = (v_now - sj.speed_mps * heading_vector(sj.pitch_rad, sj.yaw_rad)).norm();
-    neighbour_margin_.push_back(p_.separation_margin_m + p_.closing_margin_s * closing);
+    const double margin = p_.separation_margin_m + p_.closing_margin_s * closing;
+    const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - (sj.speed_mps + aj.accel_up_mps2 * H) * H;
+    if (gap > a.collision_radius_m + aj.collision_radius_m + margin) continue;
+    neighbours_[kept++] = j;
+    neighbour_margin_.push_back(margin);
   }
+  neighbours_.resize(kept);
   obstacles_.clear();
   if (ctx.world && !ctx.obstacles.empty()) {
     ctx.world->obstacles_in_box(lo, hi, obstacles_);

@@ -108,6 +108,29 @@ TEST(Kinematics, PitchLimitReachedMidTickMatchesFineQuadrature) {
   EXPECT_DOUBLE_EQ(n.speed_mps, 250 - 40 * dt);
 }
 
+// The closed form switches from a power series to the exact expression at |w T| = 2: both sides,
+// and rates that cancel (w_theta = w_psi) or double, against the independent fine quadrature.
+TEST(Kinematics, ClosedFormMatchesFineQuadratureOnBothBranches) {
+  Airframe a;
+  a.yaw_rate_max_rps = 1.7;
+  a.pitch_rate_max_rps = 0.9;
+  a.pitch_limit_rad = 1.4;
+  for (double dt : {0.05, 0.7, 1.9}) {
+    for (const Trend f : {Trend{1, 1, 1}, Trend{-1, -1, 1}, Trend{0, 1, -1}, Trend{1, 0, 1}}) {
+      KinState s;
+      s.speed_mps = 180;
+      s.pitch_rad = -0.2;
+      s.yaw_rad = 2.5;
+      const KinState n = step(a, s, f, dt);
+      const double acc = f.f_l > 0 ? a.accel_up_mps2 : (f.f_l < 0 ? -a.accel_down_mps2 : 0.0);
+      const Eigen::Vector3d d = fine_displacement(180, acc, a.speed_min_mps, a.speed_max_mps, -0.2,
+                                                  f.f_pitch * a.pitch_rate_max_rps, a.pitch_limit_rad,
+                                                  2.5, f.f_yaw * a.yaw_rate_max_rps, dt);
+      EXPECT_LT((n.pos_m - s.pos_m - d).norm(), 1e-4 * dt) << "dt " << dt;
+    }
+  }
+}
+
 TEST(Kinematics, Eq4SpeedChangesByTrendTimesAccelerationAndIsClamped) {
   const Airframe a;
   KinState s;
