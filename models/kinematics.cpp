@@ -75,8 +75,10 @@ std::complex<double> speed_weight(double v0, double acc, double w, double T) {
 //   z = Im(e^{i th0} F(wt))
 Eigen::Vector3d integrate_piece(double v0, double acc, double theta0, double wt, double psi0,
                                 double wp, double T) {
-  const std::complex<double> sum = std::polar(1.0, theta0 + psi0) * speed_weight(v0, acc, wt + wp, T);
-  const std::complex<double> diff = std::polar(1.0, theta0 - psi0) * speed_weight(v0, acc, wt - wp, T);
+  const std::complex<double> sum =
+      std::polar(1.0, theta0 + psi0) * speed_weight(v0, acc, wt + wp, T);
+  const std::complex<double> diff =
+      std::polar(1.0, theta0 - psi0) * speed_weight(v0, acc, wt - wp, T);
   const std::complex<double> vert = std::polar(1.0, theta0) * speed_weight(v0, acc, wt, T);
   return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()), vert.imag()};
 }

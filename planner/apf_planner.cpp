@@ -187,7 +187,8 @@ Decision ApfPlanner::plan(const PlanContext& ctx, int i, const Target& tg, doubl
     const Airframe& aj = ctx.airframes[j];
     const double closing = (v_now - sj.speed_mps * heading_vector(sj.pitch_rad, sj.yaw_rad)).norm();
     const double margin = p_.separation_margin_m + p_.closing_margin_s * closing;
-    const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - (sj.speed_mps + aj.accel_up_mps2 * H) * H;
+    const double gap =
+        (s.pos_m - sj.pos_m).norm() - reach_i - (sj.speed_mps + aj.accel_up_mps2 * H) * H;
     if (gap > a.collision_radius_m + aj.collision_radius_m + margin) continue;
     neighbours_[kept++] = j;
     neighbour_margin_.push_back(margin);

@@ -123,9 +123,9 @@ TEST(Kinematics, ClosedFormMatchesFineQuadratureOnBothBranches) {
       s.yaw_rad = 2.5;
       const KinState n = step(a, s, f, dt);
       const double acc = f.f_l > 0 ? a.accel_up_mps2 : (f.f_l < 0 ? -a.accel_down_mps2 : 0.0);
-      const Eigen::Vector3d d = fine_displacement(180, acc, a.speed_min_mps, a.speed_max_mps, -0.2,
-                                                  f.f_pitch * a.pitch_rate_max_rps, a.pitch_limit_rad,
-                                                  2.5, f.f_yaw * a.yaw_rate_max_rps, dt);
+      const Eigen::Vector3d d = fine_displacement(
+          180, acc, a.speed_min_mps, a.speed_max_mps, -0.2, f.f_pitch * a.pitch_rate_max_rps,
+          a.pitch_limit_rad, 2.5, f.f_yaw * a.yaw_rate_max_rps, dt);
       EXPECT_LT((n.pos_m - s.pos_m - d).norm(), 1e-4 * dt) << "dt " << dt;
     }
   }
