@@ -2,6 +2,9 @@ set(UAVSIM_SIM_SOURCES expect.cpp heightmap.cpp metrics.cpp recorder.cpp scene.c
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp)
   list(APPEND UAVSIM_SIM_SOURCES sweep.cpp)
 endif()
+# atomic whole-file writes, shared with sim/render (which must not pull in Bullet)
+add_library(uavsim_io STATIC atomic_file.cpp)
+target_include_directories(uavsim_io PUBLIC ${PROJECT_SOURCE_DIR})
 add_library(uavsim_sim ${UAVSIM_SIM_SOURCES})
-target_link_libraries(uavsim_sim PUBLIC uavsim_planner PkgConfig::BULLET nlohmann_json::nlohmann_json
+target_link_libraries(uavsim_sim PUBLIC uavsim_planner uavsim_io PkgConfig::BULLET nlohmann_json::nlohmann_json
                                  PRIVATE lodepng::lodepng)

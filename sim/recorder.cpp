@@ -73,22 +73,6 @@ void HashObserver::on_tick(const Scene& scene, const SimState& s) {
   fnv_.update(buf_.data(), buf_.size());
 }
 
-void write_file_atomic(const fs::path& file, const std::string& text) {
-  const fs::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot be written");
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw std::runtime_error(tmp.string() + ": write failed");
-    }
-  }
-  fs::rename(tmp, file);
-}
-
 RunRecorder::RunRecorder(const fs::path& dir) : dir_(dir) {
   std::error_code ec;
   if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec))

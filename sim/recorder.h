@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 
+#include "sim/atomic_file.h"
 #include "sim/sim.h"
 
 namespace uavsim {
@@ -71,8 +72,5 @@ class RunRecorder : public TickObserver {
 
 // the resolved scene as the renderer and the plot tool read it (run_scene.json)
 nlohmann::json run_scene_json(const Scene& scene);
-
-// writes `text` to `file` atomically (temporary name in the same folder, then rename)
-void write_file_atomic(const std::filesystem::path& file, const std::string& text);
 
 }  // namespace uavsim

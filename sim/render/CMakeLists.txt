@@ -15,6 +15,6 @@ add_library(uavsim_render STATIC
 target_include_directories(uavsim_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 target_compile_features(uavsim_render PUBLIC cxx_std_20)
 target_link_libraries(uavsim_render
-  PUBLIC Eigen3::Eigen uavsim_planner
+  PUBLIC Eigen3::Eigen uavsim_planner uavsim_io
   PRIVATE lodepng::lodepng ZLIB::ZLIB Threads::Threads nlohmann_json::nlohmann_json
           PkgConfig::OSMESA PkgConfig::FREETYPE2)

@@ -1,16 +1,13 @@
-// sim/render/image.cpp: fast PNG encoding (lodepng + zlib's deflate) and atomic file writes.
+// sim/render/image.cpp: fast PNG encoding (lodepng + zlib's deflate).
 #include "sim/render/image.h"
 
 #include <lodepng.h>
-#include <unistd.h>
 #include <zlib.h>
 
-#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
-#include <system_error>
 #include <thread>
 
 namespace uavsim::render {
@@ -52,26 +49,6 @@ std::vector<std::uint8_t> encode_png(const Image& img, int zlib_level) {
                                  static_cast<unsigned>(img.height), state);
   if (err) throw std::runtime_error(std::string("png encoding failed: ") + lodepng_error_text(err));
   return out;
-}
-
-void write_file_atomic(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
-  static std::atomic<unsigned long> counter{0};
-  // unique per process and call, so concurrent writers never share a temp file
-  const std::filesystem::path tmp =
-      path.string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(tmp.string() + ": cannot create file");
-  const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(tmp.string() + ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path.string() + ": rename failed: " + ec.message());
-  }
 }
 
 }  // namespace uavsim::render

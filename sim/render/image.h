@@ -3,7 +3,10 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string_view>
 #include <vector>
+
+#include "sim/atomic_file.h"
 
 namespace uavsim::render {
 
@@ -18,8 +21,12 @@ struct Image {
 // throws std::runtime_error if lodepng fails.
 std::vector<std::uint8_t> encode_png(const Image& img, int zlib_level = 2);
 
-// writes bytes to path.tmp-<unique> in the same directory, then renames it over path, so a
-// reader (or an interrupted render) never sees a partial file. throws std::runtime_error.
-void write_file_atomic(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes);
+// writes bytes atomically (sim/atomic_file.h), so a reader or an interrupted render never sees a
+// partial file. throws std::runtime_error.
+inline void write_file_atomic(const std::filesystem::path& path,
+                              const std::vector<std::uint8_t>& bytes) {
+  uavsim::write_file_atomic(
+      path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
 
 }  // namespace uavsim::render
