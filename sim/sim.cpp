@@ -57,6 +57,9 @@ Simulator::Simulator(const Scene& scene, TickObserver* observer)
 
   world_ = std::make_unique<BulletWorld>(scene);
   world_->sync(s_.uav, s_.uav);
+  for (const auto& k : s_.uav)  // clearance at the start
+    s_.metrics.min_terrain_clearance_m =
+        std::min(s_.metrics.min_terrain_clearance_m, world_->height_above_terrain(k.pos_m));
 
   ctx_.model = scene.model;
   ctx_.avoidance = scene.avoidance;
@@ -81,6 +84,12 @@ Simulator::~Simulator() = default;
 
 void Simulator::emit(double t_s, std::string type, nlohmann::json data) {
   if (observer_) observer_->on_event(Event{t_s, std::move(type), std::move(data)});
+}
+
+void Simulator::report_non_finite(double t_s, std::size_t i, const char* message) {
+  ++s_.metrics.numerical_faults;
+  emit(t_s, "warning",
+       {{"kind", "non_finite_state"}, {"uav", scene_.uavs[i].id}, {"message", message}});
 }
 
 // formation manager: events, phases, targets (eq. 7)
@@ -193,11 +202,7 @@ bool Simulator::stage_integrate() {
       half = step_pointmass(a, cur, s_.vel_cmd_mps[i], 0.5 * dt);
     }
     if (!finite(nx) || !half.pos_m.allFinite()) {
-      ++s_.metrics.numerical_faults;
-      emit(s_.t_s + dt, "warning",
-           {{"kind", "non_finite_state"},
-            {"uav", scene_.uavs[i].id},
-            {"message", "the model produced a non-finite state; run stopped"}});
+      report_non_finite(s_.t_s + dt, i, "the model produced a non-finite state; run stopped");
       return false;
     }
     // model limits (Table 1): speed range, rates, pitch limit, acceleration
@@ -274,16 +279,14 @@ void Simulator::stage_detect() {
     const bool touching =
         k < contacts_.terrain.size() && contacts_.terrain[k] == static_cast<int>(i);
     if (touching) ++k;
+    const double agl_m = world_->height_above_terrain(s_.uav[i].pos_m);
     if (touching && !tc[i]) {
       ++m.terrain_collisions;
       emit(t0 + dt, "collision",
-           {{"kind", "terrain"},
-            {"uav", scene_.uavs[i].id},
-            {"height_above_terrain_m", world_->height_above_terrain(s_.uav[i].pos_m)}});
+           {{"kind", "terrain"}, {"uav", scene_.uavs[i].id}, {"height_above_terrain_m", agl_m}});
     }
     tc[i] = touching;
-    m.min_terrain_clearance_m =
-        std::min(m.min_terrain_clearance_m, world_->height_above_terrain(s_.uav[i].pos_m));
+    m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, agl_m);
   }
   // static obstacles
   s_.obstacle_contacts_next.assign(contacts_.obstacles.begin(), contacts_.obstacles.end());
@@ -311,20 +314,10 @@ bool Simulator::step() {
   // catches one injected from outside) and never reaches the record stage
   for (std::size_t i = 0; i < s_.uav.size(); ++i) {
     if (!finite(s_.uav[i])) {
-      ++s_.metrics.numerical_faults;
-      emit(s_.t_s, "warning",
-           {{"kind", "non_finite_state"},
-            {"uav", scene_.uavs[i].id},
-            {"message", "non-finite state; run stopped"}});
+      report_non_finite(s_.t_s, i, "non-finite state; run stopped");
       finish(false, "non-finite state");
       return false;
     }
-  }
-  if (s_.tick == 0) {
-    // clearance at the start
-    for (const auto& k : s_.uav)
-      s_.metrics.min_terrain_clearance_m =
-          std::min(s_.metrics.min_terrain_clearance_m, world_->height_above_terrain(k.pos_m));
   }
   stage_targets();
   stage_plan();

@@ -88,6 +88,8 @@ class Simulator {
 
  private:
   void emit(double t_s, std::string type, nlohmann::json data);
+  // counts a numerical fault of UAV i and emits its warning event
+  void report_non_finite(double t_s, std::size_t i, const char* message);
   void stage_targets();
   void stage_plan();
   void stage_record();
