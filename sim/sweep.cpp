@@ -7,8 +7,8 @@
 #include <mutex>
 #include <numbers>
 #include <sstream>
-#include <thread>
 
+#include "sim/parallel.h"
 #include "sim/sim.h"
 
 namespace uavsim {
@@ -107,58 +107,46 @@ SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int
   res.sweep_seed = sweep_seed;
   res.runs_requested = runs;
   std::vector<std::optional<SweepRun>> slots(static_cast<std::size_t>(std::max(runs, 0)));
-  std::atomic<int> next{0};
   std::atomic<bool> stopped{false};
   std::mutex progress_mu;
   int finished = 0;
 
-  auto worker = [&] {
-    for (;;) {
-      if (stop && stop->load()) {
-        stopped = true;
-        return;
-      }
-      const int k = next.fetch_add(1);
-      if (k >= runs) return;
-      SweepRun r;
-      r.index = k;
-      r.seed = variant_seed(sweep_seed, static_cast<std::uint64_t>(k));
-      const Scene v = make_variant(base, r.seed);
-      r.skip_reason = infeasibility(v, sp);
-      if (r.skip_reason.empty()) {
-        try {
-          validate_scene(v);  // e.g. a start jittered out of its speed range or into a teammate
-        } catch (const InputError& e) {
-          r.skip_reason = e.what();
-        }
-      }
-      r.feasible = r.skip_reason.empty();
-      if (r.feasible) {
-        r.metrics = run_headless(v, stop);
-        if (!r.metrics.completed && r.metrics.stop_reason == "interrupted") {
-          stopped = true;  // dropped: a partial run is not a sample
-          return;
-        }
-        r.done = true;
-        r.rows = check_expectations(v, r.metrics);
-        r.pass = all_pass(r.rows);
-      }
-      slots[static_cast<std::size_t>(k)] = std::move(r);
-      if (progress) {
-        std::lock_guard<std::mutex> lock(progress_mu);
-        progress(++finished, runs);
+  parallel_for(slots.size(), jobs, [&](std::size_t idx) {
+    if (stop && stop->load()) {
+      stopped = true;
+      return false;
+    }
+    const int k = static_cast<int>(idx);
+    SweepRun r;
+    r.index = k;
+    r.seed = variant_seed(sweep_seed, static_cast<std::uint64_t>(k));
+    const Scene v = make_variant(base, r.seed);
+    r.skip_reason = infeasibility(v, sp);
+    if (r.skip_reason.empty()) {
+      try {
+        validate_scene(v);  // e.g. a start jittered out of its speed range or into a teammate
+      } catch (const InputError& e) {
+        r.skip_reason = e.what();
       }
     }
-  };
-  jobs = std::max(1, std::min(jobs, std::max(runs, 1)));
-  if (jobs == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(jobs));
-    for (int t = 0; t < jobs; ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-  }
+    r.feasible = r.skip_reason.empty();
+    if (r.feasible) {
+      r.metrics = run_headless(v, stop);
+      if (!r.metrics.completed && r.metrics.stop_reason == "interrupted") {
+        stopped = true;  // dropped: a partial run is not a sample
+        return false;
+      }
+      r.done = true;
+      r.rows = check_expectations(v, r.metrics);
+      r.pass = all_pass(r.rows);
+    }
+    slots[static_cast<std::size_t>(k)] = std::move(r);
+    if (progress) {
+      std::lock_guard<std::mutex> lock(progress_mu);
+      progress(++finished, runs);
+    }
+    return true;
+  });
   res.interrupted = stopped.load();
   for (auto& s : slots)
     if (s) res.runs.push_back(std::move(*s));

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "sim/expect.h"
+#include "sim/parallel.h"
 #include "sim/recorder.h"
 #include "sim/sim.h"
 #include "tools/commands.h"
@@ -161,36 +162,24 @@ void add_check_command(CLI::App& app, int& exit_code) {
     for (const auto& f : files) scenes.push_back(load_scene(f, flags->overrides()));
 
     std::vector<Outcome> outs(scenes.size());
-    std::atomic<std::size_t> next{0};
     std::mutex mu;
     std::size_t done = 0;
     Progress bar("check", *quiet);
-    auto worker = [&] {
-      for (;;) {
-        if (interrupted().load()) return;
-        const std::size_t k = next.fetch_add(1);
-        if (k >= scenes.size()) return;
-        Outcome o;
-        o.metrics = run_headless(scenes[k], &interrupted());
-        if (!o.metrics.completed && o.metrics.stop_reason == "interrupted") return;
-        o.ran = true;
-        o.no_expectations = scenes[k].expect.empty();
-        o.rows = check_expectations(scenes[k], o.metrics);
-        o.pass = !o.no_expectations && all_pass(o.rows);
-        std::lock_guard<std::mutex> lock(mu);
-        outs[k] = std::move(o);
-        bar.update(static_cast<std::int64_t>(++done), static_cast<std::int64_t>(scenes.size()),
-                   scenes[k].name);
-      }
-    };
-    const int nthreads = std::max(1, std::min<int>(*jobs, static_cast<int>(scenes.size())));
-    if (nthreads == 1) {
-      worker();
-    } else {
-      std::vector<std::thread> pool;
-      for (int t = 0; t < nthreads; ++t) pool.emplace_back(worker);
-      for (auto& t : pool) t.join();
-    }
+    parallel_for(scenes.size(), *jobs, [&](std::size_t k) {
+      if (interrupted().load()) return false;
+      Outcome o;
+      o.metrics = run_headless(scenes[k], &interrupted());
+      if (!o.metrics.completed && o.metrics.stop_reason == "interrupted") return false;
+      o.ran = true;
+      o.no_expectations = scenes[k].expect.empty();
+      o.rows = check_expectations(scenes[k], o.metrics);
+      o.pass = !o.no_expectations && all_pass(o.rows);
+      std::lock_guard<std::mutex> lock(mu);
+      outs[k] = std::move(o);
+      bar.update(static_cast<std::int64_t>(++done), static_cast<std::int64_t>(scenes.size()),
+                 scenes[k].name);
+      return true;
+    });
     bar.finish();
 
     // in input order, whatever finished first
