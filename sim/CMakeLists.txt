@@ -1,10 +1,19 @@
-set(UAVSIM_SIM_SOURCES expect.cpp heightmap.cpp metrics.cpp recorder.cpp scene.cpp sim.cpp world.cpp)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp)
-  list(APPEND UAVSIM_SIM_SOURCES sweep.cpp)
-endif()
-# atomic whole-file writes, shared with sim/render (which must not pull in Bullet)
-add_library(uavsim_io STATIC atomic_file.cpp)
-target_include_directories(uavsim_io PUBLIC ${PROJECT_SOURCE_DIR})
-add_library(uavsim_sim ${UAVSIM_SIM_SOURCES})
-target_link_libraries(uavsim_sim PUBLIC uavsim_planner uavsim_io PkgConfig::BULLET nlohmann_json::nlohmann_json
-                                 PRIVATE lodepng::lodepng)
+# sim/: two libraries, so the renderer and tools that read run directories need no Bullet.
+#   uavsim_scene  scene files, heightmaps, the run directory format (sim/run_format.h), metrics
+#   uavsim_sim    the Bullet world, the tick loop, recorders, sweeps
+add_library(uavsim_scene
+  atomic_file.cpp
+  expect.cpp
+  heightmap.cpp
+  metrics.cpp
+  run_format.cpp
+  scene.cpp)
+target_include_directories(uavsim_scene PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(uavsim_scene PUBLIC uavsim_planner nlohmann_json::nlohmann_json
+                                   PRIVATE lodepng::lodepng)
+add_library(uavsim_sim
+  recorder.cpp
+  sim.cpp
+  sweep.cpp
+  world.cpp)
+target_link_libraries(uavsim_sim PUBLIC uavsim_scene PkgConfig::BULLET Threads::Threads)

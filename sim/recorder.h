@@ -1,21 +1,16 @@
-// sim/recorder.h: run outputs. trajectory.csv rows (shortest round-trip numbers), the trajectory
-// hash, events.jsonl, metrics.json and run_scene.json, all written atomically: to temporary
-// names first, renamed into place only when the run has finished.
+// sim/recorder.h: observers that turn a run into its outputs. The formats themselves live in
+// sim/run_format.h; these only take what the tick loop shows them.
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <string>
+#include <vector>
 
-#include "sim/atomic_file.h"
+#include "sim/run_format.h"
 #include "sim/sim.h"
 
 namespace uavsim {
-
-inline constexpr char kTrajectoryHeader[] =
-    "t_s,uav,x_m,y_m,z_m,pitch_rad,yaw_rad,speed_mps,pitch_rate_rps,yaw_rate_rps,f_l,f_pitch,"
-    "f_yaw,target_x_m,target_y_m,target_z_m,phase\n";
 
 // FNV-1a, 64 bit: the determinism hash of trajectory.csv
 struct Fnv1a {
@@ -27,7 +22,9 @@ struct Fnv1a {
   std::string hex() const;
 };
 
-// appends one tick's rows to `out`
+// one tick of SimState as trajectory rows
+void fill_samples(const Scene& scene, const SimState& s, std::vector<TrajectorySample>& out);
+// appends one tick's trajectory.csv rows to `out`
 void format_rows(const Scene& scene, const SimState& s, std::string& out);
 
 // Formats and hashes the trajectory without writing it (headless runs).
@@ -43,34 +40,27 @@ class HashObserver : public TickObserver {
   Fnv1a fnv_;
 };
 
-// Writes DIR/trajectory.csv, events.jsonl, metrics.json and run_scene.json.
+// Writes DIR/trajectory.csv, events.jsonl, metrics.json and run_scene.json through a RunWriter:
+// staged while the run goes, committed as a set by commit().
 class RunRecorder : public TickObserver {
  public:
-  // Creates DIR if needed and opens temporary files in it. Throws InputError when DIR is a file
-  // or cannot be written (nothing is left behind then).
-  explicit RunRecorder(const std::filesystem::path& dir);
-  ~RunRecorder() override;  // removes temporaries if commit() was not reached
+  // Checks DIR and opens the staging folder. Throws InputError when DIR is a file, cannot be
+  // written, or holds something that is not a run (unless opts.force); nothing is left behind.
+  explicit RunRecorder(const std::filesystem::path& dir, const RunWriter::Options& opts = {});
 
   void on_tick(const Scene& scene, const SimState& s) override;
   void on_event(const Event& e) override;
   std::string hash() const { return fnv_.hex(); }
 
-  // Flushes everything and renames the files into place; `m` gets the trajectory hash.
-  void commit(const Scene& scene, Metrics& m);
+  // Flushes everything and moves the set into place; `m` gets the trajectory hash. Returns the
+  // earlier run's derived outputs that were removed (frames/, plots/, ...).
+  std::vector<std::string> commit(const Scene& scene, Metrics& m);
 
  private:
   void flush();
-  std::filesystem::path dir_;
-  bool created_dir_ = false;
-  std::filesystem::path csv_tmp_, events_tmp_;
-  std::FILE* csv_ = nullptr;
-  std::FILE* events_ = nullptr;
+  RunWriter writer_;
   std::string buf_;
   Fnv1a fnv_;
-  bool committed_ = false;
 };
-
-// the resolved scene as the renderer and the plot tool read it (run_scene.json)
-nlohmann::json run_scene_json(const Scene& scene);
 
 }  // namespace uavsim

@@ -18,16 +18,10 @@
 #include "planner/geometry.h"
 #include "planner/mission.h"
 #include "planner/priority.h"
+#include "sim/errors.h"
 #include "sim/heightmap.h"
 
 namespace uavsim {
-
-// Bad user input: a scene file, a flag or a heightmap. what() is one line naming the file, the
-// key path and what would be valid. Command-line tools print it and exit with code 2.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct UavSpec {
   std::string id;

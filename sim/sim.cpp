@@ -270,6 +270,13 @@ void Simulator::stage_detect() {
             {"separation_m", (s_.uav[p.first].pos_m - s_.uav[p.second].pos_m).norm()}});
     }
   }
+  // an episode ends when the pair is apart again (the renderer and viewer draw the span)
+  for (const auto& p : s_.pairs_in_contact)
+    if (!std::binary_search(s_.pairs_in_contact_next.begin(), s_.pairs_in_contact_next.end(), p))
+      emit(t0 + dt, "collision_end",
+           {{"kind", "uav"},
+            {"uavs", {scene_.uavs[p.first].id, scene_.uavs[p.second].id}},
+            {"uav_index", {p.first, p.second}}});
   std::swap(s_.pairs_in_contact, s_.pairs_in_contact_next);
 
   // terrain: Bullet contacts and sweeps
@@ -285,6 +292,8 @@ void Simulator::stage_detect() {
       emit(t0 + dt, "collision",
            {{"kind", "terrain"}, {"uav", scene_.uavs[i].id}, {"height_above_terrain_m", agl_m}});
     }
+    if (!touching && tc[i])
+      emit(t0 + dt, "collision_end", {{"kind", "terrain"}, {"uav", scene_.uavs[i].id}});
     tc[i] = touching;
     m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, agl_m);
   }
@@ -297,6 +306,10 @@ void Simulator::stage_detect() {
            {{"kind", "obstacle"}, {"uav", scene_.uavs[p.first].id}, {"obstacle", p.second}});
     }
   }
+  for (const auto& p : s_.obstacle_contacts)
+    if (!std::binary_search(s_.obstacle_contacts_next.begin(), s_.obstacle_contacts_next.end(), p))
+      emit(t0 + dt, "collision_end",
+           {{"kind", "obstacle"}, {"uav", scene_.uavs[p.first].id}, {"obstacle", p.second}});
   std::swap(s_.obstacle_contacts, s_.obstacle_contacts_next);
 }
 

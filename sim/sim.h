@@ -24,6 +24,7 @@
 #include "planner/apf_planner.h"
 #include "planner/mission.h"
 #include "sim/metrics.h"
+#include "sim/run_format.h"
 #include "sim/scene.h"
 #include "sim/world.h"
 
@@ -49,13 +50,6 @@ struct SimState {
   std::vector<std::pair<int, int>> obstacle_contacts, obstacle_contacts_next;
   std::vector<std::uint8_t> terrain_contact;
   Metrics metrics;
-};
-
-// A run event (events.jsonl): collisions, phase changes, arrivals, warnings.
-struct Event {
-  double t_s;
-  std::string type;
-  nlohmann::json data;  // extra fields
 };
 
 // Receives the run as it happens (the recorders).

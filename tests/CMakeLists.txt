@@ -1,13 +1,19 @@
+# a synthetic run directory written from analytic paths (render, run-format tests; render bench)
+add_library(uavsim_run_fixture STATIC sim/fixture_run.cpp)
+target_include_directories(uavsim_run_fixture PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(uavsim_run_fixture PUBLIC Eigen3::Eigen PRIVATE lodepng::lodepng)
+
 # suites mirror the source folders: models/x.cpp <-> tests/models/x_test.cpp. One test binary per
 # folder, from every *_test.cpp in it.
 foreach(dir models planner sim tools)
   file(GLOB suite_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+  list(FILTER suite_sources EXCLUDE REGEX "fixture_run")
   if(suite_sources)
     set(libs uavsim_${dir})
     if(dir STREQUAL "tools")
       set(libs uavsim_cli lodepng::lodepng)
     elseif(dir STREQUAL "sim")
-      list(APPEND libs lodepng::lodepng)  # tests write their own heightmaps
+      list(APPEND libs uavsim_run_fixture lodepng::lodepng)  # tests write their own heightmaps
     endif()
     uavsim_add_test(${dir}_test SOURCES ${suite_sources} LIBS ${libs})
     if(dir STREQUAL "tools")
@@ -16,8 +22,7 @@ foreach(dir models planner sim tools)
   endif()
 endforeach()
 # suites with their own build rules
-foreach(sub sim/render robustness)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
-endforeach()
+if(UAVSIM_RENDER)
+  add_subdirectory(sim/render)
+endif()
+add_subdirectory(robustness)

@@ -1,17 +1,15 @@
-# the command line: one source per subcommand; optional ones join when their file exists
-set(UAVSIM_CLI_SOURCES cli_common.cpp cmd_run.cpp)
-foreach(cmd render check sweep)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_${cmd}.cpp)
-    list(APPEND UAVSIM_CLI_SOURCES cmd_${cmd}.cpp)
-    string(TOUPPER ${cmd} CMD)
-    list(APPEND UAVSIM_CLI_DEFS UAVSIM_HAVE_${CMD})
-  endif()
-endforeach()
-add_library(uavsim_cli STATIC ${UAVSIM_CLI_SOURCES})
+# the command line: one source per subcommand, all always built. Without the renderer
+# (-DUAVSIM_RENDER=OFF) `uavsim render` still exists and says how it was built.
+add_library(uavsim_cli STATIC
+  cli_common.cpp
+  cmd_check.cpp
+  cmd_render.cpp
+  cmd_run.cpp
+  cmd_sweep.cpp)
 target_link_libraries(uavsim_cli PUBLIC uavsim_sim CLI11::CLI11 Threads::Threads)
-target_compile_definitions(uavsim_cli PUBLIC ${UAVSIM_CLI_DEFS})
-if(TARGET uavsim_render AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_render.cpp)
+if(UAVSIM_RENDER)
   target_link_libraries(uavsim_cli PUBLIC uavsim_render)
+  target_compile_definitions(uavsim_cli PUBLIC UAVSIM_WITH_RENDER=1)
 endif()
 add_executable(uavsim uavsim.cpp)
 target_link_libraries(uavsim PRIVATE uavsim_cli)
@@ -19,16 +17,16 @@ target_link_libraries(uavsim PRIVATE uavsim_cli)
 if(UAVSIM_BENCH)
   find_package(benchmark REQUIRED)
   set(UAVSIM_BENCH_SOURCES benchmarks/sim_bench.cpp)
-  # the render bench draws a synthetic run from the render tests' fixture library
+  # the render bench draws a synthetic run from the tests' fixture library
   set(UAVSIM_RENDER_BENCH OFF)
-  if(TARGET uavsim_render AND BUILD_TESTING AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/render_bench.cpp)
+  if(UAVSIM_RENDER AND BUILD_TESTING)
     list(APPEND UAVSIM_BENCH_SOURCES benchmarks/render_bench.cpp)
     set(UAVSIM_RENDER_BENCH ON)
   endif()
   add_executable(uavsim_bench ${UAVSIM_BENCH_SOURCES})
   target_link_libraries(uavsim_bench PRIVATE uavsim_sim benchmark::benchmark benchmark::benchmark_main)
   if(UAVSIM_RENDER_BENCH)
-    target_link_libraries(uavsim_bench PRIVATE uavsim_render uavsim_render_fixture)
+    target_link_libraries(uavsim_bench PRIVATE uavsim_render uavsim_run_fixture)
   endif()
   target_compile_definitions(uavsim_bench PRIVATE UAVSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   set_target_properties(uavsim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -8,6 +8,7 @@
 #include <optional>
 #include <thread>
 
+#include "sim/atomic_file.h"
 #include "sim/expect.h"
 #include "sim/parallel.h"
 #include "sim/recorder.h"

@@ -5,11 +5,22 @@
 #include <cstdio>
 #include <memory>
 
-#include "sim/render/render.h"
 #include "tools/commands.h"
+#ifdef UAVSIM_WITH_RENDER
+#include "sim/render/render.h"
+#endif
 
 namespace uavsim::cli {
 
+#ifndef UAVSIM_WITH_RENDER
+void add_render_command(CLI::App& app, int&) {
+  auto* cmd = app.add_subcommand("render", "render PNG frames (not in this build)");
+  cmd->allow_extras();
+  cmd->callback([] {
+    throw InputError("render: this uavsim was built without the renderer (-DUAVSIM_RENDER=OFF)");
+  });
+}
+#else
 void add_render_command(CLI::App& app, int& exit_code) {
   auto* cmd =
       app.add_subcommand("render", "simulate a scene (or --replay a run) and render PNG frames");
@@ -47,11 +58,7 @@ void add_render_command(CLI::App& app, int& exit_code) {
     if (to_opt->count()) o->to_s = *to;
     o->stop = &interrupted();
     // bad render flags are refused before anything is simulated or written
-    try {
-      render::validate_options(*o);
-    } catch (const render::RenderInputError& e) {
-      throw InputError(e.what());
-    }
+    render::validate_options(*o);
     std::string run_dir = *replay;
     if (!scene_path->empty()) {
       const Scene scene = load_scene(*scene_path, flags->overrides());
@@ -64,14 +71,10 @@ void add_render_command(CLI::App& app, int& exit_code) {
       run_dir = *out;
     }
     Progress bar("render", *quiet);
-    render::RenderStats st;
-    try {
-      st = render::render_run(run_dir, *o, [&](std::size_t done, std::size_t total) {
-        bar.update(static_cast<std::int64_t>(done), static_cast<std::int64_t>(total));
-      });
-    } catch (const render::RenderInputError& e) {
-      throw InputError(e.what());
-    }
+    const render::RenderStats st =
+        render::render_run(run_dir, *o, [&](std::size_t done, std::size_t total) {
+          bar.update(static_cast<std::int64_t>(done), static_cast<std::int64_t>(total));
+        });
     bar.finish();
     std::printf("frames     %zu of %zu (%dx%d, %g fps, camera %s) in %.2f s: %.1f frames/s\n",
                 st.frames, st.frames_total, o->width, o->height, o->fps, o->camera.c_str(),
@@ -83,5 +86,6 @@ void add_render_command(CLI::App& app, int& exit_code) {
     }
   });
 }
+#endif
 
 }  // namespace uavsim::cli

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <thread>
 
+#include "sim/atomic_file.h"
 #include "sim/recorder.h"
 #include "sim/sweep.h"
 #include "tools/commands.h"

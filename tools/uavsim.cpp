@@ -12,15 +12,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   cli::add_run_command(app, exit_code);
-#ifdef UAVSIM_HAVE_RENDER
   cli::add_render_command(app, exit_code);
-#endif
-#ifdef UAVSIM_HAVE_CHECK
   cli::add_check_command(app, exit_code);
-#endif
-#ifdef UAVSIM_HAVE_SWEEP
   cli::add_sweep_command(app, exit_code);
-#endif
   cli::install_signal_handlers();
   try {
     app.parse(argc, argv);

@@ -294,7 +294,7 @@ struct FrameRenderer::Impl {
   Vector3d eye_m = Vector3d::Zero();
   bool ortho_cam = false;
   double fovy_rad = 55.0 * kPi / 180;
-  std::vector<UavSample> now;
+  std::vector<TrajectorySample> now;
   std::vector<std::pair<std::size_t, std::size_t>> colliding;
   std::vector<bool> in_collision;
 
@@ -325,7 +325,7 @@ struct FrameRenderer::Impl {
   void init_font() {
     if (FT_Init_FreeType(&ft)) throw std::runtime_error("FreeType initialisation failed");
     if (FT_New_Face(ft, opts.font_path.c_str(), 0, &face)) {
-      throw RenderInputError(opts.font_path.string() + ": cannot load font (FreeType)");
+      throw InputError(opts.font_path.string() + ": cannot load font (FreeType)");
     }
     const int px = std::clamp(H / 32, 11, 64);
     FT_Set_Pixel_Sizes(face, 0, static_cast<FT_UInt>(px));
@@ -399,13 +399,12 @@ struct FrameRenderer::Impl {
   }
 
   void build_terrain() {
-    const Terrain& t = run.terrain;
+    const RunTerrain& t = run.terrain;
     const Vector3d mid = (lo_m + hi_m) / 2;
     const double ext = std::max({hi_m.x() - lo_m.x(), hi_m.y() - lo_m.y(), 1000.0});
     // a large flat ground out towards the horizon (under the heightfield, if any)
     const double half = std::max(250e3, 40 * ext);
-    const double gz = t.heightmap ? (*std::min_element(t.height_m.begin(), t.height_m.end()) - 2.0)
-                                  : t.ground_z_m;
+    const double gz = t.heightmap ? t.min_z_m() - 2.0 : t.ground_z_m;
     glNewList(l_ground, GL_COMPILE);
     glNormal3d(0, 0, 1);
     // the same colour as the heightfield's lowest ground, so its edge does not show
@@ -465,28 +464,30 @@ struct FrameRenderer::Impl {
 
     glNewList(l_terrain, GL_COMPILE);
     if (t.heightmap) {
+      const Heightmap& hm = *t.heightmap;
+      const std::size_t tw = static_cast<std::size_t>(hm.nx), th = static_cast<std::size_t>(hm.ny);
       // decimate to at most ~256 vertices a side
-      const std::size_t stride = std::max<std::size_t>(1, (std::max(t.w, t.h) + 255) / 256);
+      const std::size_t stride = std::max<std::size_t>(1, (std::max(tw, th) + 255) / 256);
       std::vector<std::size_t> is, js;
-      for (std::size_t i = 0; i < t.w; i += stride) is.push_back(i);
-      if (is.back() != t.w - 1) is.push_back(t.w - 1);
-      for (std::size_t j = 0; j < t.h; j += stride) js.push_back(j);
-      if (js.back() != t.h - 1) js.push_back(t.h - 1);
-      const double dx = t.size_m.x() / double(t.w - 1), dy = t.size_m.y() / double(t.h - 1);
-      const auto [hmin_it, hmax_it] = std::minmax_element(t.height_m.begin(), t.height_m.end());
+      for (std::size_t i = 0; i < tw; i += stride) is.push_back(i);
+      if (is.back() != tw - 1) is.push_back(tw - 1);
+      for (std::size_t j = 0; j < th; j += stride) js.push_back(j);
+      if (js.back() != th - 1) js.push_back(th - 1);
+      const double dx = hm.dx(), dy = hm.dy();
+      const auto [hmin_it, hmax_it] = std::minmax_element(hm.z_m.begin(), hm.z_m.end());
       const double hmin = *hmin_it, hspan = std::max(1e-9, *hmax_it - *hmin_it);
-      auto hgt = [&](std::size_t i, std::size_t j) { return t.height_m[j * t.w + i]; };
+      auto hgt = [&](std::size_t i, std::size_t j) { return hm.z_m[j * tw + i]; };
       auto vertex = [&](std::size_t i, std::size_t j) {
         // central-difference normal on the full-resolution grid
-        const std::size_t i0 = i > 0 ? i - 1 : i, i1 = i + 1 < t.w ? i + 1 : i;
-        const std::size_t j0 = j > 0 ? j - 1 : j, j1 = j + 1 < t.h ? j + 1 : j;
+        const std::size_t i0 = i > 0 ? i - 1 : i, i1 = i + 1 < tw ? i + 1 : i;
+        const std::size_t j0 = j > 0 ? j - 1 : j, j1 = j + 1 < th ? j + 1 : j;
         const double gx = (hgt(i1, j) - hgt(i0, j)) / (double(i1 - i0) * dx);
         const double gy = (hgt(i, j1) - hgt(i, j0)) / (double(j1 - j0) * dy);
         const Vector3d nn = Vector3d(-gx, -gy, 1).normalized();
         const Rgbf c = height_color((hgt(i, j) - hmin) / hspan);
         glColor3f(c.r, c.g, c.b);
         glNormal3d(nn.x(), nn.y(), nn.z());
-        glVertex3d(t.origin_m.x() + double(i) * dx, t.origin_m.y() + double(j) * dy, hgt(i, j));
+        glVertex3d(hm.origin_m.x() + double(i) * dx, hm.origin_m.y() + double(j) * dy, hgt(i, j));
       };
       for (std::size_t b = 0; b + 1 < js.size(); ++b) {
         glBegin(GL_TRIANGLE_STRIP);
@@ -507,16 +508,14 @@ struct FrameRenderer::Impl {
       lo_m = lo_m.cwiseMin(p);
       hi_m = hi_m.cwiseMax(p);
     };
-    for (const UavSample& s : run.samples) add(s.pos_m);
-    for (const UavInfo& u : run.uavs) {
+    for (const TrajectorySample& s : run.samples) add(s.pos_m);
+    for (const RunUav& u : run.uavs) {
       add(u.start_m);
       if (u.target_m) add(*u.target_m);
     }
     for (const Vector3d& w : run.waypoints_m) add(w);
     if (run.disperse_point_m) add(*run.disperse_point_m);
-    const Terrain& t = run.terrain;
-    ground_z_m =
-        t.heightmap ? *std::min_element(t.height_m.begin(), t.height_m.end()) : t.ground_z_m;
+    ground_z_m = run.terrain.min_z_m();
   }
 
   void compute_camera_keys() {
@@ -525,11 +524,11 @@ struct FrameRenderer::Impl {
     std::vector<std::vector<Vector3d>> pos(nk);
     std::vector<Vector3d> centroid(nk);
     std::vector<Vector2d> heading(nk);
-    std::vector<UavSample> s;
+    std::vector<TrajectorySample> s;
     for (std::size_t k = 0; k < nk; ++k) {
       sample_at(run, std::min(t1, t0 + k * kKeyDt_s), s);
       Vector3d c = Vector3d::Zero();
-      for (const UavSample& u : s) {
+      for (const TrajectorySample& u : s) {
         pos[k].push_back(u.pos_m);
         c += u.pos_m;
       }
@@ -581,7 +580,7 @@ struct FrameRenderer::Impl {
       // plan view, north up, framing the whole run once (like the paper's figures)
       const Vector3d mid = (lo_m + hi_m) / 2;
       double rmax = 0;
-      for (const UavInfo& u : run.uavs) rmax = std::max(rmax, u.collision_radius_m);
+      for (const RunUav& u : run.uavs) rmax = std::max(rmax, u.collision_radius_m);
       double hw = (hi_m.x() - lo_m.x()) / 2 * 1.08 + rmax + 20;
       double hh = (hi_m.y() - lo_m.y()) / 2 * 1.08 + rmax + 20;
       if (hw / hh > aspect)
@@ -738,7 +737,7 @@ struct FrameRenderer::Impl {
       marker(w, Shape::kPlus, Rgbf{0.95f, 0.95f, 0.95f}, s * 0.8);
     if (run.disperse_point_m) marker(*run.disperse_point_m, Shape::kSquare, Rgbf{1, 1, 1}, s);
     for (std::size_t i = 0; i < run.uav_count(); ++i) {
-      const UavInfo& u = run.uavs[i];
+      const RunUav& u = run.uavs[i];
       const Rgbf c = to_f(u.rgb);
       marker(u.start_m, Shape::kCircle, c, s);
       if (u.target_m) marker(*u.target_m, Shape::kTriangle, c, s);
@@ -753,7 +752,7 @@ struct FrameRenderer::Impl {
     // icon wingspan on screen: bigger in the chase view, where the lead is close
     const double span_px = std::max(14.0, opts.camera == "chase" ? H / 8.0 : H / 17.0);
     for (std::size_t i = 0; i < run.uav_count(); ++i) {
-      const UavSample& u = now[i];
+      const TrajectorySample& u = now[i];
       const double scale = std::max(12.0, span_px * m_per_px(u.pos_m));
       const Eigen::Matrix3d r = attitude(u.pitch_rad, u.yaw_rad);
       Matrix4d m = Matrix4d::Identity();
@@ -805,20 +804,24 @@ struct FrameRenderer::Impl {
     glDepthMask(GL_TRUE);
   }
 
-  void find_collisions(double& min_sep_m) {
+  // the pairs in a collision episode at t_s, as the simulator recorded them in events.jsonl (its
+  // continuous-time test, not a distance between interpolated samples)
+  void find_collisions(double t_s, double& min_sep_m) {
     colliding.clear();
     in_collision.assign(run.uav_count(), false);
-    min_sep_m = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < run.uav_count(); ++i) {
-      for (std::size_t j = i + 1; j < run.uav_count(); ++j) {
-        const double d = (now[i].pos_m - now[j].pos_m).norm();
-        min_sep_m = std::min(min_sep_m, d);
-        if (d < run.uavs[i].collision_radius_m + run.uavs[j].collision_radius_m) {
-          colliding.emplace_back(i, j);
-          in_collision[i] = in_collision[j] = true;
-        }
-      }
+    for (const CollisionEpisode& c : run.collisions) {
+      if (!(c.t_begin_s <= t_s && (t_s < c.t_end_s || c.t_end_s == run.t_end_s()))) continue;
+      in_collision[static_cast<std::size_t>(c.uav_a)] = true;
+      if (c.kind != CollisionEpisode::Kind::kUav) continue;
+      in_collision[static_cast<std::size_t>(c.uav_b)] = true;
+      colliding.emplace_back(c.uav_a, c.uav_b);
     }
+    std::sort(colliding.begin(), colliding.end());
+    colliding.erase(std::unique(colliding.begin(), colliding.end()), colliding.end());
+    min_sep_m = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < run.uav_count(); ++i)
+      for (std::size_t j = i + 1; j < run.uav_count(); ++j)
+        min_sep_m = std::min(min_sep_m, (now[i].pos_m - now[j].pos_m).norm());
   }
 
   // ---- caption, composited on the finished (top-down) image ----
@@ -893,7 +896,7 @@ struct FrameRenderer::Impl {
     make_current();
     sample_at(run, t_s, now);
     double min_sep_m = 0;
-    find_collisions(min_sep_m);
+    find_collisions(t_s, min_sep_m);
     setup_camera(t_s);
 
     glViewport(0, 0, W, H);
@@ -1009,7 +1012,7 @@ FrameRenderer::FrameRenderer(const RunData& run, const RenderOptions& opts)
     : impl_(std::make_unique<Impl>(run, opts)) {
   validate_options(opts);
   if (run.tick_count() == 0 || run.uav_count() == 0)
-    throw RenderInputError("run has no ticks or no uavs");
+    throw InputError(run.dir.string() + ": run has no ticks or no uavs");
   impl_->compute_bounds();
   impl_->compute_camera_keys();
   impl_->init_font();

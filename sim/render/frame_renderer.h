@@ -7,7 +7,7 @@
 
 #include "sim/render/image.h"
 #include "sim/render/render.h"
-#include "sim/render/run_data.h"
+#include "sim/run_format.h"
 
 namespace uavsim::render {
 
@@ -16,7 +16,7 @@ namespace uavsim::render {
 // the calling thread). Not copyable. The run must outlive the renderer.
 class FrameRenderer {
  public:
-  // validates opts (throws RenderInputError), loads the font (RenderInputError naming the file),
+  // validates opts (throws InputError), loads the font (InputError naming the file),
   // creates the GL context (std::runtime_error if OSMesa fails)
   FrameRenderer(const RunData& run, const RenderOptions& opts);
   ~FrameRenderer();

@@ -41,38 +41,38 @@ struct Pipeline {
 
 void validate_options(const RenderOptions& o) {
   if (o.width < 16 || o.width > 8192) {
-    throw RenderInputError("--width: must be an integer in 16..8192, got " +
+    throw InputError("--width: must be an integer in 16..8192, got " +
                            std::to_string(o.width));
   }
   if (o.height < 16 || o.height > 8192) {
-    throw RenderInputError("--height: must be an integer in 16..8192, got " +
+    throw InputError("--height: must be an integer in 16..8192, got " +
                            std::to_string(o.height));
   }
   if (!std::isfinite(o.fps) || !(o.fps > 0) || o.fps > 1000) {
-    throw RenderInputError("--fps: must be a finite number in (0, 1000], got " + num(o.fps));
+    throw InputError("--fps: must be a finite number in (0, 1000], got " + num(o.fps));
   }
   if (o.camera != "overview" && o.camera != "chase" && o.camera != "top" && o.camera != "orbit") {
-    throw RenderInputError("--camera: must be one of overview, chase, top, orbit, got \"" +
+    throw InputError("--camera: must be one of overview, chase, top, orbit, got \"" +
                            o.camera + "\"");
   }
   if (!std::isfinite(o.trail_s) || o.trail_s < 0) {
-    throw RenderInputError("--trail: must be a finite number >= 0 (seconds), got " +
+    throw InputError("--trail: must be a finite number >= 0 (seconds), got " +
                            num(o.trail_s));
   }
   if (o.from_s && !std::isfinite(*o.from_s))
-    throw RenderInputError("--from: must be finite, got " + num(*o.from_s));
+    throw InputError("--from: must be finite, got " + num(*o.from_s));
   if (o.to_s && !std::isfinite(*o.to_s))
-    throw RenderInputError("--to: must be finite, got " + num(*o.to_s));
+    throw InputError("--to: must be finite, got " + num(*o.to_s));
   if (o.from_s && o.to_s && !(*o.from_s < *o.to_s)) {
-    throw RenderInputError("--from: must be less than --to, got " + num(*o.from_s) +
+    throw InputError("--from: must be less than --to, got " + num(*o.from_s) +
                            " >= " + num(*o.to_s));
   }
   if (o.encoder_threads < 0 || o.encoder_threads > 64) {
-    throw RenderInputError("--encoders: must be an integer in 0..64, got " +
+    throw InputError("--encoders: must be an integer in 0..64, got " +
                            std::to_string(o.encoder_threads));
   }
   if (o.png_level < 1 || o.png_level > 9) {
-    throw RenderInputError("png level: must be an integer in 1..9, got " +
+    throw InputError("png level: must be an integer in 1..9, got " +
                            std::to_string(o.png_level));
   }
 }
@@ -87,11 +87,11 @@ std::vector<double> frame_times(const RunData& run, const RenderOptions& o) {
   // a tolerance of a microsecond so --to 200 matches a last tick printed as 199.99999999999997
   const double eps = 1e-6;
   if (from < t0 - eps || from > t1 + eps)
-    throw RenderInputError("--from: must be within the run " + range + ", got " + num(from));
+    throw InputError("--from: must be within the run " + range + ", got " + num(from));
   if (to < t0 - eps || to > t1 + eps)
-    throw RenderInputError("--to: must be within the run " + range + ", got " + num(to));
+    throw InputError("--to: must be within the run " + range + ", got " + num(to));
   if (!(from < to))
-    throw RenderInputError("--from: must be less than --to (" + num(from) + " >= " + num(to) + ")");
+    throw InputError("--from: must be less than --to (" + num(from) + " >= " + num(to) + ")");
   const auto n = static_cast<std::size_t>(std::floor((to - from) * o.fps + 1e-9)) + 1;
   std::vector<double> ts(n);
   // each time from its index, not accumulated, so late frames do not drift
@@ -101,7 +101,7 @@ std::vector<double> frame_times(const RunData& run, const RenderOptions& o) {
 
 RenderStats render_run(const fs::path& run_dir, const RenderOptions& opts, ProgressFn progress) {
   validate_options(opts);
-  const RunData run = load_run_dir(run_dir);
+  const RunData run = load_run(run_dir);
   return render_run(run, opts, std::move(progress));
 }
 
@@ -117,7 +117,7 @@ RenderStats render_run(const RunData& run, const RenderOptions& opts, ProgressFn
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec || !fs::is_directory(out))
-    throw RenderInputError(out.string() + ": cannot create directory");
+    throw InputError(out.string() + ": cannot create directory");
   for (const auto& e : fs::directory_iterator(out)) {
     const std::string name = e.path().filename().string();
     if (name.rfind("frame_", 0) == 0 && name.find(".png") != std::string::npos)

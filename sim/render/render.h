@@ -5,7 +5,7 @@
 //   auto stats = uavsim::render::render_run(dir, opts, [](std::size_t done, std::size_t total)
 //   {...});
 //
-// Errors in the run directory or the options throw RenderInputError (CLI: print what(), exit 2).
+// Errors in the run directory or the options throw InputError (CLI: print what(), exit 2).
 #pragma once
 
 #include <atomic>
@@ -15,7 +15,7 @@
 #include <optional>
 #include <string>
 
-#include "sim/render/run_data.h"
+#include "sim/run_format.h"
 
 namespace uavsim::render {
 
@@ -53,12 +53,12 @@ struct RenderStats {
 // called on the calling thread with (frames written, frames total), at least once at the end
 using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 
-// checks the options that do not depend on the run; throws RenderInputError naming the flag and
+// checks the options that do not depend on the run; throws InputError naming the flag and
 // the valid range (e.g. "--width: must be an integer in 16..8192, got 9")
 void validate_options(const RenderOptions& opts);
 
 // frame times from..to every 1/fps s: floor((to - from) * fps) + 1 frames (a D-second run at F
-// fps gives D*F+1); a one-tick run gives one frame. throws RenderInputError if from/to fall
+// fps gives D*F+1); a one-tick run gives one frame. throws InputError if from/to fall
 // outside the run or from >= to.
 std::vector<double> frame_times(const RunData& run, const RenderOptions& opts);
 

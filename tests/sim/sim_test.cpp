@@ -65,7 +65,7 @@ TEST(Sim, OutputFilesHeaderRowsAndExactNumbers) {
   std::ifstream in(dir / "run" / "trajectory.csv");
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line + "\n", kTrajectoryHeader);
+  EXPECT_EQ(line + "\n", trajectory_csv_header());
   int rows = 0;
   std::string first_data;
   while (std::getline(in, line)) {

@@ -11,11 +11,12 @@
 
 #include "sim/render/frame_renderer.h"
 #include "sim/render/render.h"
-#include "tests/sim/render/fixture_run.h"
+#include "tests/sim/fixture_run.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using namespace uavsim;
 using namespace uavsim::render;
 
 // a 5-UAV, 60 s synthetic run, written once per process
@@ -23,16 +24,16 @@ const fs::path& bench_run_dir() {
   static const fs::path dir = [] {
     const fs::path d = fs::temp_directory_path() / "uavsim_render_bench_run";
     fs::remove_all(d);
-    testing::FixtureOptions o;
+    uavsim::testing::FixtureOptions o;
     o.duration_s = 60;
-    testing::write_fixture_run(d, o);
+    uavsim::testing::write_fixture_run(d, o);
     return d;
   }();
   return dir;
 }
 
 const RunData& bench_run() {
-  static const RunData run = load_run_dir(bench_run_dir());
+  static const RunData run = load_run(bench_run_dir());
   return run;
 }
 

@@ -14,7 +14,7 @@
 
 #include "sim/palette.h"
 #include "sim/render/frame_renderer.h"
-#include "tests/sim/render/fixture_run.h"
+#include "tests/sim/fixture_run.h"
 
 namespace uavsim::render {
 namespace {
@@ -62,7 +62,7 @@ std::size_t nearest_palette(Px p) {
 
 TEST(FrameRenderer, OverviewShowsSkyAboveGroundBelow) {
   const fs::path d = fixture("sky");
-  const RunData run = load_run_dir(d);
+  const RunData run = load_run(d);
   RenderOptions o;
   o.width = 320;
   o.height = 240;
@@ -87,7 +87,7 @@ TEST(FrameRenderer, TopCameraDrawsEachUavAtItsPixelInItsColour) {
   FixtureOptions fo;
   fo.obstacles = false;
   const fs::path d = fixture("top", fo);
-  const RunData run = load_run_dir(d);
+  const RunData run = load_run(d);
   RenderOptions o;
   o.width = 640;
   o.height = 480;
@@ -121,7 +121,7 @@ TEST(FrameRenderer, AirplaneIsOrientedAlongItsHeading) {
   fo.obstacles = false;
   fo.uavs = 1;
   const fs::path d = fixture("heading", fo);
-  const RunData run = load_run_dir(d);
+  const RunData run = load_run(d);
   RenderOptions o;
   o.camera = "top";
   o.trail_s = 0;
@@ -154,7 +154,7 @@ TEST(FrameRenderer, OverviewAndOrbitKeepEveryUavInView) {
   FixtureOptions fo;
   fo.duration_s = 30;
   const fs::path d = fixture("inview", fo);
-  const RunData run = load_run_dir(d);
+  const RunData run = load_run(d);
   for (const char* cam : {"overview", "orbit"}) {
     RenderOptions o;
     o.width = 64;
@@ -179,7 +179,7 @@ TEST(FrameRenderer, CollidingPairIsRed) {
   fo.collide = true;
   fo.obstacles = false;
   const fs::path d = fixture("collide", fo);
-  const RunData run = load_run_dir(d);
+  const RunData run = load_run(d);
   RenderOptions o;
   o.camera = "top";
   o.trail_s = 0;
@@ -206,7 +206,7 @@ TEST(FrameRenderer, EveryCameraAndTerrainRenders) {
   FixtureOptions fo;
   fo.heightmap = true;
   const fs::path d = fixture("cams", fo);
-  const RunData run = load_run_dir(d);
+  const RunData run = load_run(d);
   for (const char* cam : {"overview", "chase", "top", "orbit"}) {
     RenderOptions o;
     o.width = 96;
@@ -336,7 +336,7 @@ TEST(RenderRun, BadInputsThrowNamingFileOrFlag) {
   try {
     render_run(d, o);
     ADD_FAILURE();
-  } catch (const RenderInputError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("--camera"), std::string::npos);
   }
   o = RenderOptions{};
@@ -344,14 +344,14 @@ TEST(RenderRun, BadInputsThrowNamingFileOrFlag) {
   try {
     render_run(d, o);
     ADD_FAILURE();
-  } catch (const RenderInputError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no_such_font.ttf"), std::string::npos);
   }
   fs::remove(d / "trajectory.csv");
   try {
     render_run(d, RenderOptions{});
     ADD_FAILURE();
-  } catch (const RenderInputError& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("trajectory.csv"), std::string::npos);
   }
 }

@@ -1,4 +1,4 @@
-// tests/sim/render/fixture_run.h: writes a synthetic run directory in the simulator's format
+// tests/sim/fixture_run.h: writes a synthetic run directory in the simulator's format
 // (trajectory.csv + run_scene.json + metrics.json + events.jsonl) from analytic paths, so the
 // renderer can be tested (and benchmarked) without the simulator.
 #pragma once
@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 
-namespace uavsim::render::testing {
+namespace uavsim::testing {
 
 struct FixtureOptions {
   double duration_s = 20;  // last tick time
@@ -26,4 +26,4 @@ Eigen::Vector3d fixture_position(const FixtureOptions& o, int uav, double t_s);
 // writes the run directory (created if needed)
 void write_fixture_run(const std::filesystem::path& dir, const FixtureOptions& o = {});
 
-}  // namespace uavsim::render::testing
+}  // namespace uavsim::testing

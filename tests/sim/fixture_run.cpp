@@ -1,5 +1,5 @@
 // tests/sim/render/fixture_run.cpp: the synthetic run directory (analytic paths, exact format).
-#include "tests/sim/render/fixture_run.h"
+#include "tests/sim/fixture_run.h"
 
 #include <lodepng.h>
 
@@ -12,7 +12,7 @@
 
 #include "sim/palette.h"
 
-namespace uavsim::render::testing {
+namespace uavsim::testing {
 namespace {
 
 constexpr double kTau_s = 4.0;
@@ -158,9 +158,9 @@ void write_fixture_run(const std::filesystem::path& dir, const FixtureOptions& o
   {
     std::ofstream f(dir / "events.jsonl");
     if (o.collide)
-      f << "{\"t_s\":0,\"type\":\"collision\",\"kind\":\"uav\",\"uavs\":[1,2],\"separation_m\":60}"
-           "\n";
+      f << "{\"t_s\":0,\"type\":\"collision\",\"kind\":\"uav\",\"uavs\":[\"w1\",\"w2\"],"
+           "\"uav_index\":[1,2],\"separation_m\":60}\n";
   }
 }
 
-}  // namespace uavsim::render::testing
+}  // namespace uavsim::testing

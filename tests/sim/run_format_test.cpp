@@ -1,5 +1,5 @@
-// tests/sim/render/run_data_test.cpp: the run-directory reader and the option checks.
-#include "sim/render/run_data.h"
+// tests/sim/run_format_test.cpp: the run-directory reader (sim/run_format.h) on synthetic runs.
+#include "sim/run_format.h"
 
 #include <gtest/gtest.h>
 
@@ -7,10 +7,9 @@
 #include <sstream>
 #include <string>
 
-#include "sim/render/render.h"
-#include "tests/sim/render/fixture_run.h"
+#include "tests/sim/fixture_run.h"
 
-namespace uavsim::render {
+namespace uavsim {
 namespace {
 
 namespace fs = std::filesystem;
@@ -40,13 +39,13 @@ std::string replaced(std::string s, const std::string& from, const std::string& 
   return s;
 }
 
-// runs fn, expects RenderInputError whose message contains every needle
+// runs fn, expects InputError whose message contains every needle
 template <class Fn>
 void expect_input_error(Fn fn, std::initializer_list<std::string> needles) {
   try {
     fn();
-    ADD_FAILURE() << "no RenderInputError thrown";
-  } catch (const RenderInputError& e) {
+    ADD_FAILURE() << "no InputError thrown";
+  } catch (const InputError& e) {
     for (const auto& n : needles)
       EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
   }
@@ -57,7 +56,7 @@ TEST(RunData, LoadsFixtureShape) {
   FixtureOptions o;
   o.duration_s = 10;
   write_fixture_run(d, o);
-  const RunData run = load_run_dir(d);
+  const RunData run = load_run(d);
   EXPECT_EQ(run.uav_count(), 5u);
   EXPECT_EQ(run.tick_count(), 101u);
   EXPECT_DOUBLE_EQ(run.t_end_s(), 10.0);
@@ -78,8 +77,8 @@ TEST(RunData, SampleAtInterpolatesBetweenTicks) {
   FixtureOptions o;
   o.duration_s = 2;
   write_fixture_run(d, o);
-  const RunData run = load_run_dir(d);
-  std::vector<UavSample> s;
+  const RunData run = load_run(d);
+  std::vector<TrajectorySample> s;
   sample_at(run, 0.55, s);
   const Eigen::Vector3d mid = (run.at(5, 2).pos_m + run.at(6, 2).pos_m) / 2;
   EXPECT_NEAR((s[2].pos_m - mid).norm(), 0, 1e-9);
@@ -95,22 +94,23 @@ TEST(RunData, HeightmapIsDecodedNorthUp) {
   FixtureOptions o;
   o.heightmap = true;
   write_fixture_run(d, o);
-  const RunData run = load_run_dir(d);
+  const RunData run = load_run(d);
   ASSERT_TRUE(run.terrain.heightmap);
-  EXPECT_EQ(run.terrain.w, 65u);
-  EXPECT_EQ(run.terrain.h, 33u);
+  const Heightmap& hm = *run.terrain.heightmap;
+  EXPECT_EQ(hm.nx, 65);
+  EXPECT_EQ(hm.ny, 33);
   // the hill's peak pixel (32, 16) is 65535 -> height_max_m
-  EXPECT_NEAR(run.terrain.height_m[16 * 65 + 32], 700.0, 1e-9);
-  EXPECT_LT(run.terrain.height_m[0], 1.0);
+  EXPECT_NEAR(hm.z_m[16 * 65 + 32], 700.0, 1e-9);
+  EXPECT_LT(hm.z_m[0], 1.0);
 }
 
 TEST(RunData, MissingFilesNameTheFile) {
   const fs::path d = fresh_dir("missing");
   write_fixture_run(d);
   fs::remove(d / "trajectory.csv");
-  expect_input_error([&] { load_run_dir(d); }, {"trajectory.csv", "not found"});
+  expect_input_error([&] { load_run(d); }, {"trajectory.csv", "not found"});
   fs::remove(d / "run_scene.json");
-  expect_input_error([&] { load_run_dir(d); }, {"run_scene.json", "not found"});
+  expect_input_error([&] { load_run(d); }, {"run_scene.json", "not found"});
 }
 
 TEST(RunData, BadCsvNamesTheLine) {
@@ -119,14 +119,14 @@ TEST(RunData, BadCsvNamesTheLine) {
   const std::string good = slurp(d / "trajectory.csv");
   // wrong header
   spit(d / "trajectory.csv", "t,uav\n" + good.substr(good.find('\n') + 1));
-  expect_input_error([&] { load_run_dir(d); }, {"trajectory.csv", "line 1", "header"});
+  expect_input_error([&] { load_run(d); }, {"trajectory.csv", "line 1", "header"});
   // a non-number on line 3 (second data row): its x_m
   std::string bad = good;
   std::size_t p = bad.find('\n', bad.find('\n') + 1) + 1;  // start of line 3
   p = bad.find(',', bad.find(',', p) + 1) + 1;             // after t_s,uav,
   bad.insert(p, "x");
   spit(d / "trajectory.csv", bad);
-  expect_input_error([&] { load_run_dir(d); }, {"trajectory.csv", "line 3", "x_m"});
+  expect_input_error([&] { load_run(d); }, {"trajectory.csv", "line 3", "x_m"});
   // a row out of order
   std::string swapped = good;
   const std::size_t l2 = swapped.find('\n') + 1, l3 = swapped.find('\n', l2) + 1,
@@ -134,12 +134,12 @@ TEST(RunData, BadCsvNamesTheLine) {
   const std::string row2 = swapped.substr(l2, l3 - l2), row3 = swapped.substr(l3, l4 - l3);
   swapped.replace(l2, l4 - l2, row3 + row2);
   spit(d / "trajectory.csv", swapped);
-  expect_input_error([&] { load_run_dir(d); }, {"line 2", "uav"});
+  expect_input_error([&] { load_run(d); }, {"line 2", "uav"});
   // an unknown phase
   std::string ph = good;
   ph.replace(ph.find("assemble"), 8, "cruise!!");
   spit(d / "trajectory.csv", ph);
-  expect_input_error([&] { load_run_dir(d); }, {"line 2", "phase", "cruise"});
+  expect_input_error([&] { load_run(d); }, {"line 2", "phase", "cruise"});
 }
 
 TEST(RunData, BadSceneNamesTheKey) {
@@ -149,66 +149,16 @@ TEST(RunData, BadSceneNamesTheKey) {
   std::string s = good;
   s.replace(s.find("#ff7f0e"), 7, "orange!");
   spit(d / "run_scene.json", s);
-  expect_input_error([&] { load_run_dir(d); }, {"run_scene.json", "uavs[1].color", "#rrggbb"});
+  expect_input_error([&] { load_run(d); }, {"run_scene.json", "uavs[1].color", "#rrggbb"});
   s = replaced(good, "\"dt_s\":0.1", "\"dt_s\":-1");
   spit(d / "run_scene.json", s);
-  expect_input_error([&] { load_run_dir(d); }, {"run_scene.json", "dt_s", "> 0"});
+  expect_input_error([&] { load_run(d); }, {"run_scene.json", "dt_s", "> 0"});
   s = replaced(good, "\"kind\":\"flat\"", "\"kind\":\"lava\"");
   spit(d / "run_scene.json", s);
-  expect_input_error([&] { load_run_dir(d); }, {"terrain.kind", "lava"});
+  expect_input_error([&] { load_run(d); }, {"terrain.kind", "lava"});
   spit(d / "run_scene.json", "{\"scene\":");
-  expect_input_error([&] { load_run_dir(d); }, {"run_scene.json", "invalid JSON"});
-}
-
-TEST(RenderOptions, InvalidValuesNameTheFlag) {
-  auto with = [](auto edit) {
-    RenderOptions o;
-    edit(o);
-    return [o] { validate_options(o); };
-  };
-  EXPECT_NO_THROW(validate_options(RenderOptions{}));
-  expect_input_error(with([](RenderOptions& o) { o.width = 8; }), {"--width", "16..8192"});
-  expect_input_error(with([](RenderOptions& o) { o.height = 9000; }), {"--height", "16..8192"});
-  expect_input_error(with([](RenderOptions& o) { o.fps = 0; }), {"--fps"});
-  expect_input_error(with([](RenderOptions& o) { o.fps = std::nan(""); }), {"--fps", "finite"});
-  expect_input_error(with([](RenderOptions& o) { o.fps = INFINITY; }), {"--fps"});
-  expect_input_error(with([](RenderOptions& o) { o.camera = "drone"; }),
-                     {"--camera", "overview, chase, top, orbit"});
-  expect_input_error(with([](RenderOptions& o) { o.trail_s = -1; }), {"--trail"});
-  expect_input_error(with([](RenderOptions& o) { o.from_s = 5, o.to_s = 5; }), {"--from", "--to"});
-  expect_input_error(with([](RenderOptions& o) { o.encoder_threads = -1; }), {"--encoders"});
-}
-
-TEST(RenderOptions, FrameTimesFollowFpsAndRange) {
-  const fs::path d = fresh_dir("times");
-  FixtureOptions fo;
-  fo.duration_s = 20;
-  write_fixture_run(d, fo);
-  const RunData run = load_run_dir(d);
-  RenderOptions o;
-  o.fps = 10;
-  EXPECT_EQ(frame_times(run, o).size(), 201u);  // D*F + 1
-  o.fps = 3;
-  const auto ts = frame_times(run, o);
-  EXPECT_EQ(ts.size(), 61u);
-  EXPECT_DOUBLE_EQ(ts.back(), 20.0);
-  o.from_s = 2.5;
-  o.to_s = 4.0;
-  o.fps = 2;
-  const auto sub = frame_times(run, o);
-  ASSERT_EQ(sub.size(), 4u);
-  EXPECT_DOUBLE_EQ(sub[1], 3.0);
-  o.to_s = 25;
-  expect_input_error([&] { frame_times(run, o); }, {"--to", "within the run"});
-  // a single-tick run gives a single frame
-  const fs::path d1 = fresh_dir("onetick");
-  FixtureOptions one;
-  one.duration_s = 0;
-  write_fixture_run(d1, one);
-  const RunData r1 = load_run_dir(d1);
-  EXPECT_EQ(r1.tick_count(), 1u);
-  EXPECT_EQ(frame_times(r1, RenderOptions{}).size(), 1u);
+  expect_input_error([&] { load_run(d); }, {"run_scene.json", "invalid JSON"});
 }
 
 }  // namespace
-}  // namespace uavsim::render
+}  // namespace uavsim

@@ -1,0 +1,852 @@
+#include "sim/run_format.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "models/demand.h"
+#include "sim/palette.h"
+#include "sim/scene.h"
+
+namespace uavsim {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ---- trajectory.csv ----
+
+namespace {
+
+constexpr TrajectoryColumn kColumns[] = {
+    {"t_s", "s"},          {"uav", ""},
+    {"x_m", "m"},          {"y_m", "m"},
+    {"z_m", "m"},          {"pitch_rad", "rad"},
+    {"yaw_rad", "rad"},    {"speed_mps", "m/s"},
+    {"pitch_rate_rps", "rad/s"}, {"yaw_rate_rps", "rad/s"},
+    {"f_l", ""},           {"f_pitch", ""},
+    {"f_yaw", ""},         {"target_x_m", "m"},
+    {"target_y_m", "m"},   {"target_z_m", "m"},
+    {"phase", ""}};
+constexpr std::size_t kNumColumns = std::size(kColumns);
+
+inline void put(std::string& out, double v) {
+  char b[32];
+  const auto r = std::to_chars(b, b + sizeof b, v);  // shortest form that reads back exactly
+  out.append(b, r.ptr);
+}
+inline void put(std::string& out, int v) {
+  char b[16];
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  out.append(b, r.ptr);
+}
+
+}  // namespace
+
+std::span<const TrajectoryColumn> trajectory_columns() { return kColumns; }
+
+const std::string& trajectory_csv_header() {
+  static const std::string h = [] {
+    std::string s;
+    for (const auto& c : kColumns) {
+      if (!s.empty()) s += ',';
+      s += c.name;
+    }
+    s += '\n';
+    return s;
+  }();
+  return h;
+}
+
+void append_csv_rows(double t_s, std::span<const std::string> uav_field,
+                     std::span<const TrajectorySample> rows, std::string& out) {
+  UAVSIM_DEMAND(uav_field.size() == rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const TrajectorySample& r = rows[i];
+    put(out, t_s);
+    out += ',';
+    out += uav_field[i];
+    for (double v : {r.pos_m.x(), r.pos_m.y(), r.pos_m.z(), r.pitch_rad, r.yaw_rad, r.speed_mps,
+                     r.pitch_rate_rps, r.yaw_rate_rps}) {
+      out += ',';
+      put(out, v);
+    }
+    for (int v : {int(r.f.f_l), int(r.f.f_pitch), int(r.f.f_yaw)}) {
+      out += ',';
+      put(out, v);
+    }
+    for (double v : {r.target_m.x(), r.target_m.y(), r.target_m.z()}) {
+      out += ',';
+      put(out, v);
+    }
+    out += ',';
+    out += phase_name(r.phase);
+    out += '\n';
+  }
+}
+
+// ---- events.jsonl ----
+
+std::string event_line(const Event& e) {
+  json j = {{"t_s", e.t_s}, {"type", e.type}};
+  for (auto it = e.data.begin(); it != e.data.end(); ++it) j[it.key()] = it.value();
+  return j.dump() + "\n";
+}
+
+// ---- run_scene.json ----
+
+json run_scene_json(const Scene& scene) {
+  auto v3 = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
+  json j;
+  j["scene"] = scene.name;
+  j["scene_file"] = scene.file.string();
+  j["description"] = scene.description;
+  j["dt_s"] = scene.dt_s;
+  j["duration_s"] = scene.duration_s;
+  j["model"] = model_name(scene.model);
+  j["avoidance"] = avoidance_name(scene.avoidance);
+  j["seed"] = scene.seed;
+  json uavs = json::array();
+  for (std::size_t i = 0; i < scene.uavs.size(); ++i) {
+    const UavSpec& u = scene.uavs[i];
+    const Airframe& a = u.airframe;
+    const auto& tg = scene.mission.targets_m[i];
+    uavs.push_back({{"id", u.id},
+                    {"index", i},
+                    {"priority_rank", scene.priority.rank[i]},
+                    {"role", i == 0 && scene.mission.has_formation()
+                                 ? "leader"
+                                 : (scene.mission.has_formation() ? "wingman" : "independent")},
+                    {"color", to_hex(uav_color(i))},
+                    {"collision_radius_m", a.collision_radius_m},
+                    {"speed_min_mps", a.speed_min_mps},
+                    {"speed_max_mps", a.speed_max_mps},
+                    {"accel_up_mps2", a.accel_up_mps2},
+                    {"accel_down_mps2", a.accel_down_mps2},
+                    {"pitch_rate_max_rps", a.pitch_rate_max_rps},
+                    {"yaw_rate_max_rps", a.yaw_rate_max_rps},
+                    {"pitch_limit_rad", a.pitch_limit_rad},
+                    {"start_m", v3(u.initial.pos_m)},
+                    {"target_m", tg ? v3(*tg) : json()}});
+  }
+  j["uavs"] = uavs;
+  json wps = json::array();
+  for (const auto& w : scene.mission.waypoints_m) wps.push_back(v3(w));
+  j["waypoints_m"] = wps;
+  // where the group disperses: the waypoint of a waypoint-triggered disperse event
+  json disperse;
+  for (const auto& e : scene.mission.events)
+    if (e.action == MissionEvent::Action::kDisperse && e.at_waypoint)
+      disperse = v3(scene.mission.waypoints_m[*e.at_waypoint]);
+  j["disperse_point_m"] = disperse;
+  j["mission"] = {{"cruise_speed_mps", scene.mission.cruise_speed_mps},
+                  {"waypoint_radius_m", scene.mission.waypoint_radius_m},
+                  {"arrival_radius_m", scene.mission.arrival_radius_m},
+                  {"loiter_radius_m", scene.mission.loiter_radius_m}};
+  if (scene.heightmap) {
+    const Heightmap& h = *scene.heightmap;
+    j["terrain"] = {{"kind", "heightmap"},
+                    {"heightmap", fs::absolute(scene.terrain.heightmap).string()},
+                    {"origin_m", {h.origin_m.x(), h.origin_m.y()}},
+                    {"size_m", {h.size_m.x(), h.size_m.y()}},
+                    {"height_min_m", h.height_min_m},
+                    {"height_max_m", h.height_max_m}};
+  } else {
+    j["terrain"] = {{"kind", "flat"}, {"ground_z_m", scene.terrain.ground_z_m}};
+  }
+  json obs = json::array();
+  for (const auto& o : scene.obstacles) {
+    switch (o.type) {
+      case Obstacle::Type::kSphere:
+        obs.push_back({{"type", "sphere"}, {"center_m", v3(o.center_m)}, {"radius_m", o.radius_m}});
+        break;
+      case Obstacle::Type::kBox:
+        obs.push_back({{"type", "box"},
+                       {"center_m", v3(o.center_m)},
+                       {"half_extents_m", v3(o.half_extents_m)}});
+        break;
+      case Obstacle::Type::kCylinder:
+        obs.push_back({{"type", "cylinder"},
+                       {"center_m", {o.center_m.x(), o.center_m.y()}},
+                       {"radius_m", o.radius_m},
+                       {"z_min_m", o.z_min_m},
+                       {"z_max_m", o.z_max_m}});
+        break;
+    }
+  }
+  j["obstacles"] = obs;
+  return j;
+}
+
+// ---- reading ----
+
+namespace {
+
+[[noreturn]] void fail(const fs::path& file, const std::string& where, const std::string& what) {
+  throw InputError(file.string() + ": " + where + ": " + what);
+}
+
+// a regular file's bytes; anything else (missing, a directory, a FIFO, a device) is refused
+// before it is opened, so a FIFO cannot block the read
+std::string read_regular_file(const fs::path& p) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(p, ec);
+  if (ec || !fs::exists(st)) {
+    if (ec && ec != std::errc::no_such_file_or_directory)
+      throw InputError(p.string() + ": cannot be read: " + ec.message());
+    throw InputError(p.string() + ": file not found");
+  }
+  if (!fs::is_regular_file(st)) throw InputError(p.string() + ": not a regular file");
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw InputError(p.string() + ": cannot open file: " + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(p.string() + ": read error");
+  return std::move(ss).str();
+}
+
+// json accessors: every one names the key path on failure
+struct JsonCtx {
+  fs::path file;
+  [[noreturn]] void bad(const std::string& key, const std::string& what) const {
+    fail(file, "key " + key, what);
+  }
+  const json& get(const json& obj, const std::string& path, const char* key) const {
+    if (!obj.is_object() || !obj.contains(key)) bad(path + key, "missing");
+    return obj[key];
+  }
+  double num(const json& v, const std::string& key) const {
+    if (!v.is_number()) bad(key, "expected a number");
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) bad(key, "expected a finite number");
+    return d;
+  }
+  double num(const json& obj, const std::string& path, const char* key) const {
+    return num(get(obj, path, key), path + key);
+  }
+  double positive(const json& obj, const std::string& path, const char* key) const {
+    const double d = num(obj, path, key);
+    if (!(d > 0)) bad(path + key, "must be > 0");
+    return d;
+  }
+  std::string str(const json& obj, const std::string& path, const char* key) const {
+    const json& v = get(obj, path, key);
+    if (!v.is_string()) bad(path + key, "expected a string");
+    return v.get<std::string>();
+  }
+  template <int N>
+  Eigen::Matrix<double, N, 1> vec(const json& v, const std::string& key) const {
+    if (!v.is_array() || v.size() != N)
+      bad(key, "expected an array of " + std::to_string(N) + " numbers");
+    Eigen::Matrix<double, N, 1> out;
+    for (int i = 0; i < N; ++i) out[i] = num(v[i], key + "[" + std::to_string(i) + "]");
+    return out;
+  }
+  template <int N>
+  Eigen::Matrix<double, N, 1> vec(const json& obj, const std::string& path, const char* key) const {
+    return vec<N>(get(obj, path, key), path + key);
+  }
+};
+
+std::array<unsigned char, 3> parse_hex_color(const JsonCtx& c, const std::string& s,
+                                             const std::string& key) {
+  auto hex = [](char ch) -> int {
+    if (ch >= '0' && ch <= '9') return ch - '0';
+    if (ch >= 'a' && ch <= 'f') return ch - 'a' + 10;
+    if (ch >= 'A' && ch <= 'F') return ch - 'A' + 10;
+    return -1;
+  };
+  if (s.size() != 7 || s[0] != '#') c.bad(key, "expected \"#rrggbb\", got \"" + s + "\"");
+  std::array<unsigned char, 3> rgb{};
+  for (int i = 0; i < 3; ++i) {
+    const int hi = hex(s[1 + 2 * i]), lo = hex(s[2 + 2 * i]);
+    if (hi < 0 || lo < 0) c.bad(key, "expected \"#rrggbb\", got \"" + s + "\"");
+    rgb[i] = static_cast<unsigned char>(hi * 16 + lo);
+  }
+  return rgb;
+}
+
+void read_terrain(const JsonCtx& c, const json& t, RunTerrain& out) {
+  const std::string kind = c.str(t, "terrain.", "kind");
+  if (kind == "flat") {
+    out.ground_z_m = c.num(t, "terrain.", "ground_z_m");
+    return;
+  }
+  if (kind != "heightmap")
+    c.bad("terrain.kind", "expected \"flat\" or \"heightmap\", got \"" + kind + "\"");
+  out.heightmap_file = c.str(t, "terrain.", "heightmap");
+  const Eigen::Vector2d origin = c.vec<2>(t, "terrain.", "origin_m");
+  const Eigen::Vector2d size = c.vec<2>(t, "terrain.", "size_m");
+  if (!(size.x() > 0 && size.y() > 0)) c.bad("terrain.size_m", "both sizes must be > 0");
+  const double h0 = c.num(t, "terrain.", "height_min_m");
+  const double h1 = c.num(t, "terrain.", "height_max_m");
+  if (!(h1 > h0)) c.bad("terrain.height_max_m", "must be > height_min_m");
+  try {
+    // the simulator's own decoder: every heightmap a scene accepts, the renderer reads
+    out.heightmap = load_heightmap_png(out.heightmap_file, origin, size, h0, h1);
+  } catch (const std::runtime_error& e) {
+    c.bad("terrain.heightmap", e.what());
+  }
+}
+
+Obstacle read_obstacle(const JsonCtx& c, const json& o, const std::string& p) {
+  const std::string type = c.str(o, p, "type");
+  Obstacle ob;
+  if (type == "sphere") {
+    ob.type = Obstacle::Type::kSphere;
+    ob.center_m = c.vec<3>(o, p, "center_m");
+    ob.radius_m = c.positive(o, p, "radius_m");
+  } else if (type == "box") {
+    ob.type = Obstacle::Type::kBox;
+    ob.center_m = c.vec<3>(o, p, "center_m");
+    ob.half_extents_m = c.vec<3>(o, p, "half_extents_m");
+  } else if (type == "cylinder") {
+    ob.type = Obstacle::Type::kCylinder;
+    const Eigen::Vector2d xy = c.vec<2>(o, p, "center_m");
+    ob.center_m = {xy.x(), xy.y(), 0};
+    ob.radius_m = c.positive(o, p, "radius_m");
+    ob.z_min_m = c.num(o, p, "z_min_m");
+    ob.z_max_m = c.num(o, p, "z_max_m");
+  } else {
+    c.bad(p + "type", "expected \"sphere\", \"box\" or \"cylinder\", got \"" + type + "\"");
+  }
+  return ob;
+}
+
+void read_run_scene(const fs::path& file, RunData& run) {
+  const JsonCtx c{file};
+  json& j = run.scene_json;
+  try {
+    j = json::parse(read_regular_file(file));
+  } catch (const json::parse_error& e) {
+    fail(file, "invalid JSON", e.what());
+  }
+  if (!j.is_object()) fail(file, "top level", "expected a JSON object");
+  run.scene_name = c.str(j, "", "scene");
+  run.dt_s = c.positive(j, "", "dt_s");
+  run.duration_s = c.num(j, "", "duration_s");
+  if (run.duration_s < 0) c.bad("duration_s", "must be >= 0");
+
+  const json& uavs = c.get(j, "", "uavs");
+  if (!uavs.is_array() || uavs.empty()) c.bad("uavs", "expected a non-empty array");
+  run.uavs.resize(uavs.size());
+  std::vector<bool> seen(uavs.size(), false);
+  for (std::size_t k = 0; k < uavs.size(); ++k) {
+    const json& u = uavs[k];
+    const std::string p = "uavs[" + std::to_string(k) + "].";
+    const double idx = c.num(u, p, "index");
+    if (idx < 0 || idx >= static_cast<double>(uavs.size()) || idx != std::floor(idx))
+      c.bad(p + "index", "must be an integer in 0.." + std::to_string(uavs.size() - 1));
+    const auto i = static_cast<std::size_t>(idx);
+    if (seen[i]) c.bad(p + "index", "duplicate index " + std::to_string(i));
+    seen[i] = true;
+    RunUav& info = run.uavs[i];
+    info.index = i;
+    info.id = c.str(u, p, "id");
+    info.role = c.str(u, p, "role");
+    if (info.role != "leader" && info.role != "wingman" && info.role != "independent")
+      c.bad(p + "role",
+            "expected \"leader\", \"wingman\" or \"independent\", got \"" + info.role + "\"");
+    info.leader = info.role == "leader";
+    if (u.contains("priority_rank"))
+      info.priority_rank = static_cast<int>(c.num(u, p, "priority_rank"));
+    info.rgb = parse_hex_color(c, c.str(u, p, "color"), p + "color");
+    info.collision_radius_m = c.positive(u, p, "collision_radius_m");
+    info.speed_min_mps = c.num(u, p, "speed_min_mps");
+    info.speed_max_mps = c.num(u, p, "speed_max_mps");
+    info.pitch_rate_max_rps = c.num(u, p, "pitch_rate_max_rps");
+    info.yaw_rate_max_rps = c.num(u, p, "yaw_rate_max_rps");
+    info.pitch_limit_rad = c.num(u, p, "pitch_limit_rad");
+    info.start_m = c.vec<3>(u, p, "start_m");
+    const json& tgt = c.get(u, p, "target_m");
+    if (!tgt.is_null()) info.target_m = c.vec<3>(tgt, p + "target_m");
+  }
+
+  const json& wps = c.get(j, "", "waypoints_m");
+  if (!wps.is_array()) c.bad("waypoints_m", "expected an array of [x,y,z]");
+  for (std::size_t k = 0; k < wps.size(); ++k)
+    run.waypoints_m.push_back(c.vec<3>(wps[k], "waypoints_m[" + std::to_string(k) + "]"));
+  if (j.contains("disperse_point_m") && !j["disperse_point_m"].is_null())
+    run.disperse_point_m = c.vec<3>(j["disperse_point_m"], "disperse_point_m");
+  if (j.contains("mission")) {  // runs before the mission block was written lack it
+    const json& m = j["mission"];
+    run.loiter_radius_m = c.positive(m, "mission.", "loiter_radius_m");
+    run.arrival_radius_m = c.positive(m, "mission.", "arrival_radius_m");
+  }
+  read_terrain(c, c.get(j, "", "terrain"), run.terrain);
+  if (j.contains("obstacles")) {
+    const json& obs = j["obstacles"];
+    if (!obs.is_array()) c.bad("obstacles", "expected an array");
+    for (std::size_t k = 0; k < obs.size(); ++k)
+      run.obstacles.push_back(read_obstacle(c, obs[k], "obstacles[" + std::to_string(k) + "]."));
+  }
+}
+
+// name of csv column k, for messages
+std::string column_name(std::size_t k) { return kColumns[k].name; }
+
+void read_trajectory_csv(const fs::path& file, RunData& run) {
+  const std::string text = read_regular_file(file);
+  const std::size_t n = run.uavs.size();
+  std::size_t pos = 0, line_no = 0;
+  auto next_line = [&](std::string_view& line) {
+    if (pos >= text.size()) return false;
+    std::size_t e = text.find('\n', pos);
+    if (e == std::string::npos) e = text.size();
+    line = std::string_view(text).substr(pos, e - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    pos = e + 1;
+    ++line_no;
+    return true;
+  };
+  std::string_view line;
+  const std::string_view header =
+      std::string_view(trajectory_csv_header()).substr(0, trajectory_csv_header().size() - 1);
+  if (!next_line(line)) fail(file, "line 1", "empty file (expected the header)");
+  if (line != header) fail(file, "line 1", "header must be exactly \"" + std::string(header) + "\"");
+  run.samples.reserve(text.size() / 120);  // rows are ~120-160 bytes
+  std::array<std::string_view, kNumColumns> f;
+  std::array<double, kNumColumns> v{};
+  std::size_t row = 0;
+  while (next_line(line)) {
+    if (line.empty()) continue;
+    const std::string where = "line " + std::to_string(line_no);
+    std::size_t cols = 0, s = 0;
+    while (true) {
+      const std::size_t comma = line.find(',', s);
+      if (cols < kNumColumns)
+        f[cols] = line.substr(s, comma == std::string_view::npos ? comma : comma - s);
+      ++cols;
+      if (comma == std::string_view::npos) break;
+      s = comma + 1;
+    }
+    if (cols != kNumColumns)
+      fail(file, where,
+           "expected " + std::to_string(kNumColumns) + " fields, got " + std::to_string(cols));
+    for (std::size_t k = 0; k + 1 < kNumColumns; ++k) {
+      const char* b = f[k].data();
+      const char* e = b + f[k].size();
+      const auto [p, ec] = std::from_chars(b, e, v[k]);
+      if (ec != std::errc() || p != e || !std::isfinite(v[k]))
+        fail(file, where,
+             "column " + column_name(k) + " is not a finite number: \"" + std::string(f[k]) +
+                 "\"");
+    }
+    const std::size_t expect_uav = row % n;
+    if (v[1] != static_cast<double>(expect_uav))
+      fail(file, where,
+           "uav is " + std::string(f[1]) + ", expected " + std::to_string(expect_uav) +
+               " (rows must be ordered by tick, then by uav 0.." + std::to_string(n - 1) + ")");
+    if (expect_uav == 0) {
+      if (!run.t_s.empty() && !(v[0] > run.t_s.back()))
+        fail(file, where, "t_s must increase from tick to tick");
+      run.t_s.push_back(v[0]);
+    } else if (v[0] != run.t_s.back()) {
+      fail(file, where, "t_s differs from the other rows of the same tick");
+    }
+    TrajectorySample smp;
+    smp.pos_m = {v[2], v[3], v[4]};
+    smp.pitch_rad = v[5];
+    smp.yaw_rad = v[6];
+    smp.speed_mps = v[7];
+    smp.pitch_rate_rps = v[8];
+    smp.yaw_rate_rps = v[9];
+    for (int k = 0; k < 3; ++k)
+      if (v[10 + k] != -1 && v[10 + k] != 0 && v[10 + k] != 1)
+        fail(file, where, "column " + column_name(10 + k) + " must be -1, 0 or 1");
+    smp.f = Trend{static_cast<std::int8_t>(v[10]), static_cast<std::int8_t>(v[11]),
+                  static_cast<std::int8_t>(v[12])};
+    smp.target_m = {v[13], v[14], v[15]};
+    if (!parse_phase(f[16], &smp.phase))
+      fail(file, where,
+           "phase must be assemble, formation, disperse or loiter, got \"" + std::string(f[16]) +
+               "\"");
+    run.samples.push_back(smp);
+    ++row;
+  }
+  if (row == 0) fail(file, "line 2", "no data rows");
+  if (row % n != 0)
+    fail(file, "line " + std::to_string(line_no),
+         "last tick is incomplete (" + std::to_string(row % n) + " of " + std::to_string(n) +
+             " uavs)");
+}
+
+int index_of_id(const RunData& run, const std::string& id) {
+  for (const RunUav& u : run.uavs)
+    if (u.id == id) return static_cast<int>(u.index);
+  return -1;
+}
+
+void read_events(const fs::path& file, RunData& run) {
+  const std::string text = read_regular_file(file);
+  std::size_t pos = 0, line_no = 0;
+  while (pos < text.size()) {
+    std::size_t e = text.find('\n', pos);
+    if (e == std::string::npos) e = text.size();
+    const std::string_view line = std::string_view(text).substr(pos, e - pos);
+    pos = e + 1;
+    ++line_no;
+    if (line.empty()) continue;
+    const std::string where = "line " + std::to_string(line_no);
+    json j;
+    try {
+      j = json::parse(line);
+    } catch (const json::parse_error& err) {
+      fail(file, where, std::string("invalid JSON: ") + err.what());
+    }
+    if (!j.is_object() || !j.contains("t_s") || !j["t_s"].is_number() || !j.contains("type") ||
+        !j["type"].is_string())
+      fail(file, where, "expected an object with a number t_s and a string type");
+    Event ev;
+    ev.t_s = j["t_s"].get<double>();
+    ev.type = j["type"].get<std::string>();
+    j.erase("t_s");
+    j.erase("type");
+    ev.data = std::move(j);
+    run.events.push_back(std::move(ev));
+  }
+}
+
+// collision episodes from the collision / collision_end events
+void collect_collisions(RunData& run) {
+  const double t_end = run.t_s.empty() ? 0.0 : run.t_s.back();
+  for (const Event& e : run.events) {
+    const bool begin = e.type == "collision", end = e.type == "collision_end";
+    if (!begin && !end) continue;
+    CollisionEpisode c;
+    const std::string kind = e.data.value("kind", "uav");
+    const json* idx = e.data.contains("uav_index") ? &e.data["uav_index"] : nullptr;
+    const json* ids = e.data.contains("uavs") ? &e.data["uavs"] : nullptr;
+    if (kind == "uav" && idx && idx->is_array() && idx->size() == 2 &&
+        (*idx)[0].is_number_integer() && (*idx)[1].is_number_integer()) {
+      c.kind = CollisionEpisode::Kind::kUav;
+      c.uav_a = (*idx)[0].get<int>();
+      c.uav_b = (*idx)[1].get<int>();
+      if (c.uav_a > c.uav_b) std::swap(c.uav_a, c.uav_b);
+      if (c.uav_b >= static_cast<int>(run.uavs.size())) continue;
+    } else if (kind == "uav" && ids && ids->is_array() && ids->size() == 2 &&
+               (*ids)[0].is_string() && (*ids)[1].is_string()) {
+      c.kind = CollisionEpisode::Kind::kUav;
+      c.uav_a = index_of_id(run, (*ids)[0].get<std::string>());
+      c.uav_b = index_of_id(run, (*ids)[1].get<std::string>());
+      if (c.uav_a > c.uav_b) std::swap(c.uav_a, c.uav_b);
+    } else if ((kind == "terrain" || kind == "obstacle") && e.data.contains("uav") &&
+               e.data["uav"].is_string()) {
+      c.kind = kind == "terrain" ? CollisionEpisode::Kind::kTerrain
+                                 : CollisionEpisode::Kind::kObstacle;
+      c.uav_a = index_of_id(run, e.data["uav"].get<std::string>());
+      if (kind == "obstacle" && e.data.contains("obstacle") && e.data["obstacle"].is_number())
+        c.obstacle = e.data["obstacle"].get<int>();
+    } else {
+      continue;  // a kind this reader does not know: not drawn
+    }
+    if (c.uav_a < 0 || (c.kind == CollisionEpisode::Kind::kUav && c.uav_b < 0)) continue;
+    if (begin) {
+      c.t_begin_s = e.t_s;
+      c.t_end_s = t_end;
+      run.collisions.push_back(c);
+      continue;
+    }
+    // the latest open episode of the same pair ends here
+    for (auto it = run.collisions.rbegin(); it != run.collisions.rend(); ++it) {
+      if (it->kind == c.kind && it->uav_a == c.uav_a && it->uav_b == c.uav_b &&
+          it->obstacle == c.obstacle && it->t_end_s == t_end && it->t_begin_s <= e.t_s) {
+        it->t_end_s = e.t_s;
+        break;
+      }
+    }
+  }
+}
+
+double lerp_angle(double a, double b, double u) {
+  const double d = std::remainder(b - a, 2 * std::numbers::pi);
+  return a + u * d;
+}
+
+}  // namespace
+
+double RunTerrain::min_z_m() const {
+  if (!heightmap) return ground_z_m;
+  return *std::min_element(heightmap->z_m.begin(), heightmap->z_m.end());
+}
+
+RunData load_run(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) throw InputError(dir.string() + ": no such run directory");
+  if (!fs::is_directory(dir, ec))
+    throw InputError(dir.string() + ": not a directory (a run directory is expected)");
+  RunData run;
+  run.dir = dir;
+  read_run_scene(dir / "run_scene.json", run);
+  read_trajectory_csv(dir / "trajectory.csv", run);
+  if (fs::exists(dir / "events.jsonl", ec)) read_events(dir / "events.jsonl", run);
+  collect_collisions(run);
+  if (fs::exists(dir / "metrics.json", ec)) {
+    try {
+      run.metrics = json::parse(read_regular_file(dir / "metrics.json"));
+    } catch (const json::parse_error& e) {
+      fail(dir / "metrics.json", "invalid JSON", e.what());
+    }
+  }
+  return run;
+}
+
+void sample_at(const RunData& run, double t_s, std::vector<TrajectorySample>& out) {
+  const std::size_t n = run.uav_count();
+  out.resize(n);
+  const auto& ts = run.t_s;
+  if (t_s <= ts.front() || ts.size() == 1) {
+    for (std::size_t i = 0; i < n; ++i) out[i] = run.at(0, i);
+    return;
+  }
+  if (t_s >= ts.back()) {
+    for (std::size_t i = 0; i < n; ++i) out[i] = run.at(ts.size() - 1, i);
+    return;
+  }
+  // first tick with t > t_s, so ts[k-1] <= t_s < ts[k]
+  const auto k = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t_s) - ts.begin());
+  const double u = (t_s - ts[k - 1]) / (ts[k] - ts[k - 1]);
+  for (std::size_t i = 0; i < n; ++i) {
+    const TrajectorySample& a = run.at(k - 1, i);
+    const TrajectorySample& b = run.at(k, i);
+    TrajectorySample& o = out[i];
+    o = a;
+    if (u == 0) continue;
+    o.pos_m = a.pos_m + u * (b.pos_m - a.pos_m);
+    o.pitch_rad = a.pitch_rad + u * (b.pitch_rad - a.pitch_rad);
+    o.yaw_rad = lerp_angle(a.yaw_rad, b.yaw_rad, u);
+    o.speed_mps = a.speed_mps + u * (b.speed_mps - a.speed_mps);
+    o.pitch_rate_rps = a.pitch_rate_rps + u * (b.pitch_rate_rps - a.pitch_rate_rps);
+    o.yaw_rate_rps = a.yaw_rate_rps + u * (b.yaw_rate_rps - a.yaw_rate_rps);
+  }
+}
+
+// ---- writing ----
+
+namespace {
+
+constexpr const char* kStagePrefix = ".uavsim-stage-";
+constexpr const char* kLockName = ".uavsim.lock";
+// the files a run owns, in the order they are moved into place (metrics.json last: its presence
+// marks a complete set)
+constexpr const char* kRunFiles[] = {"trajectory.csv", "events.jsonl", "run_scene.json",
+                                     "metrics.json"};
+// what later steps derive from a run's data; stale once a new run replaces it
+constexpr const char* kDerived[] = {"frames", "plots", "video.mp4", "video.gif", "view.html"};
+
+bool process_alive(long pid) {
+  if (pid <= 0) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+// the pid in NAME<sep>PID[-N...] after `prefix`, or -1
+long pid_after(const std::string& name, const std::string& prefix) {
+  if (name.rfind(prefix, 0) != 0) return -1;
+  long pid = -1;
+  const char* b = name.data() + prefix.size();
+  const auto r = std::from_chars(b, name.data() + name.size(), pid);
+  return r.ec == std::errc() && r.ptr != b ? pid : -1;
+}
+
+// staging folders and temp files left by processes that died (kill -9) before they committed
+void remove_stale_temps(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    long pid = pid_after(name, kStagePrefix);
+    for (const char* f : kRunFiles) {
+      if (pid >= 0) break;
+      // older layouts: NAME.tmp.PID (trajectory, events) and NAME.tmp-PID-N (whole-file writes)
+      pid = pid_after(name, std::string(f) + ".tmp.");
+      if (pid < 0) pid = pid_after(name, std::string(f) + ".tmp-");
+    }
+    if (pid >= 0 && pid != ::getpid() && !process_alive(pid)) fs::remove_all(e.path(), ec);
+  }
+}
+
+bool holds_a_run(const fs::path& dir) {
+  std::error_code ec;
+  return fs::exists(dir / "metrics.json", ec) || fs::exists(dir / "run_scene.json", ec) ||
+         fs::exists(dir / "trajectory.csv", ec);
+}
+
+// the first entry that is neither part of a run nor ours, or "" when there is none
+std::string foreign_entry(const fs::path& dir) {
+  std::error_code ec;
+  const bool run_dir = holds_a_run(dir);
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(kStagePrefix, 0) == 0 || name == kLockName) continue;
+    if (run_dir) return "";  // a run directory: its other files are the user's business
+    return name;
+  }
+  return "";
+}
+
+std::string os_reason(int err) {
+  // "no space left on device", as the issue and users read it
+  std::string s = std::strerror(err);
+  if (!s.empty()) s[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[0])));
+  return s;
+}
+
+[[noreturn]] void write_failed(const fs::path& user_path, int err) {
+  throw OutputError(os_reason(err) + " writing " + user_path.string());
+}
+
+// closes f, flushing it to disk; false (errno set) when any of it failed
+bool close_synced(std::FILE* f) {
+  bool ok = std::fflush(f) == 0;
+  int err = errno;
+  if (ok && ::fsync(::fileno(f)) != 0 && errno != EINVAL && errno != EROFS) {
+    ok = false;
+    err = errno;
+  }
+  if (std::fclose(f) != 0 && ok) {
+    ok = false;
+    err = errno;
+  }
+  errno = err;
+  return ok;
+}
+
+struct DirLock {
+  int fd = -1;
+  explicit DirLock(const fs::path& dir) {
+    fd = ::open((dir / kLockName).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd >= 0) ::flock(fd, LOCK_EX);
+  }
+  ~DirLock() {
+    if (fd >= 0) ::close(fd);  // releases the lock; the empty lock file stays (harmless)
+  }
+};
+
+}  // namespace
+
+RunWriter::RunWriter(const fs::path& dir, const Options& opts, const std::string& flag)
+    : dir_(dir), flag_(flag) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir_, ec);
+  if (fs::exists(st) && !fs::is_directory(st))
+    throw InputError(flag_ + " " + dir_.string() + ": is a file, not a directory");
+  if (!fs::exists(st)) {
+    // remember the topmost folder this creates, so a failed run leaves no empty chain behind
+    fs::path top = dir_;
+    while (top.has_parent_path() && top.parent_path() != top &&
+           !fs::exists(top.parent_path(), ec))
+      top = top.parent_path();
+    fs::create_directories(dir_, ec);
+    // another process creating the same folder at the same moment is success (EEXIST)
+    if (!fs::is_directory(dir_)) {
+      const std::string why = ec ? ec.message() : "not created";
+      throw InputError(flag_ + " " + dir_.string() + ": cannot create directory: " + why);
+    }
+    created_dir_ = true;
+    created_top_ = top;
+  }
+  if (::access(dir_.c_str(), W_OK | X_OK) != 0)
+    throw InputError(flag_ + " " + dir_.string() + ": directory is not writable: " +
+                     os_reason(errno));
+  if (!opts.force) {
+    if (const std::string f = foreign_entry(dir_); !f.empty())
+      throw InputError(flag_ + " " + dir_.string() + ": holds files that are not a uavsim run (" +
+                       f + "); give an empty or new directory, or add --force");
+  }
+  remove_stale_temps(dir_);
+  static std::atomic<unsigned> counter{0};
+  staging_ = dir_ / (kStagePrefix + std::to_string(::getpid()) + "-" +
+                     std::to_string(counter++));
+  fs::create_directory(staging_, ec);
+  if (ec)
+    throw InputError(flag_ + " " + dir_.string() + ": cannot write there: " + ec.message());
+  csv_ = std::fopen((staging_ / "trajectory.csv").c_str(), "wb");
+  events_ = csv_ ? std::fopen((staging_ / "events.jsonl").c_str(), "wb") : nullptr;
+  if (!csv_ || !events_) {
+    const std::string why = os_reason(errno);
+    if (csv_) std::fclose(csv_);
+    csv_ = nullptr;
+    fs::remove_all(staging_, ec);
+    throw InputError(flag_ + " " + dir_.string() + ": directory is not writable: " + why);
+  }
+}
+
+RunWriter::~RunWriter() {
+  if (csv_) std::fclose(csv_);
+  if (events_) std::fclose(events_);
+  if (committed_) return;
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+  if (created_dir_) {
+    // only folders this writer made, and only when nothing else landed in them
+    for (fs::path p = dir_;; p = p.parent_path()) {
+      if (!fs::is_empty(p, ec) || !fs::remove(p, ec)) break;
+      if (p == created_top_ || !p.has_parent_path()) break;
+    }
+  }
+}
+
+void RunWriter::append_trajectory(std::string_view bytes) {
+  if (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), csv_) != bytes.size())
+    write_failed(dir_ / "trajectory.csv", errno);
+}
+
+void RunWriter::append_event(const Event& e) {
+  const std::string line = event_line(e);
+  if (std::fwrite(line.data(), 1, line.size(), events_) != line.size())
+    write_failed(dir_ / "events.jsonl", errno);
+}
+
+void RunWriter::write_staged(const char* name, std::string_view bytes) {
+  std::FILE* f = std::fopen((staging_ / name).c_str(), "wb");
+  if (!f) write_failed(dir_ / name, errno);
+  const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+  const int err = errno;
+  if (!close_synced(f) || !ok) write_failed(dir_ / name, ok ? errno : err);
+}
+
+std::vector<std::string> RunWriter::commit(const json& run_scene, const json& metrics) {
+  UAVSIM_DEMAND(!committed_ && csv_ && events_);
+  // everything complete on disk first: a full disk fails here, with the old set untouched
+  std::FILE* csv = csv_;
+  std::FILE* events = events_;
+  csv_ = events_ = nullptr;
+  const bool csv_ok = close_synced(csv);
+  const int csv_err = errno;
+  const bool events_ok = close_synced(events);
+  if (!csv_ok) write_failed(dir_ / "trajectory.csv", csv_err);
+  if (!events_ok) write_failed(dir_ / "events.jsonl", errno);
+  write_staged("run_scene.json", run_scene.dump(2) + "\n");
+  write_staged("metrics.json", metrics.dump(2) + "\n");
+
+  // then the switch, under a lock so two runs committing at once do not interleave
+  DirLock lock(dir_);
+  std::vector<std::string> removed;
+  std::error_code ec;
+  if (holds_a_run(dir_)) {
+    for (const char* d : kDerived) {
+      if (!fs::exists(dir_ / d, ec)) continue;
+      const bool folder = fs::is_directory(dir_ / d, ec);
+      fs::remove_all(dir_ / d, ec);
+      removed.emplace_back(folder ? std::string(d) + "/" : std::string(d));
+    }
+  }
+  for (const char* f : kRunFiles) {
+    if (::rename((staging_ / f).c_str(), (dir_ / f).c_str()) != 0)
+      throw OutputError(os_reason(errno) + " moving " + (dir_ / f).string() + " into place");
+  }
+  committed_ = true;
+  fs::remove(staging_, ec);
+  return removed;
+}
+
+}  // namespace uavsim

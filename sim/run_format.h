@@ -1,0 +1,194 @@
+// sim/run_format.h: the run directory, one home for the schema of every file in it.
+//
+//   trajectory.csv   one row per UAV per recorded tick: trajectory_columns(), in that order
+//   events.jsonl     one Event per line: {"t_s": ..., "type": ..., ...its fields}
+//   run_scene.json   the resolved scene: written from a Scene (run_scene_json), read back as the
+//                    scene part of a RunData (load_run); the renderer and plots read only this
+//   metrics.json     what the run measured (sim/metrics.h writes it; load_run keeps it as JSON)
+//
+// The writer (RunWriter) stages every file of a run in a hidden folder inside the output
+// directory and moves the set into place only when the run is complete, under a lock, so the
+// directory holds either the previous complete set or the new one: never a mix, never a partial
+// file (see the README's "Reliability"). The reader (load_run) refuses malformed files with an
+// InputError naming the file and the line or key. Nothing here knows about Bullet or the tick loop.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "models/kinematics.h"
+#include "planner/geometry.h"
+#include "planner/mission.h"
+#include "sim/heightmap.h"
+#include "sim/errors.h"
+
+namespace uavsim {
+
+struct Scene;
+
+// ---- trajectory.csv ----
+
+struct TrajectoryColumn {
+  const char* name;  // CSV header field
+  const char* unit;  // "m", "rad", "m/s", "rad/s", "s", "" (ids, trends, phases)
+};
+// the columns of trajectory.csv (and of trajectory.h5's table), in order
+std::span<const TrajectoryColumn> trajectory_columns();
+// the CSV header line, ending in '\n'
+const std::string& trajectory_csv_header();
+
+// One UAV at one recorded tick: the state at t_s and the command chosen at it, whose rates apply
+// over [t_s, t_s + dt] (inertial frame: x east, y north, z up).
+struct TrajectorySample {
+  Eigen::Vector3d pos_m = Eigen::Vector3d::Zero();
+  double pitch_rad = 0, yaw_rad = 0, speed_mps = 0;
+  double pitch_rate_rps = 0, yaw_rate_rps = 0;  // commanded (effective, for the point-mass model)
+  Trend f;                                      // zero for the point-mass model
+  Eigen::Vector3d target_m = Eigen::Vector3d::Zero();
+  Phase phase = Phase::kAssemble;
+};
+
+// Appends one tick's rows: `uav_field[i]` is UAV i's text in the uav column (already quoted per
+// RFC 4180 where needed). Numbers in shortest round-trip form, so they read back exactly.
+void append_csv_rows(double t_s, std::span<const std::string> uav_field,
+                     std::span<const TrajectorySample> rows, std::string& out);
+
+// ---- events.jsonl ----
+
+// A run event: collisions, phase changes, arrivals, warnings ... (the README lists the types).
+struct Event {
+  double t_s = 0;
+  std::string type;
+  nlohmann::json data;  // the event's other fields (an object)
+};
+// one line of events.jsonl, ending in '\n'
+std::string event_line(const Event& e);
+
+// ---- run_scene.json ----
+
+nlohmann::json run_scene_json(const Scene& scene);
+
+// ---- reading a run directory ----
+
+struct RunUav {
+  std::string id;
+  std::size_t index = 0;
+  int priority_rank = 0;
+  std::string role;  // "leader", "wingman" or "independent" (no formation)
+  bool leader = false;
+  std::array<unsigned char, 3> rgb{};  // from "color" ("#rrggbb")
+  double collision_radius_m = 0;       // > 0
+  double speed_min_mps = 0, speed_max_mps = 0;
+  double pitch_rate_max_rps = 0, yaw_rate_max_rps = 0, pitch_limit_rad = 0;
+  Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector3d> target_m;
+};
+
+struct RunTerrain {
+  double ground_z_m = 0;               // flat ground (no heightmap)
+  std::optional<Heightmap> heightmap;  // decoded by the simulator's own decoder
+  std::filesystem::path heightmap_file;
+  double min_z_m() const;  // lowest terrain point
+};
+
+// a collision episode, from events.jsonl: a UAV pair (or a UAV and terrain / an obstacle) in
+// contact from t_begin_s until its collision_end event (or the run's end)
+struct CollisionEpisode {
+  enum class Kind : std::uint8_t { kUav, kTerrain, kObstacle } kind = Kind::kUav;
+  int uav_a = -1, uav_b = -1;  // scene indices; uav_b only for kUav
+  int obstacle = -1;
+  double t_begin_s = 0, t_end_s = 0;
+};
+
+// a whole run, as files on disk describe it
+struct RunData {
+  std::filesystem::path dir;
+  // from run_scene.json
+  std::string scene_name;
+  double dt_s = 0, duration_s = 0;
+  std::vector<RunUav> uavs;
+  std::vector<Eigen::Vector3d> waypoints_m;
+  std::optional<Eigen::Vector3d> disperse_point_m;
+  double loiter_radius_m = 600, arrival_radius_m = 300;
+  RunTerrain terrain;
+  std::vector<Obstacle> obstacles;
+  nlohmann::json scene_json;  // the file as read
+  // from trajectory.csv: per recorded tick, one sample per UAV (samples[tick * uav_count() + i])
+  std::vector<double> t_s;
+  std::vector<TrajectorySample> samples;
+  // from events.jsonl (empty when the file is absent) and metrics.json (null when absent)
+  std::vector<Event> events;
+  std::vector<CollisionEpisode> collisions;
+  nlohmann::json metrics;
+
+  std::size_t uav_count() const { return uavs.size(); }
+  std::size_t tick_count() const { return t_s.size(); }
+  const TrajectorySample& at(std::size_t tick, std::size_t uav) const {
+    return samples[tick * uavs.size() + uav];
+  }
+  double t_begin_s() const { return t_s.front(); }
+  double t_end_s() const { return t_s.back(); }
+};
+
+// Every UAV at time t_s, linearly interpolated between the two enclosing ticks (clamped to the
+// run's span): the one interpolation of recorded runs. Angles take the short way round; phase,
+// trend and target come from the earlier tick.
+void sample_at(const RunData& run, double t_s, std::vector<TrajectorySample>& out);
+
+// Reads DIR/run_scene.json, DIR/trajectory.csv, and DIR/events.jsonl and DIR/metrics.json when
+// present. Throws InputError naming the file and the line or key on any malformed input.
+RunData load_run(const std::filesystem::path& dir);
+
+// ---- writing a run directory ----
+
+// Stages a run's files and commits them as a set (see the top of this file).
+//   RunWriter w(dir);              // checks DIR, creates it if needed, opens the staging folder
+//   w.append_trajectory(bytes);    // while the run goes
+//   w.append_event(e);
+//   w.commit(run_scene, metrics);  // writes the rest, then moves the set into place
+// Destroyed without commit(): the staging folder is removed, DIR is left as it was (and removed
+// if this writer created it and it is empty).
+class RunWriter {
+ public:
+  struct Options {
+    bool force = false;  // write into a non-empty directory that holds no uavsim run
+  };
+  // Throws InputError (naming `flag` and DIR) when DIR is a file, cannot be created or written,
+  // or holds files that are not a uavsim run (unless force).
+  explicit RunWriter(const std::filesystem::path& dir, const Options& opts,
+                     const std::string& flag = "--out");
+  explicit RunWriter(const std::filesystem::path& dir) : RunWriter(dir, Options{}) {}
+  ~RunWriter();
+  RunWriter(const RunWriter&) = delete;
+  RunWriter& operator=(const RunWriter&) = delete;
+
+  const std::filesystem::path& dir() const { return dir_; }
+  void append_trajectory(std::string_view bytes);
+  void append_event(const Event& e);
+  // Writes run_scene.json and metrics.json into the staging folder, then moves all four files
+  // into DIR (metrics.json last) and removes what an earlier run there had derived from its own
+  // data (frames/, plots/, video.mp4, video.gif, view.html), returning their names. Throws
+  // std::runtime_error naming DIR/<file> and the OS's reason (e.g. no space left on device);
+  // DIR then still holds the previous set.
+  std::vector<std::string> commit(const nlohmann::json& run_scene, const nlohmann::json& metrics);
+
+ private:
+  void write_staged(const char* name, std::string_view bytes);
+  std::filesystem::path dir_, staging_;
+  std::filesystem::path created_top_;  // the topmost folder this writer created
+  std::string flag_;
+  bool created_dir_ = false;
+  std::FILE* csv_ = nullptr;
+  std::FILE* events_ = nullptr;
+  bool committed_ = false;
+};
+
+}  // namespace uavsim
