@@ -677,9 +677,8 @@ def _walk(best, q, j, tgt, step, sk, sp, sg, sorig, qkey, qpos):
     j, j+step, ... while they stay in group tgt and their key gap is below the query's best"""
     N = sk.size
     while q.size:
-        ok = (j >= 0) & (j < N)
-        q, j, tgt, qkey, qpos = q[ok], j[ok], tgt[ok], qkey[ok], qpos[ok]
-        ok = (sg[j] == tgt) & (step * (sk[j] - qkey) < best[q])
+        jc = np.clip(j, 0, N - 1)  # out of range fails the group test below, or j != jc
+        ok = np.flatnonzero((j == jc) & (sg[jc] == tgt) & (step * (sk[jc] - qkey) < best[q]))
         q, j, tgt, qkey, qpos = q[ok], j[ok], tgt[ok], qkey[ok], qpos[ok]
         d = np.sqrt(((sp[j] - qpos) ** 2).sum(axis=1))
         d[sorig[j] == q] = np.inf  # not itself
@@ -786,10 +785,12 @@ def window_text(t0, t1):
 
 
 def paths_collection(x, y, colors, lw, z=None, alpha=1.0):
-    """one artist for all paths: x, y (and z) are [T, n]; thinned to PATH_VERTICES in all"""
+    """one artist for all paths: x, y (and z) are [T, n]; thinned to PATH_VERTICES in all (a
+    quarter of that in 3-d, where every vertex is projected in Python-side matplotlib code)"""
     from matplotlib.collections import LineCollection
     T, n = x.shape
-    idx = thin_index(T, stride_for(T, n, PATH_VERTICES) if n > 1 else stride_for(T))
+    budget = PATH_VERTICES if z is None else PATH_VERTICES // 4
+    idx = thin_index(T, stride_for(T, n, budget) if n > 1 else stride_for(T))
     if z is None:
         segs = np.stack([x[idx], y[idx]], axis=2).transpose(1, 0, 2)
         return LineCollection(segs, colors=colors, linewidths=lw, alpha=alpha)
@@ -861,7 +862,7 @@ def draw_markers(ax, scene, small, three_d=False):
     """start circles, target triangles, waypoint crosses, the dispersal square (paper Fig. 7)"""
     uavs = scene["uavs"]
     colors = [u["color"] for u in uavs]
-    s = 14 if small else 60
+    s = 6 if small else 60
 
     def pts(a):
         a = np.asarray(a, dtype=float).reshape(-1, 3)
@@ -936,35 +937,60 @@ def write_atomic(path, data):
 # figures of one run
 
 
-def fig_plan(run, tr, zoom, explicit_window):
+def plan_frame(scene, tr, explicit_window):
+    """frame of the whole plan view: the paths in the window, plus the scene's markers and
+    obstacles when the whole run is shown"""
+    full = bbox(tr.cols["x_m"], tr.cols["y_m"])
+    if not explicit_window:
+        full = box_union(full, bbox(*scene_points(scene)), obstacles_box(scene))
+    return full
+
+
+def choose_zoom(run, tr, explicit_window):
+    """the assembly panel: (window (t0, t1), frame box) or (None, None), and why not.
+    The window runs from the start until assembly plus a margin (zoom_window), clipped to the
+    ticks shown; the frame holds every position in it (and the starts, if the window opens at the
+    run's start). No panel when the run starts assembled, when the window misses the ticks shown,
+    or when the frame would not be much smaller than the whole view."""
+    t_first, t_last = float(run.traj.t_s[0]), float(run.traj.t_s[-1])
+    t_asm = run_t_asm(run)
+    if t_asm is not None and t_asm <= t_first + 1e-9:
+        return None, None, "no assembly zoom: assembled at the start"
+    z0, z1 = zoom_window(t_first, t_last, t_asm)
+    z0, z1 = max(z0, float(tr.t_s[0])), min(z1, float(tr.t_s[-1]))
+    k0, k1 = window_slice(tr.t_s, z0, z1)
+    if k1 - k0 < 2:
+        return None, None, "no assembly zoom: the assembly is outside --from/--to"
+    zt = tr.window(z0, z1)
+    zb = bbox(zt.cols["x_m"], zt.cols["y_m"], pad_frac=0.08)
+    if z0 <= t_first + 1e-9:
+        uavs = run.uavs
+        zb = box_union(zb, bbox([u["start_m"][0] for u in uavs], [u["start_m"][1] for u in uavs],
+                                pad_frac=0.08))
+    full = plan_frame(run.scene, tr, explicit_window)
+    if (zb[1] - zb[0]) > 0.6 * (full[1] - full[0]) and (zb[3] - zb[2]) > 0.6 * (full[3] - full[2]):
+        return None, None, "no assembly zoom: it would show most of the plan view"
+    return (z0, z1), zb, ""
+
+
+def fig_plan(run, tr, zoom, zoom_box, explicit_window):
     """paper Fig. 7 in plan: (a) the whole run, (b) zoomed on the assembly window `zoom` ((t0, t1)
-    or None). Terrain contours with a colorbar and obstacles are drawn under the paths."""
+    or None) framed on zoom_box (see choose_zoom). Terrain contours with a colorbar and obstacles
+    are drawn under the paths."""
     scene, uavs = run.scene, run.uavs
     n = len(uavs)
     small = n > MANY_UAVS
     colors = [u["color"] for u in uavs]
     lw = 0.5 if small else 1.3
     x, y = tr.cols["x_m"], tr.cols["y_m"]
-    # frame (a): the paths in the window, plus the scene's markers when the whole run is shown
-    full = bbox(x, y)
-    if not explicit_window:
-        full = box_union(full, bbox(*scene_points(scene)), obstacles_box(scene))
+    full = plan_frame(scene, tr, explicit_window)
     full_aspect = min(max((full[1] - full[0]) / (full[3] - full[2]), 0.8), 2.6)
     panels = [("full", full, full_aspect)]
     zb = None
     if zoom is not None:
-        zt = tr.window(*zoom)
-        zb = bbox(zt.cols["x_m"], zt.cols["y_m"], pad_frac=0.08)
-        if zoom[0] <= tr.t_s[0] + 1e-9:  # the start markers are part of the assembly picture
-            zb = box_union(zb, bbox([u["start_m"][0] for u in uavs], [u["start_m"][1] for u in uavs],
-                                    pad_frac=0.08))
-        # a zoom that is not much smaller than the whole adds nothing
-        if (zb[1] - zb[0]) > 0.6 * (full[1] - full[0]) and (zb[3] - zb[2]) > 0.6 * (full[3] - full[2]):
-            zb = None
-        else:
-            za = min(max((zb[1] - zb[0]) / (zb[3] - zb[2]), 0.8), 1.6)
-            zb = fit_aspect(zb, za)
-            panels.append(("zoom", zb, za))
+        za = min(max((zoom_box[1] - zoom_box[0]) / (zoom_box[3] - zoom_box[2]), 0.8), 2.0)
+        zb = fit_aspect(zoom_box, za)
+        panels.append(("zoom", zb, za))
     height = 5.2
     widths = [height * a for _, _, a in panels]
     scale = min(1.0, 15.0 / sum(widths))
@@ -1263,8 +1289,7 @@ def fig_kinematics(run, tr):
     # rate strips, at most 400 columns (a column at least ~2 px wide), each the extreme of its
     # ticks, so a single tick beyond the limit still shows
     stride = stride_for(T, budget=400)
-    tb = t[::stride]
-    edges = np.append(tb, t[-1] + (t[-1] - t[-2] if T > 1 else 1.0))
+    dt = float(np.median(np.diff(t))) if T > 1 else 1.0
     ratio_max = {}
     over = ListedColormap(["black"])
     mappable = None
@@ -1274,12 +1299,14 @@ def fig_kinematics(run, tr):
         r = tr.cols[col] / lim[None, :]
         ratio_max[name] = np.abs(r).max(axis=1)
         rb = block_extreme(r, stride)
-        mappable = ax.pcolormesh(edges, np.arange(n + 1) - 0.5, rb.T, cmap="RdBu_r", vmin=-1,
-                                 vmax=1, shading="flat", rasterized=True)
+        # a column is a block of `stride` ticks, each dt long (the last one may hold fewer)
+        ext = (t[0], t[0] + rb.shape[0] * stride * dt, n - 0.5, -0.5)
+        kw = dict(aspect="auto", interpolation="nearest", extent=ext)
+        mappable = ax.imshow(rb.T, cmap="RdBu_r", vmin=-1, vmax=1, **kw)
         beyond = np.ma.masked_where(np.abs(rb.T) <= 1 + 1e-9, np.ones_like(rb.T))
         if beyond.count():
-            ax.pcolormesh(edges, np.arange(n + 1) - 0.5, beyond, cmap=over, shading="flat",
-                          rasterized=True)
+            ax.imshow(beyond, cmap=over, **kw)
+        ax.set_xlim(t[0], t[-1])
         ax.set_ylim(n - 0.5, -0.5)
         if n <= MANY_UAVS:
             ax.set_yticks(range(n), [u["id"] for u in uavs], fontsize=7)
@@ -1291,7 +1318,6 @@ def fig_kinematics(run, tr):
     # the largest |rate| / limit over the UAVs, per block of at least 1 s (per tick it would only
     # flicker between 0 and 1), drawn as steps
     ax = axes[3]
-    dt = float(np.median(np.diff(t))) if T > 1 else 1.0
     bstride = max(stride, int(round(1.0 / dt)) if dt > 0 else 1)
     top = max([1.0] + [float(rm.max()) for rm in ratio_max.values()])
     log = top > 4
@@ -1547,21 +1573,9 @@ def plan_single(opts):
     explicit = opts["from"] is not None or opts["to"] is not None
     t0, t1 = check_window(opts["from"], opts["to"], run.traj.t_s, run.dir)
     tr = run.traj.window(t0, t1)
-    full0, full1 = float(run.traj.t_s[0]), float(run.traj.t_s[-1])
-    t_asm = run_t_asm(run)
-    zoom, why = None, ""
-    if t_asm is not None and t_asm <= full0 + 1e-9:
-        why = "no assembly zoom: assembled at the start"
-    else:
-        z0, z1 = zoom_window(full0, full1, t_asm)
-        z0, z1 = max(z0, t0), min(z1, t1)
-        k0, k1 = window_slice(tr.t_s, z0, z1)
-        if k1 - k0 >= 2:
-            zoom = (z0, z1)
-        else:
-            why = "no assembly zoom: the assembly is outside --from/--to"
+    zoom, zoom_box, why = choose_zoom(run, tr, explicit)
     nearest = nearest_teammate(tr.pos())
-    figs = [("fig7_plan.png", lambda: fig_plan(run, tr, zoom, explicit)),
+    figs = [("fig7_plan.png", lambda: fig_plan(run, tr, zoom, zoom_box, explicit)),
             ("fig7_3d.png", lambda: fig_3d(run, tr, explicit)),
             ("fig8_slot_distance.png", lambda: fig_slot_distance(run, tr)),
             ("fig9_min_separation.png", lambda: fig_min_separation(run, tr, nearest)),
