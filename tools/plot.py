@@ -26,18 +26,19 @@ import math
 import os
 import re
 import sys
+import warnings
 
 try:
     import numpy as np
-    import matplotlib
+    import importlib.util as _ilu
 
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
+    if _ilu.find_spec("matplotlib") is None:  # imported only to draw (see _figure): a bad flag
+        raise ImportError("No module named 'matplotlib'")  # is reported without the 1 s import
 except ImportError as _e:  # pragma: no cover - depends on the interpreter that launched us
     # `uavsim plot` runs `python3 plot.py`; a python3 on PATH without numpy/matplotlib (a venv,
     # pyenv) gets one retry with Debian's interpreter, which has them
-    if os.path.realpath(sys.executable) != os.path.realpath("/usr/bin/python3") and os.access(
-            "/usr/bin/python3", os.X_OK):
+    if __name__ == "__main__" and os.path.realpath(sys.executable) != os.path.realpath(
+            "/usr/bin/python3") and os.access("/usr/bin/python3", os.X_OK):
         os.execv("/usr/bin/python3", ["/usr/bin/python3", os.path.abspath(__file__)] + sys.argv[1:])
     print(f"plot: error: python: {_e}; install python3-numpy and python3-matplotlib", file=sys.stderr)
     sys.exit(2)
@@ -56,6 +57,14 @@ PATH_VERTICES = 400000  # all paths of one panel together; more UAVs -> coarser 
 MANY_UAVS = 16  # above this, time series are drawn as swarm bands instead of one line per UAV
 FIRST_WINDOW_S = 60.0  # the zoom window when the run never assembles
 DPI = 110
+
+
+def _figure(**kw):
+    """a matplotlib Figure on the Agg backend (matplotlib is imported on first use)"""
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    return Figure(**kw)
 
 
 class InputError(Exception):
@@ -237,7 +246,7 @@ def _phase_codes(names_per_row, source, first_line):
             if not PHASE_WORD.match(name):
                 raise InputError(f"{source}: line {first_line(row)}: phase {name!r} is not a "
                                  f"lowercase word (e.g. {', '.join(KNOWN_PHASES)})")
-            codes[names_per_row == name] = len(names)
+            codes[names_per_row == raw] = len(names)
             names.append(name)
     return codes, names
 
@@ -303,7 +312,8 @@ def _csv_fast(path, scene):
     dtype[1] = ("uav", f"S{uav_w}")
     dtype[-1] = ("phase", "S32")
     try:
-        with np.errstate(all="ignore"):
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "input contained no data": judged below
             # from the path: numpy reads a file faster than a BytesIO of it
             a = np.loadtxt(path, delimiter=",", skiprows=1, dtype=dtype, ndmin=1,
                            encoding="latin1")
@@ -998,7 +1008,7 @@ def fig_plan(run, tr, zoom, zoom_box, explicit_window):
         scene, _assembled_handle() if zb is not None and run_t_asm(run) is not None else ())
     ncol = min(len(handles), 6)
     legend_h = 0.28 * (-(-len(handles) // ncol)) + 0.25
-    fig = Figure(figsize=(sum(widths) * scale + 1.3, height * scale + legend_h + 0.6),
+    fig = _figure(figsize=(sum(widths) * scale + 1.3, height * scale + legend_h + 0.6),
                  layout="constrained")
     gs = fig.add_gridspec(2, len(panels), width_ratios=[w for w in widths],
                           height_ratios=[height * scale, legend_h])
@@ -1066,7 +1076,7 @@ def fig_3d(run, tr, explicit_window):
     small = n > MANY_UAVS
     colors = [u["color"] for u in uavs]
     x, y, z = tr.cols["x_m"], tr.cols["y_m"], tr.cols["z_m"]
-    fig = Figure(figsize=(9, 7.2), layout="constrained")
+    fig = _figure(figsize=(9, 7.2), layout="constrained")
     ax = fig.add_subplot(projection="3d")
     if run.heightmap is not None:
         hm = run.heightmap
@@ -1149,7 +1159,7 @@ def fig_slot_distance(run, tr):
     on a linear and a log scale (the log one shows the few-metre tracking error after assembly)"""
     uavs = run.uavs
     wing = [u["index"] for u in uavs if u["role"] == "wingman"]
-    fig = Figure(figsize=(9, 6.6), layout="constrained")
+    fig = _figure(figsize=(9, 6.6), layout="constrained")
     axes = fig.subplots(2, 1, sharex=True)
     t = tr.t_s
     if not wing:
@@ -1193,7 +1203,7 @@ def fig_min_separation(run, tr, nearest):
     crossed; for many UAVs the swarm minimum and percentile bands instead of one line each"""
     uavs = run.uavs
     n = len(uavs)
-    fig = Figure(figsize=(9, 4.8), layout="constrained")
+    fig = _figure(figsize=(9, 4.8), layout="constrained")
     ax = fig.add_subplot()
     t = tr.t_s
     if n < 2:
@@ -1265,7 +1275,7 @@ def fig_kinematics(run, tr):
     n = len(uavs)
     t = tr.t_s
     T = len(t)
-    fig = Figure(figsize=(9, 9.6), layout="constrained")
+    fig = _figure(figsize=(9, 9.6), layout="constrained")
     strip_h = min(2.6, max(1.3, 0.25 * n))
     axes = fig.subplots(4, 1, sharex=True, height_ratios=[2.4, strip_h, strip_h, 2.0])
     # speed against its range
@@ -1399,7 +1409,7 @@ def fig_compare(runs, labels, window, explicit_window):
     k = len(runs)
     plan_h = min(max(col_w * ph / pw, 2.5), 7.0)
     side_h = min(max(col_w * sh / pw, 1.4), 3.5)
-    fig = Figure(figsize=(col_w * k + 0.8, plan_h + side_h + 1.6), layout="constrained")
+    fig = _figure(figsize=(col_w * k + 0.8, plan_h + side_h + 1.6), layout="constrained")
     gs = fig.add_gridspec(3, k, height_ratios=[plan_h, side_h, 0.45])
     if frame == "leader":
         xl, yl, zl = "right of lead plane (m)", "forward of lead plane (m)", "up from lead plane (m)"
@@ -1524,8 +1534,6 @@ def parse_args(argv):
     for f in ("from", "to"):
         if opts[f] is not None:
             opts[f] = parse_time(f"--{f}", opts[f])
-    if opts["from"] is not None and opts["to"] is not None and opts["from"] >= opts["to"]:
-        raise InputError(f"--from: {opts['from']:g} s must be less than --to ({opts['to']:g} s)")
     if opts["compare"]:
         if len(opts["runs"]) < 2:
             raise InputError("--compare: needs at least two run directories")
