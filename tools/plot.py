@@ -283,8 +283,9 @@ class _Retry(Exception):
 
 def read_trajectory_csv(path, scene):
     """trajectory.csv -> Trajectory. The `uav` column may hold each row's scene index (today) or the
-    UAV's id (quoted per RFC 4180 where needed). Without any quote character the file is read by
-    numpy's C parser; with quotes, or to locate an error exactly, by the csv module."""
+    UAV's id (quoted per RFC 4180 where needed). numpy's C parser reads the file (it handles RFC
+    4180 quotes: doubled quotes, commas and newlines inside them, at no cost to unquoted files);
+    anything it cannot judge exactly goes to the csv module, which names the line at fault."""
     try:
         with open(path, "rb") as f:
             buf = f.read()
@@ -294,12 +295,10 @@ def read_trajectory_csv(path, scene):
     header = (buf[:nl] if nl >= 0 else buf).rstrip(b"\r").decode("utf-8", "replace")
     if header != HEADER:
         raise InputError(f"{path}: line 1: header must be exactly {HEADER!r}")
-    if b'"' not in buf:
-        try:
-            return _csv_fast(path, scene)
-        except _Retry:
-            pass
-    return _csv_exact(path, buf, scene)
+    try:
+        return _csv_fast(path, scene)
+    except _Retry:
+        return _csv_exact(path, buf, scene)
 
 
 def _csv_fast(path, scene):
@@ -316,7 +315,7 @@ def _csv_fast(path, scene):
             warnings.simplefilter("ignore")  # "input contained no data": judged below
             # from the path: numpy reads a file faster than a BytesIO of it
             a = np.loadtxt(path, delimiter=",", skiprows=1, dtype=dtype, ndmin=1,
-                           encoding="latin1")
+                           encoding="latin1", quotechar='"')
     except (ValueError, UnicodeDecodeError):
         raise _Retry()
     rows = a.shape[0]

@@ -51,14 +51,23 @@ def test_csv_quoted_ids_with_comma_quote_and_newline(plot, mkrun):
     same_traj(tr, ref)
 
 
-def test_csv_without_quotes_takes_the_numpy_path(plot, mkrun, monkeypatch):
-    d = mkrun(uav_column="id")
+@pytest.mark.parametrize("ids", [["lead", "wing1", "wing2"], ["lead, the", 'wing "1"', "wing\n2"]])
+def test_csv_valid_files_take_the_numpy_path(plot, mkrun, monkeypatch, ids):
+    d = mkrun(ids=ids, uav_column="id")
 
     def no(*a):
-        raise AssertionError("the exact csv-module reader was used for an unquoted file")
+        raise AssertionError("the slow csv-module reader was used for a valid file")
 
     monkeypatch.setattr(plot, "_csv_exact", no)
     assert read(plot, d).ticks == 41
+
+
+def test_csv_exact_reader_agrees_with_the_numpy_reader(plot, mkrun):
+    ids = ["lead, the", 'wing "1"', "wing\n2"]
+    d = mkrun(ids=ids, uav_column="id")
+    scene = plot.load_scene(os.path.join(d, "run_scene.json"))
+    p = os.path.join(d, "trajectory.csv")
+    same_traj(plot._csv_exact(p, open(p, "rb").read(), scene), plot._csv_fast(p, scene))
 
 
 def test_csv_id_that_is_another_uavs_index_is_rejected(plot, mkrun):
