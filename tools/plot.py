@@ -1076,18 +1076,9 @@ def fig_3d(run, tr, explicit_window):
     colors = [u["color"] for u in uavs]
     x, y, z = tr.cols["x_m"], tr.cols["y_m"], tr.cols["z_m"]
     fig = _figure(figsize=(9, 7.2), layout="constrained")
-    ax = fig.add_subplot(projection="3d")
-    if run.heightmap is not None:
-        hm = run.heightmap
-        xs, ys = hm.grid()
-        step = max(1, -(-max(hm.z.shape) // 60))
-        X, Y = np.meshgrid(xs[::step], ys[::step])
-        ax.plot_surface(X, Y, hm.z[::step, ::step], cmap=terrain_cmap(), alpha=0.45, linewidth=0,
-                        antialiased=False, rcount=64, ccount=64)
-    for o in scene["obstacles"]:
-        _obstacle_3d(ax, o)
-    ax.add_collection3d(paths_collection(x, y, colors, 0.5 if small else 1.3, z=z))
-    draw_markers(ax, scene, small, three_d=True)
+    # mplot3d sorts artists by depth, which puts a terrain surface over the paths: draw in a
+    # fixed order instead (terrain, obstacles, paths, markers)
+    ax = fig.add_subplot(projection="3d", computed_zorder=False)
     # limits from the paths (and the markers when the whole run is shown)
     xs_, ys_, zs_ = [x.ravel()], [y.ravel()], [z.ravel()]
     if not explicit_window:
@@ -1100,15 +1091,27 @@ def fig_3d(run, tr, explicit_window):
         xs_.append(px)
         ys_.append(py)
         zs_.append(pz)
+        for o in scene["obstacles"]:
+            zs_.append(np.array(_obstacle_z(o)))
     bx = bbox(np.concatenate(xs_), np.concatenate(ys_))
     zz = np.concatenate(zs_)
     z0, z1 = float(zz.min()), float(zz.max())
-    if run.heightmap is not None:
-        z0 = min(z0, float(run.heightmap.z.min()))
+    # mplot3d does not clip: the terrain is cropped to the frame, which it then must fit in
+    surface = _terrain_crop(run.heightmap, bx) if run.heightmap is not None else None
+    if surface is not None:
+        z0, z1 = min(z0, float(surface[2].min())), max(z1, float(surface[2].max()))
     zp = max(50.0, 0.08 * (z1 - z0))
+    zlim = (z0 - zp, z1 + zp)
     ax.set_xlim(bx[0], bx[1])
     ax.set_ylim(bx[2], bx[3])
-    ax.set_zlim(z0 - zp, z1 + zp)
+    ax.set_zlim(*zlim)
+    if surface is not None:
+        ax.plot_surface(*surface, cmap=terrain_cmap(), alpha=0.5, linewidth=0, antialiased=False,
+                        rcount=64, ccount=64, zorder=0)
+    for o in scene["obstacles"]:
+        _obstacle_3d(ax, o, zlim)
+    ax.add_collection3d(paths_collection(x, y, colors, 0.5 if small else 1.3, z=z))
+    draw_markers(ax, scene, small, three_d=True)
     wx, wy = bx[1] - bx[0], bx[3] - bx[2]
     ax.set_box_aspect((1.0, min(max(wy / wx, 0.3), 1.5), 0.45))
     ax.set_xlabel("x east (m)")
@@ -1124,10 +1127,33 @@ def fig_3d(run, tr, explicit_window):
     return fig
 
 
-def _obstacle_3d(ax, o):
-    kw = dict(color="0.45", alpha=0.35, linewidth=0)
+def _terrain_crop(hm, box):
+    """(X, Y, Z) of the heightmap samples inside box, at most ~60 a side (None if < 2x2)"""
+    xs, ys = hm.grid()
+    ix = np.flatnonzero((xs >= box[0]) & (xs <= box[1]))
+    iy = np.flatnonzero((ys >= box[2]) & (ys <= box[3]))
+    if ix.size < 2 or iy.size < 2:
+        return None
+    step = max(1, -(-max(ix.size, iy.size) // 60))
+    ix, iy = ix[::step], iy[::step]
+    X, Y = np.meshgrid(xs[ix], ys[iy])
+    return X, Y, hm.z[np.ix_(iy, ix)]
+
+
+def _obstacle_z(o):
     if o["type"] == "cylinder":
-        a, zz = np.meshgrid(np.linspace(0, 2 * np.pi, 24), [o["z_min_m"], o["z_max_m"]])
+        return o["z_min_m"], o["z_max_m"]
+    h = o["radius_m"] if o["type"] == "sphere" else o["half_extents_m"][2]
+    return o["center_m"][2] - h, o["center_m"][2] + h
+
+
+def _obstacle_3d(ax, o, zlim):
+    kw = dict(color="0.45", alpha=0.35, linewidth=0, zorder=1)
+    if o["type"] == "cylinder":
+        lo, hi = max(o["z_min_m"], zlim[0]), min(o["z_max_m"], zlim[1])
+        if lo >= hi:
+            return
+        a, zz = np.meshgrid(np.linspace(0, 2 * np.pi, 24), [lo, hi])
         c, r = o["center_m"], o["radius_m"]
         ax.plot_surface(c[0] + r * np.cos(a), c[1] + r * np.sin(a), zz, **kw)
     elif o["type"] == "sphere":
@@ -1139,6 +1165,7 @@ def _obstacle_3d(ax, o):
         c, h = np.array(o["center_m"]), np.array(o["half_extents_m"])
         corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
         p = c + corners * h
+        p[:, 2] = np.clip(p[:, 2], *zlim)
         for i in range(8):
             for j in range(i + 1, 8):
                 if np.count_nonzero(corners[i] != corners[j]) == 1:
