@@ -829,11 +829,11 @@ def draw_terrain(ax, hm, with_lines=True):
     return cs
 
 
-def draw_obstacles(ax):
+def draw_obstacles(ax, scene):
     """obstacles in plan: circles for cylinders and spheres, rectangles for boxes"""
     from matplotlib.patches import Circle, Rectangle
     patches = []
-    for o in ax._uavsim_scene["obstacles"]:
+    for o in scene["obstacles"]:
         c = o["center_m"]
         if o["type"] == "box":
             h = o["half_extents_m"]
@@ -1015,11 +1015,10 @@ def fig_plan(run, tr, zoom, zoom_box, explicit_window):
     axes = []
     for k, (kind, box, aspect) in enumerate(panels):
         ax = fig.add_subplot(gs[0, k])
-        ax._uavsim_scene = scene
         axes.append(ax)
         if run.heightmap is not None:
             mappable = draw_terrain(ax, run.heightmap)
-        draw_obstacles(ax)
+        draw_obstacles(ax, scene)
         if kind == "full":
             ax.add_collection(paths_collection(x, y, colors, lw))
             title = f"(a) {run.name()}: plan view"
@@ -1410,7 +1409,10 @@ def relative_positions(run, tr, frame):
 
 def fig_compare(runs, labels, window, explicit_window):
     """paper Fig. 4: the runs side by side on one shared frame and scale. Top row: plan; bottom
-    row: seen from behind (height), where mutual avoidance shows as both wingmen climbing."""
+    row: seen from behind (height), where the paper's point shows: under priority the senior
+    wingman flies straight and level while the junior climbs out of its way; under mutual
+    avoidance both dodge."""
+    from matplotlib.ticker import MaxNLocator
     frame = compare_frame(runs)
     cols = []
     for run in runs:
@@ -1428,22 +1430,27 @@ def fig_compare(runs, labels, window, explicit_window):
     plan = box_union(*[box_union(bbox(a, b, 0.08, 30.0), slots(run, ta, tb))
                        for run, _, a, b, _, ta, tb, _ in cols])
     side = box_union(*[bbox(a, c, 0.08, 30.0) for _, _, a, _, c, _, _, _ in cols])
-    side = (plan[0], plan[1], side[2], side[3])
     pw, ph = plan[1] - plan[0], plan[3] - plan[2]
     sh = max(side[3] - side[2], 0.25 * ph)
+    mid = (side[2] + side[3]) / 2  # a flat side view is given the height its row has anyway
+    side = (plan[0], plan[1], mid - sh / 2, mid + sh / 2)
     col_w = 4.6
     k = len(runs)
     plan_h = min(max(col_w * ph / pw, 2.5), 7.0)
     side_h = min(max(col_w * sh / pw, 1.4), 3.5)
-    fig = _figure(figsize=(col_w * k + 0.8, plan_h + side_h + 1.6), layout="constrained")
-    gs = fig.add_gridspec(3, k, height_ratios=[plan_h, side_h, 0.45])
+    n_handles = min(len(runs[0].uavs), MANY_UAVS) + 4
+    legend_h = 0.3 * -(-n_handles // max(2, int((col_w * k + 0.8) / 1.7))) + 0.2
+    fig = _figure(figsize=(col_w * k + 0.8, plan_h + side_h + legend_h + 1.2), layout="constrained")
+    gs = fig.add_gridspec(3, k, height_ratios=[plan_h, side_h, legend_h])
     if frame == "leader":
         xl, yl, zl = "right of lead plane (m)", "forward of lead plane (m)", "up from lead plane (m)"
         frame_text = ("the lead plane's frame: forward along its heading, right horizontal; "
                       "lead plane at (0, 0)")
+        rows_text = "top: plan, bottom: seen from behind"
     else:
         xl, yl, zl = "x east (m)", "y north (m)", "z up (m)"
-        frame_text = "world frame (not every run has a lead plane)"
+        frame_text = "the world frame (not every run has a lead plane)"
+        rows_text = "top: plan, bottom: seen from the south"
     ax0 = None
     for j, ((run, tr, a, b, c, ta, tb, tc), label) in enumerate(zip(cols, labels)):
         axp = fig.add_subplot(gs[0, j], sharex=ax0, sharey=ax0)
@@ -1465,6 +1472,7 @@ def fig_compare(runs, labels, window, explicit_window):
                 ax.scatter([0], [0], marker="^" if ax is axp else "o", s=70, c="k", zorder=6)
             ax.grid(alpha=0.3)
             ax.set_aspect("equal", adjustable="box")
+            ax.xaxis.set_major_locator(MaxNLocator(6))
         m = run.metrics
         info = []
         t_asm = run_t_asm(run)
@@ -1487,13 +1495,14 @@ def fig_compare(runs, labels, window, explicit_window):
     handles = [Line2D([], [], color=u["color"], lw=1.6, label=uav_label(u))
                for u in runs[0].uavs[:MANY_UAVS]]
     handles += [Line2D([], [], ls="", marker="o", mfc="none", mec="0.2", label="start of window"),
-                Line2D([], [], ls="", marker="o", mfc="0.6", mec="k", label="end of window"),
-                Line2D([], [], ls="", marker="x", color="k", label="slot at end")]
+                Line2D([], [], ls="", marker="o", mfc="0.6", mec="k", label="end of window")]
+    if any(u["role"] == "wingman" for r in runs for u in r.uavs):
+        handles.append(Line2D([], [], ls="", marker="x", color="k", label="slot at end"))
     if frame == "leader":
         handles.append(Line2D([], [], ls="", marker="^", color="k", label="lead plane"))
-    legend_row(fig, gs[2, :], handles, min(len(handles), 8))
-    fig.suptitle(f"Fig. 4: {' vs '.join(labels)}, {window_text(*window)}; top: plan, bottom: seen "
-                 f"from behind\npositions in {frame_text}", fontsize=10)
+    legend_row(fig, gs[2, :], handles, min(len(handles), max(2, int(fig.get_figwidth() / 1.7))))
+    fig.suptitle(f"{' vs '.join(labels)}, {window_text(*window)}; {rows_text}\n"
+                 f"positions in {frame_text}", fontsize=10)
     return fig
 
 
