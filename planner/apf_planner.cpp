@@ -5,58 +5,79 @@
 #include <limits>
 
 #include "models/pointmass.h"
+#include "planner/priority.h"
 
 namespace uavsim {
 
-const char* model_name(ModelKind m) { return m == ModelKind::kPaper ? "paper" : "pointmass"; }
+namespace {
 
-bool parse_model(const std::string& s, ModelKind* out) {
-  if (s == "paper")
-    *out = ModelKind::kPaper;
-  else if (s == "pointmass")
-    *out = ModelKind::kPointMass;
-  else
-    return false;
-  return true;
-}
+constexpr double kBig = 1e9;
+const ApfParams kDefaults{};
 
-int PlannerParams::samples() const {
+const Field<ApfParams> kFields[] = {
+    {{"horizon_s", "s", kDefaults.horizon_s, 0, 60, true, false,
+      "each candidate command is held this long in the prediction"},
+     &ApfParams::horizon_s},
+    {{"sample_dt_s", "s", kDefaults.sample_dt_s, 0, 10, true, false,
+      "spacing of predicted samples (closest approach is computed between them)"},
+     &ApfParams::sample_dt_s},
+    {{"terrain_lookahead_s", "s", kDefaults.terrain_lookahead_s, 0, 120, false, false,
+      "terrain is also checked this far ahead at the current speed"},
+     &ApfParams::terrain_lookahead_s},
+    {{"slot_gain_per_s", "1/s", kDefaults.slot_gain_per_s, 0, 100, true, false,
+      "proportional attraction of a wingman to its slot"},
+     &ApfParams::slot_gain_per_s},
+    {{"max_correction_mps", "m/s", kDefaults.max_correction_mps, 0, kBig, true, false,
+      "cap on the attraction term"},
+     &ApfParams::max_correction_mps},
+    {{"slot_integral_gain_per_s2", "1/s^2", kDefaults.slot_integral_gain_per_s2, 0, 100, true,
+      false, "integral attraction (removes the offset heading quantisation leaves)"},
+     &ApfParams::slot_integral_gain_per_s2},
+    {{"slot_integral_zone_m", "m", kDefaults.slot_integral_zone_m, 0, kBig, true, false,
+      "the integral runs only this close to the slot"},
+     &ApfParams::slot_integral_zone_m},
+    {{"slot_integral_max_mps", "m/s", kDefaults.slot_integral_max_mps, 0, kBig, true, false,
+      "cap on the integral term"},
+     &ApfParams::slot_integral_max_mps},
+    {{"separation_margin_m", "m", kDefaults.separation_margin_m, 0, kBig, true, false,
+      "teammate repulsion acts within r_i + r_j + margin ..."},
+     &ApfParams::separation_margin_m},
+    {{"closing_margin_s", "s", kDefaults.closing_margin_s, 0, 60, false, false,
+      "... plus this many seconds of the pair's relative speed"},
+     &ApfParams::closing_margin_s},
+    {{"obstacle_margin_m", "m", kDefaults.obstacle_margin_m, 0, kBig, true, false,
+      "obstacle repulsion acts within r_i + margin"},
+     &ApfParams::obstacle_margin_m},
+    {{"terrain_clearance_m", "m", kDefaults.terrain_clearance_m, 0, kBig, true, false,
+      "terrain repulsion acts below this height above ground"},
+     &ApfParams::terrain_clearance_m},
+    {{"repulsion_weight", "", kDefaults.repulsion_weight, 0, kBig, true, false, "barrier weight"},
+     &ApfParams::repulsion_weight},
+    {{"collision_weight", "", kDefaults.collision_weight, 0, kBig, true, false,
+      "penalty for a predicted contact"},
+     &ApfParams::collision_weight},
+    {{"loiter_gain", "", kDefaults.loiter_gain, 0, 100, true, false,
+      "radial attraction onto an orbit"},
+     &ApfParams::loiter_gain},
+    {{"climb_gain_per_s", "1/s", kDefaults.climb_gain_per_s, 0, 100, true, false,
+      "vertical attraction onto an orbit's altitude"},
+     &ApfParams::climb_gain_per_s},
+};
+
+}  // namespace
+
+std::span<const Field<ApfParams>> apf_fields() { return kFields; }
+
+int ApfParams::samples() const {
   return std::clamp(static_cast<int>(std::lround(horizon_s / sample_dt_s)), 1, kMaxSamples);
 }
 
-int PlannerParams::terrain_samples() const {
+int ApfParams::terrain_samples() const {
   return std::max(0, static_cast<int>(std::lround(terrain_lookahead_s / sample_dt_s)) - samples());
 }
 
-std::string PlannerParams::validate() const {
-  const struct {
-    const char* name;
-    double v;
-  } positive[] = {{"horizon_s", horizon_s},
-                  {"sample_dt_s", sample_dt_s},
-                  {"slot_gain_per_s", slot_gain_per_s},
-                  {"max_correction_mps", max_correction_mps},
-                  {"separation_margin_m", separation_margin_m},
-                  {"obstacle_margin_m", obstacle_margin_m},
-                  {"terrain_clearance_m", terrain_clearance_m},
-                  {"repulsion_weight", repulsion_weight},
-                  {"collision_weight", collision_weight},
-                  {"slot_integral_gain_per_s2", slot_integral_gain_per_s2},
-                  {"slot_integral_zone_m", slot_integral_zone_m},
-                  {"slot_integral_max_mps", slot_integral_max_mps},
-                  {"loiter_gain", loiter_gain},
-                  {"climb_gain_per_s", climb_gain_per_s}};
-  for (const auto& f : positive)
-    if (!std::isfinite(f.v) || f.v <= 0)
-      return std::string(f.name) + ": must be a finite number > 0";
-  const struct {
-    const char* name;
-    double v;
-  } non_negative[] = {{"terrain_lookahead_s", terrain_lookahead_s},
-                      {"closing_margin_s", closing_margin_s}};
-  for (const auto& f : non_negative)
-    if (!std::isfinite(f.v) || f.v < 0)
-      return std::string(f.name) + ": must be a finite number >= 0";
+std::string ApfParams::validate() const {
+  if (std::string e = check_ranges(apf_fields(), *this); !e.empty()) return e;
   if (horizon_s / sample_dt_s > kMaxSamples + 0.5)
     return "horizon_s: at most " + std::to_string(kMaxSamples) +
            " samples (horizon_s / sample_dt_s)";
@@ -66,20 +87,41 @@ std::string PlannerParams::validate() const {
   return {};
 }
 
-ApfPlanner::ApfPlanner(const PlannerParams& p) : p_(p) {
-  neighbours_.reserve(256);
-  neighbour_margin_.reserve(256);
-  obstacles_.reserve(64);
+ApfPlanner::ApfPlanner(const ApfParams& p) : p_(p) {}
+
+void ApfPlanner::reset(const ControllerSetup& setup) {
+  setup_ = setup;
+  slot_integral_.assign(static_cast<std::size_t>(setup.uavs), Eigen::Vector3d::Zero());
+  scratch_.assign(static_cast<std::size_t>(std::max(setup.workers, 1)), Scratch{});
+  for (Scratch& s : scratch_) {
+    s.neighbours.reserve(256);
+    s.neighbour_margin.reserve(256);
+    s.obstacles.reserve(64);
+  }
+}
+
+PredictionGrid ApfPlanner::grid() const {
+  PredictionGrid g;
+  g.sample_dt_s = p_.sample_dt_s;
+  g.samples = p_.samples();
+  return g;
+}
+
+// what it must avoid near its reach over the horizon, barrier margins included
+double ApfPlanner::interaction_radius_m(const KinState&, const Airframe& a) const {
+  const double closing_max = a.speed_max_mps + setup_.max_speed_mps;
+  return p_.horizon_s * closing_max + a.collision_radius_m + setup_.max_radius_m +
+         std::max(p_.separation_margin_m + p_.closing_margin_s * closing_max, p_.obstacle_margin_m);
 }
 
 Eigen::Vector3d ApfPlanner::desired_velocity(const Target& tg, const Eigen::Vector3d& goal,
                                              const Eigen::Vector3d& p,
-                                             const PlannerMemory& mem) const {
+                                             const Eigen::Vector3d& slot_integral) const {
   switch (tg.kind) {
     case Target::Kind::kSlot: {
       // PI attraction to the moving slot, with its velocity fed forward (speed matching)
-      Eigen::Vector3d corr = p_.slot_gain_per_s * (goal - p) +
-                             p_.slot_integral_gain_per_s2 * mem.slot_error_integral_ms;
+      Eigen::Vector3d corr =
+          p_.slot_gain_per_s * (goal - p) + p_.slot_integral_gain_per_s2 * slot_integral;
       const double n = corr.norm();
       if (n > p_.max_correction_mps) corr *= p_.max_correction_mps / n;
       return tg.vel_mps + corr;
@@ -108,31 +150,31 @@ double ApfPlanner::barrier(double d, double d_contact, double margin) const {
   return c;
 }
 
-double ApfPlanner::repulsion(const PlanContext& ctx, int i, const Prediction& cand,
+double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
                              const Eigen::Vector3d& end_vel) const {
-  const double ri = ctx.airframes[i].collision_radius_m;
+  const double ri = obs.airframe->collision_radius_m;
   double c = 0.0;
   // teammates it must avoid: closest approach of the two primitives, segment by segment
-  for (std::size_t nb = 0; nb < neighbours_.size(); ++nb) {
-    const int j = neighbours_[nb];
-    const Prediction& pj = ctx.predictions[j];
+  for (std::size_t nb = 0; nb < sc.neighbours.size(); ++nb) {
+    const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
+    const Prediction& pj = *tm.path;
     const int n = std::min(cand.n, pj.n);
     double dmin = (cand.pos_m[0] - pj.pos_m[0]).norm();
     for (int k = 1; k <= n; ++k)
       dmin = std::min(
           dmin, closest_approach(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1], pj.pos_m[k]));
-    c += barrier(dmin, ri + ctx.airframes[j].collision_radius_m, neighbour_margin_[nb]);
+    c += barrier(dmin, ri + tm.airframe->collision_radius_m, sc.neighbour_margin[nb]);
   }
   // static obstacles
-  for (int o : obstacles_) {
+  for (int o : sc.obstacles) {
     double dmin = std::numeric_limits<double>::infinity();
     for (int k = 1; k <= cand.n; ++k)
-      dmin = std::min(dmin, signed_distance(ctx.obstacles[o], cand.pos_m[k]));
+      dmin = std::min(dmin, signed_distance(obs.obstacles[static_cast<std::size_t>(o)], cand.pos_m[k]));
     c += barrier(dmin, ri, p_.obstacle_margin_m);
   }
   // terrain below the primitive, then straight on for the terrain look-ahead
-  if (ctx.world) {
-    const double ceiling = ctx.world->terrain_max_z() + p_.terrain_clearance_m + ri;
+  if (obs.world) {
+    const double ceiling = obs.world->terrain_max_z() + p_.terrain_clearance_m + ri;
     const double margin = std::max(p_.terrain_clearance_m - ri, 1.0);
     double agl_min = std::numeric_limits<double>::infinity();
     const int extra = p_.terrain_samples();
@@ -142,7 +184,7 @@ double ApfPlanner::repulsion(const PlanContext& ctx, int i, const Prediction& ca
               ? cand.pos_m[k]
               : Eigen::Vector3d(cand.pos_m[cand.n] + end_vel * ((k - cand.n) * p_.sample_dt_s));
       if (q.z() > ceiling) continue;
-      const double h = ctx.world->terrain_height_below(q, std::numeric_limits<double>::infinity());
+      const double h = obs.world->terrain_height_below(q, std::numeric_limits<double>::infinity());
       if (std::isfinite(h)) agl_min = std::min(agl_min, q.z() - h);  // else no terrain there
     }
     if (std::isfinite(agl_min)) c += barrier(agl_min, ri, margin);
@@ -150,80 +192,72 @@ double ApfPlanner::repulsion(const PlanContext& ctx, int i, const Prediction& ca
   return c;
 }
 
-Decision ApfPlanner::plan(const PlanContext& ctx, int i, const Target& tg, double target_time_s,
-                          PlannerMemory& mem, Prediction* pred_out) {
-  const Airframe& a = ctx.airframes[i];
-  const KinState& s = ctx.states[i];
+Decision ApfPlanner::decide(const Observation& obs) {
+  const Airframe& a = *obs.airframe;
+  const KinState& s = *obs.state;
+  const Target& tg = obs.target;
+  Scratch& sc = scratch_[static_cast<std::size_t>(obs.worker)];
+  Eigen::Vector3d& integral = slot_integral_[static_cast<std::size_t>(obs.uav)];
   const int n = p_.samples();
-  const double dt = ctx.dt_s;
-  const Eigen::Vector3d goal = tg.pos_m + tg.vel_mps * (ctx.t_s + dt - target_time_s);
+  const double dt = obs.dt_s;
+  const Eigen::Vector3d goal = tg.pos_m + tg.vel_mps * (obs.t_s + dt - obs.target_time_s);
 
-  // what it must avoid near its reach over the horizon (barrier margins included): one
-  // broadphase query each
-  const double closing_max = a.speed_max_mps + ctx.max_speed_mps;
-  const double reach =
-      p_.horizon_s * closing_max + a.collision_radius_m + ctx.max_radius_m +
-      std::max(p_.separation_margin_m + p_.closing_margin_s * closing_max, p_.obstacle_margin_m);
-  const Eigen::Vector3d lo = s.pos_m.array() - reach, hi = s.pos_m.array() + reach;
-  neighbours_.clear();
-  if (ctx.avoidance != Avoidance::kNone && ctx.world) {
-    ctx.world->uavs_in_box(lo, hi, neighbours_);
-    std::erase_if(neighbours_,
-                  [&](int j) { return !must_avoid(ctx.avoidance, *ctx.priority, i, j); });
-    std::sort(neighbours_.begin(), neighbours_.end());  // fixed summation order
-  }
   // The teammate barrier widens with the pair's relative speed: a teammate closing fast is
   // given room early, one flying alongside (formation flight) only the fixed margin.
-  // A neighbour whose primitive cannot come inside the barrier within the horizon, however the
+  // A teammate whose primitive cannot come inside the barrier within the horizon, however the
   // two fly, adds exactly nothing: drop it. Each moves at most (v + a_up * H) * H from where it
   // is now.
-  neighbour_margin_.clear();
+  sc.neighbours.clear();
+  sc.neighbour_margin.clear();
   const Eigen::Vector3d v_now = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
   const double H = p_.horizon_s;
   const double reach_i = (s.speed_mps + a.accel_up_mps2 * H) * H;
-  std::size_t kept = 0;
-  for (int j : neighbours_) {
-    const KinState& sj = ctx.states[j];
-    const Airframe& aj = ctx.airframes[j];
+  for (std::size_t k = 0; k < obs.teammates.size(); ++k) {
+    const Teammate& tm = obs.teammates[k];
+    if (!tm.avoid) continue;
+    const KinState& sj = *tm.state;
+    const Airframe& aj = *tm.airframe;
     const double closing = (v_now - sj.speed_mps * heading_vector(sj.pitch_rad, sj.yaw_rad)).norm();
     const double margin = p_.separation_margin_m + p_.closing_margin_s * closing;
     const double gap =
         (s.pos_m - sj.pos_m).norm() - reach_i - (sj.speed_mps + aj.accel_up_mps2 * H) * H;
     if (gap > a.collision_radius_m + aj.collision_radius_m + margin) continue;
-    neighbours_[kept++] = j;
-    neighbour_margin_.push_back(margin);
+    sc.neighbours.push_back(static_cast<int>(k));
+    sc.neighbour_margin.push_back(margin);
   }
-  neighbours_.resize(kept);
-  obstacles_.clear();
-  if (ctx.world && !ctx.obstacles.empty()) {
-    ctx.world->obstacles_in_box(lo, hi, obstacles_);
-    std::sort(obstacles_.begin(), obstacles_.end());
+  sc.obstacles.clear();
+  if (obs.world && !obs.obstacles.empty()) {
+    const double reach = interaction_radius_m(s, a);
+    const Eigen::Vector3d lo = s.pos_m.array() - reach, hi = s.pos_m.array() + reach;
+    obs.world->obstacles_in_box(lo, hi, sc.obstacles);
+    std::sort(sc.obstacles.begin(), sc.obstacles.end());
   }
 
   Decision best;
   best.cost = std::numeric_limits<double>::infinity();
-  Prediction cand;
+  best.has_path = true;
+  Prediction& cand = sc.cand;
   cand.n = n;
   cand.pos_m[0] = s.pos_m;
   const double inv_v2 = 1.0 / (a.speed_max_mps * a.speed_max_mps);
 
   // the integral of a wingman's slot error at t (reset away from the slot: no wind-up)
-  const Eigen::Vector3d err_now = tg.pos_m + tg.vel_mps * (ctx.t_s - target_time_s) - s.pos_m;
+  const Eigen::Vector3d err_now = tg.pos_m + tg.vel_mps * (obs.t_s - obs.target_time_s) - s.pos_m;
   if (tg.kind == Target::Kind::kSlot && err_now.norm() < p_.slot_integral_zone_m) {
-    mem.slot_error_integral_ms += err_now * dt;
+    integral += err_now * dt;
     const double cap = p_.slot_integral_max_mps / p_.slot_integral_gain_per_s2;
-    const double nI = mem.slot_error_integral_ms.norm();
-    if (nI > cap) mem.slot_error_integral_ms *= cap / nI;
+    const double nI = integral.norm();
+    if (nI > cap) integral *= cap / nI;
   } else {
-    mem.slot_error_integral_ms.setZero();
+    integral.setZero();
   }
 
-  if (ctx.model == ModelKind::kPaper) {
+  if (obs.model == ModelKind::kPaper) {
     for (const Trend& f : all_trends()) {
       if (trend_is_redundant(a, s, f)) continue;
       const KinState s1 = step(a, s, f, dt);
       const Eigen::Vector3d v1 = s1.speed_mps * heading_vector(s1.pitch_rad, s1.yaw_rad);
-      const Eigen::Vector3d vd = desired_velocity(tg, goal, s1.pos_m, mem);
+      const Eigen::Vector3d vd = desired_velocity(tg, goal, s1.pos_m, integral);
       double c = (v1 - vd).squaredNorm() * inv_v2;
       if (c >= best.cost) continue;  // repulsion only adds: no need to predict this one
       KinState sk = s;
@@ -231,18 +265,18 @@ Decision ApfPlanner::plan(const PlanContext& ctx, int i, const Target& tg, doubl
         sk = step(a, sk, f, p_.sample_dt_s);
         cand.pos_m[k] = sk.pos_m;
       }
-      c += repulsion(ctx, i, cand, s.speed_mps * heading_vector(sk.pitch_rad, sk.yaw_rad));
+      c += repulsion(obs, sc, cand, s.speed_mps * heading_vector(sk.pitch_rad, sk.yaw_rad));
       if (c < best.cost) {
         best.cost = c;
-        best.f = f;
-        *pred_out = cand;
+        best.command.f = f;
+        best.path = cand;
       }
     }
     return best;
   }
 
   // point-mass model: velocity commands around the desired one, all at its (clamped) speed
-  const Eigen::Vector3d vd = desired_velocity(tg, goal, s.pos_m, mem);
+  const Eigen::Vector3d vd = desired_velocity(tg, goal, s.pos_m, integral);
   const Eigen::Vector3d vd_c = clamp_velocity(a, s, vd);
   const double speed = vd_c.norm();
   for (const Trend& f : all_trends()) {
@@ -254,33 +288,14 @@ Decision ApfPlanner::plan(const PlanContext& ctx, int i, const Target& tg, doubl
     for (int k = 1; k <= n; ++k) cand.pos_m[k] = s.pos_m + v * (k * p_.sample_dt_s);
     double c = (v - vd).squaredNorm() * inv_v2;
     if (c >= best.cost) continue;
-    c += repulsion(ctx, i, cand, s.speed_mps * v.normalized());
+    c += repulsion(obs, sc, cand, s.speed_mps * v.normalized());
     if (c < best.cost) {
       best.cost = c;
-      best.vel_cmd_mps = v;
-      *pred_out = cand;
+      best.command.vel_mps = v;
+      best.path = cand;
     }
   }
   return best;
-}
-
-void ApfPlanner::predict_hold(const PlanContext& ctx, int i, Prediction* out) const {
-  const Airframe& a = ctx.airframes[i];
-  const KinState& s = ctx.states[i];
-  out->n = p_.samples();
-  out->pos_m[0] = s.pos_m;
-  if (ctx.model == ModelKind::kPointMass) {
-    const Eigen::Vector3d v = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
-    for (int k = 1; k <= out->n; ++k) out->pos_m[k] = s.pos_m + v * (k * p_.sample_dt_s);
-    return;
-  }
-  auto sgn = [](double x) -> std::int8_t { return x > 0 ? 1 : (x < 0 ? -1 : 0); };
-  const Trend f{0, sgn(s.pitch_rate_rps), sgn(s.yaw_rate_rps)};
-  KinState sk = s;
-  for (int k = 1; k <= out->n; ++k) {
-    sk = step(a, sk, f, p_.sample_dt_s);
-    out->pos_m[k] = sk.pos_m;
-  }
 }
 
 }  // namespace uavsim

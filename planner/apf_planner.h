@@ -1,4 +1,5 @@
-// planner/apf_planner.h: the artificial-potential-field planner (section 5.3).
+// planner/apf_planner.h: the artificial-potential-field planner (section 5.3), the paper's
+// controller and uavsim's default ("apf").
 //
 // Each tick, for one UAV, it scores every admissible command against a potential field and keeps
 // the lowest score. With the paper's model the commands are the 27 trend matrices f (eq. 5);
@@ -10,10 +11,10 @@
 //   attraction  |v(t+dt) - v_des|^2 / v_max^2, where v_des descends the attractive potential:
 //               a wingman's v_des = v_slot + K (slot - p), capped; a waypoint, target area or
 //               orbit gives a direction at the cruise speed.
-//   repulsion   for every obstacle the UAV must avoid (higher-priority teammates' predicted
-//               primitives, terrain below the predicted samples, static obstacles), a quadratic
-//               barrier W ((d_safe - d) / margin)^2 once the predicted clearance d falls inside
-//               d_safe, plus a collision penalty below contact.
+//   repulsion   for every obstacle the UAV must avoid (teammates the avoidance rule names, seen
+//               through their predicted paths; terrain below the predicted samples; static
+//               obstacles), a quadratic barrier W ((d_safe - d) / margin)^2 once the predicted
+//               clearance d falls inside d_safe, plus a collision penalty below contact.
 // A wingman's attraction is proportional-integral: the trend quantises headings to steps of
 // a_psi * dt, and without the integral term the wingman settles metres off its slot, where the
 // desired heading falls between two reachable ones.
@@ -21,26 +22,18 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <array>
 #include <span>
+#include <string>
 #include <vector>
 
-#include "models/airframe.h"
-#include "models/kinematics.h"
-#include "planner/geometry.h"
-#include "planner/mission.h"
-#include "planner/priority.h"
-#include "planner/world_query.h"
+#include "planner/controller.h"
 
 namespace uavsim {
 
-enum class ModelKind { kPaper, kPointMass };
-const char* model_name(ModelKind m);
-bool parse_model(const std::string& s, ModelKind* out);
-
-// Planner tuning. All distances in metres, times in seconds. Defaults are what the shipped
-// scenes use; every field can be overridden in a scene's "planner" block.
-struct PlannerParams {
+// APF tuning. All distances in metres, times in seconds. Defaults are what the shipped scenes
+// use; every field can be overridden in a scene's "controller" block (type "apf") or its legacy
+// "planner" block. apf_fields() gives each one's range and meaning.
+struct ApfParams {
   double horizon_s = 3.0;             // how long each primitive is held in the prediction
   double sample_dt_s = 0.5;           // spacing of predicted samples (closest approach between)
   double terrain_lookahead_s = 8.0;   // terrain is also checked this far ahead, flying straight
@@ -58,74 +51,48 @@ struct PlannerParams {
   double loiter_gain = 2.0;       // radial attraction onto an orbit
   double climb_gain_per_s = 0.3;  // vertical attraction onto an orbit's altitude
 
-  static constexpr int kMaxSamples = 48;
+  static constexpr int kMaxSamples = PredictionGrid::kMaxSamples;
   int samples() const;          // primitive samples after t (horizon_s / sample_dt_s)
   int terrain_samples() const;  // extra straight-line samples for terrain
-  // empty when valid, else "<field>: <what is valid>"
+  // empty when valid, else "<field>: <what is valid>" (ranges, then cross-field rules)
   std::string validate() const;
 };
 
-// Predicted positions of one UAV at t + k * sample_dt_s, k = 0 .. n (k = 0: now).
-struct Prediction {
-  std::array<Eigen::Vector3d, PlannerParams::kMaxSamples + 1> pos_m;
-  int n = 0;
-};
+std::span<const Field<ApfParams>> apf_fields();
 
-// Per-UAV planner memory carried between ticks.
-struct PlannerMemory {
-  Eigen::Vector3d slot_error_integral_ms = Eigen::Vector3d::Zero();  // integral of slot error
-};
-
-// What the planner chose for one UAV.
-struct Decision {
-  Trend f;                                                // paper model
-  Eigen::Vector3d vel_cmd_mps = Eigen::Vector3d::Zero();  // point-mass model
-  double cost = 0.0;
-};
-
-// Everything shared by all UAVs' plans in one tick.
-struct PlanContext {
-  ModelKind model = ModelKind::kPaper;
-  Avoidance avoidance = Avoidance::kPriority;
-  const Priority* priority = nullptr;
-  std::span<const Airframe> airframes;
-  std::span<const KinState> states;         // current states (time t)
-  std::span<const Prediction> predictions;  // teammates' primitives (committed ones first)
-  std::span<const Obstacle> obstacles;
-  const WorldQuery* world = nullptr;
-  double t_s = 0.0;
-  double dt_s = 0.1;
-  double max_speed_mps = 300.0;  // the fastest airframe in the scene (sizes neighbour queries)
-  double max_radius_m = 50.0;    // the largest collision radius in the scene
-};
-
-class ApfPlanner {
+class ApfPlanner final : public Controller {
  public:
-  explicit ApfPlanner(const PlannerParams& p = {});
-  const PlannerParams& params() const { return p_; }
+  explicit ApfPlanner(const ApfParams& p = {});
+  const ApfParams& params() const { return p_; }
 
-  // Plans UAV i toward `target`, which refers to time target_time_s (its position is moved on by
-  // its velocity to t + dt). Writes the chosen primitive into *pred_out.
-  Decision plan(const PlanContext& ctx, int i, const Target& target, double target_time_s,
-                PlannerMemory& mem, Prediction* pred_out);
-
-  // The prediction used for a teammate that has not planned yet this tick (mutual avoidance):
-  // its last command held from its current state.
-  void predict_hold(const PlanContext& ctx, int i, Prediction* out) const;
+  const char* name() const override { return "apf"; }
+  void reset(const ControllerSetup& setup) override;
+  PredictionGrid grid() const override;
+  double interaction_radius_m(const KinState& s, const Airframe& a) const override;
+  Decision decide(const Observation& obs) override;
+  bool thread_safe() const override { return true; }
 
  private:
+  // per worker: what one decision works through, reserved once
+  struct Scratch {
+    std::vector<int> neighbours;                // teammates to avoid (indices into teammates)
+    std::vector<double> neighbour_margin;       // barrier margin of each this tick
+    std::vector<int> obstacles;
+    Prediction cand;
+  };
   Eigen::Vector3d desired_velocity(const Target& tg, const Eigen::Vector3d& goal_m,
-                                   const Eigen::Vector3d& p_m, const PlannerMemory& mem) const;
+                                   const Eigen::Vector3d& p_m,
+                                   const Eigen::Vector3d& slot_integral) const;
   // end_vel_mps: the terrain look-ahead beyond the primitive flies straight along its final
   // heading at the UAV's CURRENT speed, so that braking cannot shorten what it looks at
-  double repulsion(const PlanContext& ctx, int i, const Prediction& cand,
+  double repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
                    const Eigen::Vector3d& end_vel_mps) const;
   double barrier(double d, double d_contact, double margin) const;
 
-  PlannerParams p_;
-  std::vector<int> neighbours_;           // scratch, reserved once
-  std::vector<double> neighbour_margin_;  // barrier margin of each neighbour this tick
-  std::vector<int> obstacles_;
+  ApfParams p_;
+  ControllerSetup setup_;
+  std::vector<Eigen::Vector3d> slot_integral_;  // per UAV: integral of its slot error (m s)
+  std::vector<Scratch> scratch_;                // per worker
 };
 
 }  // namespace uavsim

@@ -13,7 +13,9 @@ target_link_libraries(uavsim_scene PUBLIC uavsim_planner nlohmann_json::nlohmann
                                    PRIVATE lodepng::lodepng)
 add_library(uavsim_sim
   recorder.cpp
+  runner.cpp
   sim.cpp
+  stages.cpp
   sweep.cpp
   world.cpp)
 target_link_libraries(uavsim_sim PUBLIC uavsim_scene PkgConfig::BULLET Threads::Threads)

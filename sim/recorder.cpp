@@ -38,7 +38,7 @@ void fill_samples(const Scene& scene, const SimState& s, std::vector<TrajectoryS
     r.speed_mps = k.speed_mps;
     r.pitch_rate_rps = s.cmd_pitch_rate_rps[i];
     r.yaw_rate_rps = s.cmd_yaw_rate_rps[i];
-    r.f = scene.model == ModelKind::kPaper ? s.cmd[i] : Trend{};
+    r.f = recorded_trend(scene.model, s.cmd[i]);
     r.target_m = s.target[i].pos_m;
     r.phase = s.mission.phase[i];
   }

@@ -116,6 +116,13 @@ json run_scene_json(const Scene& scene) {
   j["model"] = model_name(scene.model);
   j["avoidance"] = avoidance_name(scene.avoidance);
   j["seed"] = scene.seed;
+  {
+    json c = {{"type", scene.controller.type}};
+    const ControllerInfo* info = find_controller(scene.controller.type);
+    const std::vector<double> values = scene.controller.resolved();
+    for (std::size_t k = 0; info && k < info->params.size(); ++k) c[info->params[k].key] = values[k];
+    j["controller"] = c;
+  }
   json uavs = json::array();
   for (std::size_t i = 0; i < scene.uavs.size(); ++i) {
     const UavSpec& u = scene.uavs[i];

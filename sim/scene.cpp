@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <set>
+#include <span>
 #include <sstream>
 
 #include "planner/formation.h"
@@ -50,6 +51,9 @@ class Reader {
   // unknown keys are errors: they are usually typos
   void keys(const json& j, const std::string& path,
             std::initializer_list<const char*> allowed) const {
+    keys(j, path, std::vector<const char*>(allowed));
+  }
+  void keys(const json& j, const std::string& path, const std::vector<const char*>& allowed) const {
     if (!j.is_object())
       fail(path.empty() ? "(top level)" : path, "must be an object, got " + kind(j));
     for (auto it = j.begin(); it != j.end(); ++it) {
@@ -87,18 +91,33 @@ class Reader {
     return v;
   }
 
-  // a number in [lo, hi] (bounds inclusive unless open_lo)
+  // a number in [lo, hi] (bounds inclusive unless open_lo / open_hi)
   double num(const json& obj, const std::string& path, const char* key, double def, double lo,
-             double hi, bool open_lo = false) const {
+             double hi, bool open_lo = false, bool open_hi = false) const {
     if (!obj.contains(key)) return def;
     const std::string p = join(path, key);
     const double v = num(obj.at(key), p);
-    if (v < lo || v > hi || (open_lo && v == lo)) {
-      std::ostringstream os;
-      os << "is " << v << "; must lie in " << (open_lo ? "(" : "[") << lo << ", " << hi << "]";
-      fail(p, os.str());
-    }
+    const ParamSpec range{key, "", def, lo, hi, open_lo, open_hi, ""};
+    if (!range.in_range(v))
+      fail(p, "is " + ParamSpec::number_text(v) + "; must lie in " + range.range_text());
     return v;
+  }
+
+  // a number described by a parameter table row
+  double param(const json& obj, const std::string& path, const ParamSpec& spec) const {
+    return num(obj, path, spec.key, spec.default_value, spec.lo, spec.hi, spec.lo_open,
+               spec.hi_open);
+  }
+
+  // an object whose keys are exactly a table's (plus `extra`), each parsed and range-checked;
+  // `values` starts as the defaults (or earlier values) and ends with what the object set
+  void params(const json& j, const std::string& path, std::span<const ParamSpec> specs,
+              std::vector<double>& values, std::initializer_list<const char*> extra = {}) const {
+    std::vector<const char*> allowed(extra);
+    for (const ParamSpec& p : specs) allowed.push_back(p.key);
+    keys(j, path, allowed);
+    for (std::size_t k = 0; k < specs.size(); ++k)
+      if (j.contains(specs[k].key)) values[k] = param(j, path, specs[k]);
   }
 
   std::int64_t integer(const json& obj, const std::string& path, const char* key, std::int64_t def,
@@ -181,55 +200,45 @@ void check_depth(const Reader& r, const std::string& text) {
 }
 
 void read_airframe(const Reader& r, const json& j, const std::string& path, Airframe& a) {
-  r.keys(j, path,
-         {"collision_radius_m", "speed_init_mps", "speed_min_mps", "speed_max_mps", "accel_up_mps2",
-          "accel_down_mps2", "pitch_rate_max_rps", "yaw_rate_max_rps", "pitch_limit_rad"});
-  const double big = 1e7;
-  a.collision_radius_m = r.num(j, path, "collision_radius_m", a.collision_radius_m, 0, 1e5, true);
-  a.speed_min_mps = r.num(j, path, "speed_min_mps", a.speed_min_mps, 0, big, true);
-  a.speed_max_mps = r.num(j, path, "speed_max_mps", a.speed_max_mps, 0, big, true);
-  a.speed_init_mps = r.num(j, path, "speed_init_mps", a.speed_init_mps, 0, big, true);
-  a.accel_up_mps2 = r.num(j, path, "accel_up_mps2", a.accel_up_mps2, 0, big, true);
-  a.accel_down_mps2 = r.num(j, path, "accel_down_mps2", a.accel_down_mps2, 0, big, true);
-  a.pitch_rate_max_rps =
-      r.num(j, path, "pitch_rate_max_rps", a.pitch_rate_max_rps, 0, 2 * std::numbers::pi, true);
-  a.yaw_rate_max_rps =
-      r.num(j, path, "yaw_rate_max_rps", a.yaw_rate_max_rps, 0, 2 * std::numbers::pi, true);
-  a.pitch_limit_rad = r.num(j, path, "pitch_limit_rad", a.pitch_limit_rad, 0, 1.5707, true);
+  const auto fields = airframe_fields();
+  std::vector<double> values = values_of(fields, a);
+  r.params(j, path, specs_of(fields), values);
+  a = from_values(fields, std::span<const double>(values), a);
   // cross-field rules (speed_min <= speed_init <= speed_max)
   r.fail_on(path, a.validate());
 }
 
-void read_planner(const Reader& r, const json& j, const std::string& path, PlannerParams& p) {
-  r.keys(
-      j, path,
-      {"horizon_s", "sample_dt_s", "terrain_lookahead_s", "slot_gain_per_s", "max_correction_mps",
-       "slot_integral_gain_per_s2", "slot_integral_zone_m", "slot_integral_max_mps",
-       "separation_margin_m", "closing_margin_s", "obstacle_margin_m", "terrain_clearance_m",
-       "repulsion_weight", "collision_weight", "loiter_gain", "climb_gain_per_s"});
-  const double big = 1e9;
-  p.horizon_s = r.num(j, path, "horizon_s", p.horizon_s, 0, 60, true);
-  p.sample_dt_s = r.num(j, path, "sample_dt_s", p.sample_dt_s, 0, 10, true);
-  p.terrain_lookahead_s = r.num(j, path, "terrain_lookahead_s", p.terrain_lookahead_s, 0, 120);
-  p.slot_gain_per_s = r.num(j, path, "slot_gain_per_s", p.slot_gain_per_s, 0, 100, true);
-  p.max_correction_mps = r.num(j, path, "max_correction_mps", p.max_correction_mps, 0, big, true);
-  p.separation_margin_m =
-      r.num(j, path, "separation_margin_m", p.separation_margin_m, 0, big, true);
-  p.closing_margin_s = r.num(j, path, "closing_margin_s", p.closing_margin_s, 0, 60);
-  p.obstacle_margin_m = r.num(j, path, "obstacle_margin_m", p.obstacle_margin_m, 0, big, true);
-  p.terrain_clearance_m =
-      r.num(j, path, "terrain_clearance_m", p.terrain_clearance_m, 0, big, true);
-  p.repulsion_weight = r.num(j, path, "repulsion_weight", p.repulsion_weight, 0, big, true);
-  p.collision_weight = r.num(j, path, "collision_weight", p.collision_weight, 0, big, true);
-  p.slot_integral_gain_per_s2 =
-      r.num(j, path, "slot_integral_gain_per_s2", p.slot_integral_gain_per_s2, 0, 100, true);
-  p.slot_integral_zone_m =
-      r.num(j, path, "slot_integral_zone_m", p.slot_integral_zone_m, 0, big, true);
-  p.slot_integral_max_mps =
-      r.num(j, path, "slot_integral_max_mps", p.slot_integral_max_mps, 0, big, true);
-  p.loiter_gain = r.num(j, path, "loiter_gain", p.loiter_gain, 0, 100, true);
-  p.climb_gain_per_s = r.num(j, path, "climb_gain_per_s", p.climb_gain_per_s, 0, 100, true);
-  r.fail_on(path, p.validate());
+// "controller": {"type": NAME, ...its parameters}; the legacy "planner" block holds the apf's
+void read_controller(const Reader& r, const json& root, ControllerSpec& spec) {
+  const json* cj = root.contains("controller") ? &root.at("controller") : nullptr;
+  const json* pj = root.contains("planner") ? &root.at("planner") : nullptr;
+  if (cj) {
+    if (!cj->is_object()) r.fail("controller", "must be an object, got " + Reader::kind(*cj));
+    spec.type = r.str(*cj, "controller", "type", "apf");
+  }
+  const ControllerInfo* info = find_controller(spec.type);
+  if (!info)
+    r.fail("controller.type",
+           "unknown controller '" + spec.type + "'; built-in: " + controller_names() +
+               " (`uavsim controllers` lists them)");
+  std::vector<double> values;
+  for (const ParamSpec& p : info->params) values.push_back(p.default_value);
+  if (pj) {
+    if (spec.type != "apf")
+      r.fail("planner", "holds parameters of the apf controller, but controller.type is '" +
+                            spec.type + "'; move them into the controller block or drop them");
+    r.params(*pj, "planner", info->params, values);
+  }
+  if (cj) {
+    if (pj)
+      for (const ParamSpec& p : info->params)
+        if (cj->contains(p.key) && pj->contains(p.key))
+          r.fail(Reader::join("controller", p.key),
+                 "is also given in the planner block; give it once");
+    r.params(*cj, "controller", info->params, values, {"type"});
+  }
+  if (info->validate) r.fail_on(cj ? "controller" : "planner", info->validate(values));
+  spec.values = std::move(values);
 }
 
 FormationDef read_formation(const Reader& r, const json& j, const std::string& path,
@@ -497,6 +506,14 @@ void apply_overrides(Scene& s, const SceneOverrides& ov) {
   }
   if (ov.model && !parse_model(*ov.model, &s.model))
     throw InputError("--model: must be \"paper\" or \"pointmass\", got \"" + *ov.model + "\"");
+  if (ov.controller && *ov.controller != s.controller.type) {
+    if (!find_controller(*ov.controller))
+      throw InputError("--controller: unknown controller '" + *ov.controller +
+                       "'; built-in: " + controller_names() + " (`uavsim controllers` lists them)");
+    // the scene's parameters belong to its own controller: another one starts from its defaults
+    s.controller = ControllerSpec{*ov.controller, {}};
+    s.controller.values = s.controller.resolved();
+  }
   if (ov.avoidance && !parse_avoidance(*ov.avoidance, &s.avoidance))
     throw InputError("--avoidance: must be \"priority\", \"mutual\" or \"none\", got \"" +
                      *ov.avoidance + "\"");
@@ -574,8 +591,8 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
     r.fail("", "malformed JSON: " + msg);
   }
   r.keys(root, "",
-         {"name", "description", "dt_s", "duration_s", "seed", "model", "avoidance", "airframe",
-          "planner", "mission", "uavs", "priority_order", "terrain", "obstacles",
+         {"name", "description", "dt_s", "duration_s", "seed", "model", "avoidance", "controller",
+          "airframe", "planner", "mission", "uavs", "priority_order", "terrain", "obstacles",
           "separation_watch_m", "expect", "sweep"});
 
   Scene s;
@@ -587,13 +604,13 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
   s.seed = static_cast<std::uint64_t>(r.integer(root, "", "seed", 1, 0, INT64_MAX));
   {
     const std::string model = r.str(root, "", "model", "paper");
-    if (!parse_model(model, &s.model)) r.fail("model", "must be \"paper\" or \"pointmass\"");
+    if (!parse_model(model, &s.model)) r.fail("model", "must be one of " + model_names());
     const std::string av = r.str(root, "", "avoidance", "priority");
     if (!parse_avoidance(av, &s.avoidance))
       r.fail("avoidance", "must be \"priority\", \"mutual\" or \"none\"");
   }
   s.separation_watch_m = r.num(root, "", "separation_watch_m", s.separation_watch_m, 0, 1e7, true);
-  if (root.contains("planner")) read_planner(r, root.at("planner"), "planner", s.planner);
+  read_controller(r, root, s.controller);
 
   Airframe base;
   if (root.contains("airframe")) read_airframe(r, root.at("airframe"), "airframe", base);

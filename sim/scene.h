@@ -14,7 +14,7 @@
 
 #include "models/airframe.h"
 #include "models/kinematics.h"
-#include "planner/apf_planner.h"
+#include "planner/controller.h"
 #include "planner/geometry.h"
 #include "planner/mission.h"
 #include "planner/priority.h"
@@ -71,7 +71,7 @@ struct Scene {
   std::uint64_t seed = 1;
   ModelKind model = ModelKind::kPaper;
   Avoidance avoidance = Avoidance::kPriority;
-  PlannerParams planner;
+  ControllerSpec controller;  // which controller decides, with its parameters (resolved)
   Mission mission;
   std::vector<UavSpec> uavs;  // in priority order by default: index 0 is the lead plane
   Priority priority;
@@ -92,6 +92,7 @@ struct SceneOverrides {
   std::optional<double> duration_s = {};
   std::optional<std::string> model = {};
   std::optional<std::string> avoidance = {};
+  std::optional<std::string> controller = {};
   std::optional<std::uint64_t> seed = {};
 };
 

@@ -1,34 +1,38 @@
 // sim/sim.h: the simulation state and the tick loop (MuJoCo's mjData and mj_step).
 //
-// One tick is a fixed sequence of stages, each a function of (const Scene&, SimState&) plus the
-// resources it works through (the Bullet world, the planner's scratch):
+// One tick is a fixed sequence of stages (sim/stages.h), each a function of the scene, the state
+// and the resources it works through, all passed explicitly:
 //   targets   formation manager: mission events, phases, every UAV's target (eq. 7)
-//   plan      APF planner, UAVs in priority order; each sees its seniors' committed primitives
-//   record    a row per UAV: the state at t and the command chosen at t
-//   integrate the model (eq. 4-6) over [t, t + dt]; limits and finiteness checked
+//   plan      the controller, UAVs in priority order; each sees its teammates and the committed
+//             paths of those decided before it (planner/controller.h)
+//   record    metrics of the state at t; observers get a row per UAV: the state at t and the
+//             command chosen at it
+//   integrate the model (models/model.h) over [t, t + dt]; limits and finiteness checked
 //   sync      Bullet bodies moved, broadphase bounds refreshed to the tick's sweep
-//   detect    contacts, continuous-time separation, terrain clearance, metrics
+//   detect    contacts, continuous-time separation, terrain clearance
 // Record comes before integrate (not last, as in mj_step) because a CSV row pairs a state with
 // the command chosen at it. Everything a tick touches is allocated when the Simulator is built.
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <span>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "planner/apf_planner.h"
+#include "models/model.h"
+#include "planner/controller.h"
 #include "planner/mission.h"
 #include "sim/metrics.h"
 #include "sim/run_format.h"
 #include "sim/scene.h"
-#include "sim/world.h"
 
 namespace uavsim {
+
+class BulletWorld;
 
 // Everything that changes during a run. Per-UAV arrays in scene order, sized once.
 struct SimState {
@@ -38,12 +42,11 @@ struct SimState {
   std::vector<KinState> uav;           // state at t
   std::vector<KinState> prev;          // state at t - dt
   std::vector<Eigen::Vector3d> mid_m;  // position at t - dt/2 (exact), for the continuous checks
-  std::vector<Trend> cmd;              // trend chosen at t (paper model)
-  std::vector<Eigen::Vector3d> vel_cmd_mps;  // velocity chosen at t (point-mass model)
+  std::vector<Command> cmd;            // command chosen at t
   std::vector<double> cmd_pitch_rate_rps, cmd_yaw_rate_rps;  // rates applied over [t, t + dt]
   std::vector<Target> target;                                // targets at t (recorded)
-  std::vector<Prediction> pred;                              // primitives chosen at t
-  std::vector<PlannerMemory> memory;
+  std::vector<Prediction> committed;  // paths committed at t (the controller's, or command held)
+  std::vector<Prediction> held;       // last command held from t (when an avoidance rule needs it)
   MissionState mission;
   // contact bookkeeping for episode counting (sorted)
   std::vector<std::pair<int, int>> pairs_in_contact, pairs_in_contact_next;
@@ -52,7 +55,7 @@ struct SimState {
   Metrics metrics;
 };
 
-// Receives the run as it happens (the recorders).
+// Receives the run as it happens (recorders, tests, tools).
 class TickObserver {
  public:
   virtual ~TickObserver() = default;
@@ -63,50 +66,53 @@ class TickObserver {
 
 using ProgressFn = std::function<void(std::int64_t tick, std::int64_t ticks)>;
 
+struct SimOptions {
+  // who decides: null flies the scene's controller (Scene::controller)
+  std::shared_ptr<Controller> controller;
+  // every observer sees every tick and event, in this order
+  std::vector<TickObserver*> observers;
+};
+
 class Simulator {
  public:
+  // shares the scene: it cannot be changed or freed under a running simulation
+  explicit Simulator(std::shared_ptr<const Scene> scene, SimOptions opts = {});
+  // copies the scene
   explicit Simulator(const Scene& scene, TickObserver* observer = nullptr);
   ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  void add_observer(TickObserver* o);
 
   // Runs one tick. Returns false once the run is over (the final row was recorded) or stopped.
+  // Throws InputError, naming the UAV and the tick, when the controller returns an invalid
+  // command (or path); the run is then over and nothing of the tick was recorded.
   bool step();
   // Runs to the end, or until *stop becomes true (the run then ends early, not completed).
   const Metrics& run(const std::atomic<bool>* stop = nullptr, const ProgressFn& progress = {});
+  bool finished() const { return finished_; }
 
   const SimState& state() const { return s_; }
   // Replaces UAV i's current state (fault-injection tests and tools; not used by runs).
-  // The next tick plans and integrates from it; a non-finite value is caught by integrate.
-  void override_state(int i, const KinState& k) { s_.uav[i] = k; }
-  const Scene& scene() const { return scene_; }
+  // The next tick plans and integrates from it; a non-finite value is caught before it is used.
+  void override_state(int i, const KinState& k);
+  const Scene& scene() const { return *scene_; }
+  const std::shared_ptr<const Scene>& scene_ptr() const { return scene_; }
   const BulletWorld& world() const { return *world_; }
+  Controller& controller() { return *controller_; }
 
  private:
-  void emit(double t_s, std::string type, nlohmann::json data);
-  // counts a numerical fault of UAV i and emits its warning event
-  void report_non_finite(double t_s, std::size_t i, const char* message);
-  void stage_targets();
-  void stage_plan();
-  void stage_record();
-  bool stage_integrate();
-  void stage_sync();
-  void stage_detect();
+  struct Resources;
   void finish(bool completed, std::string reason);
 
-  const Scene& scene_;
-  TickObserver* observer_;
+  std::shared_ptr<const Scene> scene_;
+  std::vector<TickObserver*> observers_;
+  std::shared_ptr<Controller> controller_;
   SimState s_;
   std::unique_ptr<BulletWorld> world_;
-  ApfPlanner planner_;
-  PlanContext ctx_;
-  std::vector<std::pair<int, int>> watch_pairs_;  // scratch
-  ContactReport contacts_;                        // scratch
-  std::vector<Phase> phase_before_;               // scratch
-  std::vector<Airframe> airframes_;               // scene order, for the planner
-  FormationLimits limits_;
+  std::unique_ptr<Resources> res_;
   bool finished_ = false;
 };
-
-// Runs a scene with no files written: metrics and the trajectory hash (tests, sweeps, bench).
-Metrics run_headless(const Scene& scene, const std::atomic<bool>* stop = nullptr);
 
 }  // namespace uavsim

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "sim/parallel.h"
+#include "sim/runner.h"
 #include "sim/sim.h"
 
 namespace uavsim {

@@ -3,6 +3,11 @@ add_library(uavsim_run_fixture STATIC sim/fixture_run.cpp)
 target_include_directories(uavsim_run_fixture PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavsim_run_fixture PUBLIC Eigen3::Eigen PRIVATE lodepng::lodepng)
 
+# a controller plugin that misbehaves on purpose (tests/tools/plugin_cli_test.cpp)
+add_library(uavsim_bad_plugin MODULE tools/bad_plugin.cpp)
+target_link_libraries(uavsim_bad_plugin PRIVATE uavsim_planner)
+set_target_properties(uavsim_bad_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
 # suites mirror the source folders: models/x.cpp <-> tests/models/x_test.cpp. One test binary per
 # folder, from every *_test.cpp in it.
 foreach(dir models planner sim tools)
@@ -17,7 +22,7 @@ foreach(dir models planner sim tools)
     endif()
     uavsim_add_test(${dir}_test SOURCES ${suite_sources} LIBS ${libs})
     if(dir STREQUAL "tools")
-      add_dependencies(tools_test uavsim)  # runs the real executable
+      add_dependencies(tools_test uavsim uavsim_pursuit_plugin uavsim_bad_plugin)  # the real binary
     endif()
   endif()
 endforeach()

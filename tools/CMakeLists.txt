@@ -6,7 +6,7 @@ add_library(uavsim_cli STATIC
   cmd_render.cpp
   cmd_run.cpp
   cmd_sweep.cpp)
-target_link_libraries(uavsim_cli PUBLIC uavsim_sim CLI11::CLI11 Threads::Threads)
+target_link_libraries(uavsim_cli PUBLIC uavsim_sim CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})
 if(UAVSIM_RENDER)
   target_link_libraries(uavsim_cli PUBLIC uavsim_render)
   target_compile_definitions(uavsim_cli PUBLIC UAVSIM_WITH_RENDER=1)

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sim/scene.h"
 
@@ -30,11 +31,15 @@ class Progress {
   bool drawn_ = false;
 };
 
+// loads controller plugins (--plugin FILE): InputError naming the file when one cannot be loaded
+void load_plugins(const std::vector<std::string>& files);
+
 // the flags every scene-running command takes
 struct SceneFlags {
   std::optional<double> dt_s, duration_s;
-  std::optional<std::string> model, avoidance;
+  std::optional<std::string> model, avoidance, controller;
   std::optional<std::uint64_t> seed;
+  std::vector<std::string> plugins;
   void add_to(CLI::App& app);
   SceneOverrides overrides() const;
 };

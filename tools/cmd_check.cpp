@@ -12,6 +12,7 @@
 #include "sim/expect.h"
 #include "sim/parallel.h"
 #include "sim/recorder.h"
+#include "sim/runner.h"
 #include "sim/sim.h"
 #include "tools/commands.h"
 

@@ -1,9 +1,10 @@
 // tools/cmd_run.cpp: `uavsim run SCENE --out DIR`: one headless simulation with its outputs.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
-#include "sim/recorder.h"
+#include "sim/runner.h"
 #include "sim/sim.h"
 #include "sim/sweep.h"
 #include "tools/commands.h"
@@ -22,8 +23,9 @@ std::string fmt(double v, const char* unit, int prec = 1) {
 }  // namespace
 
 void print_summary(const Scene& scene, const Metrics& m, const std::string& out_dir) {
-  std::printf("scene      %s (%zu UAVs, model %s, avoidance %s, dt %g s)\n", scene.name.c_str(),
-              scene.size(), model_name(scene.model), avoidance_name(scene.avoidance), scene.dt_s);
+  std::printf("scene      %s (%zu UAVs, model %s, controller %s, avoidance %s, dt %g s)\n",
+              scene.name.c_str(), scene.size(), model_name(scene.model),
+              scene.controller.type.c_str(), avoidance_name(scene.avoidance), scene.dt_s);
   std::printf("simulated  %.1f s in %lld ticks, %.2f s wall (%.0f ticks/s)%s\n", m.sim_time_s,
               static_cast<long long>(m.ticks), m.wall_time_s,
               m.wall_time_s > 0 ? m.ticks / m.wall_time_s : 0.0,
@@ -54,17 +56,37 @@ void print_summary(const Scene& scene, const Metrics& m, const std::string& out_
 }
 
 Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet) {
-  RunRecorder rec(out_dir);  // refuses a bad --out before anything runs
-  Simulator sim(scene, &rec);
   Progress bar("run " + scene.name, quiet);
-  Metrics m = sim.run(&interrupted(), [&](std::int64_t done, std::int64_t total) {
+  RunOptions o;
+  o.stop = &interrupted();
+  o.progress = [&](std::int64_t done, std::int64_t total) {
     char extra[64];
     std::snprintf(extra, sizeof extra, "t=%.1f s", done * scene.dt_s);
     bar.update(done, total, extra);
-  });
+  };
+  RunDirResult r;
+  try {
+    r = run_to_dir(scene, out_dir, o);
+  } catch (...) {
+    bar.finish();
+    throw;
+  }
   bar.finish();
-  rec.commit(scene, m);
-  return m;
+  return r.metrics;
+}
+
+void add_controllers_command(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("controllers", "list the built-in controllers, one a line");
+  auto plugins = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("--plugin", *plugins, "also list the controllers of this shared library");
+  cmd->callback([&exit_code, plugins] {
+    load_plugins(*plugins);
+    std::size_t w = 0;
+    for (const ControllerInfo& c : builtin_controllers()) w = std::max(w, std::strlen(c.name));
+    for (const ControllerInfo& c : builtin_controllers())
+      std::printf("%-*s  %s\n", static_cast<int>(w), c.name, c.description);
+    exit_code = 0;
+  });
 }
 
 void add_run_command(CLI::App& app, int& exit_code) {

@@ -103,6 +103,7 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
     if (flags->duration_s) replay_flags += " --duration " + exact(*flags->duration_s);
     if (flags->model) replay_flags += " --model " + shell_quote(*flags->model);
     if (flags->avoidance) replay_flags += " --avoidance " + shell_quote(*flags->avoidance);
+    if (flags->controller) replay_flags += " --controller " + shell_quote(*flags->controller);
 
     int feasible = 0, failed = 0, collided = 0;
     for (const SweepRun& r : res.runs) {

@@ -16,6 +16,7 @@ void add_run_command(CLI::App& app, int& exit_code);
 void add_render_command(CLI::App& app, int& exit_code);  // tools/cmd_render.cpp
 void add_check_command(CLI::App& app, int& exit_code);   // tools/cmd_check.cpp
 void add_sweep_command(CLI::App& app, int& exit_code);   // tools/cmd_sweep.cpp
+void add_controllers_command(CLI::App& app, int& exit_code);  // tools/cmd_run.cpp
 
 // shared by run and render
 Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet);

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   cli::add_render_command(app, exit_code);
   cli::add_check_command(app, exit_code);
   cli::add_sweep_command(app, exit_code);
+  cli::add_controllers_command(app, exit_code);
   cli::install_signal_handlers();
   try {
     app.parse(argc, argv);
@@ -25,6 +26,9 @@ int main(int argc, char** argv) {
   } catch (const InputError& e) {
     std::fprintf(stderr, "uavsim: error: %s\n", e.what());
     return 2;
+  } catch (const OutputError& e) {
+    std::fprintf(stderr, "uavsim: error: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "uavsim: internal error: %s\n", e.what());
     return 1;

@@ -6,9 +6,13 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 set(FUZZ_SCENE_SOURCES
   ${PROJECT_SOURCE_DIR}/models/airframe.cpp
+  ${PROJECT_SOURCE_DIR}/models/demand.cpp
+  ${PROJECT_SOURCE_DIR}/models/model.cpp
   ${PROJECT_SOURCE_DIR}/models/kinematics.cpp
   ${PROJECT_SOURCE_DIR}/models/pointmass.cpp
   ${PROJECT_SOURCE_DIR}/planner/apf_planner.cpp
+  ${PROJECT_SOURCE_DIR}/planner/controller.cpp
+  ${PROJECT_SOURCE_DIR}/planner/guidance.cpp
   ${PROJECT_SOURCE_DIR}/planner/formation.cpp
   ${PROJECT_SOURCE_DIR}/planner/geometry.cpp
   ${PROJECT_SOURCE_DIR}/planner/mission.cpp

@@ -2,6 +2,7 @@
 // prediction (no smoothing), attraction steers toward the target, repulsion acts only on the
 // teammates the priority rule names, and terrain pushes it up.
 #include "planner/apf_planner.h"
+#include "planner/priority.h"
 
 #include <gtest/gtest.h>
 
@@ -36,35 +37,68 @@ class FakeWorld : public WorldQuery {
   double terrain_max_z() const override { return top; }
 };
 
+// the simulator's plan stage in miniature: teammates seen through their committed paths once
+// decided this tick, else through their last command held
 struct Rig {
   std::vector<Airframe> air;
   std::vector<KinState> st;
-  std::vector<Prediction> pred;
-  std::vector<PlannerMemory> mem;
+  std::vector<Prediction> pred;  // committed (decided) or held
+  std::vector<bool> decided;
+  Avoidance av;
+  ModelKind model;
   Priority prio;
   FakeWorld world;
   ApfPlanner planner;
-  PlanContext ctx;
+  std::vector<Teammate> mates;
 
-  explicit Rig(std::vector<KinState> states, Avoidance av = Avoidance::kPriority,
-               ModelKind model = ModelKind::kPaper)
+  explicit Rig(std::vector<KinState> states, Avoidance a = Avoidance::kPriority,
+               ModelKind m = ModelKind::kPaper)
       : air(states.size()),
         st(std::move(states)),
         pred(st.size()),
-        mem(st.size()),
+        decided(st.size(), false),
+        av(a),
+        model(m),
         prio(Priority::by_index(int(st.size()))) {
     world.uavs = &st;
-    ctx.model = model;
-    ctx.avoidance = av;
-    ctx.priority = &prio;
-    ctx.airframes = air;
-    ctx.states = st;
-    ctx.predictions = pred;
-    ctx.world = &world;
-    ctx.dt_s = 0.1;
-    for (std::size_t i = 0; i < st.size(); ++i) planner.predict_hold(ctx, int(i), &pred[i]);
+    ControllerSetup setup;
+    setup.uavs = int(st.size());
+    setup.model = model;
+    setup.airframes = air;
+    setup.max_speed_mps = 300;
+    setup.max_radius_m = 50;
+    planner.reset(setup);
+    const PredictionGrid g = planner.grid();
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      pred[i].n = g.samples;
+      pred[i].pos_m[0] = st[i].pos_m;
+      predict_positions(model, air[i], st[i], held_command(model, st[i]), g.sample_dt_s,
+                        std::span<Eigen::Vector3d>(pred[i].pos_m.data() + 1, std::size_t(g.samples)));
+    }
   }
-  Decision plan(int i, const Target& tg) { return planner.plan(ctx, i, tg, 0.0, mem[i], &pred[i]); }
+  Decision plan(int i, const Target& tg) {
+    mates.clear();
+    for (std::size_t j = 0; j < st.size(); ++j) {
+      if (int(j) == i) continue;
+      mates.push_back(Teammate{int(j), &st[j], &air[j], &pred[j], bool(decided[j]),
+                               must_avoid(av, prio, i, int(j))});
+    }
+    Observation obs;
+    obs.uav = i;
+    obs.rank = i;
+    obs.dt_s = 0.1;
+    obs.model = model;
+    obs.state = &st[std::size_t(i)];
+    obs.airframe = &air[std::size_t(i)];
+    obs.target = tg;
+    obs.teammates = mates;
+    obs.world = &world;
+    obs.grid = planner.grid();
+    const Decision d = planner.decide(obs);
+    pred[std::size_t(i)] = d.path;
+    decided[std::size_t(i)] = true;
+    return d;
+  }
 };
 
 KinState at(double x, double y, double z, double yaw_deg, double v = 160) {
@@ -100,11 +134,11 @@ TEST(ApfPlanner, ThePlanIsTheModelsOwnPredictionOfAFlyableTrend) {
     Target tg =
         slot({2000 * u(rng), 2000 * u(rng), 1000 + 300 * u(rng)}, {150 * u(rng), 150 * u(rng), 0});
     const Decision d = r.plan(0, tg);
-    for (auto v : {d.f.f_l, d.f.f_pitch, d.f.f_yaw}) ASSERT_TRUE(v >= -1 && v <= 1);
-    ASSERT_FALSE(trend_is_redundant(a, r.st[0], d.f)) << "trial " << trial;
+    for (auto v : {d.command.f.f_l, d.command.f.f_pitch, d.command.f.f_yaw}) ASSERT_TRUE(v >= -1 && v <= 1);
+    ASSERT_FALSE(trend_is_redundant(a, r.st[0], d.command.f)) << "trial " << trial;
     KinState k = r.st[0];
     for (int s = 1; s <= r.pred[0].n; ++s) {
-      k = step(a, k, d.f, r.planner.params().sample_dt_s);
+      k = step(a, k, d.command.f, r.planner.params().sample_dt_s);
       ASSERT_EQ(k.pos_m, r.pred[0].pos_m[s]) << "trial " << trial << " sample " << s;
     }
   }
@@ -114,23 +148,23 @@ TEST(ApfPlanner, WingmanSpeedsUpBehindItsSlotAndBrakesAheadOfIt) {
   const Eigen::Vector3d v_slot(160, 0, 0);
   {
     Rig r({at(0, 0, 1000, 0)});
-    EXPECT_EQ(r.plan(0, slot({300, 0, 1000}, v_slot)).f.f_l, 1);
+    EXPECT_EQ(r.plan(0, slot({300, 0, 1000}, v_slot)).command.f.f_l, 1);
   }
   {
     Rig r({at(0, 0, 1000, 0)});
-    EXPECT_EQ(r.plan(0, slot({-300, 0, 1000}, v_slot)).f.f_l, -1);
+    EXPECT_EQ(r.plan(0, slot({-300, 0, 1000}, v_slot)).command.f.f_l, -1);
   }
   {
     Rig r({at(0, 0, 1000, 0)});  // slot to the left (north of an east-bound UAV): turn left
-    EXPECT_EQ(r.plan(0, slot({0, 300, 1000}, v_slot)).f.f_yaw, 1);
+    EXPECT_EQ(r.plan(0, slot({0, 300, 1000}, v_slot)).command.f.f_yaw, 1);
   }
   {
     Rig r({at(0, 0, 1000, 0)});  // slot above: pitch up
-    EXPECT_EQ(r.plan(0, slot({0, 0, 1100}, v_slot)).f.f_pitch, 1);
+    EXPECT_EQ(r.plan(0, slot({0, 0, 1100}, v_slot)).command.f.f_pitch, 1);
   }
   {
     Rig r({at(0, 0, 1000, 0)});  // on its slot at its speed: hold
-    EXPECT_EQ(r.plan(0, slot({0, 0, 1000}, v_slot)).f, (Trend{0, 0, 0}));
+    EXPECT_EQ(r.plan(0, slot({0, 0, 1000}, v_slot)).command.f, (Trend{0, 0, 0}));
   }
 }
 
@@ -142,22 +176,22 @@ TEST(ApfPlanner, LowerPriorityUavAvoidsAHeadOnSeniorAndIgnoresAJuniorByTheRule) 
     Rig r(s, Avoidance::kPriority);
     r.plan(0, west);
     const Decision d = r.plan(1, east);
-    EXPECT_FALSE(d.f.f_pitch == 0 && d.f.f_yaw == 0) << "the junior must deviate";
+    EXPECT_FALSE(d.command.f.f_pitch == 0 && d.command.f.f_yaw == 0) << "the junior must deviate";
   }
   {
     // the senior ignores the junior: its decision is the same with the junior present or not
     Rig with(s, Avoidance::kPriority), alone({s[0]}, Avoidance::kPriority);
-    EXPECT_EQ(with.plan(0, west).f, alone.plan(0, west).f);
-    EXPECT_EQ(with.plan(0, west).f, (Trend{0, 0, 0}));
+    EXPECT_EQ(with.plan(0, west).command.f, alone.plan(0, west).command.f);
+    EXPECT_EQ(with.plan(0, west).command.f, (Trend{0, 0, 0}));
   }
   {
     Rig r(s, Avoidance::kNone);
     r.plan(0, west);
-    EXPECT_EQ(r.plan(1, east).f, (Trend{0, 0, 0})) << "no avoidance: straight on";
+    EXPECT_EQ(r.plan(1, east).command.f, (Trend{0, 0, 0})) << "no avoidance: straight on";
   }
   {
     Rig r(s, Avoidance::kMutual);  // the senior now avoids too
-    EXPECT_FALSE(r.plan(0, west).f == (Trend{0, 0, 0}));
+    EXPECT_FALSE(r.plan(0, west).command.f == (Trend{0, 0, 0}));
   }
 }
 
@@ -167,16 +201,16 @@ TEST(ApfPlanner, TerrainAheadMakesItLeaveTheStraightPath) {
   r.world.ground = [](double x, double) { return x > 1000 ? 800.0 : 0.0; };
   r.world.top = 800;
   const Decision d = r.plan(0, velocity({160, 0, 0}));
-  EXPECT_TRUE(d.f.f_pitch == 1 || d.f.f_yaw != 0) << "climb or turn away, not straight on";
-  EXPECT_NE(d.f.f_l, -1) << "braking only shortens what it sees, it is no escape";
+  EXPECT_TRUE(d.command.f.f_pitch == 1 || d.command.f.f_yaw != 0) << "climb or turn away, not straight on";
+  EXPECT_NE(d.command.f.f_l, -1) << "braking only shortens what it sees, it is no escape";
   // the same over flat ground: straight and level
   Rig flat({at(0, 0, 300, 0)});
-  EXPECT_EQ(flat.plan(0, velocity({160, 0, 0})).f, (Trend{0, 0, 0}));
+  EXPECT_EQ(flat.plan(0, velocity({160, 0, 0})).command.f, (Trend{0, 0, 0}));
   // terrain rising under it: climb (turning does not help over a plateau)
   Rig plateau({at(0, 0, 300, 0)});
   plateau.world.ground = [](double, double) { return 200.0; };
   plateau.world.top = 200;
-  EXPECT_EQ(plateau.plan(0, velocity({160, 0, 0})).f.f_pitch, 1);
+  EXPECT_EQ(plateau.plan(0, velocity({160, 0, 0})).command.f.f_pitch, 1);
 }
 
 TEST(ApfPlanner, PointMassTurnsAtOnceTowardItsTarget) {
@@ -186,16 +220,16 @@ TEST(ApfPlanner, PointMassTurnsAtOnceTowardItsTarget) {
   t.pos_m = {5000, 0, 1000};
   t.speed_mps = 160;
   const Decision d = r.plan(0, t);
-  EXPECT_NEAR(d.vel_cmd_mps.x(), 160, 1e-9);  // reversed in one tick
-  EXPECT_NEAR(d.vel_cmd_mps.y(), 0, 1e-9);
+  EXPECT_NEAR(d.command.vel_mps.x(), 160, 1e-9);  // reversed in one tick
+  EXPECT_NEAR(d.command.vel_mps.y(), 0, 1e-9);
 }
 
-TEST(PlannerParams, ValidateNamesTheField) {
-  PlannerParams p;
+TEST(ApfParams, ValidateNamesTheField) {
+  ApfParams p;
   EXPECT_EQ(p.validate(), "");
   p.sample_dt_s = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(p.validate().rfind("sample_dt_s", 0), 0u);
-  p = PlannerParams{};
+  p = ApfParams{};
   p.horizon_s = 100;
   EXPECT_EQ(p.validate().rfind("horizon_s", 0), 0u);
 }

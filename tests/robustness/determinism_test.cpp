@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "helpers.h"
+#include "sim/runner.h"
 #include "sim/sim.h"
 #include "sim/sweep.h"
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "helpers.h"
+#include "sim/runner.h"
 #include "sim/sim.h"
 
 namespace uavsim::test {

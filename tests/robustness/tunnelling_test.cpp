@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "helpers.h"
+#include "sim/runner.h"
 #include "sim/sim.h"
 
 namespace uavsim::test {

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "sim/expect.h"
+#include "sim/runner.h"
 #include "sim/sim.h"
 #include "test_util.h"
 

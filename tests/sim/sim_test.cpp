@@ -1,4 +1,5 @@
 // The tick loop: continuous-time separation, outputs, determinism, limits accounting.
+#include "sim/runner.h"
 #include "sim/sim.h"
 
 #include <gtest/gtest.h>
@@ -100,7 +101,7 @@ TEST(Sim, RowsPairEachStateWithTheCommandAppliedOverTheNextTick) {
   apply_overrides(s, SceneOverrides{.duration_s = 3.0});
   Simulator sim(s);
   std::vector<KinState> before;
-  std::vector<Trend> cmd;
+  std::vector<Command> cmd;
   while (true) {
     before = sim.state().uav;
     const bool more = sim.step();
@@ -108,7 +109,7 @@ TEST(Sim, RowsPairEachStateWithTheCommandAppliedOverTheNextTick) {
     if (!more) break;
     // after step(): state is t + dt; the command recorded at t must reproduce it
     for (std::size_t i = 0; i < s.size(); ++i) {
-      const KinState expect = step(s.uavs[i].airframe, before[i], cmd[i], s.dt_s);
+      const KinState expect = step(s.uavs[i].airframe, before[i], cmd[i].f, s.dt_s);
       ASSERT_EQ(expect.pos_m, sim.state().uav[i].pos_m);
     }
   }

@@ -1,0 +1,334 @@
+#include "sim/stages.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "models/demand.h"
+#include "planner/formation.h"
+#include "planner/geometry.h"
+#include "planner/priority.h"
+
+namespace uavsim {
+
+namespace {
+
+// tolerance on model limits: round-off only
+constexpr double kEps = 1e-9;
+
+bool finite(const KinState& k) {
+  return k.pos_m.allFinite() && std::isfinite(k.pitch_rad) && std::isfinite(k.yaw_rad) &&
+         std::isfinite(k.speed_mps) && std::isfinite(k.pitch_rate_rps) &&
+         std::isfinite(k.yaw_rate_rps);
+}
+
+std::string where(const Scene& scene, const SimState& s, int i) {
+  char b[96];
+  std::snprintf(b, sizeof b, "' (uavs[%d]) at tick %lld (t = %g s)", i,
+                static_cast<long long>(s.tick), s.t_s);
+  return "UAV '" + scene.uavs[static_cast<std::size_t>(i)].id + b;
+}
+
+// a controller's path: on the grid, starting where the UAV is, finite
+std::string check_path(const Prediction& p, const PredictionGrid& grid, const KinState& k) {
+  if (p.n != grid.samples)
+    return "its path has " + std::to_string(p.n) + " samples; the grid has " +
+           std::to_string(grid.samples) + " (sample_dt_s " + ParamSpec::number_text(grid.sample_dt_s) +
+           ")";
+  for (int j = 0; j <= p.n; ++j)
+    if (!p.pos_m[static_cast<std::size_t>(j)].allFinite())
+      return "its path's sample " + std::to_string(j) + " is not finite";
+  if (p.pos_m[0] != k.pos_m) return "its path does not start at the UAV's position";
+  return {};
+}
+
+void fill_held(const Scene& scene, const SimState& s, int i, const PredictionGrid& grid,
+               Prediction& out) {
+  const KinState& k = s.uav[static_cast<std::size_t>(i)];
+  out.n = grid.samples;
+  out.pos_m[0] = k.pos_m;
+  predict_positions(scene.model, scene.uavs[static_cast<std::size_t>(i)].airframe, k,
+                    held_command(scene.model, k), grid.sample_dt_s,
+                    std::span<Eigen::Vector3d>(out.pos_m.data() + 1, static_cast<std::size_t>(out.n)));
+}
+
+}  // namespace
+
+void EventSink::emit(double t_s, std::string type, nlohmann::json data) const {
+  if (observers_.empty()) return;
+  const Event e{t_s, std::move(type), std::move(data)};
+  for (TickObserver* o : observers_) o->on_event(e);
+}
+
+double tick_time(std::int64_t tick, double dt) {
+  // for dt = 1/k (0.1, 0.05, ...) as tick / k, which gives the double nearest the decimal time
+  // (0.1 * 493 is 49.300000000000004, 493 / 10 is 49.3)
+  const double k = std::round(1.0 / dt);
+  if (k >= 1 && std::abs(1.0 / k - dt) <= 1e-15 * dt) return static_cast<double>(tick) / k;
+  return static_cast<double>(tick) * dt;
+}
+
+void report_non_finite(const Scene& scene, SimState& s, const EventSink& events, double t_s,
+                       std::size_t i, const char* message) {
+  ++s.metrics.numerical_faults;
+  events.emit(t_s, "warning",
+              {{"kind", "non_finite_state"}, {"uav", scene.uavs[i].id}, {"message", message}});
+}
+
+void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& s,
+                   std::vector<Phase>& phase_before, const EventSink& events) {
+  const Mission& m = scene.mission;
+  MissionState& ms = s.mission;
+  phase_before.assign(ms.phase.begin(), ms.phase.end());
+  const int formation_before = ms.formation;
+  const bool dispersed_before = ms.dispersed, assembled_before = ms.assembled;
+  const int wp_before = ms.waypoint;
+  update_mission(m, limits, s.uav, s.t_s, scene.dt_s, ms, s.target);
+
+  if (ms.waypoint != wp_before && s.tick > 0)
+    events.emit(s.t_s, "waypoint", {{"uav", scene.uavs[0].id}, {"waypoint", wp_before}});
+  if (ms.formation != formation_before)
+    events.emit(s.t_s, "formation_change", {{"formation", m.formations[ms.formation].name}});
+  if (ms.dispersed && !dispersed_before) events.emit(s.t_s, "disperse", nlohmann::json::object());
+  if (ms.assembled && !assembled_before) {
+    events.emit(s.t_s, "assembled", {{"formation", m.formations[ms.formation].name}});
+    if (!s.metrics.assembly_time_s) s.metrics.assembly_time_s = s.t_s;
+  }
+  for (std::size_t i = 0; i < s.uav.size(); ++i) {
+    if (ms.phase[i] != phase_before[i] && s.tick > 0)
+      events.emit(s.t_s, "phase",
+                  {{"uav", scene.uavs[i].id},
+                   {"from", phase_name(phase_before[i])},
+                   {"to", phase_name(ms.phase[i])}});
+    if (ms.phase[i] == Phase::kLoiter && phase_before[i] != Phase::kLoiter) {
+      s.metrics.per_uav[i].arrival_time_s = ms.arrival_time_s[i];
+      events.emit(s.t_s, "arrival", {{"uav", scene.uavs[i].id}});
+    }
+    // formation error: wingmen in formation flight, after assembly
+    if (i > 0 && ms.phase[i] == Phase::kFormation) {
+      const double e = (s.uav[i].pos_m - s.target[i].pos_m).norm();
+      s.metrics.formation_error_sq_sum += e * e;
+      ++s.metrics.formation_error_samples;
+      s.metrics.formation_error_max_m = std::max(s.metrics.formation_error_max_m, e);
+    }
+  }
+}
+
+void stage_plan(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
+                PlanScratch& ps) {
+  const std::size_t n = s.uav.size();
+  const MissionState& ms = s.mission;
+  const PredictionGrid& grid = ps.grid;
+  // a teammate that has not decided yet is seen through its last command held
+  if (ps.needs_held)
+    for (std::size_t i = 0; i < n; ++i) fill_held(scene, s, static_cast<int>(i), grid, s.held[i]);
+  ps.decided.assign(n, 0);
+  controller.begin_tick(TickView{s.tick, s.t_s, scene.dt_s, s.uav, s.target, ms.phase});
+
+  bool leader_done = false;
+  KinState leader_next;
+  for (int i : scene.priority.order) {
+    const auto ui = static_cast<std::size_t>(i);
+    const KinState& k = s.uav[ui];
+    const Airframe& a = scene.uavs[ui].airframe;
+    Observation obs;
+    obs.uav = i;
+    obs.rank = scene.priority.rank[ui];
+    obs.t_s = s.t_s;
+    obs.dt_s = scene.dt_s;
+    obs.model = scene.model;
+    obs.state = &k;
+    obs.airframe = &a;
+    obs.target = s.target[ui];
+    obs.target_time_s = s.t_s;
+    obs.phase = ms.phase[ui];
+    // a wingman decided after its leader tracks the slot of the leader's committed next state
+    if (obs.target.kind == Target::Kind::kSlot && leader_done) {
+      const auto& slot = scene.mission.formations[ms.formation].slots_body_m[ui - 1];
+      obs.target = slot_target(ms.frame, leader_next.pos_m, leader_next.speed_mps, slot, scene.dt_s);
+      obs.target_time_s = s.t_s + scene.dt_s;
+    }
+    // the teammates within the controller's interaction radius, by index
+    const double r = controller.interaction_radius_m(k, a);
+    ps.in_box.clear();
+    world.uavs_in_box(k.pos_m.array() - r, k.pos_m.array() + r, ps.in_box);
+    std::sort(ps.in_box.begin(), ps.in_box.end());
+    ps.teammates.clear();
+    for (int j : ps.in_box) {
+      if (j == i) continue;
+      const auto uj = static_cast<std::size_t>(j);
+      Teammate t;
+      t.index = j;
+      t.state = &s.uav[uj];
+      t.airframe = &scene.uavs[uj].airframe;
+      t.committed = ps.decided[uj] != 0;
+      t.path = t.committed ? &s.committed[uj] : (ps.needs_held ? &s.held[uj] : nullptr);
+      t.avoid = must_avoid(scene.avoidance, scene.priority, i, j);
+      ps.teammates.push_back(t);
+    }
+    obs.teammates = ps.teammates;
+    obs.world = &world;
+    obs.obstacles = scene.obstacles;
+    obs.grid = grid;
+
+    const Decision d = controller.decide(obs);
+    // a controller's output is input: checked before anything uses it
+    if (const std::string e = check_command(scene.model, d.command); !e.empty())
+      throw InputError("controller '" + ps.controller_name + "' gave " + where(scene, s, i) +
+                       " an invalid command: " + e);
+    if (d.has_path) {
+      if (const std::string e = check_path(d.path, grid, k); !e.empty())
+        throw InputError("controller '" + ps.controller_name + "' gave " + where(scene, s, i) +
+                         " an invalid path: " + e);
+      s.committed[ui] = d.path;
+    } else {
+      Prediction& p = s.committed[ui];
+      p.n = grid.samples;
+      p.pos_m[0] = k.pos_m;
+      predict_positions(scene.model, a, k, d.command, grid.sample_dt_s,
+                        std::span<Eigen::Vector3d>(p.pos_m.data() + 1, static_cast<std::size_t>(p.n)));
+    }
+    s.cmd[ui] = d.command;
+    command_rates(scene.model, a, k, d.command, scene.dt_s, &s.cmd_pitch_rate_rps[ui],
+                  &s.cmd_yaw_rate_rps[ui]);
+    ps.decided[ui] = 1;
+    if (i == 0) {
+      leader_done = true;
+      leader_next = model_step(scene.model, a, k, d.command, scene.dt_s);
+    }
+  }
+}
+
+void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const> observers) {
+  for (std::size_t i = 0; i < s.uav.size(); ++i) {
+    UavMetrics& u = s.metrics.per_uav[i];
+    u.max_yaw_rate_rps = std::max(u.max_yaw_rate_rps, std::abs(s.cmd_yaw_rate_rps[i]));
+    u.max_pitch_rate_rps = std::max(u.max_pitch_rate_rps, std::abs(s.cmd_pitch_rate_rps[i]));
+    u.max_speed_mps = std::max(u.max_speed_mps, s.uav[i].speed_mps);
+    u.min_speed_mps = std::min(u.min_speed_mps, s.uav[i].speed_mps);
+  }
+  for (TickObserver* o : observers) o->on_tick(scene, s);
+}
+
+bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events) {
+  const double dt = scene.dt_s;
+  bool violated = false;
+  for (std::size_t i = 0; i < s.uav.size(); ++i) {
+    const Airframe& a = scene.uavs[i].airframe;
+    const KinState& cur = s.uav[i];
+    const KinState nx = model_step(scene.model, a, cur, s.cmd[i], dt);
+    const KinState half = model_step(scene.model, a, cur, s.cmd[i], 0.5 * dt);
+    if (!finite(nx) || !half.pos_m.allFinite()) {
+      report_non_finite(scene, s, events, s.t_s + dt, i,
+                        "the model produced a non-finite state; run stopped");
+      return false;
+    }
+    // model limits (Table 1): speed range, rates, pitch limit, acceleration
+    const double accel = (nx.speed_mps - cur.speed_mps) / dt;
+    violated = violated || nx.speed_mps < a.speed_min_mps - kEps ||
+               nx.speed_mps > a.speed_max_mps + kEps ||
+               std::abs(s.cmd_pitch_rate_rps[i]) > a.pitch_rate_max_rps + kEps ||
+               std::abs(s.cmd_yaw_rate_rps[i]) > a.yaw_rate_max_rps + kEps ||
+               std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps ||
+               accel > a.accel_up_mps2 + 1e-6 || -accel > a.accel_down_mps2 + 1e-6;
+    s.metrics.per_uav[i].path_length_m +=
+        (half.pos_m - cur.pos_m).norm() + (nx.pos_m - half.pos_m).norm();
+    s.prev[i] = cur;
+    s.mid_m[i] = half.pos_m;
+    s.uav[i] = nx;
+  }
+  if (violated) ++s.metrics.constraint_violations;
+  return true;
+}
+
+void stage_sync(const SimState& s, BulletWorld& world) { world.sync(s.prev, s.uav); }
+
+void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScratch& ds,
+                  const EventSink& events) {
+  Metrics& m = s.metrics;
+  // the tick just integrated spans [t0, t0 + dt]; the clock already reads its end
+  const double dt = scene.dt_s, t0 = s.t_s - dt;
+  world.detect(s.prev, s.uav, ds.contacts);
+
+  // continuous-time separation: closest approach over the tick's two exact half-steps
+  world.pairs_within(scene.separation_watch_m, ds.watch_pairs);
+  s.pairs_in_contact_next.clear();
+  for (const auto& [i, j] : ds.watch_pairs) {
+    double s1 = 0, s2 = 0;
+    const double d1 =
+        closest_approach(s.prev[i].pos_m, s.mid_m[i], s.prev[j].pos_m, s.mid_m[j], &s1);
+    const double d2 = closest_approach(s.mid_m[i], s.uav[i].pos_m, s.mid_m[j], s.uav[j].pos_m, &s2);
+    const double d = std::min(d1, d2);
+    const double when = t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2);
+    if (d < m.min_separation_m) {
+      m.min_separation_m = d;
+      m.min_separation_pair = {i, j};
+      m.min_separation_time_s = when;
+    }
+    m.per_uav[i].min_separation_m = std::min(m.per_uav[i].min_separation_m, d);
+    m.per_uav[j].min_separation_m = std::min(m.per_uav[j].min_separation_m, d);
+    const double contact =
+        scene.uavs[i].airframe.collision_radius_m + scene.uavs[j].airframe.collision_radius_m;
+    if (d < contact) s.pairs_in_contact_next.emplace_back(i, j);
+  }
+  // Bullet's narrowphase pairs at the tick's end (the continuous test already covers them; merged
+  // so the two can never disagree)
+  for (const auto& p : ds.contacts.uav_pairs) s.pairs_in_contact_next.push_back(p);
+  std::sort(s.pairs_in_contact_next.begin(), s.pairs_in_contact_next.end());
+  s.pairs_in_contact_next.erase(
+      std::unique(s.pairs_in_contact_next.begin(), s.pairs_in_contact_next.end()),
+      s.pairs_in_contact_next.end());
+  for (const auto& p : s.pairs_in_contact_next) {
+    if (!std::binary_search(s.pairs_in_contact.begin(), s.pairs_in_contact.end(), p)) {
+      ++m.collisions;
+      events.emit(t0 + dt, "collision",
+                  {{"kind", "uav"},
+                   {"uavs", {scene.uavs[p.first].id, scene.uavs[p.second].id}},
+                   {"uav_index", {p.first, p.second}},
+                   {"separation_m", (s.uav[p.first].pos_m - s.uav[p.second].pos_m).norm()}});
+    }
+  }
+  // an episode ends when the pair is apart again (the renderer and viewer draw the span)
+  for (const auto& p : s.pairs_in_contact)
+    if (!std::binary_search(s.pairs_in_contact_next.begin(), s.pairs_in_contact_next.end(), p))
+      events.emit(t0 + dt, "collision_end",
+                  {{"kind", "uav"},
+                   {"uavs", {scene.uavs[p.first].id, scene.uavs[p.second].id}},
+                   {"uav_index", {p.first, p.second}}});
+  std::swap(s.pairs_in_contact, s.pairs_in_contact_next);
+
+  // terrain: Bullet contacts and sweeps
+  std::vector<std::uint8_t>& tc = s.terrain_contact;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < tc.size(); ++i) {
+    const bool touching =
+        k < ds.contacts.terrain.size() && ds.contacts.terrain[k] == static_cast<int>(i);
+    if (touching) ++k;
+    const double agl_m = world.height_above_terrain(s.uav[i].pos_m);
+    if (touching && !tc[i]) {
+      ++m.terrain_collisions;
+      events.emit(t0 + dt, "collision",
+                  {{"kind", "terrain"}, {"uav", scene.uavs[i].id}, {"height_above_terrain_m", agl_m}});
+    }
+    if (!touching && tc[i])
+      events.emit(t0 + dt, "collision_end", {{"kind", "terrain"}, {"uav", scene.uavs[i].id}});
+    tc[i] = touching;
+    m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, agl_m);
+  }
+  // static obstacles
+  s.obstacle_contacts_next.assign(ds.contacts.obstacles.begin(), ds.contacts.obstacles.end());
+  for (const auto& p : s.obstacle_contacts_next) {
+    if (!std::binary_search(s.obstacle_contacts.begin(), s.obstacle_contacts.end(), p)) {
+      ++m.obstacle_collisions;
+      events.emit(t0 + dt, "collision",
+                  {{"kind", "obstacle"}, {"uav", scene.uavs[p.first].id}, {"obstacle", p.second}});
+    }
+  }
+  for (const auto& p : s.obstacle_contacts)
+    if (!std::binary_search(s.obstacle_contacts_next.begin(), s.obstacle_contacts_next.end(), p))
+      events.emit(t0 + dt, "collision_end",
+                  {{"kind", "obstacle"}, {"uav", scene.uavs[p.first].id}, {"obstacle", p.second}});
+  std::swap(s.obstacle_contacts, s.obstacle_contacts_next);
+}
+
+}  // namespace uavsim

@@ -1,0 +1,172 @@
+// The controller seam (planner/controller.h) seen from the tick loop: whatever a controller
+// returns is what the model flies and what trajectory.csv records; juniors see their seniors'
+// committed paths; an invalid command stops the run naming the UAV and the tick, with nothing
+// written.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "planner/guidance.h"
+#include "sim/runner.h"
+#include "sim/sim.h"
+#include "test_util.h"
+
+namespace uavsim {
+namespace {
+
+// decides from a fixed script: UAV i at tick k flies script(i, k)
+class Scripted : public Controller {
+ public:
+  std::function<Trend(int, std::int64_t)> script;
+  std::function<void(const Observation&)> seen;  // called with every observation
+  std::int64_t tick = 0;
+  const char* name() const override { return "scripted"; }
+  void reset(const ControllerSetup&) override { tick = -1; }
+  double interaction_radius_m(const KinState&, const Airframe&) const override { return 5000; }
+  void begin_tick(const TickView& v) override { tick = v.tick; }
+  Decision decide(const Observation& obs) override {
+    if (seen) seen(obs);
+    Decision d;
+    d.command.f = script(obs.uav, tick);
+    return d;
+  }
+};
+
+Scene fig7(double duration_s) {
+  Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
+  apply_overrides(s, SceneOverrides{.duration_s = duration_s});
+  return s;
+}
+
+Trend wobble(int i, std::int64_t k) {
+  // every trend, cycling differently per UAV
+  return all_trends()[static_cast<std::size_t>((k * 7 + i * 5) % 27)];
+}
+
+TEST(ControllerSeam, CommandsAreFlownAndRecordedExactly) {
+  const Scene s = fig7(3.0);
+  auto c = std::make_shared<Scripted>();
+  c->script = wobble;
+  const auto dir = test::temp_dir("seam_csv");
+  RunOptions o;
+  o.controller = c;
+  const RunDirResult r = run_to_dir(s, dir / "run", o);
+  ASSERT_TRUE(r.metrics.completed);
+  // the CSV's f columns are the script, row by row
+  std::ifstream in(dir / "run" / "trajectory.csv");
+  std::string line;
+  std::getline(in, line);
+  std::size_t row = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 17u);
+    const int i = static_cast<int>(row % s.size());
+    const std::int64_t k = static_cast<std::int64_t>(row / s.size());
+    const Trend want = wobble(i, k);
+    EXPECT_EQ(std::stoi(f[10]), want.f_l) << "row " << row;
+    EXPECT_EQ(std::stoi(f[11]), want.f_pitch) << "row " << row;
+    EXPECT_EQ(std::stoi(f[12]), want.f_yaw) << "row " << row;
+    ++row;
+  }
+  EXPECT_EQ(row, s.size() * 31);
+  // and the state advanced by exactly those commands (eq. 6 from the start)
+  Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
+  KinState k = s.uavs[2].initial;
+  for (std::int64_t t = 0; t < 30; ++t) {
+    sim.step();
+    k = step(s.uavs[2].airframe, k, wobble(2, t), s.dt_s);
+    ASSERT_EQ(sim.state().uav[2].pos_m, k.pos_m) << "tick " << t;
+  }
+}
+
+TEST(ControllerSeam, JuniorsSeeTheirSeniorsCommittedPathsAndSeniorsDoNot) {
+  const Scene s = fig7(0.2);
+  auto c = std::make_shared<Scripted>();
+  c->script = [](int, std::int64_t) { return Trend{0, 0, 1}; };
+  int checked = 0;
+  c->seen = [&](const Observation& obs) {
+    for (const Teammate& t : obs.teammates) {
+      // priority order is scene order here: a lower index decided earlier this tick
+      EXPECT_EQ(t.committed, t.index < obs.uav);
+      EXPECT_EQ(t.avoid, t.index < obs.uav) << "the paper's rule: avoid only seniors";
+      if (t.committed) {
+        ASSERT_NE(t.path, nullptr);
+        // a committed path is the model's prediction of what it chose, from where it is
+        EXPECT_EQ(t.path->pos_m[0], t.state->pos_m);
+        ++checked;
+      }
+    }
+  };
+  Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
+  sim.run();
+  EXPECT_GT(checked, 10);
+}
+
+TEST(ControllerSeam, AnInvalidCommandStopsTheRunNamingUavAndTickAndWritesNothing) {
+  const Scene s = fig7(5.0);
+  struct Case {
+    Trend f;
+    const char* needle;
+  };
+  for (const Case& bad : {Case{Trend{0, 2, 0}, "f_pitch is 2"}, Case{Trend{-3, 0, 0}, "f_l is -3"}}) {
+    auto c = std::make_shared<Scripted>();
+    c->script = [&](int i, std::int64_t k) { return (i == 3 && k == 12) ? bad.f : Trend{}; };
+    const auto dir = test::temp_dir("seam_bad");
+    RunOptions o;
+    o.controller = c;
+    try {
+      run_to_dir(s, dir / "run", o);
+      ADD_FAILURE() << "no InputError";
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      for (const char* n : {"'wing3'", "uavs[3]", "tick 12", "t = 1.2 s", bad.needle, "scripted"})
+        EXPECT_NE(m.find(n), std::string::npos) << n << " in: " << m;
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir / "run")) << "no partial output";
+  }
+}
+
+TEST(ControllerSeam, TheGuidanceLawFliesFig7DifferentlyFromTheApf) {
+  Scene s = fig7(60.0);
+  const Metrics apf = run_headless(s);
+  apply_overrides(s, SceneOverrides{.controller = "guidance"});
+  EXPECT_EQ(s.controller.type, "guidance");
+  const Metrics g = run_headless(s);
+  EXPECT_NE(apf.trajectory_hash, g.trajectory_hash);
+  EXPECT_EQ(g.constraint_violations, 0);  // it still flies only trends
+  ASSERT_TRUE(g.assembly_time_s.has_value()) << "a usable baseline assembles the V";
+}
+
+TEST(ControllerSeam, SceneControllerBlockAndLegacyPlannerBlock) {
+  const std::string base = R"({"uavs": [{"id": "a", "position_m": [0, 0, 1000], "target_m": [9000, 0, 1000]}],
+    "mission": {"cruise_speed_mps": 150}, )";
+  const Scene a = test::scene_from(base + R"("planner": {"horizon_s": 2}})");
+  EXPECT_EQ(a.controller.type, "apf");
+  const Scene b = test::scene_from(base + R"("controller": {"type": "apf", "horizon_s": 2}})");
+  EXPECT_EQ(a.controller.values, b.controller.values);
+  EXPECT_EQ(a.controller.values[0], 2.0);  // horizon_s is the table's first row
+  const Scene g = test::scene_from(base + R"("controller": {"type": "guidance", "avoid_gain": 0.5}})");
+  EXPECT_EQ(g.controller.type, "guidance");
+  auto refused = [&](const std::string& tail, const char* needle) {
+    try {
+      test::scene_from(base + tail);
+      ADD_FAILURE() << tail;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  refused(R"("controller": {"type": "mpc"}})", "controller.type: unknown controller 'mpc'");
+  refused(R"("controller": {"type": "guidance", "horizon_s": 2}})", "controller.horizon_s: unknown key");
+  refused(R"("controller": {"type": "guidance"}, "planner": {"horizon_s": 2}})",
+          "planner: holds parameters of the apf controller");
+  refused(R"("controller": {"horizon_s": 2}, "planner": {"horizon_s": 3}})",
+          "controller.horizon_s: is also given in the planner block");
+  refused(R"("controller": {"type": "apf", "horizon_s": 0.1, "sample_dt_s": 0.5}})",
+          "horizon_s: must be >= sample_dt_s");
+}
+
+}  // namespace
+}  // namespace uavsim
