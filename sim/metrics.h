@@ -47,7 +47,7 @@ struct Metrics {
   double formation_error_max_m = 0.0;
 
   std::vector<UavMetrics> per_uav;
-  std::string trajectory_hash;  // FNV-1a 64 of trajectory.csv's bytes, "fnv1a64:<16 hex>"
+  std::string trajectory_hash;  // over the state of every tick, "state64:<16 hex>" (run_format.h)
 
   double formation_error_rms_m() const;
   bool all_arrived() const;

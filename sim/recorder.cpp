@@ -5,12 +5,6 @@
 
 namespace uavsim {
 
-std::string Fnv1a::hex() const {
-  char b[32];
-  std::snprintf(b, sizeof b, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
-  return b;
-}
-
 namespace {
 
 constexpr std::size_t kFlushBytes = 1 << 20;
@@ -50,23 +44,10 @@ void format_rows(const Scene& scene, const SimState& s, std::string& out) {
   append_csv_rows(s.t_s, uav_fields(scene), rows, out);
 }
 
-HashObserver::HashObserver() {
-  buf_.reserve(kFlushBytes + 4096);
-  const std::string& h = trajectory_csv_header();
-  fnv_.update(h.data(), h.size());
-}
-
-void HashObserver::on_tick(const Scene& scene, const SimState& s) {
-  buf_.clear();
-  format_rows(scene, s, buf_);
-  fnv_.update(buf_.data(), buf_.size());
-}
-
 RunRecorder::RunRecorder(const std::filesystem::path& dir, const RunWriter::Options& opts)
     : writer_(dir, opts) {
   buf_.reserve(kFlushBytes + 4096);
   buf_ = trajectory_csv_header();
-  fnv_.update(buf_.data(), buf_.size());
 }
 
 void RunRecorder::flush() {
@@ -75,9 +56,7 @@ void RunRecorder::flush() {
 }
 
 void RunRecorder::on_tick(const Scene& scene, const SimState& s) {
-  const std::size_t before = buf_.size();
   format_rows(scene, s, buf_);
-  fnv_.update(buf_.data() + before, buf_.size() - before);
   if (buf_.size() >= kFlushBytes) flush();
 }
 
@@ -85,7 +64,6 @@ void RunRecorder::on_event(const Event& e) { writer_.append_event(e); }
 
 std::vector<std::string> RunRecorder::commit(const Scene& scene, Metrics& m) {
   flush();
-  m.trajectory_hash = fnv_.hex();
   return writer_.commit(run_scene_json(scene), m.to_json(scene));
 }
 

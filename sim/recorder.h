@@ -12,33 +12,10 @@
 
 namespace uavsim {
 
-// FNV-1a, 64 bit: the determinism hash of trajectory.csv
-struct Fnv1a {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  void update(const char* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i)
-      h = (h ^ static_cast<unsigned char>(p[i])) * 0x100000001b3ull;
-  }
-  std::string hex() const;
-};
-
 // one tick of SimState as trajectory rows
 void fill_samples(const Scene& scene, const SimState& s, std::vector<TrajectorySample>& out);
 // appends one tick's trajectory.csv rows to `out`
 void format_rows(const Scene& scene, const SimState& s, std::string& out);
-
-// Formats and hashes the trajectory without writing it (headless runs).
-class HashObserver : public TickObserver {
- public:
-  HashObserver();
-  void on_tick(const Scene& scene, const SimState& s) override;
-  void on_event(const Event&) override {}
-  std::string hash() const { return fnv_.hex(); }
-
- private:
-  std::string buf_;
-  Fnv1a fnv_;
-};
 
 // Writes DIR/trajectory.csv, events.jsonl, metrics.json and run_scene.json through a RunWriter:
 // staged while the run goes, committed as a set by commit().
@@ -50,17 +27,15 @@ class RunRecorder : public TickObserver {
 
   void on_tick(const Scene& scene, const SimState& s) override;
   void on_event(const Event& e) override;
-  std::string hash() const { return fnv_.hex(); }
 
-  // Flushes everything and moves the set into place; `m` gets the trajectory hash. Returns the
-  // earlier run's derived outputs that were removed (frames/, plots/, ...).
+  // Flushes everything and moves the set into place. Returns the earlier run's derived outputs
+  // that were removed (frames/, plots/, ...).
   std::vector<std::string> commit(const Scene& scene, Metrics& m);
 
  private:
   void flush();
   RunWriter writer_;
   std::string buf_;
-  Fnv1a fnv_;
 };
 
 }  // namespace uavsim

@@ -95,6 +95,35 @@ void append_csv_rows(double t_s, std::span<const std::string> uav_field,
   }
 }
 
+// ---- the trajectory hash ----
+
+std::uint64_t hash_word(double v) {
+  std::uint64_t w;
+  static_assert(sizeof w == sizeof v);
+  std::memcpy(&w, &v, sizeof w);
+  return w;
+}
+
+std::uint64_t hash_uav(const Eigen::Vector3d& p, double pitch, double yaw, double speed,
+                       double pitch_rate, double yaw_rate, Trend f, const Eigen::Vector3d& tg,
+                       Phase phase) {
+  std::uint64_t h = kHashSeed;
+  for (double v : {p.x(), p.y(), p.z(), pitch, yaw, speed, pitch_rate, yaw_rate, tg.x(), tg.y(),
+                   tg.z()})
+    h = hash_fold(h, hash_word(v));
+  const std::uint64_t packed = static_cast<std::uint64_t>(static_cast<std::uint8_t>(f.f_l)) |
+                               static_cast<std::uint64_t>(static_cast<std::uint8_t>(f.f_pitch)) << 8 |
+                               static_cast<std::uint64_t>(static_cast<std::uint8_t>(f.f_yaw)) << 16 |
+                               static_cast<std::uint64_t>(phase) << 24;
+  return hash_fold(h, packed);
+}
+
+std::string hash_text(std::uint64_t h) {
+  char b[32];
+  std::snprintf(b, sizeof b, "state64:%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
 // ---- events.jsonl ----
 
 std::string event_line(const Event& e) {
@@ -330,14 +359,9 @@ Obstacle read_obstacle(const JsonCtx& c, const json& o, const std::string& p) {
   return ob;
 }
 
-void read_run_scene(const fs::path& file, RunData& run) {
+void read_run_scene_json(const fs::path& file, RunData& run) {
   const JsonCtx c{file};
-  json& j = run.scene_json;
-  try {
-    j = json::parse(read_regular_file(file));
-  } catch (const json::parse_error& e) {
-    fail(file, "invalid JSON", e.what());
-  }
+  const json& j = run.scene_json;
   if (!j.is_object()) fail(file, "top level", "expected a JSON object");
   run.scene_name = c.str(j, "", "scene");
   run.dt_s = c.positive(j, "", "dt_s");
@@ -397,6 +421,15 @@ void read_run_scene(const fs::path& file, RunData& run) {
     for (std::size_t k = 0; k < obs.size(); ++k)
       run.obstacles.push_back(read_obstacle(c, obs[k], "obstacles[" + std::to_string(k) + "]."));
   }
+}
+
+void read_run_scene(const fs::path& file, RunData& run) {
+  try {
+    run.scene_json = json::parse(read_regular_file(file));
+  } catch (const json::parse_error& e) {
+    fail(file, "invalid JSON", e.what());
+  }
+  read_run_scene_json(file, run);
 }
 
 // name of csv column k, for messages
@@ -581,6 +614,23 @@ double lerp_angle(double a, double b, double u) {
 }
 
 }  // namespace
+
+RunData run_data_for(const Scene& scene) {
+  RunData run;
+  run.scene_json = run_scene_json(scene);
+  // through the same reader as a file: one definition of what run_scene.json means
+  read_run_scene_json(scene.file.string() + " (in memory)", run);
+  return run;
+}
+
+std::uint64_t trajectory_hash(const RunData& run) {
+  std::uint64_t h = kHashSeed;
+  for (std::size_t k = 0; k < run.tick_count(); ++k) {
+    h = hash_fold(h, hash_word(run.t_s[k]));
+    for (std::size_t i = 0; i < run.uav_count(); ++i) h = hash_fold(h, hash_uav(run.at(k, i)));
+  }
+  return h;
+}
 
 double RunTerrain::min_z_m() const {
   if (!heightmap) return ground_z_m;

@@ -56,6 +56,32 @@ struct TrajectorySample {
   Phase phase = Phase::kAssemble;
 };
 
+// ---- the trajectory hash ----
+//
+// The determinism hash of a run is over the state bytes of every tick, not over a file's text
+// (Box2D's b2Hash over transforms): output formatting, --record-every and --trajectory can change
+// without touching it, and a run read back from trajectory.csv (whose numbers round-trip exactly)
+// hashes to the same value. Per tick: fold(h, bits(t_s)), then for each UAV in scene order
+// fold(h, uav_word), where uav_word folds, from kHashSeed, the bits of x, y, z, pitch, yaw,
+// speed, pitch rate, yaw rate, target x, y, z and one word packing (f_l, f_pitch, f_yaw, phase).
+// fold(h, w) = ((h ^ w) * 0x100000001b3) ^ (that >> 29): FNV-1a's step on 64-bit words, with an
+// xorshift so high bits reach low ones. Printed as "state64:<16 hex digits>".
+inline constexpr std::uint64_t kHashSeed = 0xcbf29ce484222325ull;
+inline std::uint64_t hash_fold(std::uint64_t h, std::uint64_t w) {
+  h = (h ^ w) * 0x100000001b3ull;
+  return h ^ (h >> 29);
+}
+std::uint64_t hash_word(double v);  // the bits of v
+std::uint64_t hash_uav(const Eigen::Vector3d& pos_m, double pitch_rad, double yaw_rad,
+                       double speed_mps, double pitch_rate_rps, double yaw_rate_rps, Trend f,
+                       const Eigen::Vector3d& target_m, Phase phase);
+inline std::uint64_t hash_uav(const TrajectorySample& r) {
+  return hash_uav(r.pos_m, r.pitch_rad, r.yaw_rad, r.speed_mps, r.pitch_rate_rps,
+                  r.yaw_rate_rps, r.f, r.target_m, r.phase);
+}
+// "state64:0123456789abcdef"
+std::string hash_text(std::uint64_t h);
+
 // Appends one tick's rows: `uav_field[i]` is UAV i's text in the uav column (already quoted per
 // RFC 4180 where needed). Numbers in shortest round-trip form, so they read back exactly.
 void append_csv_rows(double t_s, std::span<const std::string> uav_field,
@@ -146,6 +172,13 @@ void sample_at(const RunData& run, double t_s, std::vector<TrajectorySample>& ou
 // Reads DIR/run_scene.json, DIR/trajectory.csv, and DIR/events.jsonl and DIR/metrics.json when
 // present. Throws InputError naming the file and the line or key on any malformed input.
 RunData load_run(const std::filesystem::path& dir);
+
+// The scene part of a RunData for a scene in memory (what its run_scene.json would give), for
+// recording a run straight into memory (the Python bindings, tests).
+RunData run_data_for(const Scene& scene);
+
+// The trajectory hash of a recorded run; equal to the simulator's when every tick was recorded.
+std::uint64_t trajectory_hash(const RunData& run);
 
 // ---- writing a run directory ----
 

@@ -9,7 +9,7 @@ namespace {
 SimOptions sim_options(const RunOptions& o, TickObserver* own) {
   SimOptions so;
   so.controller = o.controller;
-  so.observers.push_back(own);
+  if (own) so.observers.push_back(own);
   so.observers.insert(so.observers.end(), o.observers.begin(), o.observers.end());
   return so;
 }
@@ -17,11 +17,8 @@ SimOptions sim_options(const RunOptions& o, TickObserver* own) {
 }  // namespace
 
 Metrics run_headless(const Scene& scene, const RunOptions& opts) {
-  HashObserver h;
-  Simulator sim(std::make_shared<const Scene>(scene), sim_options(opts, &h));
-  Metrics m = sim.run(opts.stop, opts.progress);
-  m.trajectory_hash = h.hash();
-  return m;
+  Simulator sim(std::make_shared<const Scene>(scene), sim_options(opts, nullptr));
+  return sim.run(opts.stop, opts.progress);
 }
 
 RunDirResult run_to_dir(const Scene& scene, const std::filesystem::path& dir,

@@ -106,6 +106,7 @@ void Simulator::finish(bool completed, std::string reason) {
   s_.metrics.stop_reason = std::move(reason);
   s_.metrics.ticks = s_.tick;
   s_.metrics.sim_time_s = s_.t_s;
+  s_.metrics.trajectory_hash = hash_text(s_.hash);
 }
 
 bool Simulator::step() {

@@ -52,6 +52,7 @@ struct SimState {
   std::vector<std::pair<int, int>> pairs_in_contact, pairs_in_contact_next;
   std::vector<std::pair<int, int>> obstacle_contacts, obstacle_contacts_next;
   std::vector<std::uint8_t> terrain_contact;
+  std::uint64_t hash = kHashSeed;  // the trajectory hash of the ticks recorded so far
   Metrics metrics;
 };
 
@@ -94,6 +95,8 @@ class Simulator {
   bool finished() const { return finished_; }
 
   const SimState& state() const { return s_; }
+  // "state64:<hex>" of the ticks so far (sim/run_format.h): what `uavsim run` prints at the end
+  std::string trajectory_hash() const { return hash_text(s_.hash); }
   // Replaces UAV i's current state (fault-injection tests and tools; not used by runs).
   // The next tick plans and integrates from it; a non-finite value is caught before it is used.
   void override_state(int i, const KinState& k);

@@ -200,6 +200,15 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
 }
 
 void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const> observers) {
+  // the trajectory hash over the state bytes of every tick (sim/run_format.h defines it)
+  s.hash = hash_fold(s.hash, hash_word(s.t_s));
+  for (std::size_t i = 0; i < s.uav.size(); ++i) {
+    const KinState& k = s.uav[i];
+    s.hash = hash_fold(s.hash, hash_uav(k.pos_m, k.pitch_rad, k.yaw_rad, k.speed_mps,
+                                        s.cmd_pitch_rate_rps[i], s.cmd_yaw_rate_rps[i],
+                                        recorded_trend(scene.model, s.cmd[i]), s.target[i].pos_m,
+                                        s.mission.phase[i]));
+  }
   for (std::size_t i = 0; i < s.uav.size(); ++i) {
     UavMetrics& u = s.metrics.per_uav[i];
     u.max_yaw_rate_rps = std::max(u.max_yaw_rate_rps, std::abs(s.cmd_yaw_rate_rps[i]));

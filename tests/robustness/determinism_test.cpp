@@ -1,10 +1,11 @@
 // Determinism (CONVENTIONS "Determinism"): same scene and seed give a byte-identical trajectory,
-// whatever the thread count. The hash is FNV-1a over the exact trajectory.csv bytes.
+// whatever the thread count. The hash is over the state bytes of every tick (sim/run_format.h).
 #include <gtest/gtest.h>
 
 #include <thread>
 
 #include "helpers.h"
+#include "sim/run_format.h"
 #include "sim/runner.h"
 #include "sim/sim.h"
 #include "sim/sweep.h"
@@ -19,7 +20,7 @@ TEST(Determinism, SameSceneTwiceGivesSameHash) {
   const Metrics a = run_headless(s);
   const Metrics b = run_headless(s);
   ASSERT_TRUE(a.completed);
-  EXPECT_EQ(a.trajectory_hash.rfind("fnv1a64:", 0), 0u) << a.trajectory_hash;
+  EXPECT_EQ(a.trajectory_hash.rfind("state64:", 0), 0u) << a.trajectory_hash;
   EXPECT_EQ(a.trajectory_hash, b.trajectory_hash);
   EXPECT_EQ(a.ticks, b.ticks);
 }
@@ -54,18 +55,18 @@ TEST(Determinism, TwoThreadsGiveTheSameHashAsOne) {
   }
 }
 
-// the headless hash is the hash of the file `uavsim run` writes
-TEST(Determinism, HeadlessHashMatchesWrittenTrajectory) {
+// The hash is over state bytes; trajectory.csv's numbers round-trip exactly, so the file `uavsim
+// run` writes, read back, hashes to what a headless run reports (and what the CLI prints). A
+// formatting change that lost a digit, or a row written from the wrong state, breaks this.
+TEST(Determinism, HeadlessHashIsTheHashOfTheWrittenTrajectoryReadBack) {
   TempDir tmp;
   const CmdResult r = run_uavsim("run " + quote(kFig7) + " -q --out " + quote(tmp / "out"));
   ASSERT_EQ(r.rc, 0) << r.out;
-  const std::string csv = read_text(tmp / "out/trajectory.csv");
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : csv) h = (h ^ c) * 0x100000001b3ull;
-  char want[32];
-  std::snprintf(want, sizeof want, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  const std::string want = hash_text(trajectory_hash(load_run(tmp / "out")));
   EXPECT_EQ(run_headless(load_scene(kFig7)).trajectory_hash, want);
   EXPECT_NE(r.out.find(want), std::string::npos) << r.out;
+  const auto metrics = nlohmann::json::parse(read_text(tmp / "out/metrics.json"));
+  EXPECT_EQ(metrics.at("trajectory_hash").get<std::string>(), want);
 }
 
 }  // namespace

@@ -23,10 +23,9 @@ long vm_rss_kib() {
 }
 
 struct Watch : TickObserver {
-  HashObserver hash;
   int warnings = 0;
   std::string first_warning;
-  void on_tick(const Scene& sc, const SimState& s) override { hash.on_tick(sc, s); }
+  void on_tick(const Scene&, const SimState&) override {}
   void on_event(const Event& e) override {
     if (e.type != "warning") return;
     if (!warnings++) first_warning = std::to_string(e.t_s) + " " + e.data.dump();
