@@ -1,5 +1,6 @@
 #include "sim/recorder.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 
@@ -65,6 +66,28 @@ void RunRecorder::on_event(const Event& e) { writer_.append_event(e); }
 std::vector<std::string> RunRecorder::commit(const Scene& scene, Metrics& m) {
   flush();
   return writer_.commit(run_scene_json(scene), m.to_json(scene));
+}
+
+MemoryRecorder::MemoryRecorder(const Scene& scene, int every)
+    : run_(run_data_for(scene)), every_(std::max(every, 1)) {}
+
+void MemoryRecorder::on_tick(const Scene& scene, const SimState& s) {
+  if (seen_++ % every_ != 0) return;
+  fill_samples(scene, s, rows_);
+  run_.t_s.push_back(s.t_s);
+  run_.samples.insert(run_.samples.end(), rows_.begin(), rows_.end());
+  dirty_ = true;
+}
+
+void MemoryRecorder::on_event(const Event& e) {
+  run_.events.push_back(e);
+  dirty_ = true;
+}
+
+const RunData& MemoryRecorder::run() {
+  if (dirty_) index_collisions(run_);
+  dirty_ = false;
+  return run_;
 }
 
 }  // namespace uavsim

@@ -38,4 +38,22 @@ class RunRecorder : public TickObserver {
   std::string buf_;
 };
 
+// Records a run into memory, as load_run would read its directory back (the Python bindings'
+// render(), tests). Every tick it is shown, or every `every`-th.
+class MemoryRecorder : public TickObserver {
+ public:
+  explicit MemoryRecorder(const Scene& scene, int every = 1);
+  void on_tick(const Scene& scene, const SimState& s) override;
+  void on_event(const Event& e) override;
+  // the run so far (collision episodes indexed from the events)
+  const RunData& run();
+
+ private:
+  RunData run_;
+  int every_;
+  std::int64_t seen_ = 0;
+  std::vector<TrajectorySample> rows_;
+  bool dirty_ = true;
+};
+
 }  // namespace uavsim

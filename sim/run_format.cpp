@@ -557,8 +557,11 @@ void read_events(const fs::path& file, RunData& run) {
   }
 }
 
+}  // namespace
+
 // collision episodes from the collision / collision_end events
-void collect_collisions(RunData& run) {
+void index_collisions(RunData& run) {
+  run.collisions.clear();
   const double t_end = run.t_s.empty() ? 0.0 : run.t_s.back();
   for (const Event& e : run.events) {
     const bool begin = e.type == "collision", end = e.type == "collision_end";
@@ -608,6 +611,8 @@ void collect_collisions(RunData& run) {
   }
 }
 
+namespace {
+
 double lerp_angle(double a, double b, double u) {
   const double d = std::remainder(b - a, 2 * std::numbers::pi);
   return a + u * d;
@@ -647,7 +652,7 @@ RunData load_run(const fs::path& dir) {
   read_run_scene(dir / "run_scene.json", run);
   read_trajectory_csv(dir / "trajectory.csv", run);
   if (fs::exists(dir / "events.jsonl", ec)) read_events(dir / "events.jsonl", run);
-  collect_collisions(run);
+  index_collisions(run);
   if (fs::exists(dir / "metrics.json", ec)) {
     try {
       run.metrics = json::parse(read_regular_file(dir / "metrics.json"));

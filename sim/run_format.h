@@ -177,6 +177,9 @@ RunData load_run(const std::filesystem::path& dir);
 // recording a run straight into memory (the Python bindings, tests).
 RunData run_data_for(const Scene& scene);
 
+// (Re)builds run.collisions from run.events (load_run does this itself).
+void index_collisions(RunData& run);
+
 // The trajectory hash of a recorded run; equal to the simulator's when every tick was recorded.
 std::uint64_t trajectory_hash(const RunData& run);
 

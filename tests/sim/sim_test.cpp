@@ -152,3 +152,36 @@ TEST(Sim, TickTimesAreExactDecimals) {
 
 }  // namespace
 }  // namespace uavsim
+
+namespace uavsim {
+namespace {
+
+// a run recorded in memory is exactly what its directory reads back as
+TEST(Sim, MemoryRecorderHoldsWhatTheRunDirectoryReadsBackAs) {
+  Scene s = load_scene(test::source_dir() + "/scenes/paper_fig4_swap.json");
+  apply_overrides(s, SceneOverrides{.duration_s = 8.0, .avoidance = "none"});
+  const auto dir = test::temp_dir("memrec");
+  MemoryRecorder mem(s);
+  RunOptions o;
+  o.observers = {&mem};
+  const RunDirResult r = run_to_dir(s, dir / "run", o);
+  const RunData disk = load_run(dir / "run");
+  const RunData& ram = mem.run();
+  ASSERT_EQ(ram.tick_count(), disk.tick_count());
+  ASSERT_EQ(ram.samples.size(), disk.samples.size());
+  for (std::size_t k = 0; k < ram.samples.size(); ++k) {
+    ASSERT_EQ(ram.samples[k].pos_m, disk.samples[k].pos_m) << k;
+    ASSERT_EQ(ram.samples[k].f, disk.samples[k].f) << k;
+    ASSERT_EQ(ram.samples[k].phase, disk.samples[k].phase) << k;
+  }
+  EXPECT_EQ(ram.events.size(), disk.events.size());
+  EXPECT_EQ(ram.uavs.size(), disk.uavs.size());
+  EXPECT_EQ(ram.uavs[2].id, "wing2");
+  EXPECT_EQ(hash_text(trajectory_hash(ram)), r.metrics.trajectory_hash);
+  // avoidance off: the swap collides, and the episode is indexed from the events in memory too
+  ASSERT_FALSE(disk.collisions.empty());
+  EXPECT_EQ(ram.collisions.size(), disk.collisions.size());
+}
+
+}  // namespace
+}  // namespace uavsim
