@@ -12,6 +12,7 @@ target_include_directories(uavsim_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavsim_scene PUBLIC uavsim_planner nlohmann_json::nlohmann_json
                                    PRIVATE lodepng::lodepng)
 add_library(uavsim_sim
+  check.cpp
   recorder.cpp
   runner.cpp
   sim.cpp

@@ -27,6 +27,27 @@ nlohmann::json opt(const std::optional<T>& v) {
 }
 }  // namespace
 
+nlohmann::json Metrics::to_json_summary() const {
+  using nlohmann::json;
+  json j;
+  j["ticks"] = ticks;
+  j["sim_time_s"] = sim_time_s;
+  j["completed"] = completed;
+  j["min_separation_m"] = finite_or_null(min_separation_m);
+  j["collisions"] = collisions;
+  j["terrain_collisions"] = terrain_collisions;
+  j["obstacle_collisions"] = obstacle_collisions;
+  j["min_terrain_clearance_m"] = finite_or_null(min_terrain_clearance_m);
+  j["constraint_violations"] = constraint_violations;
+  j["numerical_faults"] = numerical_faults;
+  j["assembly_time_s"] = opt(assembly_time_s);
+  j["formation_error_rms_m"] = formation_error_samples ? json(formation_error_rms_m()) : json();
+  j["formation_error_max_m"] = formation_error_samples ? json(formation_error_max_m) : json();
+  j["all_arrived"] = all_arrived();
+  j["trajectory_hash"] = trajectory_hash;
+  return j;
+}
+
 nlohmann::json Metrics::to_json(const Scene& scene) const {
   using nlohmann::json;
   json j;

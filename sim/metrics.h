@@ -52,6 +52,8 @@ struct Metrics {
   double formation_error_rms_m() const;
   bool all_arrived() const;
   nlohmann::json to_json(const Scene& scene) const;
+  // the run-level figures alone (no per-UAV list, no names): JUnit properties, sweep rows
+  nlohmann::json to_json_summary() const;
 };
 
 }  // namespace uavsim

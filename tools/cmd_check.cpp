@@ -9,11 +9,10 @@
 #include <thread>
 
 #include "sim/atomic_file.h"
+#include "sim/check.h"
 #include "sim/expect.h"
 #include "sim/parallel.h"
-#include "sim/recorder.h"
 #include "sim/runner.h"
-#include "sim/sim.h"
 #include "tools/commands.h"
 
 namespace uavsim::cli {
@@ -43,88 +42,6 @@ std::vector<fs::path> collect(const std::vector<std::string>& args) {
   return out;
 }
 
-struct Outcome {
-  bool ran = false;  // false: not reached before Ctrl-C
-  Metrics metrics;
-  std::vector<ExpectResult> rows;
-  bool pass = false;
-  bool no_expectations = false;
-};
-
-std::string xml_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '&':
-        o += "&amp;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      case '\'':
-        o += "&apos;";
-        break;
-      default:
-        // control characters other than tab and newline are not allowed in XML 1.0
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t')
-          o += ' ';
-        else
-          o += c;
-    }
-  }
-  return o;
-}
-
-// "5" -> "== 5"; "<= 0", ">= 100" as they are
-std::string with_op(const std::string& expected) {
-  return expected.find_first_of("<>=") == 0 ? expected : "== " + expected;
-}
-
-std::string row_text(const ExpectResult& r) {
-  return r.figure + " " + r.measured + " (want " + with_op(r.expected) + ")" +
-         (r.where.empty() ? "" : ", " + r.where);
-}
-
-std::string failure_text(const Outcome& o) {
-  if (o.no_expectations) return "no expectations: the scene has no (or an empty) \"expect\" block";
-  std::string s;
-  for (const auto& r : o.rows)
-    if (!r.pass) s += (s.empty() ? "" : "\n") + row_text(r);
-  return s;
-}
-
-std::string junit(const std::vector<Scene>& scenes, const std::vector<Outcome>& outs) {
-  int failures = 0;
-  for (const auto& o : outs) failures += !o.pass;
-  std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  x += "<testsuites tests=\"" + std::to_string(outs.size()) + "\" failures=\"" +
-       std::to_string(failures) + "\">\n";
-  x += "  <testsuite name=\"uavsim check\" tests=\"" + std::to_string(outs.size()) +
-       "\" failures=\"" + std::to_string(failures) + "\">\n";
-  for (std::size_t i = 0; i < outs.size(); ++i) {
-    // no wall times: the file is the same for any --jobs
-    x += "    <testcase classname=\"scenes\" name=\"" + xml_escape(scenes[i].name) + "\" file=\"" +
-         xml_escape(scenes[i].file.string()) + "\"";
-    if (outs[i].pass) {
-      x += "/>\n";
-      continue;
-    }
-    const std::string msg = failure_text(outs[i]);
-    const auto nl = msg.find('\n');
-    x += ">\n      <failure message=\"" +
-         xml_escape(nl == std::string::npos ? msg : msg.substr(0, nl) + " ...") + "\">" +
-         xml_escape(msg) + "</failure>\n    </testcase>\n";
-  }
-  x += "  </testsuite>\n</testsuites>\n";
-  return x;
-}
-
 }  // namespace
 
 void add_check_command(CLI::App& app, int& exit_code) {
@@ -147,10 +64,15 @@ void add_check_command(CLI::App& app, int& exit_code) {
   cmd->callback([=, &exit_code] {
     if (*jobs < 1 || *jobs > 1024)
       throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(*jobs));
+    std::error_code ec;
+    if (paths->empty() && !fs::is_directory("scenes", ec))
+      throw InputError(
+          "check: no scene files given, and there is no scenes/ folder here to take them from ("
+          "looked for " + (fs::current_path(ec) / "scenes" / "*.json").string() +
+          "); name scene files or folders: uavsim check path/to/scenes [more.json ...]");
     const std::vector<fs::path> files =
         collect(paths->empty() ? std::vector<std::string>{"scenes"} : *paths);
     if (!junit_file->empty()) {
-      std::error_code ec;
       const fs::path jf(*junit_file);
       const fs::path parent = jf.has_parent_path() ? jf.parent_path() : fs::path(".");
       if (fs::is_directory(jf, ec)) throw InputError("--junit " + *junit_file + ": is a directory");
@@ -158,68 +80,75 @@ void add_check_command(CLI::App& app, int& exit_code) {
         throw InputError("--junit " + *junit_file + ": folder " + parent.string() +
                          " does not exist");
     }
-    // every scene is loaded before anything runs: a bad file is reported alone (exit 2)
-    std::vector<Scene> scenes;
-    scenes.reserve(files.size());
-    for (const auto& f : files) scenes.push_back(load_scene(f, flags->overrides()));
-
-    std::vector<Outcome> outs(scenes.size());
+    // a scene that does not load is an error, not a failure: the others still run, the report
+    // names it, and the exit code is 2
+    const SceneOverrides ov = flags->overrides();
+    std::vector<CheckCase> cases(files.size());
+    std::vector<std::uint8_t> done_flag(files.size(), 0);
     std::mutex mu;
     std::size_t done = 0;
     Progress bar("check", *quiet);
-    parallel_for(scenes.size(), *jobs, [&](std::size_t k) {
+    RunOptions ro;
+    ro.stop = &interrupted();
+    parallel_for(files.size(), *jobs, [&](std::size_t k) {
       if (interrupted().load()) return false;
-      Outcome o;
-      o.metrics = run_headless(scenes[k], &interrupted());
-      if (!o.metrics.completed && o.metrics.stop_reason == "interrupted") return false;
-      o.ran = true;
-      o.no_expectations = scenes[k].expect.empty();
-      o.rows = check_expectations(scenes[k], o.metrics);
-      o.pass = !o.no_expectations && all_pass(o.rows);
+      CheckCase c = check_scene(files[k], ov, ro);
+      if (c.loaded && !c.ran) return false;  // interrupted
       std::lock_guard<std::mutex> lock(mu);
-      outs[k] = std::move(o);
-      bar.update(static_cast<std::int64_t>(++done), static_cast<std::int64_t>(scenes.size()),
-                 scenes[k].name);
+      cases[k] = std::move(c);
+      done_flag[k] = 1;
+      bar.update(static_cast<std::int64_t>(++done), static_cast<std::int64_t>(files.size()),
+                 cases[k].name);
       return true;
     });
     bar.finish();
 
     // in input order, whatever finished first
     std::size_t width = 5;
-    for (const auto& s : scenes) width = std::max(width, s.name.size());
-    int passed = 0, failed = 0, missing = 0;
-    for (std::size_t i = 0; i < scenes.size(); ++i) {
-      const Outcome& o = outs[i];
-      if (!o.ran) {
-        ++missing;
-        std::printf("%-*s  ----  not run (interrupted)\n", static_cast<int>(width),
-                    scenes[i].name.c_str());
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      if (!done_flag[i]) {
+        cases[i].name = files[i].stem().string();
+        cases[i].file = files[i];
+        cases[i].loaded = true;  // loaded or not, it was not reached: skipped
+      }
+      width = std::max(width, cases[i].name.size());
+    }
+    int passed = 0, failed = 0, missing = 0, errors = 0;
+    for (const CheckCase& c : cases) {
+      if (!c.loaded) {
+        ++errors;
+        std::printf("%-*s  ERROR %s\n", static_cast<int>(width), c.name.c_str(), c.error.c_str());
         continue;
       }
-      (o.pass ? passed : failed)++;
+      if (!c.ran) {
+        ++missing;
+        std::printf("%-*s  ----  not run (interrupted)\n", static_cast<int>(width), c.name.c_str());
+        continue;
+      }
+      (c.pass ? passed : failed)++;
       std::string figures;
-      if (o.no_expectations) figures = "no expectations";
-      for (const auto& r : o.rows)
+      if (c.no_expectations) figures = "no expectations";
+      for (const auto& r : c.rows)
         figures +=
             (figures.empty() ? "" : ", ") + r.figure + " " + r.measured + " " + with_op(r.expected);
-      std::printf("%-*s  %s  %s\n", static_cast<int>(width), scenes[i].name.c_str(),
-                  o.pass ? "PASS" : "FAIL", figures.c_str());
+      std::printf("%-*s  %s  %s\n", static_cast<int>(width), c.name.c_str(),
+                  c.pass ? "PASS" : "FAIL", figures.c_str());
     }
     bool header = false;
-    for (std::size_t i = 0; i < scenes.size(); ++i) {
-      const Outcome& o = outs[i];
-      if (!o.ran || o.pass) continue;
+    for (const CheckCase& c : cases) {
+      if (!c.ran || c.pass) continue;
       if (!header) std::printf("\nfailures:\n");
       header = true;
-      if (o.no_expectations)
-        std::printf("  %s (%s): no expectations (add an \"expect\" block)\n",
-                    scenes[i].name.c_str(), scenes[i].file.string().c_str());
-      for (const auto& r : o.rows)
+      if (c.no_expectations)
+        std::printf("  %s (%s): no expectations (add an \"expect\" block)\n", c.name.c_str(),
+                    c.file.string().c_str());
+      for (const auto& r : c.rows)
         if (!r.pass)
-          std::printf("  %s (%s): %s\n", scenes[i].name.c_str(), scenes[i].file.string().c_str(),
+          std::printf("  %s (%s): %s\n", c.name.c_str(), c.file.string().c_str(),
                       row_text(r).c_str());
     }
     std::printf("\n%d passed, %d failed", passed, failed);
+    if (errors) std::printf(", %d errors (scene files that did not load)", errors);
     if (missing) std::printf(", %d not run (interrupted)", missing);
     std::printf("\n");
     if (missing) {
@@ -227,8 +156,8 @@ void add_check_command(CLI::App& app, int& exit_code) {
       exit_code = 130;
       return;
     }
-    if (!junit_file->empty()) write_file_atomic(*junit_file, junit(scenes, outs));
-    exit_code = failed ? 1 : 0;
+    if (!junit_file->empty()) write_file_atomic(*junit_file, junit_xml(cases));
+    exit_code = errors ? 2 : (failed ? 1 : 0);
   });
 }
 

@@ -316,12 +316,6 @@ const BadCase kCases[] = {
      "--bogus"},
     {"RunWithoutOut", [](const Ctx&) { return "run " + quote(kFig7) + " -q"; }, "--out"},
     // check and sweep
-    {"CheckBadScene",
-     [](const Ctx& c) {
-       c.write_raw("{\"uavs\": 3}");
-       return "check -q " + quote(c.scene()) + " --junit " + quote(c.out());
-     },
-     "scene.json: uavs: must be an array"},
     {"CheckJunitFolderMissing",
      [](const Ctx& c) {
        return "check -q " + quote(kFig7) + " --junit " + quote(c.out() / "x.xml");

@@ -124,18 +124,41 @@ TEST(Check, JunitReportIsWellFormed) {
   EXPECT_EQ(r.rc, 1) << r.out;
   const std::string x = read_text(xml);
   EXPECT_EQ(xml_problem(x), "") << x;
-  EXPECT_NE(x.find("<testsuites tests=\"3\" failures=\"1\">"), std::string::npos) << x;
+  EXPECT_NE(x.find("<testsuites name=\"uavsim check\" tests=\"3\" failures=\"1\" errors=\"0\" "
+                   "skipped=\"0\" time=\""),
+            std::string::npos)
+      << x;
   EXPECT_EQ(std::count(x.begin(), x.end(), '\n') > 3, true);
   std::size_t cases = 0;
   for (auto p = x.find("<testcase "); p != std::string::npos; p = x.find("<testcase ", p + 1))
     ++cases;
   EXPECT_EQ(cases, 3u) << x;
-  EXPECT_NE(x.find("<failure message=\"min_separation_m 1000 (want &gt;= 1e+09)"),
+  EXPECT_NE(x.find("<failure type=\"expectation\" message=\"min_separation_m 1000 (want &gt;= 1e+09)"),
             std::string::npos)
       << x;
   // the checker itself rejects broken XML
   EXPECT_NE(xml_problem("<?xml?><a><b></a>"), "");
   EXPECT_NE(xml_problem("<?xml?><a x=\"1>2\">&bogus;</a>"), "");
+}
+
+// a scene file that does not load is an error, not a failure: the other scenes still run, the
+// report names it as an <error>, and the exit code is 2 (bad input)
+TEST(Check, ASceneThatDoesNotLoadIsAnErrorAndTheOthersStillRun) {
+  TempDir tmp;
+  fs::create_directories(tmp / "suite");
+  fs::copy(kData / "pair_pass.json", tmp / "suite" / "a_pass.json");
+  write_text(tmp / "suite" / "b_broken.json", "{\"uavs\": 3}");
+  const fs::path xml = tmp / "report.xml";
+  const CmdResult r = run_uavsim("check -q " + quote(tmp / "suite") + " --junit " + quote(xml));
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("PASS"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ERROR"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("b_broken.json: uavs: must be an array"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 passed, 0 failed, 1 errors"), std::string::npos) << r.out;
+  const std::string x = read_text(xml);
+  EXPECT_EQ(xml_problem(x), "") << x;
+  EXPECT_NE(x.find("errors=\"1\""), std::string::npos) << x;
+  EXPECT_NE(x.find("<error type=\"scene\""), std::string::npos) << x;
 }
 
 // ---- sweep: the random variants
