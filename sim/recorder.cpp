@@ -10,13 +10,11 @@ namespace {
 
 constexpr std::size_t kFlushBytes = 1 << 20;
 
-// the uav column's text for each UAV (its scene index)
-const std::vector<std::string>& uav_fields(const Scene& scene) {
-  thread_local std::vector<std::string> f;
-  if (f.size() != scene.size()) {
-    f.resize(scene.size());
-    for (std::size_t i = 0; i < f.size(); ++i) f[i] = std::to_string(i);
-  }
+// the uav column's text for each UAV: its id, quoted when needed
+std::vector<std::string> uav_fields(const Scene& scene) {
+  std::vector<std::string> f;
+  f.reserve(scene.size());
+  for (const UavSpec& u : scene.uavs) f.push_back(csv_field(u.id));
   return f;
 }
 
@@ -39,11 +37,6 @@ void fill_samples(const Scene& scene, const SimState& s, std::vector<TrajectoryS
   }
 }
 
-void format_rows(const Scene& scene, const SimState& s, std::string& out) {
-  thread_local std::vector<TrajectorySample> rows;
-  fill_samples(scene, s, rows);
-  append_csv_rows(s.t_s, uav_fields(scene), rows, out);
-}
 
 RunRecorder::RunRecorder(const std::filesystem::path& dir, const RunWriter::Options& opts)
     : writer_(dir, opts) {
@@ -57,7 +50,9 @@ void RunRecorder::flush() {
 }
 
 void RunRecorder::on_tick(const Scene& scene, const SimState& s) {
-  format_rows(scene, s, buf_);
+  if (fields_.empty()) fields_ = uav_fields(scene);
+  fill_samples(scene, s, rows_);
+  append_csv_rows(s.t_s, fields_, rows_, buf_);
   if (buf_.size() >= kFlushBytes) flush();
 }
 

@@ -14,8 +14,6 @@ namespace uavsim {
 
 // one tick of SimState as trajectory rows
 void fill_samples(const Scene& scene, const SimState& s, std::vector<TrajectorySample>& out);
-// appends one tick's trajectory.csv rows to `out`
-void format_rows(const Scene& scene, const SimState& s, std::string& out);
 
 // Writes DIR/trajectory.csv, events.jsonl, metrics.json and run_scene.json through a RunWriter:
 // staged while the run goes, committed as a set by commit().
@@ -36,6 +34,8 @@ class RunRecorder : public TickObserver {
   void flush();
   RunWriter writer_;
   std::string buf_;
+  std::vector<std::string> fields_;  // each UAV's uav-column text
+  std::vector<TrajectorySample> rows_;
 };
 
 // Records a run into memory, as load_run would read its directory back (the Python bindings'

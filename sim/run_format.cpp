@@ -124,6 +124,17 @@ std::string hash_text(std::uint64_t h) {
   return b;
 }
 
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string q = "\"";
+  for (char c : text) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  q += '"';
+  return q;
+}
+
 // ---- events.jsonl ----
 
 std::string event_line(const Event& e) {
@@ -435,45 +446,103 @@ void read_run_scene(const fs::path& file, RunData& run) {
 // name of csv column k, for messages
 std::string column_name(std::size_t k) { return kColumns[k].name; }
 
+// Splits trajectory.csv into records of fields (RFC 4180: a field in double quotes may hold
+// commas, newlines and doubled quotes; only the uav column is ever quoted by the writer).
+class CsvCursor {
+ public:
+  explicit CsvCursor(std::string_view text) : t_(text) {}
+  bool done() const { return pos_ >= t_.size(); }
+  std::size_t line() const { return line_; }
+  // reads one record into fields (views into the text, or into `unquoted` for a quoted field);
+  // false at the end. Throws InputError (via the callback's file) on an unterminated quote.
+  template <std::size_t N>
+  std::size_t record(std::array<std::string_view, N>& fields, std::string& unquoted,
+                     const fs::path& file) {
+    std::size_t n = 0;
+    start_line_ = line_;
+    while (true) {
+      std::string_view f;
+      if (pos_ < t_.size() && t_[pos_] == '"') {
+        unquoted.clear();
+        ++pos_;
+        while (true) {
+          if (pos_ >= t_.size())
+            fail(file, "line " + std::to_string(start_line_), "unterminated quoted field");
+          const char c = t_[pos_++];
+          if (c == '"') {
+            if (pos_ < t_.size() && t_[pos_] == '"') {
+              unquoted += '"';
+              ++pos_;
+              continue;
+            }
+            break;
+          }
+          if (c == '\n') ++line_;
+          unquoted += c;
+        }
+        f = unquoted;
+      } else {
+        const std::size_t b = pos_;
+        while (pos_ < t_.size() && t_[pos_] != ',' && t_[pos_] != '\n') ++pos_;
+        f = t_.substr(b, pos_ - b);
+        if (!f.empty() && f.back() == '\r' && (pos_ >= t_.size() || t_[pos_] == '\n'))
+          f.remove_suffix(1);
+      }
+      if (n < N) fields[n] = f;
+      ++n;
+      if (pos_ >= t_.size()) break;
+      const char sep = t_[pos_++];
+      if (sep == '\n') {
+        ++line_;
+        break;
+      }
+      if (sep != ',')
+        fail(file, "line " + std::to_string(start_line_), "text after a quoted field");
+    }
+    return n;
+  }
+  std::size_t record_line() const { return start_line_; }
+
+ private:
+  std::string_view t_;
+  std::size_t pos_ = 0, line_ = 1, start_line_ = 1;
+};
+
 void read_trajectory_csv(const fs::path& file, RunData& run) {
   const std::string text = read_regular_file(file);
   const std::size_t n = run.uavs.size();
-  std::size_t pos = 0, line_no = 0;
-  auto next_line = [&](std::string_view& line) {
-    if (pos >= text.size()) return false;
-    std::size_t e = text.find('\n', pos);
-    if (e == std::string::npos) e = text.size();
-    line = std::string_view(text).substr(pos, e - pos);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    pos = e + 1;
-    ++line_no;
-    return true;
-  };
-  std::string_view line;
-  const std::string_view header =
-      std::string_view(trajectory_csv_header()).substr(0, trajectory_csv_header().size() - 1);
-  if (!next_line(line)) fail(file, "line 1", "empty file (expected the header)");
-  if (line != header) fail(file, "line 1", "header must be exactly \"" + std::string(header) + "\"");
+  const std::string& header_nl = trajectory_csv_header();
+  const std::string_view header = std::string_view(header_nl).substr(0, header_nl.size() - 1);
+  if (text.empty()) fail(file, "line 1", "empty file (expected the header)");
+  {
+    std::string_view first = std::string_view(text).substr(0, text.find('\n'));
+    if (!first.empty() && first.back() == '\r') first.remove_suffix(1);
+    if (first != header)
+      fail(file, "line 1", "header must be exactly \"" + std::string(header) + "\"");
+  }
+  CsvCursor cur(std::string_view(text).substr(std::min(text.size(), text.find('\n') + 1)));
   run.samples.reserve(text.size() / 120);  // rows are ~120-160 bytes
+  // the uav column holds the id (or, in runs written before ids, the scene index)
+  std::vector<std::string> index_text(n);
+  for (std::size_t i = 0; i < n; ++i) index_text[i] = std::to_string(i);
   std::array<std::string_view, kNumColumns> f;
   std::array<double, kNumColumns> v{};
+  std::string unquoted;
   std::size_t row = 0;
-  while (next_line(line)) {
-    if (line.empty()) continue;
-    const std::string where = "line " + std::to_string(line_no);
-    std::size_t cols = 0, s = 0;
-    while (true) {
-      const std::size_t comma = line.find(',', s);
-      if (cols < kNumColumns)
-        f[cols] = line.substr(s, comma == std::string_view::npos ? comma : comma - s);
-      ++cols;
-      if (comma == std::string_view::npos) break;
-      s = comma + 1;
-    }
+  while (!cur.done()) {
+    const std::size_t cols = cur.record(f, unquoted, file);
+    const std::string where = "line " + std::to_string(cur.record_line() + 1);
+    if (cols == 1 && f[0].empty()) continue;  // a blank line
     if (cols != kNumColumns)
       fail(file, where,
            "expected " + std::to_string(kNumColumns) + " fields, got " + std::to_string(cols));
+    const std::size_t expect_uav = row % n;
+    if (f[1] != run.uavs[expect_uav].id && f[1] != index_text[expect_uav])
+      fail(file, where,
+           "uav is \"" + std::string(f[1]) + "\", expected \"" + run.uavs[expect_uav].id +
+               "\" (rows must be ordered by tick, then by the UAVs of run_scene.json in order)");
     for (std::size_t k = 0; k + 1 < kNumColumns; ++k) {
+      if (k == 1) continue;
       const char* b = f[k].data();
       const char* e = b + f[k].size();
       const auto [p, ec] = std::from_chars(b, e, v[k]);
@@ -482,11 +551,6 @@ void read_trajectory_csv(const fs::path& file, RunData& run) {
              "column " + column_name(k) + " is not a finite number: \"" + std::string(f[k]) +
                  "\"");
     }
-    const std::size_t expect_uav = row % n;
-    if (v[1] != static_cast<double>(expect_uav))
-      fail(file, where,
-           "uav is " + std::string(f[1]) + ", expected " + std::to_string(expect_uav) +
-               " (rows must be ordered by tick, then by uav 0.." + std::to_string(n - 1) + ")");
     if (expect_uav == 0) {
       if (!run.t_s.empty() && !(v[0] > run.t_s.back()))
         fail(file, where, "t_s must increase from tick to tick");
@@ -516,7 +580,7 @@ void read_trajectory_csv(const fs::path& file, RunData& run) {
   }
   if (row == 0) fail(file, "line 2", "no data rows");
   if (row % n != 0)
-    fail(file, "line " + std::to_string(line_no),
+    fail(file, "line " + std::to_string(cur.line()),
          "last tick is incomplete (" + std::to_string(row % n) + " of " + std::to_string(n) +
              " uavs)");
 }

@@ -1,6 +1,8 @@
 // sim/run_format.h: the run directory, one home for the schema of every file in it.
 //
-//   trajectory.csv   one row per UAV per recorded tick: trajectory_columns(), in that order
+//   trajectory.csv   one row per UAV per recorded tick: trajectory_columns(), in that order; the
+//                    uav column holds the UAV's id (csv_field: quoted when needed), rows are
+//                    ordered by tick, then by scene index
 //   events.jsonl     one Event per line: {"t_s": ..., "type": ..., ...its fields}
 //   run_scene.json   the resolved scene: written from a Scene (run_scene_json), read back as the
 //                    scene part of a RunData (load_run); the renderer and plots read only this
@@ -81,6 +83,10 @@ inline std::uint64_t hash_uav(const TrajectorySample& r) {
 }
 // "state64:0123456789abcdef"
 std::string hash_text(std::uint64_t h);
+
+// `text` as one CSV field: as is, or in double quotes (quotes doubled) when it holds a comma, a
+// quote or a line break (RFC 4180)
+std::string csv_field(const std::string& text);
 
 // Appends one tick's rows: `uav_field[i]` is UAV i's text in the uav column (already quoted per
 // RFC 4180 where needed). Numbers in shortest round-trip form, so they read back exactly.

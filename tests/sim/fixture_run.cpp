@@ -141,7 +141,12 @@ void write_fixture_run(const std::filesystem::path& dir, const FixtureOptions& o
         Eigen::Vector3d target =
             k == 0 ? Eigen::Vector3d(kSpeed_mps * o.duration_s, 0, 1000) : lead + slot(o, k);
         if (std::string(ph) == "disperse") target = disperse;
-        f << fmt(t) << ',' << k << ',' << fmt(p.x()) << ',' << fmt(p.y()) << ',' << fmt(p.z())
+        f << fmt(t) << ',';
+        if (k == 0)
+          f << "lead";
+        else
+          f << 'w' << k;
+        f << ',' << fmt(p.x()) << ',' << fmt(p.y()) << ',' << fmt(p.z())
           << ',' << fmt(std::asin(v.z() / speed)) << ',' << fmt(std::atan2(v.y(), v.x())) << ','
           << fmt(speed) << ",0,0,0,0,0," << fmt(target.x()) << ',' << fmt(target.y()) << ','
           << fmt(target.z()) << ',' << ph << '\n';

@@ -134,12 +134,34 @@ TEST(RunData, BadCsvNamesTheLine) {
   const std::string row2 = swapped.substr(l2, l3 - l2), row3 = swapped.substr(l3, l4 - l3);
   swapped.replace(l2, l4 - l2, row3 + row2);
   spit(d / "trajectory.csv", swapped);
-  expect_input_error([&] { load_run(d); }, {"line 2", "uav"});
+  expect_input_error([&] { load_run(d); }, {"line 2", "uav is \"w1\", expected \"lead\""});
   // an unknown phase
   std::string ph = good;
   ph.replace(ph.find("assemble"), 8, "cruise!!");
   spit(d / "trajectory.csv", ph);
   expect_input_error([&] { load_run(d); }, {"line 2", "phase", "cruise"});
+}
+
+// runs written before the uav column held ids have the scene index there: they still load
+TEST(RunData, RunsWrittenBeforeIdsStillLoad) {
+  const fs::path d = fresh_dir("oldids");
+  FixtureOptions o;
+  o.duration_s = 1;
+  write_fixture_run(d, o);
+  const RunData with_ids = load_run(d);
+  std::string csv = slurp(d / "trajectory.csv");
+  for (const std::string id : {"lead", "w1", "w2", "w3", "w4"}) {
+    std::string idx = id.substr(1);
+    if (id == "lead") idx = "0";
+    for (std::size_t p = csv.find("," + id + ","); p != std::string::npos;
+         p = csv.find("," + id + ",", p + 1))
+      csv.replace(p + 1, id.size(), idx);
+  }
+  spit(d / "trajectory.csv", csv);
+  const RunData with_index = load_run(d);
+  ASSERT_EQ(with_index.samples.size(), with_ids.samples.size());
+  EXPECT_EQ(with_index.samples.back().pos_m, with_ids.samples.back().pos_m);
+  EXPECT_EQ(trajectory_hash(with_index), trajectory_hash(with_ids));
 }
 
 TEST(RunData, BadSceneNamesTheKey) {

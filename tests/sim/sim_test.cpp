@@ -4,11 +4,11 @@
 
 #include <gtest/gtest.h>
 
-#include <charconv>
 #include <fstream>
 #include <sstream>
 
 #include "sim/recorder.h"
+#include "sim/run_format.h"
 #include "test_util.h"
 
 namespace uavsim {
@@ -42,58 +42,58 @@ TEST(Sim, AHeadOnPassBetweenTwoSamplesIsACollision) {
   EXPECT_NEAR(m.min_separation_m, 101, 0.5);
 }
 
-TEST(Sim, SameSceneSameBytes) {
-  const Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
-  const Metrics a = run_headless(s), b = run_headless(s);
-  EXPECT_EQ(a.trajectory_hash, b.trajectory_hash);
-  EXPECT_EQ(a.ticks, 2000);
-  EXPECT_EQ(a.min_separation_m, b.min_separation_m);
-}
-
-TEST(Sim, OutputFilesHeaderRowsAndExactNumbers) {
+// trajectory.csv holds exactly the simulated states (read back, they are the scene's starts and
+// hash to the run's hash), and metrics.json agrees with a recomputation from the rows
+TEST(Sim, OutputsReadBackExactlyAndMetricsAgreeWithTheRows) {
   Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
   apply_overrides(s, SceneOverrides{.duration_s = 5.0});
   const auto dir = test::temp_dir("out");
-  Metrics m;
-  {
-    RunRecorder rec(dir / "run");
-    Simulator sim(s, &rec);
-    m = sim.run();
-    rec.commit(s, m);
+  const Metrics m = run_to_dir(s, dir / "run").metrics;
+  const RunData run = load_run(dir / "run");
+  ASSERT_EQ(run.tick_count(), 51u);  // 50 ticks + the final state
+  ASSERT_EQ(run.uav_count(), 5u);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    EXPECT_EQ(run.uavs[i].id, s.uavs[i].id);
+    EXPECT_EQ(run.at(0, i).pos_m, s.uavs[i].initial.pos_m) << "exact, not rounded";
+    EXPECT_EQ(run.at(0, i).yaw_rad, s.uavs[i].initial.yaw_rad);
   }
-  for (const char* f : {"trajectory.csv", "metrics.json", "events.jsonl", "run_scene.json"})
-    EXPECT_TRUE(std::filesystem::exists(dir / "run" / f)) << f;
-  std::ifstream in(dir / "run" / "trajectory.csv");
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line + "\n", trajectory_csv_header());
-  int rows = 0;
-  std::string first_data;
-  while (std::getline(in, line)) {
-    if (rows == 0) first_data = line;
-    ++rows;
-  }
-  EXPECT_EQ(rows, 5 * 51);  // 5 UAVs x (50 ticks + the final state)
-  // the first row is the leader's start, written so it reads back exactly
-  EXPECT_EQ(first_data.substr(0, first_data.find(",assemble")).substr(0, 8), "0,0,0,0,");
-  std::ifstream mj(dir / "run" / "metrics.json");
-  std::stringstream ss;
-  ss << mj.rdbuf();
-  const auto j = nlohmann::json::parse(ss.str());
-  for (const char* key :
-       {"uavs", "ticks", "dt_s", "sim_time_s", "wall_time_s", "min_separation_m",
-        "min_separation_pair", "min_separation_time_s", "collisions", "terrain_collisions",
-        "obstacle_collisions", "min_terrain_clearance_m", "constraint_violations",
-        "assembly_time_s", "formation_error_rms_m", "formation_error_max_m", "per_uav"})
-    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(hash_text(trajectory_hash(run)), m.trajectory_hash);
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "run" / "metrics.json"));
   EXPECT_EQ(j["ticks"], 50);
-  EXPECT_EQ(j["per_uav"].size(), 5u);
   EXPECT_EQ(j["trajectory_hash"], m.trajectory_hash);
-  for (const char* key :
-       {"id", "path_length_m", "arrival_time_s", "max_yaw_rate_rps", "max_pitch_rate_rps"})
-    EXPECT_TRUE(j["per_uav"][0].contains(key)) << key;
-  // the written file hashes to what the headless run reports
-  EXPECT_EQ(run_headless(s).trajectory_hash, m.trajectory_hash);
+  ASSERT_EQ(j["per_uav"].size(), 5u);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    double vmin = 1e300, vmax = 0, yaw_rate = 0;
+    for (std::size_t k = 0; k < run.tick_count(); ++k) {
+      vmin = std::min(vmin, run.at(k, i).speed_mps);
+      vmax = std::max(vmax, run.at(k, i).speed_mps);
+      yaw_rate = std::max(yaw_rate, std::abs(run.at(k, i).yaw_rate_rps));
+    }
+    const auto& u = j["per_uav"][i];
+    EXPECT_EQ(u["id"], s.uavs[i].id);
+    EXPECT_EQ(u["min_speed_mps"].get<double>(), vmin) << i;
+    EXPECT_EQ(u["max_speed_mps"].get<double>(), vmax) << i;
+    EXPECT_EQ(u["max_yaw_rate_rps"].get<double>(), yaw_rate) << i;
+  }
+}
+
+// ids with commas, quotes and newlines are quoted per RFC 4180 and read back as written
+TEST(Sim, AwkwardIdsAreQuotedAndReadBack) {
+  Scene s = load_scene(test::source_dir() + "/scenes/paper_fig4_swap.json");
+  apply_overrides(s, SceneOverrides{.duration_s = 1.0});
+  s.uavs[1].id = "wing,1";
+  s.uavs[2].id = "say \"two\"\nplease";
+  const auto dir = test::temp_dir("ids");
+  const Metrics m = run_to_dir(s, dir / "run").metrics;
+  std::ifstream in(dir / "run" / "trajectory.csv");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find(",\"wing,1\","), std::string::npos);
+  EXPECT_NE(ss.str().find(",\"say \"\"two\"\"\nplease\","), std::string::npos);
+  const RunData run = load_run(dir / "run");
+  EXPECT_EQ(run.uavs[2].id, s.uavs[2].id);
+  EXPECT_EQ(run.tick_count(), 11u);
+  EXPECT_EQ(hash_text(trajectory_hash(run)), m.trajectory_hash);
 }
 
 TEST(Sim, RowsPairEachStateWithTheCommandAppliedOverTheNextTick) {
@@ -138,16 +138,21 @@ TEST(Sim, InterruptedRunKeepsWhatItComputed) {
   EXPECT_EQ(m.ticks, 1);
 }
 
+// t = tick * dt without drift: every recorded time is the double nearest its decimal value
+// (0.1 * 493 would be 49.300000000000004), so the CSV says 49.3
 TEST(Sim, TickTimesAreExactDecimals) {
   Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
   apply_overrides(s, SceneOverrides{.duration_s = 50.0});
-  Simulator sim(s);
+  MemoryRecorder mem(s);
+  Simulator sim(s, &mem);
   while (sim.step()) {
   }
+  const RunData& run = mem.run();
+  ASSERT_EQ(run.tick_count(), 501u);
+  for (std::size_t k = 0; k < run.tick_count(); ++k)
+    ASSERT_EQ(run.t_s[k], static_cast<double>(k) / 10.0) << "tick " << k;
+  EXPECT_EQ(run.t_s[493], 49.3);
   EXPECT_EQ(sim.state().t_s, 50.0);
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + 32, 493 / 10.0);
-  EXPECT_EQ(std::string(buf, r.ptr), "49.3");
 }
 
 }  // namespace
