@@ -7,9 +7,9 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 
 const FOV = 40;
-// framing direction: from the south-south-west, 32 deg above the horizon
+// framing direction: from the south-south-west, 42 deg above the horizon
 const VIEW_AZIMUTH = (-105 * Math.PI) / 180; // from +x (east) towards +y (north)
-const VIEW_ELEVATION = (32 * Math.PI) / 180;
+const VIEW_ELEVATION = (42 * Math.PI) / 180;
 
 export class Cameras {
   constructor(canvas, statics, onChange) {
@@ -59,7 +59,7 @@ export class Cameras {
   }
 
   // the perspective camera from the standard direction, at the smallest distance that
-  // keeps all 8 corners of `box` inside 88 % of the view
+  // keeps all 8 corners of `box` inside 92 % of the view
   frameBox(box) {
     const c = box.getCenter(new THREE.Vector3());
     const dir = new THREE.Vector3(Math.cos(VIEW_ELEVATION) * Math.cos(VIEW_AZIMUTH), Math.cos(VIEW_ELEVATION) * Math.sin(VIEW_AZIMUTH), Math.sin(VIEW_ELEVATION));
@@ -76,7 +76,7 @@ export class Cameras {
         v.copy(p).applyMatrix4(cam.matrixWorldInverse);
         if (v.z > -cam.near) return false;
         v.applyMatrix4(cam.projectionMatrix);
-        if (Math.abs(v.x) > 0.88 || Math.abs(v.y) > 0.88) return false;
+        if (Math.abs(v.x) > 0.92 || Math.abs(v.y) > 0.92) return false;
       }
       return true;
     };

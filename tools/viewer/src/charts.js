@@ -6,20 +6,47 @@ import { fitCanvas, ticks, fmtTick, THEME } from './plotutil.js';
 
 const MAX_LINES = 24;
 
-// per-sample quantiles over UAVs of a sample-major M x N array (NaN and Infinity skipped)
-function quantiles(values, M, N, qs) {
-  const out = qs.map(() => new Float32Array(M));
-  const buf = new Float32Array(N);
-  for (let k = 0; k < M; k++) {
-    let n = 0;
-    for (let i = 0; i < N; i++) {
-      const v = values[k * N + i];
-      if (Number.isFinite(v)) buf[n++] = v;
+// k-th smallest of a[0..n) (reorders a): Hoare's selection, O(n) on average
+function select(a, n, k) {
+  let lo = 0, hi = n - 1;
+  while (lo < hi) {
+    const pivot = a[(lo + hi) >> 1];
+    let i = lo, j = hi;
+    while (i <= j) {
+      while (a[i] < pivot) i++;
+      while (a[j] > pivot) j--;
+      if (i <= j) {
+        const t = a[i]; a[i] = a[j]; a[j] = t;
+        i++; j--;
+      }
     }
-    const s = buf.subarray(0, n).sort();
-    qs.forEach((q, j) => {
-      out[j][k] = n ? s[Math.min(n - 1, Math.max(0, Math.round(q * (n - 1))))] : NaN;
-    });
+    if (k <= j) hi = j;
+    else if (k >= i) lo = i;
+    else return a[k];
+  }
+  return a[k];
+}
+
+// per-sample quantiles over the `members` of a sample-major M x N array (NaN and
+// Infinity skipped; q = 0 and 1 are the minimum and maximum)
+function quantiles(values, M, N, members, qs) {
+  const out = qs.map(() => new Float32Array(M));
+  const buf = new Float32Array(members.length);
+  for (let k = 0; k < M; k++) {
+    let n = 0, lo = Infinity, hi = -Infinity;
+    const o = k * N;
+    for (let j = 0; j < members.length; j++) {
+      const v = values[o + members[j]];
+      if (v - v === 0) { // finite
+        buf[n++] = v;
+        if (v < lo) lo = v;
+        if (v > hi) hi = v;
+      }
+    }
+    for (let j = 0; j < qs.length; j++) {
+      const q = qs[j];
+      out[j][k] = !n ? NaN : q === 0 ? lo : q === 1 ? hi : select(buf, n, Math.round(q * (n - 1)));
+    }
   }
   return out;
 }
@@ -45,10 +72,7 @@ export class Chart {
     if (this.perUav) {
       this.lines = members.map((i) => ({ i, y: column(spec.values, M, N, i), color: run.colors[i], label: run.ids[i] }));
     } else {
-      // summaries over the members only
-      const sub = new Float32Array(M * members.length);
-      for (let k = 0; k < M; k++) members.forEach((i, j) => (sub[k * members.length + j] = spec.values[k * N + i]));
-      const q = quantiles(sub, M, members.length, spec.summary.map((s) => s.q));
+      const q = quantiles(spec.values, M, N, Int32Array.from(members), spec.summary.map((s) => s.q));
       this.lines = spec.summary.map((s, j) => ({ i: -1, y: q[j], color: s.color, label: s.label, width: s.width || 1.5 }));
     }
     this.yRange();
@@ -84,6 +108,10 @@ export class Chart {
     let hi = -Infinity, lo = Infinity;
     for (const l of this.lines) for (const v of l.y) if (Number.isFinite(v)) { hi = Math.max(hi, v); lo = Math.min(lo, v); }
     if (this.spec.refLine) hi = Math.max(hi, this.spec.refLine.y * 1.3);
+    // a linear axis may stop short of the largest value (lines leave the top; the readout
+    // and the log axis still show them): Fig. 9's interest is near 2 R_o, not at 6 km
+    this.clipped = !this.log && this.spec.linearMax && hi > this.spec.linearMax;
+    if (this.clipped) hi = this.spec.linearMax;
     if (!Number.isFinite(hi)) { hi = 1; lo = 0; }
     if (this.log) {
       this.y0 = Math.log10(Math.max(Math.min(lo, hi / 10), 0.1));
@@ -148,12 +176,15 @@ export class Chart {
       c.fillText(this.spec.refLine.label, lx + 18, 11);
     }
     if (this.spec.allowLog) {
-      const label = this.log ? 'log' : 'lin';
+      // a toggle: lit when the y axis is logarithmic
+      const label = 'log y';
       const tw = c.measureText(label).width + 10;
       this.logBox = { x: w - tw - 8, y: 3, w: tw, h: 16 };
-      c.strokeStyle = THEME.axis;
+      c.fillStyle = this.log ? '#1f3a5c' : 'transparent';
+      c.fillRect(this.logBox.x, this.logBox.y, this.logBox.w, this.logBox.h);
+      c.strokeStyle = this.log ? '#58a6ff' : THEME.axis;
       c.strokeRect(this.logBox.x + 0.5, this.logBox.y + 0.5, this.logBox.w, this.logBox.h);
-      c.fillStyle = THEME.dim;
+      c.fillStyle = this.log ? THEME.text : THEME.dim;
       c.fillText(label, this.logBox.x + 5, this.logBox.y + 8);
     }
     // grid and axes
@@ -178,10 +209,11 @@ export class Chart {
     for (const t of ticks(run.tFirst, run.tLast, 8)) {
       const x = Math.round(this.xOf(t)) + 0.5;
       c.beginPath(); c.moveTo(x, p.y); c.lineTo(x, p.y + p.h); c.stroke();
+      c.textAlign = x > p.x + p.w - 12 ? 'right' : 'center';
       c.fillText(fmtTick(t), x, p.y + p.h + 4);
     }
     c.textAlign = 'right';
-    c.fillText('t (s)', p.x + p.w, p.y + p.h + 4);
+    c.fillText('t (s)', p.x - 5, p.y + p.h + 4);
     c.save();
     c.translate(11, p.y + p.h / 2);
     c.rotate(-Math.PI / 2);
@@ -191,6 +223,12 @@ export class Chart {
     c.restore();
     c.strokeStyle = THEME.axis;
     c.strokeRect(p.x + 0.5, p.y + 0.5, p.w, p.h);
+    if (this.clipped) {
+      c.fillStyle = THEME.dim;
+      c.textAlign = 'right';
+      c.textBaseline = 'bottom';
+      c.fillText('axis clipped, see log', p.x + p.w - 4, p.y + p.h - 3);
+    }
     // lines, clipped to the plot
     c.save();
     c.beginPath(); c.rect(p.x, p.y, p.w, p.h); c.clip();
@@ -268,8 +306,10 @@ export class Chart {
       v = this.spec.values[k * run.N + sel] * (1 - a) + this.spec.values[k1 * run.N + sel] * a;
       if (!Number.isFinite(v)) v = this.spec.values[k * run.N + sel];
     } else if (this.lines.length) {
-      const l = this.perUav ? this.lines.reduce((m, l2) => (Number.isFinite(at(l2.y)) && (!m || at(l2.y) > at(m.y)) ? l2 : m), null) : this.lines[0];
-      if (l) { label = this.perUav ? `max ${l.label}` : l.label; v = at(l.y); }
+      // per-UAV lines: the worst one (largest slot error, smallest separation)
+      const worse = this.spec.readout === 'min' ? (a2, b2) => a2 < b2 : (a2, b2) => a2 > b2;
+      const l = this.perUav ? this.lines.reduce((m, l2) => (Number.isFinite(at(l2.y)) && (!m || worse(at(l2.y), at(m.y))) ? l2 : m), null) : this.lines[0];
+      if (l) { label = this.perUav ? `${this.spec.readout || 'max'} ${l.label}` : l.label; v = at(l.y); }
     }
     ctx.font = THEME.mono;
     ctx.textBaseline = 'top';
@@ -316,8 +356,11 @@ export function makeCharts(run, hits, onSeek) {
     members: all,
     log: false,
     refLine: { y: twoR, label: `2 Ro = ${+twoR.toFixed(1)} m` },
+    allowLog: true,
+    linearMax: 10 * twoR,
     hits,
     hitValue: true,
+    readout: 'min',
     summary: [
       { q: 0, label: 'swarm min', color: '#ff7b72', width: 2 },
       { q: 0.05, label: 'p5', color: '#d29922' },

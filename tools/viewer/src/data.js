@@ -15,10 +15,18 @@ function need(cond, msg) {
   if (!cond) throw new DataError(msg);
 }
 
+// bytes that a base64 string decodes to, from its length alone
+function base64Bytes(s) {
+  const pad = s.endsWith('==') ? 2 : s.endsWith('=') ? 1 : 0;
+  return (s.length / 4) * 3 - pad;
+}
+
 // base64 of little-endian typed-array bytes -> a typed array of `count` elements
 function decode(obj, key, Type, count) {
   const s = obj[key];
   need(typeof s === 'string', `"${key}" must be a base64 string`);
+  const want = count * Type.BYTES_PER_ELEMENT;
+  need(s.length % 4 === 0 && base64Bytes(s) === want, `"${key}" holds ${Math.floor(base64Bytes(s))} bytes, expected ${want} (${count} x ${Type.name})`);
   let bytes;
   if (typeof Uint8Array.fromBase64 === 'function') {
     bytes = Uint8Array.fromBase64(s);
@@ -27,9 +35,23 @@ function decode(obj, key, Type, count) {
     bytes = new Uint8Array(bin.length);
     for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
   }
-  const want = count * Type.BYTES_PER_ELEMENT;
-  need(bytes.byteLength === want, `"${key}" holds ${bytes.byteLength} bytes, expected ${want} (${count} x ${Type.name})`);
   return new Type(bytes.buffer, bytes.byteOffset, count);
+}
+
+// a property decoded on first use: arrays that only the info panel reads (speed, trend,
+// nearest neighbour) wait until a UAV is selected; their sizes are checked now
+function lazy(run, name, obj, key, Type, count) {
+  const s = obj[key];
+  need(typeof s === 'string', `"${key}" must be a base64 string`);
+  const want = count * Type.BYTES_PER_ELEMENT;
+  need(s.length % 4 === 0 && base64Bytes(s) === want, `"${key}" holds ${Math.floor(base64Bytes(s))} bytes, expected ${want} (${count} x ${Type.name})`);
+  let value = null;
+  Object.defineProperty(run, name, {
+    get() {
+      if (!value) value = decode(obj, key, Type, count);
+      return value;
+    },
+  });
 }
 
 // parse and check the embedded object; throws DataError with a message naming the key
@@ -72,15 +94,15 @@ export function loadData(doc = document) {
     pos: decode(d, 'pos_m', Float32Array, M * N * 3),
     pitch: decode(d, 'pitch_rad', Float32Array, M * N),
     yaw: decode(d, 'yaw_rad', Float32Array, M * N),
-    speed: decode(d, 'speed_mps', Float32Array, M * N),
     target: decode(d, 'target_m', Float32Array, M * N * 3),
-    trend: decode(d, 'trend', Int8Array, M * N * 3),
     phase: decode(d, 'phase', Uint8Array, M * N),
     nearestM: decode(d, 'nearest_m', Float32Array, M * N),
-    nearestIdx: decode(d, 'nearest_idx', Int32Array, M * N),
     terrain: d.terrain || { kind: 'flat', ground_z_m: 0 },
     obstacles: Array.isArray(d.obstacles) ? d.obstacles : [],
   };
+  lazy(run, 'speed', d, 'speed_mps', Float32Array, M * N);
+  lazy(run, 'trend', d, 'trend', Int8Array, M * N * 3);
+  lazy(run, 'nearestIdx', d, 'nearest_idx', Int32Array, M * N);
   for (let k = 1; k < M; k++) need(run.t[k] > run.t[k - 1], `"t_s" must increase (sample ${k}: ${run.t[k - 1]} then ${run.t[k]})`);
   if (run.terrain.kind === 'heightmap') {
     const tr = run.terrain;

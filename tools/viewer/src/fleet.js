@@ -159,7 +159,7 @@ export class Fleet {
     this.trailSeconds = 30;
 
     // slot ghosts and lines
-    this.ghosts = new Markers(N, (i) => this.colors[i], { style: 1, minPx: 13, opacity: 0.95 });
+    this.ghosts = new Markers(N, (i) => this.colors[i], { style: 3, minPx: 11, opacity: 0.9 });
     this.slotLines = this.dynamicLines(N, (i) => this.colors[i], 0.55);
     const slotGroup = new THREE.Group();
     slotGroup.add(this.ghosts.points, this.slotLines);
@@ -285,7 +285,7 @@ export class Fleet {
         const on = run.isWing[i] && this.slotPhase[st.phase(i)];
         const x = P[i * 3], y = P[i * 3 + 1], z = P[i * 3 + 2];
         const gx = on ? G[i * 3] : x, gy = on ? G[i * 3 + 1] : y, gz = on ? G[i * 3 + 2] : z;
-        if (on) this.ghosts.set(i, gx, gy, gz, this.span[i] * 0.35);
+        if (on) this.ghosts.set(i, gx, gy, gz, this.span[i] * 0.3);
         else this.ghosts.hide(i);
         la[i * 6] = x; la[i * 6 + 1] = y; la[i * 6 + 2] = z;
         la[i * 6 + 3] = gx; la[i * 6 + 4] = gy; la[i * 6 + 5] = gz;

@@ -35,7 +35,6 @@ export class State {
     this.target = new Float32Array(N * 3);
     this.yaw = new Float32Array(N);
     this.pitch = new Float32Array(N);
-    this.speed = new Float32Array(N);
   }
 
   // clamp t into the run and fill every array
@@ -57,14 +56,13 @@ export class State {
       this.pos[j] = P[o0 * 3 + j] * b + P[o1 * 3 + j] * a;
       this.target[j] = G[o0 * 3 + j] * b + G[o1 * 3 + j] * a;
     }
-    const Y = run.yaw, T = run.pitch, S = run.speed;
+    const Y = run.yaw, T = run.pitch;
     for (let i = 0; i < N; i++) {
       const y0 = Y[o0 + i];
       let dy = Y[o1 + i] - y0;
       dy -= TWO_PI * Math.round(dy / TWO_PI); // the short way round
       this.yaw[i] = y0 + a * dy;
       this.pitch[i] = T[o0 + i] * b + T[o1 + i] * a;
-      this.speed[i] = S[o0 + i] * b + S[o1 + i] * a;
     }
     return this;
   }
@@ -72,6 +70,14 @@ export class State {
   // absolute position of UAV i (float64), in trajectory.csv's frame
   worldPos(i) {
     return toWorld(this.run.origin, this.pos[i * 3], this.pos[i * 3 + 1], this.pos[i * 3 + 2]);
+  }
+
+  // speed of UAV i, m/s (per UAV on demand: only the info panel shows it)
+  speed(i) {
+    const run = this.run;
+    const S = run.speed;
+    const k1 = Math.min(this.k + 1, run.M - 1);
+    return S[this.k * run.N + i] * (1 - this.a) + S[k1 * run.N + i] * this.a;
   }
 
   phase(i) {

@@ -18,24 +18,35 @@ const SPEEDS = [0.25, 0.5, 1, 2, 4, 8, 16, 32];
 const TRAILS = [0, 5, 10, 20, 30, 60, 120, Infinity]; // seconds; the last is the whole run
 const LABEL_MAX = 40; // id labels in 3-D up to this many UAVs
 const $ = (id) => document.getElementById(id);
+// milliseconds since navigation start at each stage of loading (stats().load_stages)
+const stages = {};
+const mark = (name) => (stages[name] = Math.round(performance.now()));
 
-// true when WebGL runs on a CPU rasteriser (SwiftShader, llvmpipe)
-function isSoftwareGL() {
-  try {
-    const gl = document.createElement('canvas').getContext('webgl2');
-    if (!gl) return false;
-    const ext = gl.getExtension('WEBGL_debug_renderer_info');
-    const name = String(gl.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
-    const lose = gl.getExtension('WEBGL_lose_context');
-    if (lose) lose.loseContext();
-    return /swiftshader|llvmpipe|software|softpipe/i.test(name);
-  } catch {
-    return false;
+// true when a WebGL context runs on a CPU rasteriser (SwiftShader, llvmpipe)
+function isSoftwareGL(gl) {
+  const ext = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = String(gl.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+  return /swiftshader|llvmpipe|software|softpipe/i.test(name);
+}
+
+// the renderer: multisampled on a GPU, not on a software rasteriser, where MSAA triples the
+// fill cost (the context is made once without it, and again with it only on a GPU)
+function makeRenderer(canvas, wantAA) {
+  let r = new THREE.WebGLRenderer({ canvas, antialias: false, alpha: false, powerPreference: 'high-performance' });
+  const software = isSoftwareGL(r.getContext());
+  if (wantAA && !software) {
+    r.dispose();
+    r.forceContextLoss();
+    const fresh = canvas.cloneNode();
+    canvas.replaceWith(fresh);
+    canvas = fresh;
+    r = new THREE.WebGLRenderer({ canvas, antialias: true, alpha: false, powerPreference: 'high-performance' });
   }
+  return { renderer: r, canvas, software };
 }
 
 class App {
-  constructor(run) {
+  constructor(run, made) {
     this.run = run;
     this.state = new State(run).set(run.tFirst);
     this.scratch = new State(run);
@@ -48,11 +59,10 @@ class App {
     this.lastDrawCalls = 0;
 
     // renderer and scene
-    const canvas = $('gl');
-    this.canvas = canvas;
-    // multisampling costs a software renderer (SwiftShader) 3x the fill time: off there
-    this.software = isSoftwareGL();
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: !this.software && run.N <= 300, powerPreference: 'high-performance' });
+    this.renderer = made.renderer;
+    this.canvas = made.canvas;
+    this.software = made.software;
+    const canvas = this.canvas;
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     this.renderer.setClearColor(0x0b0f14, 1);
     this.scene = new THREE.Scene();
@@ -60,9 +70,12 @@ class App {
     const sun = new THREE.DirectionalLight(0xffffff, 1.6);
     sun.position.set(-0.45, -0.35, 0.82);
     this.scene.add(sun);
+    mark('renderer');
     this.statics = buildStatic(run, { maxTerrainCells: run.N > MANY ? 64 : 96 });
     this.scene.add(this.statics.root);
+    mark('statics');
     this.fleet = new Fleet(run, this.statics);
+    mark('fleet');
     this.fleet.setHits(this.collisionMarkers());
     this.scene.add(this.fleet.group);
     this.cams = new Cameras(canvas, this.statics, () => (this.dirty = true));
@@ -79,10 +92,12 @@ class App {
     this.layers.drops.visible = run.N <= 50;
     this.layers.spheres.visible = false;
 
+    mark('cameras');
     this.buildHeader();
     this.buildControls();
     this.buildLabels();
     this.charts = makeCharts(run, this.fleet.hitList, (t) => (t === null ? (this.dirty = true) : this.seek(t)));
+    mark('charts');
     this.timeline = new Timeline(run, $('timeline'), $('tl-tip'), (t) => this.seek(t));
     this.buildPicking();
     this.buildKeys();
@@ -104,6 +119,9 @@ class App {
       resize();
       this.draw();
     }).observe(view);
+    mark('ui');
+    this.renderer.compile(this.scene, this.cams.camera);
+    mark('shaders');
     this.setCamera('overview');
   }
 
@@ -259,7 +277,7 @@ class App {
       d.className = `lbl ${l.cls}`;
       d.textContent = l.text;
       box.appendChild(d);
-      return { el: d, pos: new THREE.Vector3(...l.pos) };
+      return { el: d, pos: new THREE.Vector3(...l.pos), dy: l.dy || 0 };
     });
     this.selLabel = document.createElement('div');
     this.selLabel.className = 'lbl';
@@ -471,7 +489,7 @@ class App {
       pos_m: [x, y, z],
       altitude_m: z,
       agl_m: ground === null ? null : z - ground,
-      speed_mps: st.speed[i],
+      speed_mps: st.speed(i),
       pitch_rad: st.pitch[i],
       pitch_deg: st.pitch[i] * (180 / Math.PI),
       yaw_rad: st.yaw[i],
@@ -543,7 +561,7 @@ class App {
     for (const l of this.staticLabelEls) {
       v.copy(l.pos).project(cam);
       const ok = v.z >= -1 && v.z <= 1 && this.layers.route.visible && showLabels;
-      place(l.el, ok ? [((v.x + 1) / 2) * this.viewW, ((1 - v.y) / 2) * this.viewH] : null, -12);
+      place(l.el, ok ? [((v.x + 1) / 2) * this.viewW, ((1 - v.y) / 2) * this.viewH] : null, l.dy);
     }
     if (this.selected >= 0) {
       const px = this.projectIndex(this.selected, v, cam);
@@ -639,10 +657,6 @@ function showError(msg) {
   el.hidden = false;
 }
 
-// milliseconds since navigation start at each stage of loading (stats().load_stages)
-const stages = {};
-const mark = (name) => (stages[name] = Math.round(performance.now()));
-
 function boot() {
   mark('script_start');
   let run;
@@ -657,7 +671,7 @@ function boot() {
   }
   let app;
   try {
-    app = new App(run);
+    app = new App(run, early || makeRenderer($('gl'), run.N <= 300));
     mark('scene_built');
   } catch (e) {
     showError(`${e.message}\n${e.stack || ''}`);
@@ -675,7 +689,25 @@ function boot() {
   });
 }
 
-if (document.readyState === 'loading') document.addEventListener('DOMContentLoaded', boot);
-else boot();
-
-export { runBounds };
+// The template puts this script before the data: while the (possibly tens of MB of) data
+// still streams in, the WebGL context is made, which on a software rasteriser takes most
+// of a second. Multisampling needs the UAV count, so this early context has none; boot()
+// makes its own when the run is small and the GPU real.
+let early = null;
+if (document.readyState === 'loading') {
+  const canvas = $('gl');
+  if (canvas) {
+    try {
+      const r = new THREE.WebGLRenderer({ canvas, antialias: false, alpha: false, powerPreference: 'high-performance' });
+      const software = isSoftwareGL(r.getContext());
+      if (software) early = { renderer: r, canvas, software };
+      else r.dispose(), r.forceContextLoss();
+    } catch {
+      early = null;
+    }
+  }
+  mark('early_context');
+  document.addEventListener('DOMContentLoaded', boot);
+} else {
+  boot();
+}

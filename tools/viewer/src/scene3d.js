@@ -234,14 +234,14 @@ export function buildStatic(run, { maxTerrainCells = 96 } = {}) {
     wpMesh.userData.centres = wps;
     wpMesh.userData.worldSize = run.mission.waypoint_radius_m * 0.3;
     layers.route.add(wpMesh);
-    wps.forEach((p, k) => labels.push({ text: `WP${k}`, pos: [p[0], p[1], p[2]], cls: 'wp' }));
+    wps.forEach((p, k) => labels.push({ text: `WP${k}`, pos: [p[0], p[1], p[2]], cls: 'wp', dy: -14 }));
   }
   const dp = run.scene.disperse_point_m;
   if (Array.isArray(dp)) {
     const s = run.mission.waypoint_radius_m;
     const sq = [[-s, -s], [s, -s], [s, s], [-s, s], [-s, -s]].map(([dx, dy]) => new THREE.Vector3(dp[0] - o[0] + dx, dp[1] - o[1] + dy, dp[2] - o[2]));
     layers.route.add(new THREE.Line(new THREE.BufferGeometry().setFromPoints(sq), new THREE.LineBasicMaterial({ color: 0xffd166 })));
-    labels.push({ text: 'disperse', pos: [dp[0] - o[0], dp[1] - o[1] - s * 1.6, dp[2] - o[2]], cls: 'wp' });
+    labels.push({ text: 'disperse', pos: [dp[0] - o[0], dp[1] - o[1], dp[2] - o[2]], cls: 'wp', dy: 14 });
   }
 
   // target areas: orbit circle (loiter radius) and arrival circle, in each UAV's colour

@@ -131,6 +131,7 @@ export class Timeline {
     for (const t of ticks(run.tFirst, run.tLast, Math.max(2, Math.floor(w / 90)))) {
       const x = Math.round(this.xOf(t)) + 0.5;
       c.fillRect(x - 0.5, bandY + bandH, 1, 3);
+      c.textAlign = x > w - 14 ? 'right' : x < 14 ? 'left' : 'center';
       c.fillText(fmtTick(t), x, bandY + bandH + 3);
     }
     // events: phase changes as thin ticks under the band, the rest as glyphs above it

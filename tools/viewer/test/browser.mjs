@@ -25,6 +25,7 @@ export async function launch({ width = 1400, height = 900 } = {}) {
     `--window-size=${width},${height}`,
   ];
   if (typeof process.getuid === 'function' && process.getuid() === 0) args.push('--no-sandbox');
+  if (process.env.UAVSIM_CHROMIUM_FLAGS) args.push(...process.env.UAVSIM_CHROMIUM_FLAGS.split(/\s+/).filter(Boolean));
   const browser = await puppeteer.launch({ executablePath: CHROMIUM, headless: true, userDataDir: profile, args, protocolTimeout: 300000 });
   const page = await browser.newPage();
   await page.setViewport({ width, height, deviceScaleFactor: 1 });
