@@ -17,13 +17,14 @@ if (!outDir || process.argv.length > 3) {
   process.exit(2);
 }
 
-let esbuild;
-try {
-  esbuild = await import('esbuild');
-} catch {
-  console.error(`build.mjs: esbuild is not installed in ${path.join(here, 'node_modules')}; run tools/setup-deps (or npm ci --prefix tools/viewer)`);
-  process.exit(2);
+// node_modules comes from `npm ci --prefix tools/viewer` (tools/setup-deps runs it)
+for (const pkg of ['esbuild', 'three']) {
+  if (!fs.existsSync(path.join(here, 'node_modules', pkg, 'package.json'))) {
+    console.error(`build.mjs: ${pkg} is missing from ${path.join(here, 'node_modules')}; run tools/setup-deps (or npm ci --prefix tools/viewer)`);
+    process.exit(2);
+  }
 }
+const esbuild = await import('esbuild');
 
 // the template must keep each placeholder exactly once, on a line of its own: the packer replaces lines
 const template = fs.readFileSync(path.join(here, 'src', 'index.html'), 'utf8');
