@@ -7,6 +7,7 @@
 import { launch } from './test/browser.mjs';
 import fs from 'node:fs';
 import path from 'node:path';
+import os from 'node:os';
 
 function args() {
   const a = { html: null, seconds: 5, width: 1400, height: 900 };
@@ -61,7 +62,7 @@ try {
     });
     const st = h.stats();
     await h.pause();
-    return { load_ms, fps: (n.frames * 1000) / n.ms, frames: n.frames, draw_calls: st.draw_calls, uavs: st.n, samples: st.samples, t_played_s: h.time() - h.t_range_s[0] };
+    return { load_ms, fps: (n.frames * 1000) / n.ms, frames: n.frames, draw_calls: st.draw_calls, uavs: st.n, samples: st.samples, render_scale: st.render_scale, software_gl: st.software_gl, load_stages: st.load_stages };
   }, a.seconds);
   const out = {
     html: a.html,
@@ -74,7 +75,12 @@ try {
     frames: r.frames,
     seconds: a.seconds,
     draw_calls: r.draw_calls,
+    render_scale_end: r.render_scale,
+    software_gl: r.software_gl,
     viewport: [a.width, a.height],
+    gpu_compositing: process.env.UAVSIM_GPU_COMPOSITING === '1',
+    loadavg_1min: +os.loadavg()[0].toFixed(2),
+    load_stages_ms: r.load_stages,
   };
   console.log(JSON.stringify(out));
 } finally {

@@ -79,6 +79,11 @@ export class Chart {
     this.bg = document.createElement('canvas');
     this.bgValid = false;
     this.plot = { x: 0, y: 0, w: 1, h: 1 };
+    this.cursor = document.createElement('div');
+    this.cursor.className = 'cursor';
+    this.readout = document.createElement('div');
+    this.readout.className = 'readout';
+    this.canvas.parentElement.append(this.cursor, this.readout);
     let dragging = false;
     const seekAt = (e) => {
       const r = this.canvas.getBoundingClientRect();
@@ -147,6 +152,7 @@ export class Chart {
   drawBackground(w, h, dpr) {
     const run = this.run;
     const bg = this.bg;
+    if (!(w >= 1 && h >= 1)) return; // laid out at zero size (hidden): nothing to draw
     bg.width = Math.round(w * dpr);
     bg.height = Math.round(h * dpr);
     const c = bg.getContext('2d');
@@ -281,21 +287,25 @@ export class Chart {
     this.bgValid = true;
   }
 
-  // the background (cached) plus the cursor at st.t and the values there
+  // the chart is drawn only when it changes (size, selection, axis); the cursor and the
+  // readout are DOM elements moved each frame, so playing repaints no canvas
   draw(st) {
     const { ctx, w, h } = fitCanvas(this.canvas);
     const dpr = this.canvas.width / Math.max(w, 1);
-    if (!this.bgValid || this.bg.width !== this.canvas.width || this.bg.height !== this.canvas.height) this.drawBackground(w, h, dpr);
-    ctx.clearRect(0, 0, w, h);
-    ctx.drawImage(this.bg, 0, 0, w, h);
+    if (!this.bgValid || this.drawnW !== this.canvas.width || this.drawnH !== this.canvas.height) {
+      this.drawBackground(w, h, dpr);
+      ctx.clearRect(0, 0, w, h);
+      if (this.bg.width && this.bg.height) ctx.drawImage(this.bg, 0, 0, w, h);
+      this.drawnW = this.canvas.width;
+      this.drawnH = this.canvas.height;
+      this.cursor.style.top = `${this.plot.y}px`;
+      this.cursor.style.height = `${this.plot.h}px`;
+      this.readout.style.top = `${this.plot.y + 3}px`;
+    }
     const p = this.plot;
-    const x = Math.round(this.xOf(st.t)) + 0.5;
-    ctx.strokeStyle = THEME.cursor;
-    ctx.lineWidth = 1;
-    ctx.globalAlpha = 0.8;
-    ctx.beginPath(); ctx.moveTo(x, p.y); ctx.lineTo(x, p.y + p.h); ctx.stroke();
-    ctx.globalAlpha = 1;
-    // readout: the selected UAV's value, else the first line's
+    const x = this.xOf(st.t);
+    this.cursor.style.transform = `translateX(${x.toFixed(1)}px)`;
+    // readout: the selected UAV's value, else the worst line's
     const run = this.run;
     const k = st.k, k1 = Math.min(k + 1, run.M - 1), a = st.a;
     const at = (y) => (Number.isFinite(y[k]) && Number.isFinite(y[k1]) ? y[k] * (1 - a) + y[k1] * a : y[k]);
@@ -311,13 +321,10 @@ export class Chart {
       const l = this.perUav ? this.lines.reduce((m, l2) => (Number.isFinite(at(l2.y)) && (!m || worse(at(l2.y), at(m.y))) ? l2 : m), null) : this.lines[0];
       if (l) { label = this.perUav ? `${this.spec.readout || 'max'} ${l.label}` : l.label; v = at(l.y); }
     }
-    ctx.font = THEME.mono;
-    ctx.textBaseline = 'top';
-    ctx.textAlign = x > p.x + p.w - 140 ? 'right' : 'left';
-    ctx.fillStyle = THEME.text;
-    const text = label && Number.isFinite(v) ? `${label} ${v.toFixed(1)} m` : 'n/a';
-    ctx.fillText(text, ctx.textAlign === 'left' ? x + 5 : x - 5, p.y + 4);
-    ctx.textAlign = 'left';
+    const text = label && Number.isFinite(v) ? `${label} ${v.toFixed(1)} m` : '';
+    if (this.readout.textContent !== text) this.readout.textContent = text;
+    const right = x > p.x + p.w - 150;
+    this.readout.style.transform = right ? `translateX(calc(${(x - 5).toFixed(1)}px - 100%))` : `translateX(${(x + 5).toFixed(1)}px)`;
   }
 
   // the plot area in page CSS pixels and the times at its edges

@@ -11,7 +11,7 @@
 //
 // Primitive counts are kept low on purpose: software WebGL (SwiftShader: headless
 // Chromium, remote desktops) pays about a microsecond per triangle or line segment, so
-// with many UAVs the aircraft use a 3-triangle dart and trails skip samples (trailStride).
+// with many UAVs the aircraft use a 2-triangle dart and trails skip samples (trailStride).
 import * as THREE from 'three';
 import { writeAttitudeMatrix } from './frames.js';
 import { terrainHeight } from './data.js';
@@ -20,18 +20,17 @@ import { Markers } from './markers.js';
 // above this many UAVs: the dart airframe and strided trails
 export const MANY = 150;
 // trail segments the default trail may cost per frame
-const TRAIL_BUDGET = 8000;
+const TRAIL_BUDGET = 4000;
 
-// 3 triangles, same frame and span: a delta wing with a notched tail and a fin
+// 2 triangles, same frame and span: a delta wing with a notched tail (reads as an arrow
+// from any side; enough at the few pixels a swarm's aircraft get)
 function dartGeometry() {
   const tri = [
-    [0.5, 0, 0], [-0.12, 0, 0], [-0.32, 0.5, 0],
-    [0.5, 0, 0], [-0.32, -0.5, 0], [-0.12, 0, 0],
-    [-0.1, 0, 0], [-0.32, 0, 0], [-0.36, 0, 0.2],
+    [0.5, 0, 0], [-0.14, 0, 0.02], [-0.34, 0.5, 0],
+    [0.5, 0, 0], [-0.34, -0.5, 0], [-0.14, 0, 0.02],
   ];
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.Float32BufferAttribute(tri.flat(), 3));
-  g.computeVertexNormals();
   return g;
 }
 
@@ -54,6 +53,19 @@ function airframeGeometry() {
   g.setAttribute('position', new THREE.Float32BufferAttribute(tri.flat(), 3));
   g.computeVertexNormals();
   return g;
+}
+
+// every triangle of a non-indexed position array, followed by the same triangles reversed
+function bothSides(p) {
+  const out = new Float32Array(p.length * 2);
+  out.set(p);
+  for (let t = 0; t < p.length / 9; t++) {
+    const o = p.length + t * 9;
+    out.set(p.subarray(t * 9, t * 9 + 3), o);
+    out.set(p.subarray(t * 9 + 6, t * 9 + 9), o + 3);
+    out.set(p.subarray(t * 9 + 3, t * 9 + 6), o + 6);
+  }
+  return out;
 }
 
 // world metres per CSS pixel at scene point (x, y, z) for the current camera
@@ -94,7 +106,7 @@ export class Fleet {
     // each frame (N x 9 vertices for the dart). Why not an InstancedMesh: SwiftShader pays
     // ~50 us per instance (60 ms a frame for 1000), a merged mesh costs one draw call of
     // the same triangles, and the transform is ~0.1 ms of JS. Normals come from flat shading.
-    this.template = (N > MANY ? dartGeometry() : airframeGeometry()).attributes.position.array;
+    this.template = bothSides((N > MANY ? dartGeometry() : airframeGeometry()).attributes.position.array);
     const V = this.template.length / 3;
     const ag = new THREE.BufferGeometry();
     const apos = new THREE.BufferAttribute(new Float32Array(N * V * 3), 3);
@@ -106,7 +118,9 @@ export class Fleet {
     }
     ag.setAttribute('position', apos);
     ag.setAttribute('color', new THREE.BufferAttribute(acol, 3));
-    const mat = new THREE.MeshLambertMaterial({ side: THREE.DoubleSide, vertexColors: true, flatShading: true, emissive: 0x303030 });
+    // front faces only, each triangle twice (both windings): a software rasteriser drew
+    // DoubleSide 4x slower than twice the triangles
+    const mat = new THREE.MeshLambertMaterial({ side: THREE.FrontSide, vertexColors: true, flatShading: true, emissive: 0x303030 });
     this.aircraft = new THREE.Mesh(ag, mat);
     this.aircraft.frustumCulled = false;
     this.xf = new Float32Array(16);

@@ -89,13 +89,16 @@ export function installHook(app, error) {
       load_ms: hook.load_ms,
       load_stages: app.stages,
       triangles: app.renderer.info.render.triangles,
+      render_scale: app.renderScale,
+      software_gl: app.software,
       n: run.N,
       samples: run.M,
     }),
     load_ms: null,
   };
   window.uavsimViewer = hook;
-  if (new URLSearchParams(location.search).has('debug')) hook._app = app; // DEBUGONLY
+  // page.html?debug exposes the app object for profiling by hand (not an API)
+  if (new URLSearchParams(location.search).has('debug')) hook._app = app;
   // ready once the first frame is on screen
   frames(1).then(() => {
     hook.load_ms = performance.now();

@@ -57,6 +57,7 @@ class App {
     this.frames = [];
     this.fps = 0;
     this.lastDrawCalls = 0;
+    this.renderScale = 1;
 
     // renderer and scene
     this.renderer = made.renderer;
@@ -71,7 +72,7 @@ class App {
     sun.position.set(-0.45, -0.35, 0.82);
     this.scene.add(sun);
     mark('renderer');
-    this.statics = buildStatic(run, { maxTerrainCells: run.N > MANY ? 64 : 96 });
+    this.statics = buildStatic(run, { maxTerrainCells: run.N > MANY ? 48 : 96 });
     this.scene.add(this.statics.root);
     mark('statics');
     this.fleet = new Fleet(run, this.statics);
@@ -375,6 +376,7 @@ class App {
 
   pause() {
     this.playing = false;
+    if (this.software && this.renderScale !== 1) this.setRenderScale(1, Math.min(window.devicePixelRatio || 1, 2));
     $('play').innerHTML = '&#9654;';
     this.dirty = true;
   }
@@ -557,7 +559,20 @@ class App {
       el.style.transform = `translate(${px[0].toFixed(1)}px, ${(px[1] + dy).toFixed(1)}px) translate(-50%, -50%)`;
     };
     const showLabels = this.labelsOn;
-    this.labelEls.forEach((el, i) => place(el, showLabels && i !== this.selected ? this.projectIndex(i, v, cam) : null, -16));
+    // id labels, skipping any that would land on one already placed (the selected UAV first)
+    const placed = [];
+    const free = (px) => px && placed.every((q) => Math.abs(q[0] - px[0]) > 44 || Math.abs(q[1] - px[1]) > 14);
+    if (this.selected >= 0) {
+      const px = this.projectIndex(this.selected, v, cam);
+      if (px) placed.push([px[0], px[1] - 26]);
+    }
+    this.labelEls.forEach((el, i) => {
+      let px = showLabels && i !== this.selected ? this.projectIndex(i, v, cam) : null;
+      if (px) px = [px[0], px[1] - 16];
+      if (!free(px)) px = null;
+      if (px) placed.push(px);
+      place(el, px);
+    });
     for (const l of this.staticLabelEls) {
       v.copy(l.pos).project(cam);
       const ok = v.z >= -1 && v.z <= 1 && this.layers.route.visible && showLabels;
@@ -631,7 +646,39 @@ class App {
   }
 
   // the animation loop: advance time when playing, draw when anything changed
+  // Software WebGL is fill-bound: while playing, the drawing buffer shrinks (down to half
+  // the pixels per axis) until frames come in under ~30 ms, and grows back when there is
+  // room; paused, seeking or driven by the hook, the page always draws at full resolution.
+  adaptResolution(now) {
+    if (!this.software) return;
+    const full = Math.min(window.devicePixelRatio || 1, 2);
+    if (!this.playing) {
+      if (this.renderScale !== 1) this.setRenderScale(1, full);
+      this.frameMs = null;
+      return;
+    }
+    const dt = now - this.lastTick;
+    if (!(dt > 0 && dt < 500)) return;
+    this.frameMs = this.frameMs == null ? dt : this.frameMs * 0.85 + dt * 0.15;
+    if (now - (this.lastScaleChange || 0) < 400) return;
+    let s = this.renderScale;
+    if (this.frameMs > 30 && s > 0.5) s = Math.max(0.5, s - 0.125);
+    else if (this.frameMs < 20 && s < 1) s = Math.min(1, s + 0.125);
+    if (s !== this.renderScale) {
+      this.setRenderScale(s, full);
+      this.lastScaleChange = now;
+    }
+  }
+
+  setRenderScale(s, full) {
+    this.renderScale = s;
+    this.renderer.setPixelRatio(full * s);
+    this.renderer.setSize(Math.max(this.viewW, 1), Math.max(this.viewH, 1), false);
+    this.dirty = true;
+  }
+
   tick(now) {
+    this.adaptResolution(now);
     if (this.playing) {
       const dt = Math.min((now - this.lastTick) / 1000, 0.25);
       let t = this.state.t + dt * this.speed;

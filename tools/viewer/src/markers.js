@@ -23,7 +23,7 @@ const VS = `
   }`;
 
 // style: 0 ring with a faint fill, 1 ring with a centre dot, 2 filled disc with a bright rim,
-// 3 a thin ring with a gap at four points (a slot: where a wingman should be)
+// 3 a thin ring with a gap at four points (a slot: where a wingman should be), 4 a bare ring
 const FS = `
   uniform float uStyle; uniform float uOpacity;
   varying vec3 vColor;
@@ -37,6 +37,7 @@ const FS = `
     if (uStyle < 0.5) a = max(ring, 0.10);
     else if (uStyle < 1.5) a = max(ring, 1.0 - smoothstep(0.16, 0.16 + w, d));
     else if (uStyle < 2.5) a = max(ring, 0.55);
+    else if (uStyle > 3.5) a = ring;
     else {
       float gap = step(0.25, min(abs(q.x), abs(q.y)) / max(d, 1e-3));
       a = ring * gap + (1.0 - smoothstep(0.10, 0.10 + w, d));

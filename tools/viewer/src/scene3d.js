@@ -3,6 +3,7 @@
 // orbit circle. Built once; everything is in the scene frame (frames.js: origin_m subtracted).
 import * as THREE from 'three';
 import { Markers } from './markers.js';
+import { terrainHeight } from './data.js';
 
 // above this many target areas, orbits are drawn as ring markers
 const MANY_TARGETS = 150;
@@ -56,38 +57,20 @@ function hypso(t, out, o) {
   for (let c = 0; c < 3; c++) out[o + c] = ca[c] + (cb[c] - ca[c]) * f;
 }
 
-// ground and terrain share one material: vertex colour, a fixed sun, and the grid drawn
-// in the fragment shader so it lies on the terrain instead of under it
-function groundMaterial(step) {
-  return new THREE.ShaderMaterial({
-    uniforms: {
-      uStep: { value: step },
-      uSun: { value: new THREE.Vector3(-0.45, -0.35, 0.82).normalize() },
-    },
-    vertexColors: true,
-    vertexShader: `
-      varying vec3 vPos; varying vec3 vNormal; varying vec3 vColor;
-      void main() {
-        vPos = position; vNormal = normal; vColor = color;
-        gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0);
-      }`,
-    fragmentShader: `
-      uniform float uStep; uniform vec3 uSun;
-      varying vec3 vPos; varying vec3 vNormal; varying vec3 vColor;
-      float gridLine(vec2 p, float step) {
-        vec2 g = abs(fract(p / step - 0.5) - 0.5) / fwidth(p / step);
-        return 1.0 - min(min(g.x, g.y), 1.0);
-      }
-      void main() {
-        float light = 0.55 + 0.5 * max(dot(normalize(vNormal), uSun), 0.0);
-        vec3 c = vColor * light;
-        float minor = gridLine(vPos.xy, uStep);
-        float major = gridLine(vPos.xy, uStep * 5.0);
-        c = mix(c, vec3(0.55, 0.65, 0.78), 0.18 * minor);
-        c = mix(c, vec3(0.70, 0.80, 0.92), 0.35 * major);
-        gl_FragColor = vec4(c, 1.0);
-      }`,
-  });
+// ground and terrain: unlit vertex colours (the sun is baked in per vertex) and the grid as
+// lines draped on top. A per-pixel grid shader looked the same but cost a software
+// rasteriser (SwiftShader) ~10 ms a frame in fill; this costs a few hundred line segments.
+const SUN = new THREE.Vector3(-0.45, -0.35, 0.82).normalize();
+
+function groundMaterial() {
+  // pushed back a little in depth so the draped grid lines win the depth test
+  return new THREE.MeshBasicMaterial({ vertexColors: true, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 2 });
+}
+
+// display colour (sRGB, 0..1) -> the linear value three.js expects in a colour attribute
+function setColor(out, o, rgb, shade = 1) {
+  const c = new THREE.Color().setRGB(rgb[0] * shade, rgb[1] * shade, rgb[2] * shade, THREE.SRGBColorSpace);
+  out[o] = c.r; out[o + 1] = c.g; out[o + 2] = c.b;
 }
 
 function flatGround(x0, y0, x1, y1, z, color, material) {
@@ -95,9 +78,31 @@ function flatGround(x0, y0, x1, y1, z, color, material) {
   g.translate((x0 + x1) / 2, (y0 + y1) / 2, z);
   const n = g.attributes.position.count;
   const col = new Float32Array(n * 3);
-  for (let v = 0; v < n; v++) col.set(color, v * 3);
+  for (let v = 0; v < n; v++) setColor(col, v * 3, color);
   g.setAttribute('color', new THREE.BufferAttribute(col, 3));
   return new THREE.Mesh(g, material);
+}
+
+// grid lines every `step` m (brighter every 5th) over [x0, x1] x [y0, y1], at height z(x, y)
+function gridLines(x0, y0, x1, y1, step, z, segments) {
+  const minor = [], major = [];
+  const add = (list, ax, a, b0, b1) => {
+    for (let s = 0; s < segments; s++) {
+      const u0 = b0 + ((b1 - b0) * s) / segments, u1 = b0 + ((b1 - b0) * (s + 1)) / segments;
+      if (ax === 0) list.push(a, u0, z(a, u0), a, u1, z(a, u1));
+      else list.push(u0, a, z(u0, a), u1, a, z(u1, a));
+    }
+  };
+  for (let x = Math.ceil(x0 / step) * step; x <= x1; x += step) add(Math.round(x / step) % 5 ? minor : major, 0, x, y0, y1);
+  for (let y = Math.ceil(y0 / step) * step; y <= y1; y += step) add(Math.round(y / step) % 5 ? minor : major, 1, y, x0, x1);
+  const group = new THREE.Group();
+  for (const [list, color, opacity] of [[minor, 0x8ca0b8, 0.3], [major, 0xb4c8e0, 0.5]]) {
+    if (!list.length) continue;
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.Float32BufferAttribute(list, 3));
+    group.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color, transparent: true, opacity, depthWrite: false })));
+  }
+  return group;
 }
 
 // the heightmap as a mesh of at most maxCells x maxCells cells (every s-th sample; the
@@ -128,6 +133,7 @@ function terrainMesh(run, material, maxCells) {
       hypso((h[src] - lo) / (hi - lo || 1), col, v * 3);
     }
   }
+  const cols_ = cols, rows_ = rows;
   // two triangles a cell, split along the same diagonal as Bullet's heightfield
   const idx = new Uint32Array((W - 1) * (H - 1) * 6);
   let n = 0;
@@ -143,7 +149,14 @@ function terrainMesh(run, material, maxCells) {
   g.setAttribute('color', new THREE.BufferAttribute(col, 3));
   g.setIndex(new THREE.BufferAttribute(idx, 1));
   g.computeVertexNormals();
-  return { mesh: new THREE.Mesh(g, material), lo, hi };
+  // bake the sun into the colours, then convert them for three.js (they were sRGB)
+  const nrm = g.attributes.normal.array;
+  for (let v = 0; v < W * H; v++) {
+    const light = 0.55 + 0.5 * Math.max(nrm[v * 3] * SUN.x + nrm[v * 3 + 1] * SUN.y + nrm[v * 3 + 2] * SUN.z, 0);
+    setColor(col, v * 3, [col[v * 3], col[v * 3 + 1], col[v * 3 + 2]], light);
+  }
+  g.deleteAttribute('normal');
+  return { mesh: new THREE.Mesh(g, material), lo, hi, cols: cols_, rows: rows_ };
 }
 
 // circles (as line segments) centred at `centres` (scene frame) with radius r, per-circle colour
@@ -175,21 +188,27 @@ export function buildStatic(run, { maxTerrainCells = 96 } = {}) {
   const extent = Math.max(size.x, size.y, 1000);
   const step = niceStep(extent / 14);
 
-  // ground: the heightmap, and a flat plain around it (or alone)
-  const material = groundMaterial(step);
+  // ground: the heightmap (alone: outside it there is no terrain) or a flat plain, each
+  // with the grid draped on it
+  const material = groundMaterial();
   let groundZ; // scene frame
   const pad = Math.max(extent * 0.6, 3000);
+  const lift = Math.max(extent / 4000, 1); // grid lines this far above the ground
   if (run.terrain.kind === 'heightmap') {
     const t = terrainMesh(run, material, maxTerrainCells);
     root.add(t.mesh);
     groundZ = t.lo - o[2];
     const tr = run.terrain;
-    bounds.expandByPoint(new THREE.Vector3(tr.origin_m[0] - o[0], tr.origin_m[1] - o[1], t.lo - o[2]));
-    bounds.expandByPoint(new THREE.Vector3(tr.origin_m[0] + tr.size_m[0] - o[0], tr.origin_m[1] + tr.size_m[1] - o[1], t.hi - o[2]));
-    root.add(flatGround(bounds.min.x - pad, bounds.min.y - pad, bounds.max.x + pad, bounds.max.y + pad, groundZ - 2, [0.09, 0.11, 0.13], material));
+    const x0 = tr.origin_m[0] - o[0], y0 = tr.origin_m[1] - o[1];
+    bounds.expandByPoint(new THREE.Vector3(x0, y0, t.lo - o[2]));
+    bounds.expandByPoint(new THREE.Vector3(x0 + tr.size_m[0], y0 + tr.size_m[1], t.hi - o[2]));
+    const zAt = (x, y) => (terrainHeight(run, x + o[0], y + o[1]) ?? t.lo) - o[2] + lift;
+    root.add(gridLines(x0, y0, x0 + tr.size_m[0], y0 + tr.size_m[1], step, zAt, Math.max(t.cols.length, t.rows.length) - 1));
   } else {
     groundZ = (run.terrain.ground_z_m ?? 0) - o[2];
-    root.add(flatGround(bounds.min.x - pad, bounds.min.y - pad, bounds.max.x + pad, bounds.max.y + pad, groundZ, [0.12, 0.15, 0.18], material));
+    const [x0, y0, x1, y1] = [bounds.min.x - pad, bounds.min.y - pad, bounds.max.x + pad, bounds.max.y + pad];
+    root.add(flatGround(x0, y0, x1, y1, groundZ, [0.12, 0.15, 0.18], material));
+    root.add(gridLines(x0, y0, x1, y1, step, () => groundZ + lift, 1));
   }
 
   // obstacles: translucent solids with their edges drawn
@@ -257,7 +276,7 @@ export function buildStatic(run, { maxTerrainCells = 96 } = {}) {
   if (tlist.length > MANY_TARGETS) {
     // many UAVs: each orbit as a ring marker of the loiter radius facing the camera (one
     // point each) rather than 64 line segments each, which software WebGL cannot afford
-    const m = new Markers(tlist.length, (j) => new THREE.Color().setRGB(...tlist[j].color), { style: 0, minPx: 4, opacity: 0.7 });
+    const m = new Markers(tlist.length, (j) => new THREE.Color().setRGB(...tlist[j].color), { style: 4, minPx: 4, opacity: 0.55 });
     tlist.forEach((t, j) => m.set(j, t.c[0], t.c[1], t.c[2], t.r));
     m.commitOnDraw = true;
     layers.targets.add(m.points);

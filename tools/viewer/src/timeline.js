@@ -47,6 +47,9 @@ export class Timeline {
     this.bg = document.createElement('canvas');
     this.bgValid = false;
     this.x0 = 8;
+    this.head = document.createElement('div');
+    this.head.className = 'playhead';
+    canvas.parentElement.appendChild(this.head);
     let dragging = false;
     const tAt = (e) => {
       const r = canvas.getBoundingClientRect();
@@ -102,6 +105,7 @@ export class Timeline {
   drawBackground(w, h, dpr) {
     const run = this.run;
     const bg = this.bg;
+    if (!(w >= 1 && h >= 1)) return; // laid out at zero size (hidden): nothing to draw
     bg.width = Math.round(w * dpr);
     bg.height = Math.round(h * dpr);
     const c = bg.getContext('2d');
@@ -157,17 +161,19 @@ export class Timeline {
     this.bgValid = true;
   }
 
+  // the track is drawn only when it changes; the play head is a DOM element moved each frame
   draw(st) {
     const { ctx, w, h } = fitCanvas(this.canvas);
     this.w = Math.max(w - 2 * this.x0, 10);
     const dpr = this.canvas.width / Math.max(w, 1);
-    if (!this.bgValid || this.bg.width !== this.canvas.width || this.bg.height !== this.canvas.height) this.drawBackground(w, h, dpr);
-    ctx.clearRect(0, 0, w, h);
-    ctx.drawImage(this.bg, 0, 0, w, h);
-    const x = Math.round(this.xOf(st.t)) + 0.5;
-    ctx.fillStyle = '#ffffff';
-    ctx.fillRect(x - 1, 12, 2, 16);
-    ctx.beginPath(); ctx.moveTo(x - 5, 10); ctx.lineTo(x + 5, 10); ctx.lineTo(x, 15); ctx.fill();
+    if (!this.bgValid || this.drawnW !== this.canvas.width || this.drawnH !== this.canvas.height) {
+      this.drawBackground(w, h, dpr);
+      ctx.clearRect(0, 0, w, h);
+      if (this.bg.width && this.bg.height) ctx.drawImage(this.bg, 0, 0, w, h);
+      this.drawnW = this.canvas.width;
+      this.drawnH = this.canvas.height;
+    }
+    this.head.style.transform = `translateX(${this.xOf(st.t).toFixed(1)}px)`;
   }
 
   rect() {

@@ -22,6 +22,10 @@ export async function launch({ width = 1400, height = 900 } = {}) {
     '--disable-default-apps',
     '--disable-extensions',
     '--mute-audio',
+    // Composite in software, as Chrome does on a machine without a usable GPU. WebGL still
+    // runs (SwiftShader); GPU compositing emulated on the CPU would add ~40 ms to every frame.
+    // UAVSIM_GPU_COMPOSITING=1 keeps it on.
+    ...(process.env.UAVSIM_GPU_COMPOSITING === '1' ? [] : ['--disable-gpu-compositing']),
     `--window-size=${width},${height}`,
   ];
   if (typeof process.getuid === 'function' && process.getuid() === 0) args.push('--no-sandbox');

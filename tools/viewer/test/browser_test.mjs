@@ -52,8 +52,8 @@ function readRun(dir) {
     if (c < 0) throw new Error(`trajectory.csv has no column ${name} (header: ${lines[0]})`);
     return c;
   };
-  const C = { t: col('t_s'), uav: col('uav'), x: col('x_m'), y: col('y_m'), z: col('z_m'), v: col('speed_mps'), ph: col('phase') };
-  const per = ids.map(() => ({ t: [], x: [], y: [], z: [], v: [], ph: [] }));
+  const C = { t: col('t_s'), uav: col('uav'), x: col('x_m'), y: col('y_m'), z: col('z_m'), v: col('speed_mps'), ph: col('phase'), fl: col('f_l'), fp: col('f_pitch'), fy: col('f_yaw') };
+  const per = ids.map(() => ({ t: [], x: [], y: [], z: [], v: [], ph: [], f: [] }));
   for (let l = 1; l < lines.length; l++) {
     if (!lines[l]) continue;
     const c = lines[l].split(',');
@@ -63,6 +63,7 @@ function readRun(dir) {
     if (!(i >= 0 && i < ids.length)) throw new Error(`trajectory.csv line ${l + 1}: uav ${c[C.uav]} is neither an id nor an index of run_scene.json`);
     const p = per[i];
     p.t.push(+c[C.t]); p.x.push(+c[C.x]); p.y.push(+c[C.y]); p.z.push(+c[C.z]); p.v.push(+c[C.v]); p.ph.push(c[C.ph]);
+    p.f.push([+c[C.fl], +c[C.fp], +c[C.fy]].join(','));
   }
   return { scene, ids, per };
 }
@@ -232,6 +233,31 @@ async function main() {
       check(`select(${id}) shows ${id}, phase and speed as in trajectory.csv`, ok, info.sel ? `shown id ${info.sel.id}, phase ${info.sel.phase} (csv ${ph}), speed ${info.sel.speed_mps?.toFixed(2)} (csv ${v.toFixed(2)})` : 'nothing selected');
     }
     await screenshot(page, art('selected.png'));
+
+    // between two samples, the discrete state shown (phase, trend f) is the earlier row's:
+    // checked where it changes between the two rows, so the later row would be wrong
+    for (const [key, label] of [['ph', 'phase'], ['f', 'trend f']]) {
+      let found = null;
+      for (let i = 0; i < run.ids.length && !found; i++) {
+        const s = run.per[i];
+        for (let j = 0; j + 1 < rows.length; j++) {
+          if (s[key][rows[j]] !== s[key][rows[j + 1]]) { found = { i, a: rows[j], b: rows[j + 1] }; break; }
+        }
+      }
+      if (!found) {
+        check(`${label} between samples is the earlier row's`, true, 'skipped: it never changes in this run');
+        continue;
+      }
+      const s = run.per[found.i];
+      const t = 0.5 * (s.t[found.a] + s.t[found.b]);
+      const sel = await page.evaluate(async (tt, x) => {
+        await uavsimViewer.seek(tt);
+        await uavsimViewer.select(x);
+        return uavsimViewer.selected();
+      }, t, run.ids[found.i]);
+      const shown = key === 'ph' ? sel.phase : sel.trend.join(',');
+      check(`${label} between samples is the earlier row's (${run.ids[found.i]} at t = ${t})`, shown === s[key][found.a], `shown ${shown}, rows ${s[key][found.a]} then ${s[key][found.b]}`);
+    }
 
     // clicking an aircraft selects it (one well apart from the others on screen)
     await page.evaluate(async (tt) => { await uavsimViewer.select(null); await uavsimViewer.seek(tt); await uavsimViewer.setCamera('frame-all'); }, tSel);
