@@ -180,6 +180,11 @@ export class Chart {
       c.setLineDash([]);
       c.fillStyle = THEME.dim;
       c.fillText(this.spec.refLine.label, lx + 18, 11);
+      lx += 18 + c.measureText(this.spec.refLine.label).width + 10;
+    }
+    if (this.clipped) {
+      c.fillStyle = THEME.dim;
+      c.fillText(`(y cut at ${fmtTick(this.spec.linearMax)} m)`, lx, 11);
     }
     if (this.spec.allowLog) {
       // a toggle: lit when the y axis is logarithmic
@@ -229,12 +234,6 @@ export class Chart {
     c.restore();
     c.strokeStyle = THEME.axis;
     c.strokeRect(p.x + 0.5, p.y + 0.5, p.w, p.h);
-    if (this.clipped) {
-      c.fillStyle = THEME.dim;
-      c.textAlign = 'right';
-      c.textBaseline = 'bottom';
-      c.fillText('axis clipped, see log', p.x + p.w - 4, p.y + p.h - 3);
-    }
     // lines, clipped to the plot
     c.save();
     c.beginPath(); c.rect(p.x, p.y, p.w, p.h); c.clip();
