@@ -141,7 +141,7 @@ export class Cameras {
   startChase(i, span) {
     this.follow = i;
     this.chaseBody = null;
-    this.chaseDistance = Math.max(span * 14, 500);
+    this.chaseDistance = Math.max(span * 7, 300);
     this.setMode('chase');
   }
 

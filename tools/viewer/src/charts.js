@@ -112,6 +112,7 @@ export class Chart {
   yRange() {
     let hi = -Infinity, lo = Infinity;
     for (const l of this.lines) for (const v of l.y) if (Number.isFinite(v)) { hi = Math.max(hi, v); lo = Math.min(lo, v); }
+    this.hasData = hi >= lo;
     if (this.spec.refLine) hi = Math.max(hi, this.spec.refLine.y * 1.3);
     // a linear axis may stop short of the largest value (lines leave the top; the readout
     // and the log axis still show them): Fig. 9's interest is near 2 R_o, not at 6 km
@@ -283,6 +284,12 @@ export class Chart {
       }
     }
     c.restore();
+    if (!this.hasData) {
+      c.fillStyle = THEME.dim;
+      c.textAlign = 'center';
+      c.textBaseline = 'middle';
+      c.fillText(this.spec.empty, p.x + p.w / 2, p.y + p.h / 2);
+    }
     this.bgValid = true;
   }
 
@@ -341,6 +348,7 @@ export function makeCharts(run, hits, onSeek) {
   const slot = new Chart(run, {
     canvas: document.getElementById('chart-slot'),
     title: 'Slot distance, wingmen (Fig. 8)',
+    empty: wingmen.length ? 'no wingman is in a slot phase (assemble, formation)' : 'no wingmen in this run',
     unit: 'm',
     values: run.slotErr,
     members: wingmen,
@@ -357,6 +365,7 @@ export function makeCharts(run, hits, onSeek) {
   const sep = new Chart(run, {
     canvas: document.getElementById('chart-sep'),
     title: 'Nearest teammate (Fig. 9)',
+    empty: 'no teammates: this UAV flies alone',
     unit: 'm',
     values: run.nearestM,
     members: all,

@@ -5,7 +5,7 @@ import './frames.js'; // first: sets three.js's up axis to +z before any object 
 import * as THREE from 'three';
 import { loadData, terrainHeight } from './data.js';
 import { State } from './interp.js';
-import { buildStatic, runBounds } from './scene3d.js';
+import { buildStatic } from './scene3d.js';
 import { Fleet, worldPerPixel, MANY } from './fleet.js';
 import { Cameras } from './cameras.js';
 import { makeCharts } from './charts.js';
@@ -580,7 +580,8 @@ class App {
     }
     if (this.selected >= 0) {
       const px = this.projectIndex(this.selected, v, cam);
-      place(this.selRing, px ? [px[0] + 17, px[1] + 17] : null);
+      // the ring finds the selection in a crowd; chasing it, the camera already does
+      place(this.selRing, px && this.cams.mode !== 'chase' ? [px[0] + 17, px[1] + 17] : null);
       this.selRing.style.borderColor = this.run.colors[this.selected];
       if (this.selLabel.textContent !== this.run.ids[this.selected]) this.selLabel.textContent = this.run.ids[this.selected];
       this.selLabel.style.color = '#ffffff';
