@@ -10,6 +10,7 @@ const FOV = 40;
 // framing direction: from the south-south-west, 42 deg above the horizon
 const VIEW_AZIMUTH = (-105 * Math.PI) / 180; // from +x (east) towards +y (north)
 const VIEW_ELEVATION = (42 * Math.PI) / 180;
+const Z = new THREE.Vector3(0, 0, 1);
 
 export class Cameras {
   constructor(canvas, statics, onChange) {
@@ -34,6 +35,8 @@ export class Cameras {
     this.follow = -1; // chase: the UAV index followed
     this.chaseBody = null; // chase: camera offset in the followed UAV's yaw frame
     this.chaseYaw = 0;
+    this.tmpP = new THREE.Vector3();
+    this.tmpQ = new THREE.Vector3();
     this.aspect = 1;
     this.size = statics.bounds.getSize(new THREE.Vector3()).length() || 1000;
   }
@@ -120,7 +123,7 @@ export class Cameras {
   update(st) {
     if (this.mode === 'chase' && this.follow >= 0) {
       const i = this.follow;
-      const p = new THREE.Vector3(st.pos[i * 3], st.pos[i * 3 + 1], st.pos[i * 3 + 2]);
+      const p = this.tmpP.set(st.pos[i * 3], st.pos[i * 3 + 1], st.pos[i * 3 + 2]);
       const yaw = st.yaw[i];
       const cam = this.persp;
       if (!this.chaseBody) {
@@ -128,11 +131,11 @@ export class Cameras {
         this.chaseBody = new THREE.Vector3(-D, 0, 0.32 * D);
       } else {
         // keep what the user did with the mouse: re-express the offset in the yaw frame
-        this.chaseBody.copy(cam.position).sub(this.orbit.target).applyAxisAngle(new THREE.Vector3(0, 0, 1), -this.chaseYaw);
+        this.chaseBody.copy(cam.position).sub(this.orbit.target).applyAxisAngle(Z, -this.chaseYaw);
       }
       this.chaseYaw = yaw;
       this.orbit.target.copy(p);
-      cam.position.copy(p).add(this.chaseBody.clone().applyAxisAngle(new THREE.Vector3(0, 0, 1), yaw));
+      cam.position.copy(p).add(this.tmpQ.copy(this.chaseBody).applyAxisAngle(Z, yaw));
       cam.lookAt(p);
     }
     if (this.mode !== 'top') this.clip(this.persp.position.distanceTo(this.orbit.target));

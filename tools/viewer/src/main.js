@@ -549,7 +549,7 @@ class App {
   // overlays: labels, the selection ring, scale bar, north arrow, clock
   updateOverlays() {
     const cam = this.cams.camera;
-    const v = new THREE.Vector3();
+    const v = this.tmpVector || (this.tmpVector = new THREE.Vector3());
     const place = (el, px, dy = 0) => {
       if (!px) {
         if (!el.hidden) el.hidden = true;
@@ -634,9 +634,9 @@ class App {
   }
 
   scaleWaypointMarkers(cam) {
+    const m = this.tmpMatrix || (this.tmpMatrix = new THREE.Matrix4());
     this.statics.layers.route.children.forEach((o) => {
       if (!o.isInstancedMesh || !o.userData.centres) return;
-      const m = new THREE.Matrix4();
       o.userData.centres.forEach((c, j) => {
         const s = Math.max(o.userData.worldSize, o.userData.minPx * worldPerPixel(cam, this.viewH, c[0], c[1], c[2]));
         m.makeScale(s, s, s).setPosition(c[0], c[1], c[2]);
