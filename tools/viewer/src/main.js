@@ -177,7 +177,7 @@ class App {
     const dec = run.decimation;
     if (dec.every > 1) {
       const d = $('decimated');
-      d.textContent = `decimated: every ${dec.every}th tick shown (${dec.samples} of ${dec.ticks_in_run} samples, ${dec.reason})`;
+      d.textContent = `decimated: 1 sample per ${dec.every} ticks (${dec.samples} of ${dec.ticks_in_run}, ${dec.reason}), interpolated between`;
       d.hidden = false;
     }
   }
