@@ -16,7 +16,7 @@ foreach(dir models planner sim tools)
   if(suite_sources)
     set(libs uavsim_${dir})
     if(dir STREQUAL "tools")
-      set(libs uavsim_cli lodepng::lodepng)
+      set(libs uavsim_cli lodepng::lodepng)  # view_pack, run_format
     elseif(dir STREQUAL "sim")
       list(APPEND libs uavsim_run_fixture lodepng::lodepng)  # tests write their own heightmaps
     endif()
@@ -31,3 +31,10 @@ if(UAVSIM_RENDER)
   add_subdirectory(sim/render)
 endif()
 add_subdirectory(robustness)
+
+# the replay viewer in headless Chromium (tools/viewer/test): a real run and its page first
+if(UAVSIM_VIEWER)
+  add_test(NAME ViewerPage
+    COMMAND sh -c "rm -rf '${UAVSIM_VIEWER_TEST_RUN}' && '${CMAKE_BINARY_DIR}/uavsim' run '${PROJECT_SOURCE_DIR}/scenes/paper_fig7.json' -q --out '${UAVSIM_VIEWER_TEST_RUN}' > /dev/null && '${CMAKE_BINARY_DIR}/uavsim' view '${UAVSIM_VIEWER_TEST_RUN}' -q --out '${UAVSIM_VIEWER_TEST_HTML}'")
+  set_tests_properties(ViewerPage PROPERTIES FIXTURES_SETUP uavsim_viewer_page LABELS "viewer")
+endif()

@@ -5,8 +5,13 @@ add_library(uavsim_cli STATIC
   cmd_check.cpp
   cmd_render.cpp
   cmd_run.cpp
-  cmd_sweep.cpp)
+  cmd_sweep.cpp
+  cmd_view.cpp
+  view_pack.cpp)
 target_link_libraries(uavsim_cli PUBLIC uavsim_sim CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})
+# uavsim view reads the viewer's bundle from the build (or $UAVSIM_VIEWER_DIR)
+target_compile_definitions(uavsim_cli PRIVATE UAVSIM_VIEWER_BUILD_DIR="${CMAKE_BINARY_DIR}/viewer"
+                                              UAVSIM_VERSION="${PROJECT_VERSION}")
 if(UAVSIM_RENDER)
   target_link_libraries(uavsim_cli PUBLIC uavsim_render)
   target_compile_definitions(uavsim_cli PUBLIC UAVSIM_WITH_RENDER=1)

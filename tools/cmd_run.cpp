@@ -3,11 +3,13 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 #include "sim/runner.h"
 #include "sim/sim.h"
 #include "sim/sweep.h"
 #include "tools/commands.h"
+#include "tools/view_pack.h"
 
 namespace uavsim::cli {
 
@@ -96,14 +98,19 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<SceneFlags>();
   auto quiet = std::make_shared<bool>(false);
   auto variant = std::make_shared<std::optional<std::uint64_t>>();
+  auto view = std::make_shared<bool>(false);
+  auto view_opts = std::make_shared<ViewOptions>();
   cmd->add_option("scene", *scene_path, "scene file (JSON)")->required();
   cmd->add_option("--variant", *variant,
                   "run the sweep variant with this seed (as printed by `uavsim sweep`) instead of "
                   "the scene itself");
   cmd->add_option("--out", *out, "output directory (created if missing)")->required();
   cmd->add_flag("-q,--quiet", *quiet, "no progress output");
+  cmd->add_flag("--view", *view, "also write DIR/view.html, the 3-D replay (uavsim view)");
+  add_view_options(*cmd, *view_opts);
   flags->add_to(*cmd);
   cmd->callback([=, &exit_code] {
+    if (*view) validate_view_options(*view_opts);
     Scene scene = load_scene(*scene_path, flags->overrides());
     if (*variant) {
       // the same jitter the sweep applied (sim/sweep.h), then the scene's own checks
@@ -115,6 +122,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
     }
     const Metrics m = run_scene_to_dir(scene, *out, *quiet);
     print_summary(scene, m, *out);
+    if (*view) std::printf("view       %s\n", write_view(*out, *view_opts, {}, *quiet).c_str());
     exit_code = m.completed ? 0 : (m.numerical_faults ? 1 : 130);
   });
 }

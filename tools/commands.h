@@ -2,6 +2,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <string>
 
 #include "sim/metrics.h"
@@ -17,6 +18,16 @@ void add_render_command(CLI::App& app, int& exit_code);  // tools/cmd_render.cpp
 void add_check_command(CLI::App& app, int& exit_code);   // tools/cmd_check.cpp
 void add_sweep_command(CLI::App& app, int& exit_code);   // tools/cmd_sweep.cpp
 void add_controllers_command(CLI::App& app, int& exit_code);  // tools/cmd_run.cpp
+void add_view_command(CLI::App& app, int& exit_code);          // tools/cmd_view.cpp
+
+// the replay page of a run directory (tools/cmd_view.cpp): writes `out` (default RUN/view.html)
+struct ViewOptions;
+void add_view_options(CLI::App& cmd, ViewOptions& o);
+std::filesystem::path write_view(const std::filesystem::path& run_dir, const ViewOptions& opts,
+                                 const std::filesystem::path& out, bool quiet);
+// refuses (InputError naming the flag) an output file that cannot be written: a directory, a
+// missing or unwritable folder
+void check_output_file(const std::string& flag, const std::filesystem::path& file);
 
 // shared by run and render
 Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet);

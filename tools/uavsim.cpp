@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   cli::add_check_command(app, exit_code);
   cli::add_sweep_command(app, exit_code);
   cli::add_controllers_command(app, exit_code);
+  cli::add_view_command(app, exit_code);
   cli::install_signal_handlers();
   try {
     app.parse(argc, argv);
