@@ -7,10 +7,11 @@ add_library(uavsim_scene
   heightmap.cpp
   metrics.cpp
   run_format.cpp
+  run_format_h5.cpp
   scene.cpp)
 target_include_directories(uavsim_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavsim_scene PUBLIC uavsim_planner nlohmann_json::nlohmann_json
-                                   PRIVATE lodepng::lodepng)
+                                   PRIVATE lodepng::lodepng hdf5::hdf5)
 add_library(uavsim_sim
   check.cpp
   recorder.cpp

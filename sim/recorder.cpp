@@ -6,20 +6,6 @@
 
 namespace uavsim {
 
-namespace {
-
-constexpr std::size_t kFlushBytes = 1 << 20;
-
-// the uav column's text for each UAV: its id, quoted when needed
-std::vector<std::string> uav_fields(const Scene& scene) {
-  std::vector<std::string> f;
-  f.reserve(scene.size());
-  for (const UavSpec& u : scene.uavs) f.push_back(csv_field(u.id));
-  return f;
-}
-
-}  // namespace
-
 void fill_samples(const Scene& scene, const SimState& s, std::vector<TrajectorySample>& out) {
   out.resize(s.uav.size());
   for (std::size_t i = 0; i < s.uav.size(); ++i) {
@@ -39,27 +25,26 @@ void fill_samples(const Scene& scene, const SimState& s, std::vector<TrajectoryS
 
 
 RunRecorder::RunRecorder(const std::filesystem::path& dir, const RunWriter::Options& opts)
-    : writer_(dir, opts) {
-  buf_.reserve(kFlushBytes + 4096);
-  buf_ = trajectory_csv_header();
-}
-
-void RunRecorder::flush() {
-  writer_.append_trajectory(buf_);
-  buf_.clear();
-}
+    : writer_(dir, opts), every_(opts.record_every) {}
 
 void RunRecorder::on_tick(const Scene& scene, const SimState& s) {
-  if (fields_.empty()) fields_ = uav_fields(scene);
+  if (ids_.empty())
+    for (const UavSpec& u : scene.uavs) ids_.push_back(u.id);
   fill_samples(scene, s, rows_);
-  append_csv_rows(s.t_s, fields_, rows_, buf_);
-  if (buf_.size() >= kFlushBytes) flush();
+  if (s.tick % every_ == 0) {
+    writer_.append_tick(s.t_s, ids_, rows_);
+    pending_ = false;
+  } else {
+    pending_ = true;  // kept in rows_ until the next recorded tick replaces it
+    pending_t_s_ = s.t_s;
+  }
 }
 
 void RunRecorder::on_event(const Event& e) { writer_.append_event(e); }
 
 std::vector<std::string> RunRecorder::commit(const Scene& scene, Metrics& m) {
-  flush();
+  // the run's last state is always in the file, whatever --record-every
+  if (pending_) writer_.append_tick(pending_t_s_, ids_, rows_);
   return writer_.commit(run_scene_json(scene), m.to_json(scene));
 }
 

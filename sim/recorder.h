@@ -21,6 +21,8 @@ class RunRecorder : public TickObserver {
  public:
   // Checks DIR and opens the staging folder. Throws InputError when DIR is a file, cannot be
   // written, or holds something that is not a run (unless opts.force); nothing is left behind.
+  // Records every opts.record_every-th tick (the last one always); opts.trajectory chooses CSV,
+  // HDF5 or no trajectory file.
   explicit RunRecorder(const std::filesystem::path& dir, const RunWriter::Options& opts = {});
 
   void on_tick(const Scene& scene, const SimState& s) override;
@@ -31,11 +33,13 @@ class RunRecorder : public TickObserver {
   std::vector<std::string> commit(const Scene& scene, Metrics& m);
 
  private:
-  void flush();
   RunWriter writer_;
-  std::string buf_;
-  std::vector<std::string> fields_;  // each UAV's uav-column text
+  int every_;
+  std::vector<std::string> ids_;
   std::vector<TrajectorySample> rows_;
+  // the last tick shown but not recorded (every_ > 1), recorded at commit
+  double pending_t_s_ = 0;
+  bool pending_ = false;
 };
 
 // Records a run into memory, as load_run would read its directory back (the Python bindings'

@@ -17,6 +17,7 @@
 
 #include "models/demand.h"
 #include "sim/palette.h"
+#include "sim/run_format_h5.h"
 #include "sim/scene.h"
 
 namespace uavsim {
@@ -133,6 +134,27 @@ std::string csv_field(const std::string& text) {
   }
   q += '"';
   return q;
+}
+
+const char* trajectory_format_name(TrajectoryFormat f) {
+  switch (f) {
+    case TrajectoryFormat::kCsv:
+      return "csv";
+    case TrajectoryFormat::kHdf5:
+      return "hdf5";
+    case TrajectoryFormat::kNone:
+      return "none";
+  }
+  return "?";
+}
+
+bool parse_trajectory_format(std::string_view s, TrajectoryFormat* out) {
+  for (TrajectoryFormat f : {TrajectoryFormat::kCsv, TrajectoryFormat::kHdf5, TrajectoryFormat::kNone})
+    if (s == trajectory_format_name(f)) {
+      *out = f;
+      return true;
+    }
+  return false;
 }
 
 // ---- events.jsonl ----
@@ -714,7 +736,10 @@ RunData load_run(const fs::path& dir) {
   RunData run;
   run.dir = dir;
   read_run_scene(dir / "run_scene.json", run);
-  read_trajectory_csv(dir / "trajectory.csv", run);
+  if (fs::exists(dir / "trajectory.csv", ec) || !fs::exists(dir / "trajectory.h5", ec))
+    read_trajectory_csv(dir / "trajectory.csv", run);  // names trajectory.csv when neither is there
+  else
+    read_trajectory_h5(dir / "trajectory.h5", run);
   if (fs::exists(dir / "events.jsonl", ec)) read_events(dir / "events.jsonl", run);
   index_collisions(run);
   if (fs::exists(dir / "metrics.json", ec)) {
@@ -765,8 +790,9 @@ constexpr const char* kStagePrefix = ".uavsim-stage-";
 constexpr const char* kLockName = ".uavsim.lock";
 // the files a run owns, in the order they are moved into place (metrics.json last: its presence
 // marks a complete set)
-constexpr const char* kRunFiles[] = {"trajectory.csv", "events.jsonl", "run_scene.json",
-                                     "metrics.json"};
+constexpr const char* kRunFiles[] = {"trajectory.csv", "trajectory.h5", "events.jsonl",
+                                     "run_scene.json", "metrics.json"};
+constexpr std::size_t kCsvFlushBytes = 1 << 20;
 // what later steps derive from a run's data; stale once a new run replaces it
 constexpr const char* kDerived[] = {"frames", "plots", "video.mp4", "video.gif", "view.html"};
 
@@ -803,7 +829,7 @@ void remove_stale_temps(const fs::path& dir) {
 bool holds_a_run(const fs::path& dir) {
   std::error_code ec;
   return fs::exists(dir / "metrics.json", ec) || fs::exists(dir / "run_scene.json", ec) ||
-         fs::exists(dir / "trajectory.csv", ec);
+         fs::exists(dir / "trajectory.csv", ec) || fs::exists(dir / "trajectory.h5", ec);
 }
 
 // the first entry that is neither part of a run nor ours, or "" when there is none
@@ -860,7 +886,8 @@ struct DirLock {
 }  // namespace
 
 RunWriter::RunWriter(const fs::path& dir, const Options& opts, const std::string& flag)
-    : dir_(dir), flag_(flag) {
+    : opts_(opts), dir_(dir), flag_(flag) {
+  UAVSIM_DEMAND(opts.record_every >= 1);
   std::error_code ec;
   const fs::file_status st = fs::status(dir_, ec);
   if (fs::exists(st) && !fs::is_directory(st))
@@ -895,18 +922,33 @@ RunWriter::RunWriter(const fs::path& dir, const Options& opts, const std::string
   fs::create_directory(staging_, ec);
   if (ec)
     throw InputError(flag_ + " " + dir_.string() + ": cannot write there: " + ec.message());
-  csv_ = std::fopen((staging_ / "trajectory.csv").c_str(), "wb");
-  events_ = csv_ ? std::fopen((staging_ / "events.jsonl").c_str(), "wb") : nullptr;
-  if (!csv_ || !events_) {
+  events_ = std::fopen((staging_ / "events.jsonl").c_str(), "wb");
+  if (events_ && opts_.trajectory == TrajectoryFormat::kCsv) {
+    csv_ = std::fopen((staging_ / "trajectory.csv").c_str(), "wb");
+    if (csv_) csv_buf_ = trajectory_csv_header();
+  }
+  if (!events_ || (opts_.trajectory == TrajectoryFormat::kCsv && !csv_)) {
     const std::string why = os_reason(errno);
-    if (csv_) std::fclose(csv_);
-    csv_ = nullptr;
+    if (events_) std::fclose(events_);
+    events_ = nullptr;
     fs::remove_all(staging_, ec);
     throw InputError(flag_ + " " + dir_.string() + ": directory is not writable: " + why);
+  }
+  if (opts_.trajectory == TrajectoryFormat::kHdf5) {
+    try {
+      h5_ = std::make_unique<H5TrajectoryWriter>(staging_ / "trajectory.h5",
+                                                 dir_ / "trajectory.h5");
+    } catch (const OutputError& e) {
+      std::fclose(events_);
+      events_ = nullptr;
+      fs::remove_all(staging_, ec);
+      throw InputError(flag_ + " " + dir_.string() + ": " + e.what());
+    }
   }
 }
 
 RunWriter::~RunWriter() {
+  h5_.reset();
   if (csv_) std::fclose(csv_);
   if (events_) std::fclose(events_);
   if (committed_) return;
@@ -921,9 +963,28 @@ RunWriter::~RunWriter() {
   }
 }
 
-void RunWriter::append_trajectory(std::string_view bytes) {
-  if (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), csv_) != bytes.size())
+void RunWriter::flush_csv() {
+  if (!csv_buf_.empty() && std::fwrite(csv_buf_.data(), 1, csv_buf_.size(), csv_) != csv_buf_.size())
     write_failed(dir_ / "trajectory.csv", errno);
+  csv_buf_.clear();
+}
+
+void RunWriter::append_tick(double t_s, std::span<const std::string> ids,
+                            std::span<const TrajectorySample> rows) {
+  if (ids_.empty()) ids_.assign(ids.begin(), ids.end());
+  switch (opts_.trajectory) {
+    case TrajectoryFormat::kCsv:
+      if (csv_ids_.empty())
+        for (const std::string& id : ids) csv_ids_.push_back(csv_field(id));
+      append_csv_rows(t_s, csv_ids_, rows, csv_buf_);
+      if (csv_buf_.size() >= kCsvFlushBytes) flush_csv();
+      break;
+    case TrajectoryFormat::kHdf5:
+      h5_->append(t_s, rows);
+      break;
+    case TrajectoryFormat::kNone:
+      break;
+  }
 }
 
 void RunWriter::append_event(const Event& e) {
@@ -941,16 +1002,21 @@ void RunWriter::write_staged(const char* name, std::string_view bytes) {
 }
 
 std::vector<std::string> RunWriter::commit(const json& run_scene, const json& metrics) {
-  UAVSIM_DEMAND(!committed_ && csv_ && events_);
+  UAVSIM_DEMAND(!committed_ && events_);
   // everything complete on disk first: a full disk fails here, with the old set untouched
-  std::FILE* csv = csv_;
+  if (csv_) {
+    flush_csv();
+    std::FILE* csv = csv_;
+    csv_ = nullptr;
+    if (!close_synced(csv)) write_failed(dir_ / "trajectory.csv", errno);
+  }
+  if (h5_) {
+    h5_->close(ids_, opts_.record_every);
+    h5_.reset();
+  }
   std::FILE* events = events_;
-  csv_ = events_ = nullptr;
-  const bool csv_ok = close_synced(csv);
-  const int csv_err = errno;
-  const bool events_ok = close_synced(events);
-  if (!csv_ok) write_failed(dir_ / "trajectory.csv", csv_err);
-  if (!events_ok) write_failed(dir_ / "events.jsonl", errno);
+  events_ = nullptr;
+  if (!close_synced(events)) write_failed(dir_ / "events.jsonl", errno);
   write_staged("run_scene.json", run_scene.dump(2) + "\n");
   write_staged("metrics.json", metrics.dump(2) + "\n");
 
@@ -967,6 +1033,12 @@ std::vector<std::string> RunWriter::commit(const json& run_scene, const json& me
     }
   }
   for (const char* f : kRunFiles) {
+    // a file of the earlier set that this run does not write (trajectory.h5 after a CSV run)
+    // goes, so the directory never mixes two runs
+    if (!fs::exists(staging_ / f, ec)) {
+      fs::remove(dir_ / f, ec);
+      continue;
+    }
     if (::rename((staging_ / f).c_str(), (dir_ / f).c_str()) != 0)
       throw OutputError(os_reason(errno) + " moving " + (dir_ / f).string() + " into place");
   }

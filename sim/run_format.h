@@ -3,6 +3,13 @@
 //   trajectory.csv   one row per UAV per recorded tick: trajectory_columns(), in that order; the
 //                    uav column holds the UAV's id (csv_field: quoted when needed), rows are
 //                    ordered by tick, then by scene index
+//   trajectory.h5    the same table in HDF5 (--trajectory hdf5): group /trajectory holds one
+//                    1-D dataset per column, every one as long as the table, each with a
+//                    "units" attribute: t_s float64, uav_index int32 (the ids are the root
+//                    dataset /uav_ids, UTF-8 strings), x_m .. yaw_rate_rps float64, f_l f_pitch
+//                    f_yaw int8, target_x_m .. target_z_m float64, phase uint8 (an index into the
+//                    root attribute phase_names); root attributes format = "uavsim-trajectory/1"
+//                    and record_every. Chunked, shuffled and deflated; the values are the CSV's.
 //   events.jsonl     one Event per line: {"t_s": ..., "type": ..., ...its fields}
 //   run_scene.json   the resolved scene: written from a Scene (run_scene_json), read back as the
 //                    scene part of a RunData (load_run); the renderer and plots read only this
@@ -17,6 +24,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -46,6 +54,12 @@ struct TrajectoryColumn {
 std::span<const TrajectoryColumn> trajectory_columns();
 // the CSV header line, ending in '\n'
 const std::string& trajectory_csv_header();
+inline constexpr std::size_t kTrajectoryColumnCount = 17;
+
+// how a run's trajectory is written (--trajectory)
+enum class TrajectoryFormat : std::uint8_t { kCsv, kHdf5, kNone };
+const char* trajectory_format_name(TrajectoryFormat f);
+bool parse_trajectory_format(std::string_view s, TrajectoryFormat* out);
 
 // One UAV at one recorded tick: the state at t_s and the command chosen at it, whose rates apply
 // over [t_s, t_s + dt] (inertial frame: x east, y north, z up).
@@ -202,6 +216,8 @@ class RunWriter {
  public:
   struct Options {
     bool force = false;  // write into a non-empty directory that holds no uavsim run
+    TrajectoryFormat trajectory = TrajectoryFormat::kCsv;
+    int record_every = 1;  // recorded in trajectory.h5's attributes (the recorder picks ticks)
   };
   // Throws InputError (naming `flag` and DIR) when DIR is a file, cannot be created or written,
   // or holds files that are not a uavsim run (unless force).
@@ -213,7 +229,9 @@ class RunWriter {
   RunWriter& operator=(const RunWriter&) = delete;
 
   const std::filesystem::path& dir() const { return dir_; }
-  void append_trajectory(std::string_view bytes);
+  // one recorded tick: every UAV's sample, `ids` their ids in scene order
+  void append_tick(double t_s, std::span<const std::string> ids,
+                   std::span<const TrajectorySample> rows);
   void append_event(const Event& e);
   // Writes run_scene.json and metrics.json into the staging folder, then moves all four files
   // into DIR (metrics.json last) and removes what an earlier run there had derived from its own
@@ -224,12 +242,18 @@ class RunWriter {
 
  private:
   void write_staged(const char* name, std::string_view bytes);
+  void flush_csv();
+  Options opts_;
   std::filesystem::path dir_, staging_;
   std::filesystem::path created_top_;  // the topmost folder this writer created
   std::string flag_;
   bool created_dir_ = false;
   std::FILE* csv_ = nullptr;
   std::FILE* events_ = nullptr;
+  std::string csv_buf_;                      // formatted rows not yet written
+  std::vector<std::string> csv_ids_;         // each UAV's uav-column text
+  std::vector<std::string> ids_;
+  std::unique_ptr<class H5TrajectoryWriter> h5_;
   bool committed_ = false;
 };
 

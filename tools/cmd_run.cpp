@@ -52,12 +52,18 @@ void print_summary(const Scene& scene, const Metrics& m, const std::string& out_
   for (const auto& u : m.per_uav) arrived += u.arrival_time_s.has_value();
   std::printf("arrivals   %d of %zu\n", arrived, scene.size());
   std::printf("hash       %s\n", m.trajectory_hash.c_str());
-  if (!out_dir.empty())
-    std::printf("outputs    %s/{trajectory.csv,metrics.json,events.jsonl,run_scene.json}\n",
-                out_dir.c_str());
+  if (!out_dir.empty()) {
+    std::string files;
+    for (const char* f : {"trajectory.csv", "trajectory.h5", "metrics.json", "events.jsonl",
+                          "run_scene.json"})
+      if (std::filesystem::exists(std::filesystem::path(out_dir) / f))
+        files += (files.empty() ? "" : ",") + std::string(f);
+    std::printf("outputs    %s/{%s}\n", out_dir.c_str(), files.c_str());
+  }
 }
 
-Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet) {
+Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet,
+                         const RunWriter::Options& writer) {
   Progress bar("run " + scene.name, quiet);
   RunOptions o;
   o.stop = &interrupted();
@@ -68,13 +74,24 @@ Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool qu
   };
   RunDirResult r;
   try {
-    r = run_to_dir(scene, out_dir, o);
+    r = run_to_dir(scene, out_dir, o, writer);
   } catch (...) {
     bar.finish();
     throw;
   }
   bar.finish();
   return r.metrics;
+}
+
+RunWriter::Options writer_options(const std::string& trajectory, int record_every) {
+  RunWriter::Options o;
+  if (!parse_trajectory_format(trajectory, &o.trajectory))
+    throw InputError("--trajectory: must be csv, hdf5 or none, got \"" + trajectory + "\"");
+  if (record_every < 1 || record_every > 1000000)
+    throw InputError("--record-every: must be a whole number in [1, 1000000], got " +
+                     std::to_string(record_every));
+  o.record_every = record_every;
+  return o;
 }
 
 void add_controllers_command(CLI::App& app, int& exit_code) {
@@ -99,6 +116,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto quiet = std::make_shared<bool>(false);
   auto variant = std::make_shared<std::optional<std::uint64_t>>();
   auto view = std::make_shared<bool>(false);
+  auto traj = std::make_shared<std::string>("csv");
+  auto every = std::make_shared<int>(1);
   auto view_opts = std::make_shared<ViewOptions>();
   cmd->add_option("scene", *scene_path, "scene file (JSON)")->required();
   cmd->add_option("--variant", *variant,
@@ -106,11 +125,20 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "the scene itself");
   cmd->add_option("--out", *out, "output directory (created if missing)")->required();
   cmd->add_flag("-q,--quiet", *quiet, "no progress output");
+  cmd->add_option("--trajectory", *traj,
+                  "trajectory file: csv (trajectory.csv) | hdf5 (trajectory.h5) | none")
+      ->capture_default_str();
+  cmd->add_option("--record-every", *every,
+                  "record every k-th tick (and the last); the hash still covers every tick")
+      ->capture_default_str();
   cmd->add_flag("--view", *view, "also write DIR/view.html, the 3-D replay (uavsim view)");
   add_view_options(*cmd, *view_opts);
   flags->add_to(*cmd);
   cmd->callback([=, &exit_code] {
     if (*view) validate_view_options(*view_opts);
+    const RunWriter::Options writer = writer_options(*traj, *every);
+    if (*view && writer.trajectory == TrajectoryFormat::kNone)
+      throw InputError("--view: needs a trajectory file; drop --trajectory none");
     Scene scene = load_scene(*scene_path, flags->overrides());
     if (*variant) {
       // the same jitter the sweep applied (sim/sweep.h), then the scene's own checks
@@ -120,7 +148,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
                      static_cast<unsigned long long>(**variant), why.c_str());
       validate_scene(scene);
     }
-    const Metrics m = run_scene_to_dir(scene, *out, *quiet);
+    const Metrics m = run_scene_to_dir(scene, *out, *quiet, writer);
     print_summary(scene, m, *out);
     if (*view) std::printf("view       %s\n", write_view(*out, *view_opts, {}, *quiet).c_str());
     exit_code = m.completed ? 0 : (m.numerical_faults ? 1 : 130);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "sim/metrics.h"
+#include "sim/run_format.h"
 #include "sim/scene.h"
 #include "tools/cli_common.h"
 
@@ -30,7 +31,10 @@ std::filesystem::path write_view(const std::filesystem::path& run_dir, const Vie
 void check_output_file(const std::string& flag, const std::filesystem::path& file);
 
 // shared by run and render
-Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet);
+Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet,
+                         const RunWriter::Options& writer = {});
+// --trajectory and --record-every as writer options (InputError naming the flag)
+RunWriter::Options writer_options(const std::string& trajectory, int record_every);
 void print_summary(const Scene& scene, const Metrics& m, const std::string& out_dir);
 
 }  // namespace uavsim::cli

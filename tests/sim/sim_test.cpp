@@ -190,3 +190,55 @@ TEST(Sim, MemoryRecorderHoldsWhatTheRunDirectoryReadsBackAs) {
 
 }  // namespace
 }  // namespace uavsim
+
+namespace uavsim {
+namespace {
+
+// trajectory.h5 holds exactly trajectory.csv's values; --record-every keeps every k-th tick and
+// the last; no trajectory at all still gives the same hash (it is over the state, every tick)
+TEST(Sim, Hdf5RecordEveryAndNoTrajectoryAgreeWithTheCsv) {
+  Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
+  apply_overrides(s, SceneOverrides{.duration_s = 10.0});
+  const auto dir = test::temp_dir("formats");
+  const Metrics csv_m = run_to_dir(s, dir / "csv").metrics;
+  RunWriter::Options h5;
+  h5.trajectory = TrajectoryFormat::kHdf5;
+  const Metrics h5_m = run_to_dir(s, dir / "h5", {}, h5).metrics;
+  EXPECT_EQ(h5_m.trajectory_hash, csv_m.trajectory_hash);
+  EXPECT_FALSE(std::filesystem::exists(dir / "h5" / "trajectory.csv"));
+  ASSERT_TRUE(std::filesystem::exists(dir / "h5" / "trajectory.h5"));
+  const RunData a = load_run(dir / "csv"), b = load_run(dir / "h5");
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  EXPECT_EQ(a.t_s, b.t_s);
+  for (std::size_t k = 0; k < a.samples.size(); ++k) {
+    ASSERT_EQ(a.samples[k].pos_m, b.samples[k].pos_m) << k;
+    ASSERT_EQ(a.samples[k].yaw_rate_rps, b.samples[k].yaw_rate_rps) << k;
+    ASSERT_EQ(a.samples[k].f, b.samples[k].f) << k;
+    ASSERT_EQ(a.samples[k].target_m, b.samples[k].target_m) << k;
+    ASSERT_EQ(a.samples[k].phase, b.samples[k].phase) << k;
+  }
+  EXPECT_EQ(hash_text(trajectory_hash(b)), csv_m.trajectory_hash);
+
+  RunWriter::Options every7;
+  every7.record_every = 7;
+  const Metrics e_m = run_to_dir(s, dir / "every7", {}, every7).metrics;
+  EXPECT_EQ(e_m.trajectory_hash, csv_m.trajectory_hash);
+  const RunData e = load_run(dir / "every7");
+  ASSERT_EQ(e.tick_count(), 100u / 7 + 1 + 1);  // ticks 0, 7, ..., 98, and the last (100)
+  EXPECT_EQ(e.t_s[1], 0.7);
+  EXPECT_EQ(e.t_s.back(), 10.0);
+  EXPECT_EQ(e.samples.back().pos_m, a.samples.back().pos_m);
+
+  RunWriter::Options none;
+  none.trajectory = TrajectoryFormat::kNone;
+  EXPECT_EQ(run_to_dir(s, dir / "none", {}, none).metrics.trajectory_hash, csv_m.trajectory_hash);
+  EXPECT_FALSE(std::filesystem::exists(dir / "none" / "trajectory.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "none" / "metrics.json"));
+  // an HDF5 run into the CSV run's directory replaces the whole set: no stale trajectory.csv
+  run_to_dir(s, dir / "csv", {}, h5);
+  EXPECT_FALSE(std::filesystem::exists(dir / "csv" / "trajectory.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "csv" / "trajectory.h5"));
+}
+
+}  // namespace
+}  // namespace uavsim
