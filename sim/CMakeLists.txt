@@ -17,6 +17,7 @@ add_library(uavsim_sim
   recorder.cpp
   runner.cpp
   sim.cpp
+  spatial_grid.cpp
   stages.cpp
   sweep.cpp
   world.cpp)

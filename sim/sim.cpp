@@ -58,11 +58,6 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   // every airframe a slot must serve bounds how the formation frame may turn
   r.limits = FormationLimits::from(sc.mission, r.airframes);
 
-  world_ = std::make_unique<BulletWorld>(sc);
-  world_->sync(s_.uav, s_.uav);
-  for (const auto& k : s_.uav)  // clearance at the start
-    s_.metrics.min_terrain_clearance_m =
-        std::min(s_.metrics.min_terrain_clearance_m, world_->height_above_terrain(k.pos_m));
 
   ControllerSetup setup;
   setup.uavs = static_cast<int>(n);
@@ -77,6 +72,15 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   setup.has_terrain = sc.heightmap.has_value();
   setup.has_obstacles = !sc.obstacles.empty();
   controller_->reset(setup);
+  // the neighbour grid's cells about as large as the controller's neighbour queries reach
+  double cell_m = 500.0;
+  for (std::size_t i = 0; i < n; ++i)
+    cell_m = std::max(cell_m, controller_->interaction_radius_m(s_.uav[i], sc.uavs[i].airframe));
+  world_ = std::make_unique<BulletWorld>(sc, std::min(cell_m, 1e5));
+  world_->sync(s_.uav, s_.uav);
+  for (const auto& k : s_.uav)  // clearance at the start
+    s_.metrics.min_terrain_clearance_m =
+        std::min(s_.metrics.min_terrain_clearance_m, world_->height_above_terrain(k.pos_m));
   r.plan.grid = controller_->grid();
   UAVSIM_DEMAND(r.plan.grid.samples >= 1 && r.plan.grid.samples <= PredictionGrid::kMaxSamples &&
                 r.plan.grid.sample_dt_s > 0);

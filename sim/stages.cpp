@@ -280,9 +280,6 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
         scene.uavs[i].airframe.collision_radius_m + scene.uavs[j].airframe.collision_radius_m;
     if (d < contact) s.pairs_in_contact_next.emplace_back(i, j);
   }
-  // Bullet's narrowphase pairs at the tick's end (the continuous test already covers them; merged
-  // so the two can never disagree)
-  for (const auto& p : ds.contacts.uav_pairs) s.pairs_in_contact_next.push_back(p);
   std::sort(s.pairs_in_contact_next.begin(), s.pairs_in_contact_next.end());
   s.pairs_in_contact_next.erase(
       std::unique(s.pairs_in_contact_next.begin(), s.pairs_in_contact_next.end()),

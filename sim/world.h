@@ -1,7 +1,13 @@
-// sim/world.h: the Bullet collision world (double precision): one sphere of radius R_o per UAV,
-// moved kinematically each tick, the terrain (a heightfield or a flat ground plane) and the
-// static obstacles. It answers the planner's WorldQuery with broadphase box queries and ray
-// tests, and reports contacts and continuous sweeps after every tick.
+// sim/world.h: the collision world. Bullet (double precision) holds one sphere of radius R_o per
+// UAV, the terrain (a heightfield or a flat ground plane) and the static obstacles, and finds
+// every contact of a UAV with terrain or an obstacle (narrowphase at the tick's end, plus a sphere
+// sweep over the tick so a fast pass is not missed). UAV-UAV proximity goes through a uniform
+// grid of the UAVs' swept bounds (sim/spatial_grid.h); UAV-UAV contact is the tick loop's
+// continuous-time closest approach, which is stricter than a discrete sphere test.
+//
+// The planner's WorldQuery is answered without Bullet, so any number of threads may ask at once:
+// teammates from the grid, obstacles from their bounds, terrain heights from the heightmap's own
+// triangles (Heightmap::height_at, the two triangles per cell Bullet's heightfield uses).
 #pragma once
 
 #include <Eigen/Core>
@@ -12,16 +18,15 @@
 
 #include "planner/world_query.h"
 #include "sim/scene.h"
+#include "sim/spatial_grid.h"
 
 namespace uavsim {
 
-// One tick's contacts, found by Bullet.
+// One tick's contacts with static geometry, found by Bullet.
 struct ContactReport {
-  std::vector<std::pair<int, int>> uav_pairs;  // i < j, spheres touching at the tick's end
   std::vector<int> terrain;                    // UAVs whose sphere touched terrain during the tick
   std::vector<std::pair<int, int>> obstacles;  // (uav, obstacle) touching during the tick
   void clear() {
-    uav_pairs.clear();
     terrain.clear();
     obstacles.clear();
   }
@@ -29,28 +34,29 @@ struct ContactReport {
 
 class BulletWorld final : public WorldQuery {
  public:
-  explicit BulletWorld(const Scene& scene);
+  // cell_m: the neighbour grid's cell (about the distance neighbour queries reach)
+  BulletWorld(const Scene& scene, double cell_m);
   ~BulletWorld() override;
   BulletWorld(const BulletWorld&) = delete;
   BulletWorld& operator=(const BulletWorld&) = delete;
 
-  // Moves every UAV sphere to its new pose and refreshes its broadphase bounds to cover the
-  // whole tick's motion (from `before` to `after`): setWorldTransform alone does not.
+  // Moves every UAV sphere to its new pose and sets its swept bounds to the whole tick's motion
+  // (from `before` to `after`), then rebuilds the neighbour grid from them.
   void sync(std::span<const KinState> before, std::span<const KinState> after);
 
-  // Narrowphase at the new poses (UAV-UAV, UAV-terrain, UAV-obstacle), plus a sphere sweep of
-  // each UAV's tick against terrain and obstacles so a fast pass is not missed.
+  // Contacts of every UAV that comes near terrain or an obstacle this tick: narrowphase at the new
+  // pose and a sphere sweep from `before` to `after`.
   void detect(std::span<const KinState> before, std::span<const KinState> after,
               ContactReport& out);
 
-  // Pairs (i < j) whose swept spheres come within `watch_m` of each other this tick (broadphase).
+  // Pairs (i < j) whose swept bounds come within `watch_m` of each other per axis, sorted.
   void pairs_within(double watch_m, std::vector<std::pair<int, int>>& out) const;
 
-  // vertical distance from p to the terrain surface (ray test; negative below it); +inf where
-  // there is no terrain (outside a heightmap)
+  // vertical distance from p to the terrain surface (negative below it); +inf where there is no
+  // terrain (outside a heightmap)
   double height_above_terrain(const Eigen::Vector3d& p) const;
 
-  // WorldQuery
+  // WorldQuery (thread-safe)
   void uavs_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                    std::vector<int>& out) const override;
   void obstacles_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
@@ -61,8 +67,13 @@ class BulletWorld final : public WorldQuery {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  const Heightmap* heightmap_ = nullptr;  // the scene's (the scene outlives the world)
+  double ground_z_m_ = 0.0;
   double terrain_max_z_ = 0.0;
   double terrain_min_z_ = 0.0;
+  std::vector<Eigen::Vector3d> obstacle_lo_, obstacle_hi_;
+  SpatialGrid grid_;
+  double cell_m_ = 2000.0;
 };
 
 }  // namespace uavsim

@@ -1,5 +1,5 @@
-// The Bullet world: contacts against analytic distances, heightfield clearance against the
-// analytic height of the same triangulation, broadphase bounds refreshed by sync().
+// The collision world: contacts against analytic distances, heightfield clearance against the
+// analytic height of the same triangulation, neighbour bounds refreshed by sync().
 #include "sim/world.h"
 
 #include <gtest/gtest.h>
@@ -24,23 +24,26 @@ std::vector<KinState> states_of(const Scene& s) {
   return k;
 }
 
-TEST(BulletWorld, SphereContactExactlyBelowTwoRadii) {
+// UAV pairs are the tick loop's continuous test; the world offers the candidates: every pair
+// whose swept bounds come within the watch distance per axis, and no other
+TEST(BulletWorld, PairsWithinAreExactlyTheBoundsWithinTheWatchDistance) {
   const Scene s = test::scene_from(two_uavs(500));
-  BulletWorld w(s);
+  BulletWorld w(s, 2000);
   auto k = states_of(s);
-  ContactReport c;
-  for (double d : {101.0, 99.0, 30.0}) {
+  std::vector<std::pair<int, int>> pairs;
+  for (double d : {150.0, 300.0, 301.0, 2000.0}) {
     auto before = k;
     k[1].pos_m.x() = d;
-    w.sync(before, k);
-    w.detect(before, k, c);
-    EXPECT_EQ(c.uav_pairs.size(), d < 100 ? 1u : 0u) << "at " << d << " m";
+    w.sync(k, k);  // no motion: bounds are the spheres (radius 50)
+    w.pairs_within(200, pairs);
+    // gap between the spheres' bounds: d - 100; a pair when it is <= 200
+    EXPECT_EQ(pairs.size(), d - 100 <= 200 ? 1u : 0u) << "at " << d << " m";
   }
 }
 
 TEST(BulletWorld, BroadphaseFollowsMovedSpheres) {
   const Scene s = test::scene_from(two_uavs(500));
-  BulletWorld w(s);
+  BulletWorld w(s, 2000);
   auto k = states_of(s);
   std::vector<int> found;
   w.uavs_in_box({4900, -10, 990}, {5100, 10, 1010}, found);
@@ -76,7 +79,7 @@ TEST(BulletWorld, HeightfieldClearanceMatchesAnalyticTriangulation) {
       "height_max_m": 700}, "uavs": [{"id": "a", "position_m": [0, 0, 3000], "target_m": [0, 0, 0]}]})";
   const Scene s = test::scene_from(json);
   ASSERT_TRUE(s.heightmap.has_value());
-  BulletWorld w(s);
+  BulletWorld w(s, 2000);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> ux(-999, 2199), uy(501, 2099);
   for (int k = 0; k < 2000; ++k) {
@@ -105,7 +108,7 @@ TEST(BulletWorld, TerrainAndObstacleContactsOfSpheres) {
       "uavs": [{"id": "a", "position_m": [1000, 1000, 1000], "target_m": [0, 0, 0]},
                 {"id": "b", "position_m": [2000, 2000, 1000], "target_m": [0, 0, 0]}]})";
   const Scene s = test::scene_from(json);
-  BulletWorld w(s);
+  BulletWorld w(s, 2000);
   auto k = states_of(s), before = k;
   k[0].pos_m.z() = 440;                   // 40 m above ground, radius 50: touching
   k[1].pos_m = {3000 - 140, 3000, 1000};  // 40 m from the cylinder's surface: touching

@@ -1,0 +1,79 @@
+#include "sim/spatial_grid.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "models/demand.h"
+
+namespace uavsim {
+
+void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eigen::Vector3d> hi,
+                        double cell_m) {
+  UAVSIM_DEMAND(lo.size() == hi.size() && cell_m > 0);
+  const std::size_t n = lo.size();
+  lo_.assign(lo.begin(), lo.end());
+  hi_.assign(hi.begin(), hi.end());
+  // cells by the centre of each box; queries widen by the largest half-extent
+  Eigen::Vector2d a(1e300, 1e300), b(-1e300, -1e300);
+  max_half_ = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d c = 0.5 * (lo_[i] + hi_[i]).head<2>();
+    a = a.cwiseMin(c);
+    b = b.cwiseMax(c);
+    max_half_ = std::max({max_half_, 0.5 * (hi_[i].x() - lo_[i].x()), 0.5 * (hi_[i].y() - lo_[i].y())});
+  }
+  if (n == 0) a = b = Eigen::Vector2d::Zero();
+  origin_ = a;
+  // at most ~4 cells per UAV (plus a few): UAVs spread over a huge area get bigger cells
+  cell_ = cell_m;
+  const double max_cells = 4.0 * static_cast<double>(n) + 64.0;
+  const Eigen::Vector2d span = (b - a).cwiseMax(Eigen::Vector2d(1, 1));
+  while ((span.x() / cell_ + 1) * (span.y() / cell_ + 1) > max_cells) cell_ *= 2;
+  nx_ = static_cast<int>(span.x() / cell_) + 1;
+  ny_ = static_cast<int>(span.y() / cell_) + 1;
+  const std::size_t cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
+  start_.assign(cells + 1, 0);
+  cell_of_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d c = 0.5 * (lo_[i] + hi_[i]).head<2>();
+    const int cx = std::clamp(static_cast<int>((c.x() - origin_.x()) / cell_), 0, nx_ - 1);
+    const int cy = std::clamp(static_cast<int>((c.y() - origin_.y()) / cell_), 0, ny_ - 1);
+    cell_of_[i] = cy * nx_ + cx;
+    ++start_[static_cast<std::size_t>(cell_of_[i]) + 1];
+  }
+  for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+  order_.resize(n);
+  // a stable counting sort: within a cell, UAVs by index
+  fill_.assign(start_.begin(), start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    order_[fill_[static_cast<std::size_t>(cell_of_[i])]++] = static_cast<int>(i);
+}
+
+void SpatialGrid::query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi,
+                        std::vector<int>& out) const {
+  if (lo_.empty()) return;
+  const auto cx = [&](double x) {
+    return std::clamp(static_cast<int>(std::floor((x - origin_.x()) / cell_)), 0, nx_ - 1);
+  };
+  const auto cy = [&](double y) {
+    return std::clamp(static_cast<int>(std::floor((y - origin_.y()) / cell_)), 0, ny_ - 1);
+  };
+  // a box centre lies within max_half_ of any point of the box
+  const double xa = qlo.x() - max_half_, xb = qhi.x() + max_half_;
+  const double ya = qlo.y() - max_half_, yb = qhi.y() + max_half_;
+  const int x0 = cx(xa), x1 = cx(xb), y0 = cy(ya), y1 = cy(yb);
+  for (int y = y0; y <= y1; ++y) {
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_);
+    for (std::size_t k = start_[row + static_cast<std::size_t>(x0)];
+         k < start_[row + static_cast<std::size_t>(x1) + 1]; ++k) {
+      const int i = order_[k];
+      const Eigen::Vector3d& a = lo_[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d& b = hi_[static_cast<std::size_t>(i)];
+      if (a.x() <= qhi.x() && b.x() >= qlo.x() && a.y() <= qhi.y() && b.y() >= qlo.y() &&
+          a.z() <= qhi.z() && b.z() >= qlo.z())
+        out.push_back(i);
+    }
+  }
+}
+
+}  // namespace uavsim

@@ -1,0 +1,43 @@
+// sim/spatial_grid.h: which UAVs are near a box, for the planner's neighbour lists and the
+// continuous separation checks.
+//
+// A uniform grid over the horizontal plane, rebuilt every tick from each UAV's swept bounds (the
+// box covering its sphere over the tick just flown) by a counting sort: no allocation once its
+// arrays have grown, and read-only queries, so any number of threads may query it at once.
+// Bullet's dbvt broadphase did this before; it is single-threaded, allocates on every query and
+// was a fifth of a swarm tick. A query returns exactly the UAVs whose bounds overlap the box
+// (inclusive), the test the broadphase made.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <span>
+#include <vector>
+
+namespace uavsim {
+
+class SpatialGrid {
+ public:
+  // lo[i], hi[i]: UAV i's bounds; cell_m: the side of a cell (the grid may enlarge it so it has
+  // at most a few cells per UAV)
+  void build(std::span<const Eigen::Vector3d> lo, std::span<const Eigen::Vector3d> hi,
+             double cell_m);
+  // appends every i whose bounds overlap [qlo, qhi], each once, in no particular order
+  void query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi, std::vector<int>& out) const;
+  std::size_t size() const { return lo_.size(); }
+  const Eigen::Vector3d& lo(std::size_t i) const { return lo_[i]; }
+  const Eigen::Vector3d& hi(std::size_t i) const { return hi_[i]; }
+
+ private:
+  std::vector<Eigen::Vector3d> lo_, hi_;
+  std::vector<int> order_;          // UAV indices by cell
+  std::vector<std::size_t> start_;  // cell c holds order_[start_[c] .. start_[c + 1])
+  std::vector<int> cell_of_;
+  std::vector<std::size_t> fill_;  // build's scratch
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  double max_half_ = 0.0;  // the largest half-extent of any bounds (x or y)
+};
+
+}  // namespace uavsim

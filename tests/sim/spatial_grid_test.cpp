@@ -1,0 +1,57 @@
+// The neighbour grid (sim/spatial_grid.h) against brute force: every box overlapping a query
+// box, and no other, whatever the spread of the boxes and the cell size.
+#include "sim/spatial_grid.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+namespace uavsim {
+namespace {
+
+TEST(SpatialGrid, QueriesEqualBruteForce) {
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 1 + static_cast<int>(rng() % 400);
+    const double spread = trial % 3 == 0 ? 1e7 : 2e4;  // also absurdly spread out
+    std::uniform_real_distribution<double> pos(-spread, spread), half(0, 300), z(0, 3000);
+    std::vector<Eigen::Vector3d> lo(n), hi(n);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d c(pos(rng), pos(rng), z(rng));
+      const Eigen::Vector3d h(half(rng), half(rng), half(rng));
+      lo[i] = c - h;
+      hi[i] = c + h;
+    }
+    SpatialGrid g;
+    g.build(lo, hi, 500 + 3000.0 * (trial % 4));
+    for (int q = 0; q < 50; ++q) {
+      const Eigen::Vector3d c(pos(rng), pos(rng), z(rng));
+      const Eigen::Vector3d h(5 * half(rng), 5 * half(rng), 5 * half(rng));
+      const Eigen::Vector3d qlo = q % 5 == 0 ? lo[rng() % n] : Eigen::Vector3d(c - h);
+      const Eigen::Vector3d qhi = q % 5 == 0 ? Eigen::Vector3d(qlo + h) : Eigen::Vector3d(c + h);
+      std::vector<int> got, want;
+      g.query(qlo, qhi, got);
+      for (int i = 0; i < n; ++i)
+        if ((lo[i].array() <= qhi.array()).all() && (hi[i].array() >= qlo.array()).all())
+          want.push_back(i);
+      std::sort(got.begin(), got.end());
+      ASSERT_EQ(got, want) << "trial " << trial << " query " << q;
+    }
+  }
+}
+
+TEST(SpatialGrid, EmptyAndSingle) {
+  SpatialGrid g;
+  g.build({}, {}, 100);
+  std::vector<int> out;
+  g.query({-1, -1, -1}, {1, 1, 1}, out);
+  EXPECT_TRUE(out.empty());
+  const std::vector<Eigen::Vector3d> lo{{0, 0, 0}}, hi{{1, 1, 1}};
+  g.build(lo, hi, 100);
+  g.query({1, 1, 1}, {2, 2, 2}, out);  // touching counts (inclusive)
+  EXPECT_EQ(out, std::vector<int>{0});
+}
+
+}  // namespace
+}  // namespace uavsim
