@@ -28,12 +28,15 @@ Eigen::Vector3d heading_vector(double pitch_rad, double yaw_rad) {
 
 double wrap_angle(double a_rad) {
   constexpr double kPi = std::numbers::pi;
+  // the common case, one turn out at most: a - 2 pi is exact here (Sterbenz), so this is the
+  // remainder's own result, without its cost
+  if (a_rad > -kPi && a_rad <= kPi) return a_rad;
+  if (a_rad > kPi && a_rad <= 3 * kPi) return a_rad - 2 * kPi;
+  if (a_rad <= -kPi && a_rad > -3 * kPi) return a_rad + 2 * kPi;
   double w = std::remainder(a_rad, 2 * kPi);  // in [-pi, pi]
   if (w <= -kPi) w += 2 * kPi;
   return w;
 }
-
-namespace {
 
 // F(w) = integral over [0, T] of (v0 + acc tau) e^{i w tau} d tau, the speed profile's weight on
 // a heading turning at w. For |w T| <= 2 its power series (no cancellation, no trigonometry):
@@ -67,6 +70,8 @@ std::complex<double> speed_weight(double v0, double acc, double w, double T) {
   return v0 * (e - 1.0) / iw + acc * (T * e / iw + (e - 1.0) / (w * w));
 }
 
+namespace {
+
 // displacement over one smooth piece: integral of (v0 + acc tau) * heading(theta0 + wt tau,
 // psi0 + wp tau) for tau in [0, T]   (eq. 6), in closed form. With
 // cos(th)cos(ps) = (cos(th+ps) + cos(th-ps))/2, cos(th)sin(ps) = (sin(th+ps) - sin(th-ps))/2:
@@ -84,6 +89,11 @@ Eigen::Vector3d integrate_piece(double v0, double acc, double theta0, double wt,
 }
 
 }  // namespace
+
+Eigen::Vector3d piece_displacement(double v0, double acc, double theta0, double w_pitch,
+                                   double psi0, double w_yaw, double T) {
+  return integrate_piece(v0, acc, theta0, w_pitch, psi0, w_yaw, T);
+}
 
 KinState step(const Airframe& a, const KinState& s, Trend f, double dt_s) {
   constexpr double kInf = std::numeric_limits<double>::infinity();

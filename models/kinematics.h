@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <complex>
 #include <cstdint>
 
 #include "models/airframe.h"
@@ -52,6 +53,14 @@ double wrap_angle(double a_rad);
 // which is integrated in closed form (three sin/cos pairs a piece; round-off only).
 // Preconditions: dt_s > 0 and finite; s within the airframe's limits.
 KinState step(const Airframe& a, const KinState& s, Trend f, double dt_s);
+
+// The closed form of eq. (6) over one smooth piece (constant rates, constant acceleration):
+//   F(w) = integral over [0, T] of (v0 + acc tau) e^{i w tau} d tau = v0 F0(w, T) + acc F1(w, T)
+// speed_weight(v0, acc, w, T) returns F(w) as (re, im); piece_displacement integrates
+// (v0 + acc tau) heading(theta0 + w_pitch tau, psi0 + w_yaw tau) over [0, T].
+std::complex<double> speed_weight(double v0, double acc, double w, double T);
+Eigen::Vector3d piece_displacement(double v0, double acc, double theta0, double w_pitch,
+                                   double psi0, double w_yaw, double T);
 
 // commanded rates of trend f (eq. 4 rows 2-3)
 inline double pitch_rate_of(const Airframe& a, Trend f) { return f.f_pitch * a.pitch_rate_max_rps; }

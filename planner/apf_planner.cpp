@@ -91,6 +91,17 @@ ApfPlanner::ApfPlanner(const ApfParams& p) : p_(p) {}
 
 void ApfPlanner::reset(const ControllerSetup& setup) {
   setup_ = setup;
+  // one primitive table per distinct airframe: UAVs of one type share it
+  tables_.clear();
+  table_of_.assign(static_cast<std::size_t>(setup.uavs), 0);
+  for (std::size_t i = 0; i < setup.airframes.size(); ++i) {
+    const Airframe& a = setup.airframes[i];
+    std::size_t t = 0;
+    const std::vector<double> va = values_of(airframe_fields(), a);
+    while (t < tables_.size() && values_of(airframe_fields(), tables_[t].airframe()) != va) ++t;
+    if (t == tables_.size()) tables_.emplace_back(a, p_.sample_dt_s, setup.dt_s);
+    table_of_[i] = static_cast<int>(t);
+  }
   slot_integral_.assign(static_cast<std::size_t>(setup.uavs), Eigen::Vector3d::Zero());
   scratch_.assign(static_cast<std::size_t>(std::max(setup.workers, 1)), Scratch{});
   for (Scratch& s : scratch_) {
@@ -154,16 +165,20 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
                              const Eigen::Vector3d& end_vel) const {
   const double ri = obs.airframe->collision_radius_m;
   double c = 0.0;
-  // teammates it must avoid: closest approach of the two primitives, segment by segment
+  // teammates it must avoid: closest approach of the two primitives, segment by segment (in
+  // squares: one root per teammate, and only when the barrier needs the distance)
   for (std::size_t nb = 0; nb < sc.neighbours.size(); ++nb) {
     const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
     const Prediction& pj = *tm.path;
     const int n = std::min(cand.n, pj.n);
-    double dmin = (cand.pos_m[0] - pj.pos_m[0]).norm();
+    double d2 = (cand.pos_m[0] - pj.pos_m[0]).squaredNorm();
     for (int k = 1; k <= n; ++k)
-      dmin = std::min(
-          dmin, closest_approach(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1], pj.pos_m[k]));
-    c += barrier(dmin, ri + tm.airframe->collision_radius_m, sc.neighbour_margin[nb]);
+      d2 = std::min(d2, closest_approach_sq(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
+                                            pj.pos_m[k]));
+    const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
+    const double safe = contact + margin;
+    if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
+    c += barrier(std::sqrt(d2), contact, margin);
   }
   // static obstacles
   for (int o : sc.obstacles) {
@@ -217,11 +232,27 @@ Decision ApfPlanner::decide(const Observation& obs) {
     if (!tm.avoid) continue;
     const KinState& sj = *tm.state;
     const Airframe& aj = *tm.airframe;
-    const double closing = (v_now - sj.speed_mps * heading_vector(sj.pitch_rad, sj.yaw_rad)).norm();
+    const double closing = (v_now - tm.vel_mps).norm();
     const double margin = p_.separation_margin_m + p_.closing_margin_s * closing;
+    const double safe = a.collision_radius_m + aj.collision_radius_m + margin;
     const double gap =
         (s.pos_m - sj.pos_m).norm() - reach_i - (sj.speed_mps + aj.accel_up_mps2 * H) * H;
-    if (gap > a.collision_radius_m + aj.collision_radius_m + margin) continue;
+    if (gap > safe) continue;
+    // the teammate's path is known: drop it when no candidate could come inside the barrier.
+    // Every candidate sample (and the segments between them) lies within the path length
+    // L(t) = v t + a_up t^2 / 2 of where this UAV is now, so each segment of the teammate's
+    // path is at least (its distance from here) - L(end of segment) from any candidate's.
+    if (tm.path) {
+      const Prediction& pj = *tm.path;
+      const int m = std::min(n, pj.n);
+      bool near = (s.pos_m - pj.pos_m[0]).norm() < safe;
+      for (int j = 1; j <= m && !near; ++j) {
+        const double t = j * p_.sample_dt_s;
+        const double reach = s.speed_mps * t + 0.5 * a.accel_up_mps2 * t * t;
+        near = point_segment_distance(s.pos_m, pj.pos_m[j - 1], pj.pos_m[j]) - reach - 1e-6 < safe;
+      }
+      if (!near) continue;
+    }
     sc.neighbours.push_back(static_cast<int>(k));
     sc.neighbour_margin.push_back(margin);
   }
@@ -253,22 +284,36 @@ Decision ApfPlanner::decide(const Observation& obs) {
   }
 
   if (obs.model == ModelKind::kPaper) {
-    for (const Trend& f : all_trends()) {
-      if (trend_is_redundant(a, s, f)) continue;
-      const KinState s1 = step(a, s, f, dt);
-      const Eigen::Vector3d v1 = s1.speed_mps * heading_vector(s1.pitch_rad, s1.yaw_rad);
+    // Every admissible trend's attraction needs only the state one tick ahead (cheap, from the
+    // shared phasors); repulsion only adds, so primitives are predicted in order of attraction
+    // and the search stops once the attraction alone exceeds the best total. The winner is the
+    // lowest total, ties to the first trend in all_trends() order, as an exhaustive search.
+    const PrimitiveTable& table = tables_[static_cast<std::size_t>(table_of_[static_cast<std::size_t>(obs.uav)])];
+    const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
+    const auto& trends = all_trends();
+    std::size_t m = 0;
+    for (std::size_t t = 0; t < trends.size(); ++t) {
+      if (trend_is_redundant(a, s, trends[t])) continue;
+      Eigen::Vector3d v1;
+      const KinState s1 = table.tick(s, ph, trends[t], &v1);
       const Eigen::Vector3d vd = desired_velocity(tg, goal, s1.pos_m, integral);
-      double c = (v1 - vd).squaredNorm() * inv_v2;
-      if (c >= best.cost) continue;  // repulsion only adds: no need to predict this one
-      KinState sk = s;
-      for (int k = 1; k <= n; ++k) {
-        sk = step(a, sk, f, p_.sample_dt_s);
-        cand.pos_m[k] = sk.pos_m;
-      }
-      c += repulsion(obs, sc, cand, s.speed_mps * heading_vector(sk.pitch_rad, sk.yaw_rad));
-      if (c < best.cost) {
+      sc.order[m++] = {(v1 - vd).squaredNorm() * inv_v2, static_cast<int>(t)};
+    }
+    std::sort(sc.order.begin(), sc.order.begin() + static_cast<std::ptrdiff_t>(m));
+    int best_t = -1;
+    for (std::size_t k = 0; k < m; ++k) {
+      const auto [attraction, t] = sc.order[k];
+      if (attraction > best.cost) break;
+      if (attraction == best.cost && t > best_t) continue;
+      double end_pitch = 0, end_yaw = 0;
+      table.samples(s, ph, trends[static_cast<std::size_t>(t)], n, cand.pos_m.data(), &end_pitch,
+                    &end_yaw);
+      const double c =
+          attraction + repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw));
+      if (c < best.cost || (c == best.cost && t < best_t)) {
         best.cost = c;
-        best.command.f = f;
+        best_t = t;
+        best.command.f = trends[static_cast<std::size_t>(t)];
         best.path = cand;
       }
     }

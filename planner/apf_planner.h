@@ -22,10 +22,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <span>
+#include <utility>
 #include <string>
 #include <vector>
 
+#include "models/primitives.h"
 #include "planner/controller.h"
 
 namespace uavsim {
@@ -79,6 +82,7 @@ class ApfPlanner final : public Controller {
     std::vector<double> neighbour_margin;       // barrier margin of each this tick
     std::vector<int> obstacles;
     Prediction cand;
+    std::array<std::pair<double, int>, 27> order;  // (attraction, trend index), ascending
   };
   Eigen::Vector3d desired_velocity(const Target& tg, const Eigen::Vector3d& goal_m,
                                    const Eigen::Vector3d& p_m,
@@ -91,6 +95,9 @@ class ApfPlanner final : public Controller {
 
   ApfParams p_;
   ControllerSetup setup_;
+  // the paper model's primitives, one table per distinct airframe (models/primitives.h)
+  std::vector<PrimitiveTable> tables_;
+  std::vector<int> table_of_;  // per UAV
   std::vector<Eigen::Vector3d> slot_integral_;  // per UAV: integral of its slot error (m s)
   std::vector<Scratch> scratch_;                // per worker
 };

@@ -51,6 +51,7 @@ struct Teammate {
   int index = -1;                      // scene index
   const KinState* state = nullptr;     // at t
   const Airframe* airframe = nullptr;
+  Eigen::Vector3d vel_mps = Eigen::Vector3d::Zero();  // speed along the heading, at t
   // its path over the grid: committed this tick when `committed`, else the model's prediction of
   // its last command held (null when no avoidance rule in this run needs one)
   const Prediction* path = nullptr;

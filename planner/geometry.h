@@ -12,6 +12,14 @@ double closest_approach(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
                         const Eigen::Vector3d& b0, const Eigen::Vector3d& b1,
                         double* s_out = nullptr);
 
+// The same, squared, without the square root (for comparisons against a threshold).
+double closest_approach_sq(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
+                           const Eigen::Vector3d& b0, const Eigen::Vector3d& b1);
+
+// distance from point p to the segment [a, b]
+double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                              const Eigen::Vector3d& b);
+
 // A static obstacle: sphere, axis-aligned box or vertical cylinder, in the inertial frame.
 struct Obstacle {
   enum class Type { kSphere, kBox, kCylinder };

@@ -38,6 +38,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   for (std::size_t i = 0; i < n; ++i) s_.uav[i] = sc.uavs[i].initial;
   s_.prev = s_.uav;
   s_.mid_m.resize(n);
+  s_.vel_mps.resize(n);
   s_.cmd.assign(n, Command{});
   s_.cmd_pitch_rate_rps.assign(n, 0.0);
   s_.cmd_yaw_rate_rps.assign(n, 0.0);

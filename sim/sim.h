@@ -42,6 +42,7 @@ struct SimState {
   std::vector<KinState> uav;           // state at t
   std::vector<KinState> prev;          // state at t - dt
   std::vector<Eigen::Vector3d> mid_m;  // position at t - dt/2 (exact), for the continuous checks
+  std::vector<Eigen::Vector3d> vel_mps;  // velocity at t (speed along the heading)
   std::vector<Command> cmd;            // command chosen at t
   std::vector<double> cmd_pitch_rate_rps, cmd_yaw_rate_rps;  // rates applied over [t, t + dt]
   std::vector<Target> target;                                // targets at t (recorded)

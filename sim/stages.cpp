@@ -123,6 +123,8 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
   if (ps.needs_held)
     for (std::size_t i = 0; i < n; ++i) fill_held(scene, s, static_cast<int>(i), grid, s.held[i]);
   ps.decided.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    s.vel_mps[i] = s.uav[i].speed_mps * heading_vector(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
   controller.begin_tick(TickView{s.tick, s.t_s, scene.dt_s, s.uav, s.target, ms.phase});
 
   bool leader_done = false;
@@ -161,6 +163,7 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
       t.index = j;
       t.state = &s.uav[uj];
       t.airframe = &scene.uavs[uj].airframe;
+      t.vel_mps = s.vel_mps[uj];
       t.committed = ps.decided[uj] != 0;
       t.path = t.committed ? &s.committed[uj] : (ps.needs_held ? &s.held[uj] : nullptr);
       t.avoid = must_avoid(scene.avoidance, scene.priority, i, j);

@@ -80,8 +80,9 @@ struct Rig {
     mates.clear();
     for (std::size_t j = 0; j < st.size(); ++j) {
       if (int(j) == i) continue;
-      mates.push_back(Teammate{int(j), &st[j], &air[j], &pred[j], bool(decided[j]),
-                               must_avoid(av, prio, i, int(j))});
+      mates.push_back(Teammate{int(j), &st[j], &air[j],
+                               st[j].speed_mps * heading_vector(st[j].pitch_rad, st[j].yaw_rad),
+                               &pred[j], bool(decided[j]), must_avoid(av, prio, i, int(j))});
     }
     Observation obs;
     obs.uav = i;
@@ -139,7 +140,8 @@ TEST(ApfPlanner, ThePlanIsTheModelsOwnPredictionOfAFlyableTrend) {
     KinState k = r.st[0];
     for (int s = 1; s <= r.pred[0].n; ++s) {
       k = step(a, k, d.command.f, r.planner.params().sample_dt_s);
-      ASSERT_EQ(k.pos_m, r.pred[0].pos_m[s]) << "trial " << trial << " sample " << s;
+      // the tabulated primitive is the model's step to rounding (models/primitives.h)
+      ASSERT_LT((k.pos_m - r.pred[0].pos_m[s]).norm(), 1e-6) << "trial " << trial << " sample " << s;
     }
   }
 }

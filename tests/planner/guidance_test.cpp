@@ -56,7 +56,8 @@ TEST(Guidance, PushesAwayFromATeammateInsideItsSafetyDistance) {
   obs.airframe = &a;
   obs.target.kind = Target::Kind::kVelocity;
   obs.target.vel_mps = {160, 0, 0};
-  Teammate t{1, &other, &a, nullptr, false, true};
+  Teammate t{1, &other, &a, other.speed_mps * heading_vector(other.pitch_rad, other.yaw_rad),
+             nullptr, false, true};
   obs.teammates = std::span<const Teammate>(&t, 1);
   EXPECT_EQ(g.decide(obs).command.f.f_yaw, -1) << "turn right, away from it";
   t.avoid = false;  // not one it must avoid: straight on

@@ -1,0 +1,154 @@
+#include "models/primitives.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "models/demand.h"
+
+namespace uavsim {
+
+namespace {
+
+double acceleration(const Airframe& a, Trend f) {
+  return f.f_l > 0 ? a.accel_up_mps2 : (f.f_l < 0 ? -a.accel_down_mps2 : 0.0);
+}
+
+// does the interval [0, T] from (v, theta) with trend f reach a speed or pitch bound before its
+// end (an exact hit at the end is no cut: step() would split there at T, a piece of length 0)?
+bool crosses_bound(const Airframe& a, double v, double theta, double acc, double w_pitch, double T) {
+  if (acc > 0 && v + acc * T > a.speed_max_mps) return true;
+  if (acc < 0 && v + acc * T < a.speed_min_mps) return true;
+  if (w_pitch > 0 && theta + w_pitch * T > a.pitch_limit_rad) return true;
+  if (w_pitch < 0 && theta + w_pitch * T < -a.pitch_limit_rad) return true;
+  return false;
+}
+
+}  // namespace
+
+PrimitiveTable::Table PrimitiveTable::make(const Airframe& a, double T) {
+  Table t{};
+  for (int fp = -1; fp <= 1; ++fp) {
+    for (int fy = -1; fy <= 1; ++fy) {
+      const double wt = fp * a.pitch_rate_max_rps, wy = fy * a.yaw_rate_max_rps;
+      const double w[3] = {wt + wy, wt - wy, wt};
+      Interval& iv = t[fp + 1][fy + 1];
+      for (int k = 0; k < 3; ++k) {
+        iv.f0[k] = speed_weight(1.0, 0.0, w[k], T);
+        iv.f1[k] = speed_weight(0.0, 1.0, w[k], T);
+        iv.rot[k] = std::polar(1.0, w[k] * T);
+      }
+    }
+  }
+  return t;
+}
+
+PrimitiveTable::PrimitiveTable(const Airframe& a, double sample_dt_s, double tick_dt_s)
+    : a_(a), sample_dt_s_(sample_dt_s), tick_dt_s_(tick_dt_s) {
+  UAVSIM_DEMAND(sample_dt_s > 0 && tick_dt_s > 0);
+  sample_ = make(a, sample_dt_s);
+  tick_ = make(a, tick_dt_s);
+}
+
+PrimitiveTable::Phasors PrimitiveTable::phasors(double pitch, double yaw) {
+  return {std::polar(1.0, pitch + yaw), std::polar(1.0, pitch - yaw), std::polar(1.0, pitch)};
+}
+
+// eq. (6) over one interval, as in models/kinematics.cpp's integrate_piece
+Eigen::Vector3d PrimitiveTable::displacement(const Interval& iv, const Phasors& ph, double v,
+                                             double acc) const {
+  const std::complex<double> sum = ph.plus * (v * iv.f0[0] + acc * iv.f1[0]);
+  const std::complex<double> diff = ph.minus * (v * iv.f0[1] + acc * iv.f1[1]);
+  const std::complex<double> vert = ph.pitch * (v * iv.f0[2] + acc * iv.f1[2]);
+  return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()), vert.imag()};
+}
+
+KinState PrimitiveTable::tick(const KinState& s, const Phasors& ph, Trend f,
+                              Eigen::Vector3d* vel) const {
+  const double acc = acceleration(a_, f);
+  const double wt = pitch_rate_of(a_, f), wy = yaw_rate_of(a_, f);
+  const double theta = std::clamp(s.pitch_rad, -a_.pitch_limit_rad, a_.pitch_limit_rad);
+  KinState out;
+  if (crosses_bound(a_, s.speed_mps, theta, acc, wt, tick_dt_s_) || theta != s.pitch_rad) {
+    out = step(a_, s, f, tick_dt_s_);
+    if (vel) *vel = out.speed_mps * heading_vector(out.pitch_rad, out.yaw_rad);
+    return out;
+  }
+  const Interval& iv = tick_[f.f_pitch + 1][f.f_yaw + 1];
+  out.pos_m = s.pos_m + displacement(iv, ph, s.speed_mps, acc);
+  out.speed_mps = std::clamp(s.speed_mps + acc * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
+  out.pitch_rad = std::clamp(theta + wt * tick_dt_s_, -a_.pitch_limit_rad, a_.pitch_limit_rad);
+  out.yaw_rad = wrap_angle(s.yaw_rad + wy * tick_dt_s_);
+  out.pitch_rate_rps = wt;
+  out.yaw_rate_rps = wy;
+  if (vel) {
+    // the heading at the interval's end from the rotated phasors: no more trigonometry
+    const std::complex<double> p = ph.plus * iv.rot[0], m = ph.minus * iv.rot[1];
+    const std::complex<double> z = ph.pitch * iv.rot[2];
+    *vel = out.speed_mps * Eigen::Vector3d(0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag());
+  }
+  return out;
+}
+
+void PrimitiveTable::samples(const KinState& s, const Phasors& ph0, Trend f, int n,
+                             Eigen::Vector3d* out, double* end_pitch, double* end_yaw) const {
+  const double T = sample_dt_s_;
+  double acc = acceleration(a_, f);
+  double wt = pitch_rate_of(a_, f);
+  const double wy = yaw_rate_of(a_, f);
+  int fp = f.f_pitch;
+  double v = s.speed_mps;
+  double theta = std::clamp(s.pitch_rad, -a_.pitch_limit_rad, a_.pitch_limit_rad);
+  double psi = s.yaw_rad;
+  Phasors ph = theta == s.pitch_rad ? ph0 : phasors(theta, psi);
+  Eigen::Vector3d p = s.pos_m;
+  for (int k = 1; k <= n; ++k) {
+    if (crosses_bound(a_, v, theta, acc, wt, T)) {
+      // the model's own step over this interval; after it the bound holds
+      KinState sk;
+      sk.pos_m = p;
+      sk.speed_mps = v;
+      sk.pitch_rad = theta;
+      sk.yaw_rad = psi;
+      const Trend fk{static_cast<std::int8_t>(acc > 0 ? 1 : (acc < 0 ? -1 : 0)),
+                     static_cast<std::int8_t>(fp), f.f_yaw};
+      const KinState nx = step(a_, sk, fk, T);
+      p = nx.pos_m;
+      // what is at its bound stops changing
+      if ((acc > 0 && nx.speed_mps >= a_.speed_max_mps) || (acc < 0 && nx.speed_mps <= a_.speed_min_mps))
+        acc = 0;
+      if ((wt > 0 && nx.pitch_rad >= a_.pitch_limit_rad) || (wt < 0 && nx.pitch_rad <= -a_.pitch_limit_rad)) {
+        wt = 0;
+        fp = 0;
+      }
+      v = nx.speed_mps;
+      theta = nx.pitch_rad;
+      psi += wy * T;
+      ph = phasors(theta, psi);
+      out[k] = p;
+      continue;
+    }
+    const Interval& iv = sample_[fp + 1][f.f_yaw + 1];
+    p += displacement(iv, ph, v, acc);
+    out[k] = p;
+    v += acc * T;
+    theta += wt * T;
+    psi += wy * T;
+    ph.plus *= iv.rot[0];
+    ph.minus *= iv.rot[1];
+    ph.pitch *= iv.rot[2];
+    // landing exactly on a bound: hold it from here (as step() would)
+    if ((acc > 0 && v >= a_.speed_max_mps) || (acc < 0 && v <= a_.speed_min_mps)) {
+      v = std::clamp(v, a_.speed_min_mps, a_.speed_max_mps);
+      acc = 0;
+    }
+    if ((wt > 0 && theta >= a_.pitch_limit_rad) || (wt < 0 && theta <= -a_.pitch_limit_rad)) {
+      theta = std::clamp(theta, -a_.pitch_limit_rad, a_.pitch_limit_rad);
+      wt = 0;
+      fp = 0;
+    }
+  }
+  if (end_pitch) *end_pitch = theta;
+  if (end_yaw) *end_yaw = wrap_angle(psi);
+}
+
+}  // namespace uavsim

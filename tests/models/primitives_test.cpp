@@ -1,0 +1,60 @@
+// models/primitives.h against the model itself: every trend from random states (speeds and
+// pitches on and off their bounds), sample by sample, is step() to within 1e-6 m.
+#include "models/primitives.h"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+#include <random>
+
+namespace uavsim {
+namespace {
+
+TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 300; ++trial) {
+    Airframe a;
+    if (trial % 3 == 1) {  // another airframe: faster rates, other limits
+      a.yaw_rate_max_rps = 0.9;
+      a.pitch_rate_max_rps = 0.3;
+      a.speed_min_mps = 60;
+      a.speed_max_mps = 250;
+      a.pitch_limit_rad = 0.6;
+    }
+    const double sample_dt = trial % 2 ? 0.5 : 0.25, dt = trial % 4 < 2 ? 0.1 : 0.05;
+    const PrimitiveTable table(a, sample_dt, dt);
+    KinState s;
+    s.pos_m = {1e4 * (u(rng) - 0.5), 1e4 * (u(rng) - 0.5), 2000 * u(rng)};
+    s.yaw_rad = wrap_angle(7 * u(rng));
+    // on the bounds a third of the time
+    s.speed_mps = trial % 3 == 0 ? (u(rng) < 0.5 ? a.speed_min_mps : a.speed_max_mps)
+                                 : a.speed_min_mps + (a.speed_max_mps - a.speed_min_mps) * u(rng);
+    s.pitch_rad = trial % 5 == 0 ? (u(rng) < 0.5 ? -a.pitch_limit_rad : a.pitch_limit_rad)
+                                 : a.pitch_limit_rad * (2 * u(rng) - 1);
+    const auto ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
+    for (const Trend& f : all_trends()) {
+      Eigen::Vector3d got[49];
+      double end_pitch = 0, end_yaw = 0;
+      table.samples(s, ph, f, 48, got, &end_pitch, &end_yaw);
+      KinState k = s;
+      for (int i = 1; i <= 48; ++i) {
+        k = step(a, k, f, sample_dt);
+        ASSERT_LT((got[i] - k.pos_m).norm(), 1e-6) << "trial " << trial << " sample " << i;
+      }
+      EXPECT_NEAR(end_pitch, k.pitch_rad, 1e-9);
+      EXPECT_NEAR(wrap_angle(end_yaw - k.yaw_rad), 0, 1e-9);
+      Eigen::Vector3d vel;
+      const KinState t = table.tick(s, ph, f, &vel);
+      const KinState want = step(a, s, f, dt);
+      ASSERT_LT((t.pos_m - want.pos_m).norm(), 1e-9) << "trial " << trial;
+      EXPECT_NEAR(t.speed_mps, want.speed_mps, 1e-9);
+      EXPECT_NEAR(t.pitch_rad, want.pitch_rad, 1e-12);
+      EXPECT_NEAR(wrap_angle(t.yaw_rad - want.yaw_rad), 0, 1e-12);
+      EXPECT_LT((vel - want.speed_mps * heading_vector(want.pitch_rad, want.yaw_rad)).norm(), 1e-9);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace uavsim
