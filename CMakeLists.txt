@@ -7,6 +7,7 @@ option(UAVSIM_SANITIZE "build with AddressSanitizer + UBSan" OFF)
 option(UAVSIM_FUZZ "build the libFuzzer targets (needs clang)" OFF)
 option(UAVSIM_RENDER "build the OSMesa renderer (sim/render)" ON)
 option(UAVSIM_BENCH "build the Google Benchmark suite (tools/bench)" ON)
+option(UAVSIM_PYTHON "build the Python package into build/python (pybind11, tools/python)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -56,6 +57,7 @@ if(UAVSIM_RENDER)
 endif()
 add_subdirectory(tools)
 add_subdirectory(tools/examples)
+add_subdirectory(tools/python)  # returns at once unless UAVSIM_PYTHON
 
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)

@@ -1,0 +1,2 @@
+class FormationEnv:
+    pass
