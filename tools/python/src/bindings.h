@@ -7,6 +7,7 @@
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>  // in every unit alike: its casters must not differ between them
 
 #include <cstdint>
 #include <memory>

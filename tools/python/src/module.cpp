@@ -1,6 +1,5 @@
 // tools/python/src/module.cpp: the _uavsim extension: scenes, the name tables, errors.
 // The Python package (tools/python/uavsim/) wraps it; users import uavsim, not _uavsim.
-#include <pybind11/stl.h>
 
 #include "bindings.h"
 #include "models/kinematics.h"
@@ -54,7 +53,22 @@ py::array_t<std::int8_t> trend_table() {
 PyScene load(py::object path, py::handle overrides) {
   const std::string file = py::str(py::module_::import("os").attr("fspath")(path));
   const SceneOverrides ov = overrides_from(overrides);
-  return PyScene{std::make_shared<const Scene>(load_scene(file, ov))};
+  try {
+    return PyScene{std::make_shared<const Scene>(load_scene(file, ov))};
+  } catch (const InputError& e) {
+    // an override's message names its command-line flag: name the keyword given instead
+    static const char* const flags[][2] = {{"--dt:", "dt_s:"},
+                                           {"--duration:", "duration_s:"},
+                                           {"--model:", "model:"},
+                                           {"--avoidance:", "avoidance:"},
+                                           {"--controller:", "controller:"},
+                                           {"--seed:", "seed:"}};
+    const std::string what = e.what();
+    for (const auto& f : flags)
+      if (what.rfind(f[0], 0) == 0)
+        throw InputError(std::string(f[1]).append(what.substr(std::string(f[0]).size())));
+    throw;
+  }
 }
 
 py::list uav_ids(const PyScene& s) {

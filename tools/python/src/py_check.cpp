@@ -11,7 +11,6 @@
 #include <mutex>
 #include <thread>
 
-#include <pybind11/stl.h>
 
 #include "bindings.h"
 #include "sim/check.h"
