@@ -26,7 +26,8 @@ pybind11_add_module(_uavsim MODULE NO_EXTRAS
   src/py_controller.cpp
   src/py_simulator.cpp
   src/py_check.cpp)
-target_link_libraries(_uavsim PRIVATE uavsim_sim)
+# uavsim_cli for its plugin loader (load_plugin), the same code path as `--plugin`
+target_link_libraries(_uavsim PRIVATE uavsim_sim uavsim_cli)
 target_compile_definitions(_uavsim PRIVATE UAVSIM_VERSION="${PROJECT_VERSION}")
 if(UAVSIM_RENDER)
   target_link_libraries(_uavsim PRIVATE uavsim_render)

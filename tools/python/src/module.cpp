@@ -9,6 +9,7 @@
 #include "sim/errors.h"
 #include "sim/run_format.h"
 #include "sim/sweep.h"
+#include "tools/cli_common.h"
 
 #ifndef UAVSIM_VERSION
 #define UAVSIM_VERSION "0"
@@ -208,6 +209,23 @@ PYBIND11_MODULE(_uavsim, m) {
         return r;
       });
 
+  m.def(
+      "load_plugin",
+      [](py::object path) {
+        const std::string file = py::str(py::module_::import("os").attr("fspath")(path));
+        try {
+          cli::load_plugins({file});
+        } catch (const InputError& e) {
+          // its message names the command-line flag
+          std::string what = e.what();
+          if (what.rfind("--plugin ", 0) == 0) what = std::string("load_plugin: ").append(what.substr(9));
+          throw InputError(what);
+        }
+      },
+      py::arg("path"),
+      "Loads the controllers of a C++ plugin (a shared library exporting "
+      "uavsim_plugin_register, as for `--plugin`); scenes may then name them. Loading the same "
+      "file twice does nothing.");
   m.def("_load_scene", &load, py::arg("path"), py::arg("overrides") = py::none());
   m.def(
       "_write_file_atomic",

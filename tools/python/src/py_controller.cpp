@@ -46,14 +46,17 @@ class PyController final : public Controller {
     for (int i : agents_) is_agent_[static_cast<std::size_t>(i)] = 1;
     cmd_.assign(n, Command{});
     // the others fly the scene's controller
-    if (!all) builtin_ = scene_->controller.make();
+    if (!all) {
+      builtin_ = scene_->controller.make();
+      name_.append("+").append(builtin_->name());  // messages name both deciders
+    }
     py::array_t<std::int64_t> idx(static_cast<py::ssize_t>(agents_.size()));
     for (std::size_t k = 0; k < agents_.size(); ++k) idx.mutable_data()[k] = agents_[k];
     idx.attr("setflags")(py::arg("write") = false);
     agent_index_ = std::move(idx);
   }
 
-  const char* name() const override { return "python"; }
+  const char* name() const override { return name_.c_str(); }
 
   void reset(const ControllerSetup& setup) override {
     model_ = setup.model;
@@ -194,6 +197,7 @@ class PyController final : public Controller {
   std::unique_ptr<Controller> builtin_;  // flies the non-agents (null when all are agents)
   ModelKind model_ = ModelKind::kPaper;
   std::vector<Command> cmd_;  // this tick's, per UAV (agents only)
+  std::string name_ = "python";  // "python", or "python+apf" when the built-in flies the others
 };
 
 }  // namespace

@@ -40,10 +40,10 @@ inertial frame) for the point-mass model.
 """
 from . import _uavsim
 from ._uavsim import (MODELS, PHASES, TARGET_KINDS, TRAJECTORY_COLUMNS, TRENDS, Scene,
-                      Simulator, __version__, controllers)
+                      Simulator, __version__, controllers, load_plugin)
 
 __all__ = ["load_scene", "Scene", "Simulator", "controllers", "check", "FormationEnv", "TRENDS",
-           "PHASES", "TARGET_KINDS", "MODELS", "TRAJECTORY_COLUMNS", "trend_index",
+           "PHASES", "TARGET_KINDS", "MODELS", "TRAJECTORY_COLUMNS", "trend_index", "load_plugin",
            "__version__"]
 
 _OVERRIDES = ("dt_s", "duration_s", "model", "avoidance", "controller", "seed")
