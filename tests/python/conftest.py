@@ -230,3 +230,67 @@ def write_png(tmp_path):
         return str(p)
 
     return write
+
+
+# ------------------------------------------------------------------------------------------------
+# the uavsim package (tests/python/test_api*.py, test_env*.py)
+
+BUILD_PYTHON = os.path.join(REPO, "build", "python")
+
+
+@pytest.fixture(scope="session")
+def uavsim():
+    """the uavsim package from PYTHONPATH (or build/python). Absent: the test is skipped, unless
+    UAVSIM_REQUIRE_PYTHON is set (tools/test sets it), when a missing module is a failure."""
+    try:
+        import uavsim as mod
+    except ImportError as first:
+        if os.path.isdir(BUILD_PYTHON) and BUILD_PYTHON not in sys.path:
+            sys.path.insert(0, BUILD_PYTHON)
+        try:
+            import uavsim as mod
+        except ImportError:
+            why = (f"the uavsim Python package is not importable ({first}); build it (tools/build)"
+                   f" and run with PYTHONPATH=build/python")
+            if os.environ.get("UAVSIM_REQUIRE_PYTHON"):
+                pytest.fail(why + " [UAVSIM_REQUIRE_PYTHON is set]", pytrace=False)
+            pytest.skip(why)
+    return mod
+
+
+def scene_path(name):
+    """a shipped scene file"""
+    return os.path.join(REPO, "scenes", name)
+
+
+@pytest.fixture
+def write_scene(tmp_path):
+    """write_scene(dict, name='scene.json') -> path of a scene file holding that JSON"""
+    def write(data, name="scene.json"):
+        p = tmp_path / name
+        p.write_text(json.dumps(data, indent=1))
+        return str(p)
+
+    return write
+
+
+def read_trajectory(run_dir):
+    """trajectory.csv as {column: numpy array} (phase as str)"""
+    with open(os.path.join(run_dir, "trajectory.csv"), newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    cols = {}
+    for k, name in enumerate(header):
+        vals = [r[k] for r in body]
+        if name == "phase":
+            cols[name] = np.array(vals)
+        elif name in ("uav", "f_l", "f_pitch", "f_yaw"):
+            cols[name] = np.array([int(v) for v in vals])
+        else:
+            cols[name] = np.array([float(v) for v in vals])
+    return cols
+
+
+@pytest.fixture(scope="session")
+def trajectory_reader():
+    return read_trajectory
