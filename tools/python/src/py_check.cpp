@@ -101,8 +101,9 @@ py::tuple check(const std::vector<std::string>& files, py::handle overrides, py:
           py::gil_scoped_acquire gil;
           held.ctl = make_py_controller(sc, controller, agents);
         }
-        ro.controller = held.ctl;
-        cases[k] = check_scene(*sc, ro);
+        RunOptions with = ro;  // destroyed before `held`, which drops the last reference
+        with.controller = held.ctl;
+        cases[k] = check_scene(*sc, with);
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(mu);

@@ -204,6 +204,9 @@ class PyController final : public Controller {
 
 std::shared_ptr<Controller> make_py_controller(std::shared_ptr<const Scene> scene,
                                                py::object callable, py::handle agents) {
+  if (py::isinstance<py::str>(callable))
+    throw py::type_error("controller: a built-in is chosen by the scene: load_scene(path, controller='" +
+                         py::cast<std::string>(callable) + "'); here give a callable or None");
   if (!PyCallable_Check(callable.ptr()))
     throw py::type_error("controller: must be a callable obs -> commands (or None for the "
                          "scene's own), got " + type_name(callable));

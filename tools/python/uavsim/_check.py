@@ -41,8 +41,8 @@ def check(scenes="scenes", controller=None, junit=None, agents=None, jobs=1, **o
         replay           the command that runs it alone
 
     scenes      a file or directory, or a list of them (a directory: its *.json, not recursing)
-    controller  None: each scene's own controller; or a callable obs -> commands, as for
-                Simulator (then `agents` may name the UAVs it flies, the scene's controller
+    controller  None: each scene's own controller; a name: that built-in (`--controller`); or a
+                callable obs -> commands, as for Simulator (then `agents` may name the UAVs it flies, the scene's controller
                 flying the rest)
     junit       a path: also write the JUnit XML report `uavsim check --junit` writes (atomically)
     jobs        scenes run in parallel (built-in controllers only); the result does not depend on it
@@ -50,6 +50,8 @@ def check(scenes="scenes", controller=None, junit=None, agents=None, jobs=1, **o
 
     Ctrl-C stops the scenes at the end of a tick and raises KeyboardInterrupt (no report written).
     An invalid command raises ValueError; the callable's own exceptions propagate."""
+    if isinstance(controller, str):  # a built-in by name, as `uavsim check --controller NAME`
+        overrides["controller"], controller = controller, None
     files = _collect(scenes)
     if junit is not None:
         junit = os.fspath(junit)
