@@ -493,3 +493,14 @@ except KeyboardInterrupt:
     out_text, err = p.communicate(timeout=120)
     assert out_text.strip() == "interrupted interrupted True", err
     assert not out.exists()
+
+
+def test_a_controller_cannot_step_its_own_simulator(uavsim):
+    holder = {}
+
+    def ctl(obs):
+        holder["sim"].step()  # re-entering the tick loop from inside a tick
+
+    holder["sim"] = uavsim.Simulator(uavsim.load_scene(FIG7, duration_s=1), controller=ctl)
+    with pytest.raises(RuntimeError, match="already running"):
+        holder["sim"].step()

@@ -234,7 +234,10 @@ class PySimulator {
   // otherwise step the same simulator concurrently
   struct Busy {
     explicit Busy(PySimulator& s) : sim(s) {
-      if (sim.busy_) throw std::runtime_error("Simulator: already running (in another thread)");
+      if (sim.busy_)
+        throw std::runtime_error(
+            "Simulator: already running (step() or run() called from another thread, or from "
+            "inside its own controller)");
       sim.busy_ = true;
     }
     ~Busy() { sim.busy_ = false; }
@@ -313,7 +316,7 @@ same trajectory hash as `uavsim run`.
 
 controller  None: the scene's own controller (its "controller" block; `uavsim.controllers()`
             lists them). A callable: called once per tick as controller(obs) -> commands with
-            the whole swarm in `obs` (a dict of numpy arrays, see uavsim.Observation), returning
+            the whole swarm in `obs` (a dict of numpy arrays; help(uavsim) lists them), returning
             an (N, 3) integer array of trends in {-1, 0, 1} (paper model) or an (N, 3) float
             array of velocities in m/s, inertial frame (point-mass model). Checked every tick:
             a wrong shape or dtype, a trend outside {-1, 0, 1} or a non-finite velocity raises

@@ -149,6 +149,14 @@ class FormationEnv:
         return self._act_space[agent]
 
     @property
+    def observation_spaces(self):
+        return {a: self._obs_space for a in self.possible_agents}
+
+    @property
+    def action_spaces(self):
+        return dict(self._act_space)
+
+    @property
     def num_agents(self):
         return len(self.agents)
 
