@@ -486,7 +486,8 @@ except KeyboardInterrupt:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([os.path.join(REPO, "build", "python"),
                                          env.get("PYTHONPATH", "")])
-    p = subprocess.Popen([PYTHON, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    p = subprocess.Popen([PYTHON, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, env=env)
     assert p.stdout.readline().strip() == "started"
     time.sleep(0.5)
     p.send_signal(2)  # SIGINT

@@ -210,6 +210,8 @@ def test_constructor_errors(uavsim, write_scene):
 
 
 def test_render_returns_the_frame(uavsim):
+    if not uavsim.HAS_RENDER:
+        pytest.skip("built with -DUAVSIM_RENDER=OFF")
     env = uavsim.FormationEnv(FIG7, agents=["wing1"], width=160, height=120)
     env.reset(seed=0)
     first = env.render()

@@ -129,8 +129,8 @@ def main():
         # the elite's spread, plus a little noise that fades, so the search does not stall early
         sigma = elite.std(axis=0) + 0.2 * (1 - it / args.iterations) + 0.02
         best = np.sort(scores)[::-1]
-        print(f"  iteration {it + 1:2}: best {best[0]:8.2f}   elite mean {best[:n_elite].mean():8.2f}"
-              f"   (mean reward per step)")
+        print(f"  iteration {it + 1:2}: best {best[0]:8.2f}   elite mean "
+              f"{best[:n_elite].mean():8.2f}   (mean reward per step)")
 
     zero = np.zeros(shape)
     rows = [("initial policy (W = 0)", zero), ("final policy (CEM mean)", mu)]

@@ -47,7 +47,9 @@ py::object json_to_py(const nlohmann::json& j) {
 
 namespace {
 
-py::array_t<double> column(std::size_t n) { return py::array_t<double>(static_cast<py::ssize_t>(n)); }
+py::array_t<double> column(std::size_t n) {
+  return py::array_t<double>(static_cast<py::ssize_t>(n));
+}
 py::array_t<double> rows3(std::size_t n) {
   return py::array_t<double>({static_cast<py::ssize_t>(n), py::ssize_t{3}});
 }
@@ -148,8 +150,9 @@ std::vector<int> agent_indices(const Scene& scene, py::handle agents) {
                               std::to_string(scene.size() - 1));
       i = static_cast<int>(v);
     } else {
-      throw py::type_error("agents: each entry must be a UAV id (str) or a scene index (int), got " +
-                           std::string(py::str(py::type::handle_of(a).attr("__name__"))));
+      throw py::type_error(
+          "agents: each entry must be a UAV id (str) or a scene index (int), got " +
+          std::string(py::str(py::type::handle_of(a).attr("__name__"))));
     }
     if (seen[static_cast<std::size_t>(i)])
       throw py::value_error("agents: UAV '" + scene.uavs[static_cast<std::size_t>(i)].id +

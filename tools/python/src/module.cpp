@@ -88,8 +88,8 @@ py::object sweep_dict(const PyScene& s) {
   if (!s.scene->sweep) return py::none();
   const SweepSpec& w = *s.scene->sweep;
   py::dict d;
-  d["position_jitter_m"] = py::make_tuple(w.position_jitter_m.x(), w.position_jitter_m.y(),
-                                          w.position_jitter_m.z());
+  d["position_jitter_m"] =
+      py::make_tuple(w.position_jitter_m.x(), w.position_jitter_m.y(), w.position_jitter_m.z());
   d["yaw_jitter_deg"] = w.yaw_jitter_deg;
   d["speed_jitter_mps"] = w.speed_jitter_mps;
   d["min_start_separation_m"] = w.min_start_separation_m;
@@ -120,10 +120,15 @@ PYBIND11_MODULE(_uavsim, m) {
     }
   });
 
+#ifdef UAVSIM_WITH_RENDER
+  m.attr("HAS_RENDER") = true;
+#else
+  m.attr("HAS_RENDER") = false;  // -DUAVSIM_RENDER=OFF: Simulator.render() raises
+#endif
   m.attr("TRENDS") = trend_table();
   m.attr("PHASES") = phase_names();
-  m.attr("TARGET_KINDS") = py::make_tuple(kTargetKinds[0], kTargetKinds[1], kTargetKinds[2],
-                                          kTargetKinds[3]);
+  m.attr("TARGET_KINDS") =
+      py::make_tuple(kTargetKinds[0], kTargetKinds[1], kTargetKinds[2], kTargetKinds[3]);
   {
     py::list names;
     for (const ModelInfo& mi : models()) names.append(mi.name);
@@ -131,7 +136,8 @@ PYBIND11_MODULE(_uavsim, m) {
   }
   {
     py::list cols;
-    for (const TrajectoryColumn& c : trajectory_columns()) cols.append(py::make_tuple(c.name, c.unit));
+    for (const TrajectoryColumn& c : trajectory_columns())
+      cols.append(py::make_tuple(c.name, c.unit));
     m.attr("TRAJECTORY_COLUMNS") = py::tuple(cols);
   }
 
@@ -179,7 +185,8 @@ PYBIND11_MODULE(_uavsim, m) {
               throw py::index_error("airframe: no UAV " + std::to_string(i));
             return airframe_dict(s.scene->uavs[static_cast<std::size_t>(i)].airframe);
           },
-          py::arg("i"), "UAV i's airframe limits (Table 1 keys and units, as scene files name them)")
+          py::arg("i"),
+          "UAV i's airframe limits (Table 1 keys and units, as scene files name them)")
       .def_property_readonly("sweep", &sweep_dict,
                              "the scene's sweep block (jitter ranges), or None")
       .def(
@@ -218,7 +225,8 @@ PYBIND11_MODULE(_uavsim, m) {
         } catch (const InputError& e) {
           // its message names the command-line flag
           std::string what = e.what();
-          if (what.rfind("--plugin ", 0) == 0) what = std::string("load_plugin: ").append(what.substr(9));
+          if (what.rfind("--plugin ", 0) == 0)
+            what = std::string("load_plugin: ").append(what.substr(9));
           throw InputError(what);
         }
       },

@@ -11,7 +11,6 @@
 #include <mutex>
 #include <thread>
 
-
 #include "bindings.h"
 #include "sim/check.h"
 #include "sim/parallel.h"

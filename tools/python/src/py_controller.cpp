@@ -18,9 +18,7 @@ namespace uavsim::python {
 
 namespace {
 
-std::string type_name(py::handle o) {
-  return py::str(py::type::handle_of(o).attr("__name__"));
-}
+std::string type_name(py::handle o) { return py::str(py::type::handle_of(o).attr("__name__")); }
 
 std::string shape_text(const py::array& a) {
   std::string s("(");
@@ -117,16 +115,17 @@ class PyController final : public Controller {
           as_array(out.ptr()));  // numpy's own conversion (lists, tuples, ...)
       if (!a) {
         PyErr_Clear();
-        fail(first, v, "the callable returned a " + type_name(out) +
-                           " that numpy cannot make an array of; want " + wanted());
+        fail(first, v,
+             "the callable returned a " + type_name(out) +
+                 " that numpy cannot make an array of; want " + wanted());
       }
     }
     const char kind = a.dtype().kind();
     const bool paper = model_ == ModelKind::kPaper;
     const bool int_kind = kind == 'i' || kind == 'u';
     if (paper ? !int_kind : !(int_kind || kind == 'f'))
-      fail(first, v, "its commands are of dtype " + std::string(py::str(a.dtype())) + "; want " +
-                         wanted());
+      fail(first, v,
+           "its commands are of dtype " + std::string(py::str(a.dtype())) + "; want " + wanted());
     const auto n = static_cast<py::ssize_t>(scene_->size());
     const auto k = static_cast<py::ssize_t>(agents_.size());
     if (a.ndim() != 2 || a.shape(1) != 3 || (a.shape(0) != k && a.shape(0) != n)) {
@@ -173,8 +172,9 @@ class PyController final : public Controller {
       // check_command uses for the ones that do
       for (int e = 0; e < 3; ++e)
         if (r[e] > T(127) || (std::is_signed_v<T> && r[e] < T(-128)))
-          fail(agents_[j], v, std::string(field[e]) + " is " + std::to_string(r[e]) +
-                                  "; each trend entry must be -1, 0 or 1 (eq. 5)");
+          fail(agents_[j], v,
+               std::string(field[e]) + " is " + std::to_string(r[e]) +
+                   "; each trend entry must be -1, 0 or 1 (eq. 5)");
       Command c;
       c.f = Trend{static_cast<std::int8_t>(r[0]), static_cast<std::int8_t>(r[1]),
                   static_cast<std::int8_t>(r[2])};
@@ -196,7 +196,7 @@ class PyController final : public Controller {
   py::object agent_index_;
   std::unique_ptr<Controller> builtin_;  // flies the non-agents (null when all are agents)
   ModelKind model_ = ModelKind::kPaper;
-  std::vector<Command> cmd_;  // this tick's, per UAV (agents only)
+  std::vector<Command> cmd_;     // this tick's, per UAV (agents only)
   std::string name_ = "python";  // "python", or "python+apf" when the built-in flies the others
 };
 
@@ -205,11 +205,14 @@ class PyController final : public Controller {
 std::shared_ptr<Controller> make_py_controller(std::shared_ptr<const Scene> scene,
                                                py::object callable, py::handle agents) {
   if (py::isinstance<py::str>(callable))
-    throw py::type_error("controller: a built-in is chosen by the scene: load_scene(path, controller='" +
-                         py::cast<std::string>(callable) + "'); here give a callable or None");
+    throw py::type_error(
+        "controller: a built-in is chosen by the scene: load_scene(path, controller='" +
+        py::cast<std::string>(callable) + "'); here give a callable or None");
   if (!PyCallable_Check(callable.ptr()))
-    throw py::type_error("controller: must be a callable obs -> commands (or None for the "
-                         "scene's own), got " + type_name(callable));
+    throw py::type_error(
+        "controller: must be a callable obs -> commands (or None for the "
+        "scene's own), got " +
+        type_name(callable));
   std::vector<int> idx;
   bool all = agents.is_none();
   if (all) {

@@ -15,11 +15,11 @@
 #include <optional>
 
 #include "bindings.h"
+#include "planner/mission.h"
 #include "sim/errors.h"
 #include "sim/recorder.h"
 #include "sim/sim.h"
 #include "sim/world.h"
-#include "planner/mission.h"
 #ifdef UAVSIM_WITH_RENDER
 #include "sim/render/frame_renderer.h"
 #endif
@@ -219,7 +219,8 @@ class PySimulator {
     py::array_t<std::uint8_t> out({static_cast<py::ssize_t>(img.height),
                                    static_cast<py::ssize_t>(img.width), py::ssize_t{3}});
     std::uint8_t* p = out.mutable_data();
-    const std::size_t px = static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height);
+    const std::size_t px =
+        static_cast<std::size_t>(img.width) * static_cast<std::size_t>(img.height);
     for (std::size_t k = 0; k < px; ++k) {
       p[3 * k] = img.rgba[4 * k];
       p[3 * k + 1] = img.rgba[4 * k + 1];
@@ -361,6 +362,14 @@ record      keep the run in memory, for render().
            py::arg("spheres") = false,
            "An RGB frame (height, width, 3) uint8 of the recorded run at t_s (default: the last "
            "recorded tick) through the OSMesa renderer (`uavsim render`'s). Needs record=True.")
+#else
+      .def(
+          "render",
+          [](PySimulator&, py::args, py::kwargs) {
+            throw std::runtime_error(
+                "render: this uavsim was built without the renderer (-DUAVSIM_RENDER=OFF)");
+          },
+          "Not available: built without the renderer (-DUAVSIM_RENDER=OFF).")
 #endif
       .def_property_readonly("finished", &PySimulator::finished)
       .def_property_readonly("tick", &PySimulator::tick)

@@ -39,12 +39,12 @@ It returns the commands: an (N, 3) integer array of trends (f_l, f_pitch, f_yaw)
 inertial frame) for the point-mass model.
 """
 from . import _uavsim
-from ._uavsim import (MODELS, PHASES, TARGET_KINDS, TRAJECTORY_COLUMNS, TRENDS, Scene,
-                      Simulator, __version__, controllers, load_plugin)
+from ._uavsim import (HAS_RENDER, MODELS, PHASES, TARGET_KINDS, TRAJECTORY_COLUMNS, TRENDS,
+                      Scene, Simulator, __version__, controllers, load_plugin)
 
-__all__ = ["load_scene", "Scene", "Simulator", "controllers", "check", "FormationEnv", "TRENDS",
-           "PHASES", "TARGET_KINDS", "MODELS", "TRAJECTORY_COLUMNS", "trend_index", "load_plugin",
-           "__version__"]
+__all__ = ["load_scene", "Scene", "Simulator", "controllers", "load_plugin", "check",
+           "FormationEnv", "TRENDS", "PHASES", "TARGET_KINDS", "MODELS", "TRAJECTORY_COLUMNS",
+           "HAS_RENDER", "trend_index", "__version__"]
 
 _OVERRIDES = ("dt_s", "duration_s", "model", "avoidance", "controller", "seed")
 

@@ -42,13 +42,16 @@ def check(scenes="scenes", controller=None, junit=None, agents=None, jobs=1, **o
 
     scenes      a file or directory, or a list of them (a directory: its *.json, not recursing)
     controller  None: each scene's own controller; a name: that built-in (`--controller`); or a
-                callable obs -> commands, as for Simulator (then `agents` may name the UAVs it flies, the scene's controller
-                flying the rest)
-    junit       a path: also write the JUnit XML report `uavsim check --junit` writes (atomically)
-    jobs        scenes run in parallel (built-in controllers only); the result does not depend on it
+                callable obs -> commands, as for Simulator (then `agents` may name the UAVs it
+                flies, the scene's controller flying the rest)
+    junit       a path: also write the JUnit XML report `uavsim check --junit` writes
+                (atomically)
+    jobs        scenes run in parallel (built-in controllers only); the result does not
+                depend on it
     overrides   dt_s, duration_s, model, avoidance, controller (a built-in's name), seed
 
-    Ctrl-C stops the scenes at the end of a tick and raises KeyboardInterrupt (no report written).
+    Ctrl-C stops the scenes at the end of a tick and raises KeyboardInterrupt (no report
+    written).
     An invalid command raises ValueError; the callable's own exceptions propagate."""
     if isinstance(controller, str):  # a built-in by name, as `uavsim check --controller NAME`
         overrides["controller"], controller = controller, None
