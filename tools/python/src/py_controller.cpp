@@ -129,7 +129,7 @@ class PyController final : public Controller {
     const auto n = static_cast<py::ssize_t>(scene_->size());
     const auto k = static_cast<py::ssize_t>(agents_.size());
     if (a.ndim() != 2 || a.shape(1) != 3 || (a.shape(0) != k && a.shape(0) != n)) {
-      // a row count one short of what is wanted names the UAV whose row is missing
+      // too few rows: the first UAV without one is named
       int uav = first;
       if (a.ndim() == 2 && a.shape(1) == 3 && a.shape(0) < k)
         uav = agents_[static_cast<std::size_t>(a.shape(0))];

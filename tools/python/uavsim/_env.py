@@ -275,6 +275,10 @@ class FormationEnv:
     # ---- beyond the API ----
 
     @property
+    def unwrapped(self):
+        return self
+
+    @property
     def sim(self):
         """the episode's uavsim.Simulator (None before reset)"""
         return self._sim
