@@ -282,9 +282,9 @@ def read_trajectory(run_dir):
     cols = {}
     for k, name in enumerate(header):
         vals = [r[k] for r in body]
-        if name == "phase":
+        if name in ("phase", "uav"):  # uav: the UAV's id
             cols[name] = np.array(vals)
-        elif name in ("uav", "f_l", "f_pitch", "f_yaw"):
+        elif name in ("f_l", "f_pitch", "f_yaw"):
             cols[name] = np.array([int(v) for v in vals])
         else:
             cols[name] = np.array([float(v) for v in vals])

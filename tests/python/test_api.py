@@ -394,7 +394,7 @@ def test_controller_argument_errors(uavsim):
 
 def _rows(tr, n, uavs, until_t):
     keep = (tr["t_s"] < until_t) & np.isin(tr["uav"], uavs)
-    cols = [c for c in tr if c not in ("phase",)]
+    cols = [c for c in tr if c not in ("phase", "uav")]
     return np.stack([tr[c][keep] for c in cols], axis=1), tr["phase"][keep]
 
 
@@ -412,14 +412,15 @@ def test_agents_mix_python_and_built_in(uavsim, tmp_path):
     assert mixed.controller_name == "python+apf"
     assert m["assembly_time_s"] is None  # wing4 flies straight on and never joins
     tp, tm = read_trajectory(tmp_path / "pure"), read_trajectory(tmp_path / "mixed")
-    a, pa = _rows(tp, n, [0, 1, 2, 3], assembly)
-    b, pb = _rows(tm, n, [0, 1, 2, 3], assembly)
+    others = ["lead", "wing1", "wing2", "wing3"]
+    a, pa = _rows(tp, n, others, assembly)
+    b, pb = _rows(tm, n, others, assembly)
     assert len(a) == 4 * round(assembly / scene.dt_s)
     np.testing.assert_array_equal(a, b)
     assert (pa == pb).all()
-    w4 = tm["uav"] == 4
+    w4 = tm["uav"] == "wing4"
     assert (tm["f_l"][w4] == 0).all() and (tm["f_yaw"][w4] == 0).all()
-    assert (tp["f_yaw"][tp["uav"] == 4] != 0).any()  # the built-in would have turned it
+    assert (tp["f_yaw"][tp["uav"] == "wing4"] != 0).any()  # the built-in would have turned it
 
     # (N, 3) answers: only the agents' rows are used
     def full(obs):
@@ -437,8 +438,8 @@ def test_agents_rows_follow_agents_order(uavsim, tmp_path):
                            agents=["wing4", "wing2"], out_dir=tmp_path / "r")
     sim.run()
     tr = read_trajectory(tmp_path / "r")
-    assert (tr["f_yaw"][tr["uav"] == 4] == 1).all()
-    assert (tr["f_yaw"][tr["uav"] == 2] == -1).all()
+    assert (tr["f_yaw"][tr["uav"] == "wing4"] == 1).all()
+    assert (tr["f_yaw"][tr["uav"] == "wing2"] == -1).all()
     seen = {}
 
     def ctl(obs):
