@@ -64,6 +64,20 @@ const Field<ApfParams> kFields[] = {
      &ApfParams::climb_gain_per_s},
 };
 
+// the index in all_trends() of trend t with its yaw entry negated (its mirror image)
+int yaw_mirror(int t) {
+  static const std::array<int, 27> kMirror = [] {
+    std::array<int, 27> m{};
+    const auto& tr = all_trends();
+    for (std::size_t a = 0; a < tr.size(); ++a)
+      for (std::size_t b = 0; b < tr.size(); ++b)
+        if (tr[b] == Trend{tr[a].f_l, tr[a].f_pitch, static_cast<std::int8_t>(-tr[a].f_yaw)})
+          m[a] = static_cast<int>(b);
+    return m;
+  }();
+  return kMirror[static_cast<std::size_t>(t)];
+}
+
 }  // namespace
 
 std::span<const Field<ApfParams>> apf_fields() { return kFields; }
@@ -171,8 +185,19 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
     const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
     const Prediction& pj = *tm.path;
     const int n = std::min(cand.n, pj.n);
-    double d2 = (cand.pos_m[0] - pj.pos_m[0]).squaredNorm();
-    for (int k = 1; k <= n; ++k)
+    // The barrier looks at the approach from now on, not at where the two are now: in the first
+    // segment the closest point counts only when it lies ahead (the pair closes); a pair moving
+    // apart is measured at the segment's end. Counting "now" gave every candidate the same
+    // penalty once a pair was inside the barrier, so nothing steered them apart.
+    double d2;
+    {
+      const Eigen::Vector3d d0 = cand.pos_m[0] - pj.pos_m[0];
+      const Eigen::Vector3d dd = (cand.pos_m[1] - pj.pos_m[1]) - d0;
+      const double dd2 = dd.squaredNorm();
+      const double s0 = dd2 > 0 ? std::clamp(-d0.dot(dd) / dd2, 0.0, 1.0) : 0.0;
+      d2 = s0 > 0 ? (d0 + s0 * dd).squaredNorm() : (d0 + dd).squaredNorm();
+    }
+    for (int k = 2; k <= n; ++k)
       d2 = std::min(d2, closest_approach_sq(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
                                             pj.pos_m[k]));
     const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
@@ -291,28 +316,36 @@ Decision ApfPlanner::decide(const Observation& obs) {
     const PrimitiveTable& table = tables_[static_cast<std::size_t>(table_of_[static_cast<std::size_t>(obs.uav)])];
     const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
     const auto& trends = all_trends();
+    // Ties go to the first trend in all_trends() order, read with yaw turned towards the side
+    // the UAV wants to go: a mirror image of the situation then breaks its ties the mirror way,
+    // so a mirror-symmetric scene stays symmetric (Figure 4 under mutual avoidance).
+    const Eigen::Vector3d want = desired_velocity(tg, goal, s.pos_m, integral);
+    const double side_z = v_now.x() * want.y() - v_now.y() * want.x();
+    const bool right = side_z < 0;
+    auto tie_rank = [&](int t) { return right ? yaw_mirror(t) : t; };
     std::size_t m = 0;
     for (std::size_t t = 0; t < trends.size(); ++t) {
       if (trend_is_redundant(a, s, trends[t])) continue;
       Eigen::Vector3d v1;
       const KinState s1 = table.tick(s, ph, trends[t], &v1);
       const Eigen::Vector3d vd = desired_velocity(tg, goal, s1.pos_m, integral);
-      sc.order[m++] = {(v1 - vd).squaredNorm() * inv_v2, static_cast<int>(t)};
+      sc.order[m++] = {(v1 - vd).squaredNorm() * inv_v2, tie_rank(static_cast<int>(t))};
     }
     std::sort(sc.order.begin(), sc.order.begin() + static_cast<std::ptrdiff_t>(m));
-    int best_t = -1;
+    int best_r = -1;
     for (std::size_t k = 0; k < m; ++k) {
-      const auto [attraction, t] = sc.order[k];
+      const auto [attraction, r] = sc.order[k];
       if (attraction > best.cost) break;
-      if (attraction == best.cost && t > best_t) continue;
+      if (attraction == best.cost && r > best_r) continue;
+      const int t = tie_rank(r);  // the mirror is its own inverse
       double end_pitch = 0, end_yaw = 0;
       table.samples(s, ph, trends[static_cast<std::size_t>(t)], n, cand.pos_m.data(), &end_pitch,
                     &end_yaw);
       const double c =
           attraction + repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw));
-      if (c < best.cost || (c == best.cost && t < best_t)) {
+      if (c < best.cost || (c == best.cost && r < best_r)) {
         best.cost = c;
-        best_t = t;
+        best_r = r;
         best.command.f = trends[static_cast<std::size_t>(t)];
         best.path = cand;
       }

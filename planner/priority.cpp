@@ -6,6 +6,8 @@ const char* avoidance_name(Avoidance a) {
   switch (a) {
     case Avoidance::kPriority:
       return "priority";
+    case Avoidance::kPriorityAll:
+      return "priority_all";
     case Avoidance::kMutual:
       return "mutual";
     case Avoidance::kNone:
@@ -17,6 +19,8 @@ const char* avoidance_name(Avoidance a) {
 bool parse_avoidance(const std::string& s, Avoidance* out) {
   if (s == "priority")
     *out = Avoidance::kPriority;
+  else if (s == "priority_all")
+    *out = Avoidance::kPriorityAll;
   else if (s == "mutual")
     *out = Avoidance::kMutual;
   else if (s == "none")
@@ -25,6 +29,8 @@ bool parse_avoidance(const std::string& s, Avoidance* out) {
     return false;
   return true;
 }
+
+const char* avoidance_names() { return "priority, priority_all, mutual, none"; }
 
 Priority Priority::by_index(int n) {
   Priority p;

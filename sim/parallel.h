@@ -1,11 +1,21 @@
-// sim/parallel.h: independent jobs on a few threads, for checks and sweeps. Each job writes only
-// its own result slot, so the outcome does not depend on the number of threads.
+// sim/parallel.h: work split over threads so that the result never depends on the split.
+//
+//   parallel_for   independent jobs (checks, sweep variants) on a few short-lived threads
+//   WorkerPool     the tick's persistent workers: one call hands out items to every thread
+//
+// In both, each item writes only its own result slot, and anything combined across items is
+// combined afterwards in a fixed (index) order, so any thread count gives the same bytes.
 #pragma once
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstddef>
+#include <exception>
+#include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace uavsim {
@@ -34,5 +44,111 @@ void parallel_for(std::size_t n, int jobs, Body&& body) {
   for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
 }
+
+// The number of hardware threads (at least 1).
+inline int hardware_threads() {
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// Persistent workers for the tick loop. run(n, fn) calls fn(begin, end, worker) over chunks of
+// [0, n) on the calling thread (worker 0) and the pool's threads (1 .. threads-1), and returns
+// when every item is done. Small jobs run on the calling thread alone. An exception thrown by fn
+// is rethrown by run() after every thread has stopped. Not reentrant.
+class WorkerPool {
+ public:
+  explicit WorkerPool(int threads) : threads_(std::max(threads, 1)) {
+    for (int w = 1; w < threads_; ++w) pool_.emplace_back([this, w] { loop(w); });
+  }
+  ~WorkerPool() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      quit_ = true;
+      generation_.fetch_add(1);
+    }
+    cv_.notify_all();
+    for (auto& t : pool_) t.join();
+  }
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  int threads() const { return threads_; }
+
+  // chunk: items handed out at a time; below min_parallel items it all runs on the caller
+  template <class Fn>
+  void run(std::size_t n, Fn&& fn, std::size_t chunk = 64, std::size_t min_parallel = 128) {
+    if (n == 0) return;
+    if (threads_ == 1 || n < min_parallel) {
+      fn(std::size_t{0}, n, 0);
+      return;
+    }
+    using F = std::remove_reference_t<Fn>;
+    job_.ctx = const_cast<void*>(static_cast<const void*>(&fn));
+    job_.call = [](void* ctx, std::size_t b, std::size_t e, int w) { (*static_cast<F*>(ctx))(b, e, w); };
+    job_.n = n;
+    job_.chunk = std::max<std::size_t>(chunk, 1);
+    next_.store(0);
+    done_.store(0);
+    error_ = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(mu_);  // no waiter misses the change (it checks under mu_)
+      generation_.fetch_add(1);
+    }
+    cv_.notify_all();
+    work(0);
+    // wait for the others (they are already running: spin, then yield)
+    while (done_.load(std::memory_order_acquire) != threads_ - 1) std::this_thread::yield();
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  struct Job {
+    void* ctx = nullptr;
+    void (*call)(void*, std::size_t, std::size_t, int) = nullptr;
+    std::size_t n = 0, chunk = 1;
+  };
+
+  void work(int w) {
+    while (true) {
+      const std::size_t b = next_.fetch_add(job_.chunk);
+      if (b >= job_.n) return;
+      try {
+        job_.call(job_.ctx, b, std::min(job_.n, b + job_.chunk), w);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mu_);
+        if (!error_) error_ = std::current_exception();
+        next_.store(job_.n);  // stop handing out items
+      }
+    }
+  }
+
+  void loop(int w) {
+    unsigned long seen = 0;
+    while (true) {
+      // spin briefly before sleeping: a tick hands out work several times in a row
+      const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
+      while (generation_.load() == seen && std::chrono::steady_clock::now() < until)
+        std::this_thread::yield();
+      if (generation_.load() == seen) {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [&] { return generation_.load() != seen; });
+      }
+      seen = generation_.load();
+      if (quit_) return;
+      work(w);
+      done_.fetch_add(1, std::memory_order_release);
+    }
+  }
+
+  int threads_;
+  std::vector<std::thread> pool_;
+  std::mutex mu_, error_mu_;
+  std::condition_variable cv_;
+  std::atomic<unsigned long> generation_{0};
+  std::atomic<bool> quit_{false};
+  Job job_;
+  std::atomic<std::size_t> next_{0};
+  std::atomic<int> done_{0};
+  std::exception_ptr error_;
+};
 
 }  // namespace uavsim

@@ -9,6 +9,7 @@ namespace {
 SimOptions sim_options(const RunOptions& o, TickObserver* own) {
   SimOptions so;
   so.controller = o.controller;
+  so.threads = o.threads;
   if (own) so.observers.push_back(own);
   so.observers.insert(so.observers.end(), o.observers.begin(), o.observers.end());
   return so;

@@ -20,6 +20,7 @@ struct RunOptions {
   std::vector<TickObserver*> observers;    // besides the recorder
   const std::atomic<bool>* stop = nullptr;
   ProgressFn progress;
+  int threads = 0;  // the tick's worker threads (0: every hardware thread)
 };
 
 // Runs a scene with no files written: metrics and the trajectory hash (tests, sweeps, bench).

@@ -515,7 +515,7 @@ void apply_overrides(Scene& s, const SceneOverrides& ov) {
     s.controller.values = s.controller.resolved();
   }
   if (ov.avoidance && !parse_avoidance(*ov.avoidance, &s.avoidance))
-    throw InputError("--avoidance: must be \"priority\", \"mutual\" or \"none\", got \"" +
+    throw InputError(std::string("--avoidance: must be one of ") + avoidance_names() + ", got \"" +
                      *ov.avoidance + "\"");
   if (ov.seed) s.seed = *ov.seed;
   if (s.ticks() < 1) throw InputError("--duration: must cover at least one tick of dt_s");
@@ -607,7 +607,7 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
     if (!parse_model(model, &s.model)) r.fail("model", "must be one of " + model_names());
     const std::string av = r.str(root, "", "avoidance", "priority");
     if (!parse_avoidance(av, &s.avoidance))
-      r.fail("avoidance", "must be \"priority\", \"mutual\" or \"none\"");
+      r.fail("avoidance", std::string("must be one of ") + avoidance_names());
   }
   s.separation_watch_m = r.num(root, "", "separation_watch_m", s.separation_watch_m, 0, 1e7, true);
   read_controller(r, root, s.controller);

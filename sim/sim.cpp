@@ -16,21 +16,24 @@ struct Simulator::Resources {
   FormationLimits limits;
   PlanScratch plan;
   DetectScratch detect;
+  IntegrateScratch integrate;
   std::vector<Phase> phase_before;
   std::vector<Airframe> airframes;  // scene order, for the controller's setup
 };
 
 Simulator::Simulator(const Scene& scene, TickObserver* observer)
     : Simulator(std::make_shared<const Scene>(scene),
-                SimOptions{nullptr, observer ? std::vector<TickObserver*>{observer}
-                                             : std::vector<TickObserver*>{}}) {}
+                SimOptions{nullptr,
+                           observer ? std::vector<TickObserver*>{observer} : std::vector<TickObserver*>{},
+                           0}) {}
 
 Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
     : scene_(std::move(scene)),
       observers_(std::move(opts.observers)),
       controller_(std::move(opts.controller)),
-      res_(std::make_unique<Resources>()) {
-  UAVSIM_DEMAND(scene_ != nullptr && !scene_->uavs.empty());
+      res_(std::make_unique<Resources>()),
+      pool_(std::make_unique<WorkerPool>(opts.threads > 0 ? opts.threads : hardware_threads())) {
+  UAVSIM_DEMAND(scene_ != nullptr && !scene_->uavs.empty() && opts.threads >= 0);
   const Scene& sc = *scene_;
   if (!controller_) controller_ = sc.controller.make();
   const std::size_t n = sc.size();
@@ -49,6 +52,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   s_.pairs_in_contact.reserve(16);
   s_.pairs_in_contact_next.reserve(16);
   s_.metrics.per_uav.assign(n, UavMetrics{});
+  s_.hash_words.assign(n, 0);
 
   Resources& r = *res_;
   r.events.set(observers_);
@@ -62,7 +66,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
 
   ControllerSetup setup;
   setup.uavs = static_cast<int>(n);
-  setup.workers = 1;
+  setup.workers = pool_->threads();
   setup.model = sc.model;
   setup.dt_s = sc.dt_s;
   setup.airframes = r.airframes;
@@ -86,13 +90,28 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   UAVSIM_DEMAND(r.plan.grid.samples >= 1 && r.plan.grid.samples <= PredictionGrid::kMaxSamples &&
                 r.plan.grid.sample_dt_s > 0);
   r.plan.controller_name = controller_->name();
-  r.plan.needs_held = sc.avoidance == Avoidance::kMutual;
+  // formation members: every UAV of a mission with a formation (the leader and its wingmen)
+  r.plan.member.assign(n, sc.mission.has_formation() ? 1 : 0);
+  // some pair avoids mutually: every UAV under "mutual", strangers under "priority"
+  const bool strangers = std::find(r.plan.member.begin(), r.plan.member.end(), 0) != r.plan.member.end();
+  r.plan.needs_held = n > 1 && (sc.avoidance == Avoidance::kMutual ||
+                                (sc.avoidance == Avoidance::kPriority && strangers));
   if (r.plan.needs_held) s_.held.assign(n, Prediction{});
-  r.plan.in_box.reserve(n + 8);
-  r.plan.teammates.reserve(n);
+  r.plan.parallel = controller_->thread_safe() && pool_->threads() > 1;
+  r.plan.near.assign(n, {});
+  r.plan.level.assign(n, 0);
+  r.plan.by_level.assign(n, 0);
+  r.plan.error.assign(n, {});
+  r.plan.workers.assign(static_cast<std::size_t>(pool_->threads()), {});
+  r.integrate.next.resize(n);
+  r.integrate.half.resize(n);
+  r.integrate.bad.assign(n, 0);
+  r.integrate.violated.assign(n, 0);
 }
 
 Simulator::~Simulator() = default;
+
+int Simulator::threads() const { return pool_->threads(); }
 
 void Simulator::add_observer(TickObserver* o) {
   UAVSIM_DEMAND(o != nullptr);
@@ -131,24 +150,24 @@ bool Simulator::step() {
   }
   stage_targets(sc, r.limits, s_, r.phase_before, r.events);
   try {
-    stage_plan(sc, s_, *controller_, *world_, r.plan);
+    stage_plan(sc, s_, *controller_, *world_, r.plan, *pool_);
   } catch (...) {
     finish(false, "invalid controller command");
     throw;
   }
-  stage_record(sc, s_, observers_);
+  stage_record(sc, s_, observers_, *pool_);
   if (s_.tick >= sc.ticks()) {
     finish(true, "");
     return false;
   }
-  if (!stage_integrate(sc, s_, r.events)) {
+  if (!stage_integrate(sc, s_, r.events, r.integrate, *pool_)) {
     finish(false, "non-finite state");
     return false;
   }
   stage_sync(s_, *world_);
   ++s_.tick;
   s_.t_s = tick_time(s_.tick, sc.dt_s);
-  stage_detect(sc, s_, *world_, r.detect, r.events);
+  stage_detect(sc, s_, *world_, r.detect, r.events, *pool_);
   return true;
 }
 
@@ -162,8 +181,8 @@ const Metrics& Simulator::run(const std::atomic<bool>* stop, const ProgressFn& p
     if (stop && stop->load(std::memory_order_relaxed)) {
       // record the state reached, so nothing computed is lost
       stage_targets(sc, r.limits, s_, r.phase_before, r.events);
-      stage_plan(sc, s_, *controller_, *world_, r.plan);
-      stage_record(sc, s_, observers_);
+      stage_plan(sc, s_, *controller_, *world_, r.plan, *pool_);
+      stage_record(sc, s_, observers_, *pool_);
       finish(false, "interrupted");
       r.events.emit(s_.t_s, "warning",
                     {{"kind", "interrupted"},

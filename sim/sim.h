@@ -27,6 +27,7 @@
 #include "planner/controller.h"
 #include "planner/mission.h"
 #include "sim/metrics.h"
+#include "sim/parallel.h"
 #include "sim/run_format.h"
 #include "sim/scene.h"
 
@@ -54,6 +55,7 @@ struct SimState {
   std::vector<std::pair<int, int>> obstacle_contacts, obstacle_contacts_next;
   std::vector<std::uint8_t> terrain_contact;
   std::uint64_t hash = kHashSeed;  // the trajectory hash of the ticks recorded so far
+  std::vector<std::uint64_t> hash_words;  // scratch: each UAV's hash word this tick
   Metrics metrics;
 };
 
@@ -73,6 +75,9 @@ struct SimOptions {
   std::shared_ptr<Controller> controller;
   // every observer sees every tick and event, in this order
   std::vector<TickObserver*> observers;
+  // worker threads for the tick (0: every hardware thread). The run is byte-identical for any
+  // number: decisions are split only between UAVs that cannot see each other's this tick.
+  int threads = 0;
 };
 
 class Simulator {
@@ -105,6 +110,7 @@ class Simulator {
   const std::shared_ptr<const Scene>& scene_ptr() const { return scene_; }
   const BulletWorld& world() const { return *world_; }
   Controller& controller() { return *controller_; }
+  int threads() const;
 
  private:
   struct Resources;
@@ -116,6 +122,7 @@ class Simulator {
   SimState s_;
   std::unique_ptr<BulletWorld> world_;
   std::unique_ptr<Resources> res_;
+  std::unique_ptr<WorkerPool> pool_;
   bool finished_ = false;
 };
 

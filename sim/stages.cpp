@@ -114,105 +114,179 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
   }
 }
 
-void stage_plan(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
-                PlanScratch& ps) {
-  const std::size_t n = s.uav.size();
+namespace {
+
+// one UAV's decision; writes only its own slots (and the leader's next state for UAV 0)
+void decide_one(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
+                PlanScratch& ps, int i, int worker) {
+  const auto ui = static_cast<std::size_t>(i);
   const MissionState& ms = s.mission;
-  const PredictionGrid& grid = ps.grid;
-  // a teammate that has not decided yet is seen through its last command held
-  if (ps.needs_held)
-    for (std::size_t i = 0; i < n; ++i) fill_held(scene, s, static_cast<int>(i), grid, s.held[i]);
+  const KinState& k = s.uav[ui];
+  const Airframe& a = scene.uavs[ui].airframe;
+  Observation obs;
+  obs.uav = i;
+  obs.rank = scene.priority.rank[ui];
+  obs.t_s = s.t_s;
+  obs.dt_s = scene.dt_s;
+  obs.model = scene.model;
+  obs.state = &k;
+  obs.airframe = &a;
+  obs.target = s.target[ui];
+  obs.target_time_s = s.t_s;
+  obs.phase = ms.phase[ui];
+  // a wingman decided after its leader tracks the slot of the leader's committed next state
+  if (obs.target.kind == Target::Kind::kSlot && ps.decided[0]) {
+    const auto& slot = scene.mission.formations[ms.formation].slots_body_m[ui - 1];
+    obs.target =
+        slot_target(ms.frame, ps.leader_next.pos_m, ps.leader_next.speed_mps, slot, scene.dt_s);
+    obs.target_time_s = s.t_s + scene.dt_s;
+  }
+  std::vector<Teammate>& mates = ps.workers[static_cast<std::size_t>(worker)].teammates;
+  mates.clear();
+  for (int j : ps.near[ui]) {
+    const auto uj = static_cast<std::size_t>(j);
+    Teammate t;
+    t.index = j;
+    t.state = &s.uav[uj];
+    t.airframe = &scene.uavs[uj].airframe;
+    t.vel_mps = s.vel_mps[uj];
+    const Relation rel = relation(scene.avoidance, scene.priority, ps.member, i, j);
+    t.avoid = rel != Relation::kIgnore;
+    // a senior's path is the one it committed this tick (it is in an earlier level); anyone
+    // else is seen through its last command held
+    t.committed = rel == Relation::kSenior && ps.decided[uj];
+    t.path = t.committed ? &s.committed[uj] : (ps.needs_held ? &s.held[uj] : nullptr);
+    mates.push_back(t);
+  }
+  obs.teammates = mates;
+  obs.world = &world;
+  obs.obstacles = scene.obstacles;
+  obs.grid = ps.grid;
+  obs.worker = worker;
+
+  const Decision d = controller.decide(obs);
+  // a controller's output is input: checked before anything uses it
+  if (const std::string e = check_command(scene.model, d.command); !e.empty()) {
+    ps.error[ui] = "controller '" + ps.controller_name + "' gave " + where(scene, s, i) +
+                   " an invalid command: " + e;
+    return;
+  }
+  if (d.has_path) {
+    if (const std::string e = check_path(d.path, ps.grid, k); !e.empty()) {
+      ps.error[ui] = "controller '" + ps.controller_name + "' gave " + where(scene, s, i) +
+                     " an invalid path: " + e;
+      return;
+    }
+    s.committed[ui] = d.path;
+  } else {
+    Prediction& p = s.committed[ui];
+    p.n = ps.grid.samples;
+    p.pos_m[0] = k.pos_m;
+    predict_positions(scene.model, a, k, d.command, ps.grid.sample_dt_s,
+                      std::span<Eigen::Vector3d>(p.pos_m.data() + 1, static_cast<std::size_t>(p.n)));
+  }
+  s.cmd[ui] = d.command;
+  command_rates(scene.model, a, k, d.command, scene.dt_s, &s.cmd_pitch_rate_rps[ui],
+                &s.cmd_yaw_rate_rps[ui]);
+  if (i == 0) ps.leader_next = model_step(scene.model, a, k, d.command, scene.dt_s);
+}
+
+}  // namespace
+
+void stage_plan(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
+                PlanScratch& ps, WorkerPool& pool) {
+  const std::size_t n = s.uav.size();
+  const auto& order = scene.priority.order;
+  // velocities, and the held paths (a teammate seen through its last command)
+  pool.run(n, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      s.vel_mps[i] = s.uav[i].speed_mps * heading_vector(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
+      if (ps.needs_held) fill_held(scene, s, static_cast<int>(i), ps.grid, s.held[i]);
+    }
+  });
   ps.decided.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    s.vel_mps[i] = s.uav[i].speed_mps * heading_vector(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
-  controller.begin_tick(TickView{s.tick, s.t_s, scene.dt_s, s.uav, s.target, ms.phase});
+  controller.begin_tick(TickView{s.tick, s.t_s, scene.dt_s, s.uav, s.target, s.mission.phase});
 
-  bool leader_done = false;
-  KinState leader_next;
-  for (int i : scene.priority.order) {
+  // every UAV's teammates within the controller's interaction radius, by index
+  pool.run(n, [&](std::size_t b, std::size_t e, int w) {
+    std::vector<int>& box = ps.workers[static_cast<std::size_t>(w)].in_box;
+    for (std::size_t i = b; i < e; ++i) {
+      const KinState& k = s.uav[i];
+      const double r = controller.interaction_radius_m(k, scene.uavs[i].airframe);
+      box.clear();
+      world.uavs_in_box(k.pos_m.array() - r, k.pos_m.array() + r, box);
+      std::sort(box.begin(), box.end());
+      std::vector<int>& near = ps.near[i];
+      near.clear();
+      for (int j : box)
+        if (j != static_cast<int>(i)) near.push_back(j);
+    }
+  });
+
+  // levels, in priority order: each after what it depends on
+  const bool has_leader_slot = scene.mission.has_formation() && !s.mission.dispersed;
+  int top = 0;
+  for (int i : order) {
     const auto ui = static_cast<std::size_t>(i);
-    const KinState& k = s.uav[ui];
-    const Airframe& a = scene.uavs[ui].airframe;
-    Observation obs;
-    obs.uav = i;
-    obs.rank = scene.priority.rank[ui];
-    obs.t_s = s.t_s;
-    obs.dt_s = scene.dt_s;
-    obs.model = scene.model;
-    obs.state = &k;
-    obs.airframe = &a;
-    obs.target = s.target[ui];
-    obs.target_time_s = s.t_s;
-    obs.phase = ms.phase[ui];
-    // a wingman decided after its leader tracks the slot of the leader's committed next state
-    if (obs.target.kind == Target::Kind::kSlot && leader_done) {
-      const auto& slot = scene.mission.formations[ms.formation].slots_body_m[ui - 1];
-      obs.target = slot_target(ms.frame, leader_next.pos_m, leader_next.speed_mps, slot, scene.dt_s);
-      obs.target_time_s = s.t_s + scene.dt_s;
-    }
-    // the teammates within the controller's interaction radius, by index
-    const double r = controller.interaction_radius_m(k, a);
-    ps.in_box.clear();
-    world.uavs_in_box(k.pos_m.array() - r, k.pos_m.array() + r, ps.in_box);
-    std::sort(ps.in_box.begin(), ps.in_box.end());
-    ps.teammates.clear();
-    for (int j : ps.in_box) {
-      if (j == i) continue;
-      const auto uj = static_cast<std::size_t>(j);
-      Teammate t;
-      t.index = j;
-      t.state = &s.uav[uj];
-      t.airframe = &scene.uavs[uj].airframe;
-      t.vel_mps = s.vel_mps[uj];
-      t.committed = ps.decided[uj] != 0;
-      t.path = t.committed ? &s.committed[uj] : (ps.needs_held ? &s.held[uj] : nullptr);
-      t.avoid = must_avoid(scene.avoidance, scene.priority, i, j);
-      ps.teammates.push_back(t);
-    }
-    obs.teammates = ps.teammates;
-    obs.world = &world;
-    obs.obstacles = scene.obstacles;
-    obs.grid = grid;
+    int lv = 0;
+    for (int j : ps.near[ui])
+      if (relation(scene.avoidance, scene.priority, ps.member, i, j) == Relation::kSenior)
+        lv = std::max(lv, ps.level[static_cast<std::size_t>(j)] + 1);
+    if (has_leader_slot && i != 0 && s.target[ui].kind == Target::Kind::kSlot &&
+        scene.priority.rank[0] < scene.priority.rank[ui])
+      lv = std::max(lv, ps.level[0] + 1);
+    ps.level[ui] = lv;
+    top = std::max(top, lv);
+  }
+  // UAVs by level, each level in priority order (a counting sort)
+  ps.level_start.assign(static_cast<std::size_t>(top) + 2, 0);
+  for (std::size_t i = 0; i < n; ++i) ++ps.level_start[static_cast<std::size_t>(ps.level[i]) + 1];
+  for (std::size_t l = 1; l < ps.level_start.size(); ++l) ps.level_start[l] += ps.level_start[l - 1];
+  {
+    std::vector<std::size_t> fill(ps.level_start.begin(), ps.level_start.end() - 1);
+    for (int i : order) ps.by_level[fill[static_cast<std::size_t>(ps.level[static_cast<std::size_t>(i)])]++] = i;
+  }
 
-    const Decision d = controller.decide(obs);
-    // a controller's output is input: checked before anything uses it
-    if (const std::string e = check_command(scene.model, d.command); !e.empty())
-      throw InputError("controller '" + ps.controller_name + "' gave " + where(scene, s, i) +
-                       " an invalid command: " + e);
-    if (d.has_path) {
-      if (const std::string e = check_path(d.path, grid, k); !e.empty())
-        throw InputError("controller '" + ps.controller_name + "' gave " + where(scene, s, i) +
-                         " an invalid path: " + e);
-      s.committed[ui] = d.path;
-    } else {
-      Prediction& p = s.committed[ui];
-      p.n = grid.samples;
-      p.pos_m[0] = k.pos_m;
-      predict_positions(scene.model, a, k, d.command, grid.sample_dt_s,
-                        std::span<Eigen::Vector3d>(p.pos_m.data() + 1, static_cast<std::size_t>(p.n)));
+  for (std::size_t l = 0; l + 1 < ps.level_start.size(); ++l) {
+    const std::size_t b0 = ps.level_start[l], e0 = ps.level_start[l + 1];
+    auto body = [&](std::size_t b, std::size_t e, int w) {
+      for (std::size_t k = b0 + b; k < b0 + e; ++k)
+        decide_one(scene, s, controller, world, ps, ps.by_level[k], w);
+    };
+    if (ps.parallel)
+      pool.run(e0 - b0, body, 8, 16);
+    else
+      body(0, e0 - b0, 0);
+    // the first invalid command in priority order within the level stops the run
+    for (std::size_t k = b0; k < e0; ++k) {
+      const auto ui = static_cast<std::size_t>(ps.by_level[k]);
+      if (!ps.error[ui].empty()) {
+        std::string e = std::move(ps.error[ui]);
+        for (std::string& x : ps.error) x.clear();
+        throw InputError(e);
+      }
     }
-    s.cmd[ui] = d.command;
-    command_rates(scene.model, a, k, d.command, scene.dt_s, &s.cmd_pitch_rate_rps[ui],
-                  &s.cmd_yaw_rate_rps[ui]);
-    ps.decided[ui] = 1;
-    if (i == 0) {
-      leader_done = true;
-      leader_next = model_step(scene.model, a, k, d.command, scene.dt_s);
-    }
+    for (std::size_t k = b0; k < e0; ++k) ps.decided[static_cast<std::size_t>(ps.by_level[k])] = 1;
   }
 }
 
-void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const> observers) {
-  // the trajectory hash over the state bytes of every tick (sim/run_format.h defines it)
+void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const> observers,
+                  WorkerPool& pool) {
+  const std::size_t n = s.uav.size();
+  // the trajectory hash over the state bytes of every tick (sim/run_format.h defines it): each
+  // UAV's word in parallel, folded in scene order
+  pool.run(n, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      const KinState& k = s.uav[i];
+      s.hash_words[i] = hash_uav(k.pos_m, k.pitch_rad, k.yaw_rad, k.speed_mps,
+                                 s.cmd_pitch_rate_rps[i], s.cmd_yaw_rate_rps[i],
+                                 recorded_trend(scene.model, s.cmd[i]), s.target[i].pos_m,
+                                 s.mission.phase[i]);
+    }
+  }, 1024, 2048);
   s.hash = hash_fold(s.hash, hash_word(s.t_s));
-  for (std::size_t i = 0; i < s.uav.size(); ++i) {
-    const KinState& k = s.uav[i];
-    s.hash = hash_fold(s.hash, hash_uav(k.pos_m, k.pitch_rad, k.yaw_rad, k.speed_mps,
-                                        s.cmd_pitch_rate_rps[i], s.cmd_yaw_rate_rps[i],
-                                        recorded_trend(scene.model, s.cmd[i]), s.target[i].pos_m,
-                                        s.mission.phase[i]));
-  }
-  for (std::size_t i = 0; i < s.uav.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) s.hash = hash_fold(s.hash, s.hash_words[i]);
+  for (std::size_t i = 0; i < n; ++i) {
     UavMetrics& u = s.metrics.per_uav[i];
     u.max_yaw_rate_rps = std::max(u.max_yaw_rate_rps, std::abs(s.cmd_yaw_rate_rps[i]));
     u.max_pitch_rate_rps = std::max(u.max_pitch_rate_rps, std::abs(s.cmd_pitch_rate_rps[i]));
@@ -222,32 +296,46 @@ void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const
   for (TickObserver* o : observers) o->on_tick(scene, s);
 }
 
-bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events) {
+bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
+                     IntegrateScratch& is, WorkerPool& pool) {
   const double dt = scene.dt_s;
+  const std::size_t n = s.uav.size();
+  // the model for every UAV at once, then the checks and the commit in index order
+  pool.run(n, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      const Airframe& a = scene.uavs[i].airframe;
+      const KinState& cur = s.uav[i];
+      const KinState nx = model_step(scene.model, a, cur, s.cmd[i], dt);
+      const KinState half = model_step(scene.model, a, cur, s.cmd[i], 0.5 * dt);
+      is.next[i] = nx;
+      is.half[i] = half.pos_m;
+      is.bad[i] = !finite(nx) || !half.pos_m.allFinite();
+      // model limits (Table 1): speed range, rates, pitch limit, acceleration
+      const double accel = (nx.speed_mps - cur.speed_mps) / dt;
+      is.violated[i] = nx.speed_mps < a.speed_min_mps - kEps ||
+                       nx.speed_mps > a.speed_max_mps + kEps ||
+                       std::abs(s.cmd_pitch_rate_rps[i]) > a.pitch_rate_max_rps + kEps ||
+                       std::abs(s.cmd_yaw_rate_rps[i]) > a.yaw_rate_max_rps + kEps ||
+                       std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps ||
+                       accel > a.accel_up_mps2 + 1e-6 || -accel > a.accel_down_mps2 + 1e-6;
+    }
+  }, 256, 512);
   bool violated = false;
-  for (std::size_t i = 0; i < s.uav.size(); ++i) {
-    const Airframe& a = scene.uavs[i].airframe;
-    const KinState& cur = s.uav[i];
-    const KinState nx = model_step(scene.model, a, cur, s.cmd[i], dt);
-    const KinState half = model_step(scene.model, a, cur, s.cmd[i], 0.5 * dt);
-    if (!finite(nx) || !half.pos_m.allFinite()) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (is.bad[i]) {
       report_non_finite(scene, s, events, s.t_s + dt, i,
                         "the model produced a non-finite state; run stopped");
       return false;
     }
-    // model limits (Table 1): speed range, rates, pitch limit, acceleration
-    const double accel = (nx.speed_mps - cur.speed_mps) / dt;
-    violated = violated || nx.speed_mps < a.speed_min_mps - kEps ||
-               nx.speed_mps > a.speed_max_mps + kEps ||
-               std::abs(s.cmd_pitch_rate_rps[i]) > a.pitch_rate_max_rps + kEps ||
-               std::abs(s.cmd_yaw_rate_rps[i]) > a.yaw_rate_max_rps + kEps ||
-               std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps ||
-               accel > a.accel_up_mps2 + 1e-6 || -accel > a.accel_down_mps2 + 1e-6;
+    violated = violated || is.violated[i];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const KinState& cur = s.uav[i];
     s.metrics.per_uav[i].path_length_m +=
-        (half.pos_m - cur.pos_m).norm() + (nx.pos_m - half.pos_m).norm();
+        (is.half[i] - cur.pos_m).norm() + (is.next[i].pos_m - is.half[i]).norm();
     s.prev[i] = cur;
-    s.mid_m[i] = half.pos_m;
-    s.uav[i] = nx;
+    s.mid_m[i] = is.half[i];
+    s.uav[i] = is.next[i];
   }
   if (violated) ++s.metrics.constraint_violations;
   return true;
@@ -256,22 +344,34 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events) {
 void stage_sync(const SimState& s, BulletWorld& world) { world.sync(s.prev, s.uav); }
 
 void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScratch& ds,
-                  const EventSink& events) {
+                  const EventSink& events, WorkerPool& pool) {
   Metrics& m = s.metrics;
   // the tick just integrated spans [t0, t0 + dt]; the clock already reads its end
   const double dt = scene.dt_s, t0 = s.t_s - dt;
   world.detect(s.prev, s.uav, ds.contacts);
 
-  // continuous-time separation: closest approach over the tick's two exact half-steps
+  // continuous-time separation: closest approach over the tick's two exact half-steps, every
+  // pair in parallel, then reduced in pair order
   world.pairs_within(scene.separation_watch_m, ds.watch_pairs);
+  const std::size_t np = ds.watch_pairs.size();
+  ds.pair_d.resize(np);
+  ds.pair_when.resize(np);
+  pool.run(np, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t k = b; k < e; ++k) {
+      const auto [i, j] = ds.watch_pairs[k];
+      double s1 = 0, s2 = 0;
+      const double d1 =
+          closest_approach(s.prev[i].pos_m, s.mid_m[i], s.prev[j].pos_m, s.mid_m[j], &s1);
+      const double d2 =
+          closest_approach(s.mid_m[i], s.uav[i].pos_m, s.mid_m[j], s.uav[j].pos_m, &s2);
+      ds.pair_d[k] = std::min(d1, d2);
+      ds.pair_when[k] = t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2);
+    }
+  }, 512, 1024);
   s.pairs_in_contact_next.clear();
-  for (const auto& [i, j] : ds.watch_pairs) {
-    double s1 = 0, s2 = 0;
-    const double d1 =
-        closest_approach(s.prev[i].pos_m, s.mid_m[i], s.prev[j].pos_m, s.mid_m[j], &s1);
-    const double d2 = closest_approach(s.mid_m[i], s.uav[i].pos_m, s.mid_m[j], s.uav[j].pos_m, &s2);
-    const double d = std::min(d1, d2);
-    const double when = t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2);
+  for (std::size_t k = 0; k < np; ++k) {
+    const auto [i, j] = ds.watch_pairs[k];
+    const double d = ds.pair_d[k], when = ds.pair_when[k];
     if (d < m.min_separation_m) {
       m.min_separation_m = d;
       m.min_separation_pair = {i, j};

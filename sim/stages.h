@@ -10,6 +10,7 @@
 
 #include "planner/controller.h"
 #include "planner/mission.h"
+#include "sim/parallel.h"
 #include "sim/scene.h"
 #include "sim/sim.h"
 #include "sim/world.h"
@@ -27,43 +28,75 @@ class EventSink {
   std::span<TickObserver* const> observers_;
 };
 
-// the plan stage's scratch, sized once
+// The plan stage's scratch, sized once (per-UAV lists keep their capacity from tick to tick).
+//
+// How a tick's decisions are scheduled: UAV i depends on UAV j when it must see j's committed
+// path (j is its senior under the paper's rule and within its interaction radius) or j is its
+// leader (a wingman tracks the slot of its leader's next state). Levels follow: level(i) = 1 +
+// the highest level of what it depends on. A level's UAVs depend on nothing in their own level,
+// so they are decided in parallel; the levels go in order. Strangers avoid each other through
+// their last commands held, so a swarm without a formation is one level.
 struct PlanScratch {
-  std::vector<int> in_box;             // world query result
-  std::vector<Teammate> teammates;     // one observation's
-  std::vector<std::uint8_t> decided;   // per UAV, this tick
   PredictionGrid grid;                 // the controller's
-  bool needs_held = false;             // some avoidance rule reads an undecided teammate's path
+  bool needs_held = false;             // some avoidance rule reads a teammate's held command
+  bool parallel = false;               // the controller is thread-safe and the pool has threads
   std::string controller_name;
+  std::vector<std::uint8_t> member;    // formation members (the paper's rule applies among them)
+  // per UAV, this tick
+  std::vector<std::vector<int>> near;  // teammates within the interaction radius, by index
+  std::vector<int> level;
+  std::vector<int> by_level;           // UAVs by level, then by rank
+  std::vector<std::size_t> level_start;
+  std::vector<std::uint8_t> decided;
+  std::vector<std::string> error;      // an invalid command's message
+  KinState leader_next;                // the leader's next state, once it has decided
+  bool leader_next_valid = false;
+  struct Worker {
+    std::vector<int> in_box;
+    std::vector<Teammate> teammates;
+  };
+  std::vector<Worker> workers;         // one per pool thread
 };
 
 // the detect stage's scratch
 struct DetectScratch {
   std::vector<std::pair<int, int>> watch_pairs;
+  std::vector<double> pair_d, pair_when;
   ContactReport contacts;
+};
+
+// the integrate stage's scratch
+struct IntegrateScratch {
+  std::vector<KinState> next;
+  std::vector<Eigen::Vector3d> half;
+  std::vector<std::uint8_t> bad, violated;
 };
 
 // formation manager: events, phases, targets (eq. 7); formation-error metrics of the state at t
 void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& s,
                    std::vector<Phase>& phase_before, const EventSink& events);
 
-// the controller decides every UAV in priority order. Throws InputError naming the UAV and the
-// tick on an invalid command or path.
+// The controller decides every UAV, in levels of independent UAVs (see PlanScratch) on the pool.
+// Throws InputError naming the UAV and the tick on an invalid command or path (the first such
+// UAV in level and priority order, so the same one for any thread count).
 void stage_plan(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
-                PlanScratch& scratch);
+                PlanScratch& scratch, WorkerPool& pool);
 
-// metrics of the state at t and the command chosen at it; then every observer's on_tick
-void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const> observers);
+// the trajectory hash of the state at t, metrics of the state and the command chosen at it;
+// then every observer's on_tick
+void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const> observers,
+                  WorkerPool& pool);
 
 // the model over [t, t + dt]; false on a non-finite state (reported, never recorded)
-bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events);
+bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
+                     IntegrateScratch& scratch, WorkerPool& pool);
 
 // Bullet bodies to the new poses, broadphase bounds to the tick's sweep
 void stage_sync(const SimState& s, BulletWorld& world);
 
 // contacts and continuous-time separation over the tick just integrated (the clock reads its end)
 void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScratch& scratch,
-                  const EventSink& events);
+                  const EventSink& events, WorkerPool& pool);
 
 // counts a numerical fault of UAV i and emits its warning event
 void report_non_finite(const Scene& scene, SimState& s, const EventSink& events, double t_s,

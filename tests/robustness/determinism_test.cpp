@@ -71,3 +71,43 @@ TEST(Determinism, HeadlessHashIsTheHashOfTheWrittenTrajectoryReadBack) {
 
 }  // namespace
 }  // namespace uavsim::test
+
+namespace uavsim::test {
+namespace {
+
+// a small swarm of strangers (mutual avoidance, one level a tick: decided in parallel) and the
+// formation (the paper's rule, in levels): the same bytes for 1, 2 and 8 threads
+TEST(Determinism, AnyThreadCountGivesTheSameHash) {
+  std::vector<Scene> scenes;
+  Scene f = load_scene(kFig7);
+  apply_overrides(f, SceneOverrides{.duration_s = 60.0});
+  scenes.push_back(f);
+  nlohmann::json sw = {{"name", "swarm"}, {"duration_s", 40}, {"mission", {{"cruise_speed_mps", 160}}}};
+  sw["uavs"] = nlohmann::json::array();
+  for (int i = 0; i < 300; ++i) {
+    const double x = (i % 20) * 600.0 + (i * 37 % 11) * 20, y = (i / 20) * 600.0 + (i * 53 % 7) * 30;
+    std::string id = "u";
+    id += std::to_string(i);
+    sw["uavs"].push_back({{"id", id},
+                          {"position_m", {x, y, 1000 + (i % 5) * 20}},
+                          {"yaw_deg", (i * 97) % 360 - 180},
+                          {"target_m", {12000 - x, 9000 - y, 1000}}});
+  }
+  scenes.push_back(scene_from_json(sw));
+  for (const Scene& s : scenes) {
+    std::string first;
+    for (int threads : {1, 2, 8}) {
+      RunOptions o;
+      o.threads = threads;
+      const Metrics m = run_headless(s, o);
+      ASSERT_TRUE(m.completed) << s.name;
+      if (first.empty())
+        first = m.trajectory_hash;
+      else
+        EXPECT_EQ(m.trajectory_hash, first) << s.name << ", threads: " << threads;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace uavsim::test

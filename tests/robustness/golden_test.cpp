@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "helpers.h"
+#include "tests/shipped_scenes.h"
 #include "sim/runner.h"
 #include "sim/sim.h"
 
@@ -15,13 +16,7 @@ namespace {
 
 const fs::path kGolden = kSourceDir / "tests/robustness/golden_hashes.json";
 
-std::vector<fs::path> shipped_scenes() {
-  std::vector<fs::path> v;
-  for (const auto& e : fs::directory_iterator(kSourceDir / "scenes"))
-    if (e.is_regular_file() && e.path().extension() == ".json") v.push_back(e.path());
-  std::sort(v.begin(), v.end());
-  return v;
-}
+std::vector<fs::path> shipped_scenes() { return shipped_scene_files(); }
 
 TEST(Golden, EveryShippedSceneHasAGoldenHash) {
   ASSERT_TRUE(fs::exists(kGolden))

@@ -6,18 +6,18 @@
 #include <filesystem>
 
 #include "sim/expect.h"
+#include "sim/recorder.h"
 #include "sim/runner.h"
 #include "sim/sim.h"
 #include "test_util.h"
+#include "tests/shipped_scenes.h"
 
 namespace uavsim {
 namespace {
 
 std::vector<std::string> shipped_scenes() {
   std::vector<std::string> out;
-  for (const auto& e : std::filesystem::directory_iterator(test::source_dir() + "/scenes"))
-    if (e.path().extension() == ".json") out.push_back(e.path().filename().string());
-  std::sort(out.begin(), out.end());
+  for (const auto& p : test::shipped_scene_files()) out.push_back(p.filename().string());
   return out;
 }
 
@@ -26,7 +26,8 @@ class ShippedScene : public ::testing::TestWithParam<std::string> {};
 TEST_P(ShippedScene, MeetsItsExpectations) {
   const Scene s = load_scene(test::source_dir() + "/scenes/" + GetParam());
   ASSERT_FALSE(s.expect.empty()) << GetParam() << " has no expect block";
-  ASSERT_EQ(s.avoidance, Avoidance::kPriority);
+  // the paper's rule (for the formation, or for every pair), never a comparison mode
+  ASSERT_TRUE(s.avoidance == Avoidance::kPriority || s.avoidance == Avoidance::kPriorityAll);
   const Metrics m = run_headless(s);
   // every shipped scene: no collisions of any kind, no limit broken
   EXPECT_EQ(m.collisions, 0);
@@ -80,13 +81,42 @@ TEST(PaperFig4, PriorityAvoidanceSwapsSoonerThanMutual) {
   const auto mu = slot_times(s, Avoidance::kMutual);
   ASSERT_GT(pr[1], 0);
   ASSERT_GT(pr[2], 0);
-  // under the paper's rule both wingmen are in their slots sooner than under mutual avoidance,
-  // where the mirrored pair keeps dodging each other (later or never)
+  // under the paper's rule both wingmen are in their slots; under mutual avoidance the mirrored
+  // pair keeps dodging each other: at least twice as late, or never (section 4.2)
   const double pr_last = std::max(pr[1], pr[2]);
   const double mu_last = (mu[1] < 0 || mu[2] < 0) ? 1e9 : std::max(mu[1], mu[2]);
-  EXPECT_LT(pr_last, mu_last);
+  EXPECT_GE(mu_last, 2 * pr_last);
   // and the senior wingman flies straight through: it does not wait for the junior
   EXPECT_LT(pr[1], pr[2]);
+}
+
+// The scene is an exact mirror image about the leader's track (y -> -y swaps the wingmen), and
+// mutual avoidance plans simultaneously with mirror-consistent ties: the run stays exactly
+// symmetric, the wingmen never collide, and they keep reversing their sideways motion: the
+// stand-off the paper describes ("they repeatedly avoid each other").
+TEST(PaperFig4, MutualAvoidanceStaysMirrorSymmetricAndStandsOff) {
+  Scene s = load_scene(test::source_dir() + "/scenes/paper_fig4_swap.json");
+  s.avoidance = Avoidance::kMutual;
+  MemoryRecorder mem(s);
+  Simulator sim(s, &mem);
+  const Metrics m = sim.run();
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_GE(m.min_separation_m, 100);
+  EXPECT_FALSE(m.assembly_time_s.has_value());
+  const RunData& run = mem.run();
+  int reversals = 0, last_sign = 0;
+  for (std::size_t k = 0; k < run.tick_count(); ++k) {
+    const auto& w1 = run.at(k, 1);
+    const auto& w2 = run.at(k, 2);
+    ASSERT_EQ(w1.pos_m.y(), -w2.pos_m.y()) << "tick " << k;
+    ASSERT_EQ(w1.pos_m.x(), w2.pos_m.x()) << "tick " << k;
+    ASSERT_EQ(w1.pos_m.z(), w2.pos_m.z()) << "tick " << k;
+    const double vy = std::sin(w1.yaw_rad);  // wing1's sideways motion
+    const int sign = vy > 1e-9 ? 1 : (vy < -1e-9 ? -1 : 0);
+    if (sign != 0 && last_sign != 0 && sign != last_sign) ++reversals;
+    if (sign != 0) last_sign = sign;
+  }
+  EXPECT_GE(reversals, 10) << "the wingmen keep dodging each other";
 }
 
 }  // namespace
