@@ -1,9 +1,11 @@
 #include "models/model.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "models/demand.h"
 #include "models/pointmass.h"
+#include "models/primitives.h"
 
 namespace uavsim {
 
@@ -173,5 +175,46 @@ void command_rates(ModelKind m, const Airframe& a, const KinState& s, const Comm
 }
 
 Trend recorded_trend(ModelKind m, const Command& c) { return ops(m).trend(c); }
+
+ModelStepper::ModelStepper(ModelKind m, const Airframe& a, double dt_s, double sample_dt_s)
+    : m_(m), a_(a), dt_(dt_s), sample_dt_(sample_dt_s) {
+  UAVSIM_DEMAND(dt_s > 0 && std::isfinite(dt_s) && sample_dt_s > 0 && std::isfinite(sample_dt_s));
+  if (m == ModelKind::kPaper) {
+    table_ = std::make_unique<PrimitiveTable>(a, 0.5 * dt_s, dt_s);
+    samples_ = std::make_unique<PrimitiveTable>(a, sample_dt_s, dt_s);
+  }
+}
+ModelStepper::~ModelStepper() = default;
+ModelStepper::ModelStepper(ModelStepper&&) noexcept = default;
+ModelStepper& ModelStepper::operator=(ModelStepper&&) noexcept = default;
+
+KinState ModelStepper::step(const KinState& s, const Command& c, Eigen::Vector3d* half) const {
+  if (!table_) {
+    if (half) *half = model_step(m_, a_, s, c, 0.5 * dt_).pos_m;
+    return model_step(m_, a_, s, c, dt_);
+  }
+  // one set of attitude phasors for both
+  const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
+  if (half) {
+    Eigen::Vector3d p[2];
+    table_->samples(s, ph, c.f, 1, p, nullptr, nullptr);
+    *half = p[1];
+  }
+  return table_->tick(s, ph, c.f, nullptr);
+}
+
+void ModelStepper::predict(const KinState& s, const Command& c, std::span<Eigen::Vector3d> out) const {
+  if (!samples_ || out.empty()) {
+    predict_positions(m_, a_, s, c, sample_dt_, out);
+    return;
+  }
+  // samples() writes p[1 .. n]
+  constexpr std::size_t kMax = 256;
+  UAVSIM_DEMAND(out.size() < kMax);
+  Eigen::Vector3d p[kMax];
+  samples_->samples(s, PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad), c.f,
+                    static_cast<int>(out.size()), p, nullptr, nullptr);
+  std::copy(p + 1, p + 1 + out.size(), out.begin());
+}
 
 }  // namespace uavsim

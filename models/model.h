@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -69,5 +70,29 @@ void command_rates(ModelKind m, const Airframe& a, const KinState& s, const Comm
 
 // The trend to record for c (zero for models without one).
 Trend recorded_trend(ModelKind m, const Command& c);
+
+// A model prepared for one airframe and one tick length: the tick loop's integrator. For the
+// paper model it uses the tabulated closed form of models/primitives.h (the model's exact
+// solution to rounding: within 1e-9 m of step() per tick, tested), about a sixth of step()'s
+// cost; other models step directly.
+class ModelStepper {
+ public:
+  // sample_dt_s: the spacing of predict()'s samples
+  ModelStepper(ModelKind m, const Airframe& a, double dt_s, double sample_dt_s);
+  ~ModelStepper();
+  ModelStepper(ModelStepper&&) noexcept;
+  ModelStepper& operator=(ModelStepper&&) noexcept;
+  const Airframe& airframe() const { return a_; }
+  // the state after dt_s with c held from s; *half_pos_m gets the position after dt_s / 2
+  KinState step(const KinState& s, const Command& c, Eigen::Vector3d* half_pos_m) const;
+  // predict_positions() with the tables: positions after k * sample_dt_s, k = 1 .. out.size()
+  void predict(const KinState& s, const Command& c, std::span<Eigen::Vector3d> out) const;
+
+ private:
+  ModelKind m_;
+  Airframe a_;
+  double dt_, sample_dt_;
+  std::unique_ptr<class PrimitiveTable> table_, samples_;  // paper model: ticks, predictions
+};
 
 }  // namespace uavsim

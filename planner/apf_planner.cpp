@@ -105,6 +105,9 @@ ApfPlanner::ApfPlanner(const ApfParams& p) : p_(p) {}
 
 void ApfPlanner::reset(const ControllerSetup& setup) {
   setup_ = setup;
+  speed_now_max_ = setup.max_speed_mps;  // until the first tick says
+  max_accel_up_ = 0;
+  for (const Airframe& a : setup.airframes) max_accel_up_ = std::max(max_accel_up_, a.accel_up_mps2);
   // one primitive table per distinct airframe: UAVs of one type share it
   tables_.clear();
   table_of_.assign(static_cast<std::size_t>(setup.uavs), 0);
@@ -132,11 +135,24 @@ PredictionGrid ApfPlanner::grid() const {
   return g;
 }
 
-// what it must avoid near its reach over the horizon, barrier margins included
-double ApfPlanner::interaction_radius_m(const KinState&, const Airframe& a) const {
-  const double closing_max = a.speed_max_mps + setup_.max_speed_mps;
-  return p_.horizon_s * closing_max + a.collision_radius_m + setup_.max_radius_m +
-         std::max(p_.separation_margin_m + p_.closing_margin_s * closing_max, p_.obstacle_margin_m);
+void ApfPlanner::begin_tick(const TickView& v) {
+  // the fastest UAV now bounds every teammate's reach over the horizon
+  double vmax = 0;
+  for (const KinState& k : v.states) vmax = std::max(vmax, k.speed_mps);
+  speed_now_max_ = vmax;
+}
+
+// Everything that can matter to a decision lies within this distance (per axis) of the UAV: a
+// teammate passes the gap filter in decide() only within reach_i + reach_j + r_i + r_j + margin,
+// each reach (v + a_up H) H, the margin growing with the closing speed <= v_i + v_j; an obstacle
+// counts within reach_i + r_i + obstacle_margin_m.
+double ApfPlanner::interaction_radius_m(const KinState& s, const Airframe& a) const {
+  const double H = p_.horizon_s;
+  const double reach_i = (s.speed_mps + a.accel_up_mps2 * H) * H;
+  const double reach_j = (speed_now_max_ + max_accel_up_ * H) * H;
+  const double teammate = reach_j + setup_.max_radius_m + p_.separation_margin_m +
+                          p_.closing_margin_s * (s.speed_mps + speed_now_max_);
+  return reach_i + a.collision_radius_m + std::max(teammate, p_.obstacle_margin_m);
 }
 
 Eigen::Vector3d ApfPlanner::desired_velocity(const Target& tg, const Eigen::Vector3d& goal,
@@ -189,8 +205,18 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
     // segment the closest point counts only when it lies ahead (the pair closes); a pair moving
     // apart is measured at the segment's end. Counting "now" gave every candidate the same
     // penalty once a pair was inside the barrier, so nothing steered them apart.
-    double d2;
-    {
+    const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
+    const double safe = contact + margin;
+    // segments whose lower bound is beyond both the barrier and the nearest approach so far
+    // cannot change the barrier: skipped
+    const double* lb = sc.lb_start[nb] >= 0 ? &sc.lb[static_cast<std::size_t>(sc.lb_start[nb])] : nullptr;
+    auto skip = [&](int k, double d2_now) {
+      if (!lb) return false;
+      const double b = lb[k - 1];
+      return b > 0 && b * b >= std::min(d2_now, safe * safe);
+    };
+    double d2 = std::numeric_limits<double>::infinity();
+    if (!skip(1, d2)) {
       const Eigen::Vector3d d0 = cand.pos_m[0] - pj.pos_m[0];
       const Eigen::Vector3d dd = (cand.pos_m[1] - pj.pos_m[1]) - d0;
       const double dd2 = dd.squaredNorm();
@@ -198,10 +224,9 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
       d2 = s0 > 0 ? (d0 + s0 * dd).squaredNorm() : (d0 + dd).squaredNorm();
     }
     for (int k = 2; k <= n; ++k)
-      d2 = std::min(d2, closest_approach_sq(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
-                                            pj.pos_m[k]));
-    const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
-    const double safe = contact + margin;
+      if (!skip(k, d2))
+        d2 = std::min(d2, closest_approach_sq(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
+                                              pj.pos_m[k]));
     if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
     c += barrier(std::sqrt(d2), contact, margin);
   }
@@ -249,6 +274,8 @@ Decision ApfPlanner::decide(const Observation& obs) {
   // is now.
   sc.neighbours.clear();
   sc.neighbour_margin.clear();
+  sc.lb.clear();
+  sc.lb_start.clear();
   const Eigen::Vector3d v_now = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
   const double H = p_.horizon_s;
   const double reach_i = (s.speed_mps + a.accel_up_mps2 * H) * H;
@@ -267,17 +294,27 @@ Decision ApfPlanner::decide(const Observation& obs) {
     // Every candidate sample (and the segments between them) lies within the path length
     // L(t) = v t + a_up t^2 / 2 of where this UAV is now, so each segment of the teammate's
     // path is at least (its distance from here) - L(end of segment) from any candidate's.
+    // lb[j - 1]: a lower bound on the distance between any candidate's segment j and the
+    // teammate's, kept for repulsion() to skip segments that cannot matter
+    const std::size_t at = sc.lb.size();
     if (tm.path) {
       const Prediction& pj = *tm.path;
       const int m = std::min(n, pj.n);
       bool near = (s.pos_m - pj.pos_m[0]).norm() < safe;
-      for (int j = 1; j <= m && !near; ++j) {
+      for (int j = 1; j <= m; ++j) {
         const double t = j * p_.sample_dt_s;
         const double reach = s.speed_mps * t + 0.5 * a.accel_up_mps2 * t * t;
-        near = point_segment_distance(s.pos_m, pj.pos_m[j - 1], pj.pos_m[j]) - reach - 1e-6 < safe;
+        const double lb =
+            point_segment_distance(s.pos_m, pj.pos_m[j - 1], pj.pos_m[j]) - reach - 1e-6;
+        sc.lb.push_back(lb);
+        near = near || lb < safe;
       }
-      if (!near) continue;
+      if (!near) {
+        sc.lb.resize(at);
+        continue;
+      }
     }
+    sc.lb_start.push_back(tm.path ? static_cast<int>(at) : -1);
     sc.neighbours.push_back(static_cast<int>(k));
     sc.neighbour_margin.push_back(margin);
   }

@@ -72,14 +72,19 @@ class ApfPlanner final : public Controller {
   void reset(const ControllerSetup& setup) override;
   PredictionGrid grid() const override;
   double interaction_radius_m(const KinState& s, const Airframe& a) const override;
+  void begin_tick(const TickView& view) override;
   Decision decide(const Observation& obs) override;
   bool thread_safe() const override { return true; }
 
  private:
+  double speed_now_max_ = 0;  // the fastest UAV at this tick's start
+  double max_accel_up_ = 0;
   // per worker: what one decision works through, reserved once
   struct Scratch {
     std::vector<int> neighbours;                // teammates to avoid (indices into teammates)
     std::vector<double> neighbour_margin;       // barrier margin of each this tick
+    std::vector<double> lb;                     // per kept teammate and segment: a distance bound
+    std::vector<int> lb_start;                  // where each kept teammate's bounds start (-1: none)
     std::vector<int> obstacles;
     Prediction cand;
     std::array<std::pair<double, int>, 27> order;  // (attraction, trend index), ascending

@@ -81,7 +81,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   double cell_m = 500.0;
   for (std::size_t i = 0; i < n; ++i)
     cell_m = std::max(cell_m, controller_->interaction_radius_m(s_.uav[i], sc.uavs[i].airframe));
-  world_ = std::make_unique<BulletWorld>(sc, std::min(cell_m, 1e5));
+  world_ = std::make_unique<BulletWorld>(sc, std::min(0.5 * cell_m, 1e5));
   world_->sync(s_.uav, s_.uav);
   for (const auto& k : s_.uav)  // clearance at the start
     s_.metrics.min_terrain_clearance_m =
@@ -103,6 +103,19 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   r.plan.by_level.assign(n, 0);
   r.plan.error.assign(n, {});
   r.plan.workers.assign(static_cast<std::size_t>(pool_->threads()), {});
+  // the model prepared per distinct airframe (UAVs of one type share it)
+  r.integrate.stepper_of.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::vector<double> va = values_of(airframe_fields(), sc.uavs[i].airframe);
+    std::size_t t = 0;
+    while (t < r.integrate.steppers.size() &&
+           values_of(airframe_fields(), r.integrate.steppers[t].airframe()) != va)
+      ++t;
+    if (t == r.integrate.steppers.size())
+      r.integrate.steppers.emplace_back(sc.model, sc.uavs[i].airframe, sc.dt_s,
+                                        r.plan.grid.sample_dt_s);
+    r.integrate.stepper_of[i] = static_cast<int>(t);
+  }
   r.integrate.next.resize(n);
   r.integrate.half.resize(n);
   r.integrate.bad.assign(n, 0);
@@ -150,7 +163,7 @@ bool Simulator::step() {
   }
   stage_targets(sc, r.limits, s_, r.phase_before, r.events);
   try {
-    stage_plan(sc, s_, *controller_, *world_, r.plan, *pool_);
+    stage_plan(sc, s_, *controller_, *world_, r.plan, r.integrate, *pool_);
   } catch (...) {
     finish(false, "invalid controller command");
     throw;
@@ -181,7 +194,7 @@ const Metrics& Simulator::run(const std::atomic<bool>* stop, const ProgressFn& p
     if (stop && stop->load(std::memory_order_relaxed)) {
       // record the state reached, so nothing computed is lost
       stage_targets(sc, r.limits, s_, r.phase_before, r.events);
-      stage_plan(sc, s_, *controller_, *world_, r.plan, *pool_);
+      stage_plan(sc, s_, *controller_, *world_, r.plan, r.integrate, *pool_);
       stage_record(sc, s_, observers_, *pool_);
       finish(false, "interrupted");
       r.events.emit(s_.t_s, "warning",

@@ -47,6 +47,11 @@ void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eig
   fill_.assign(start_.begin(), start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i)
     order_[fill_[static_cast<std::size_t>(cell_of_[i])]++] = static_cast<int>(i);
+  slot_box_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(order_[k]);
+    slot_box_[k] = {lo_[i].x(), lo_[i].y(), lo_[i].z(), hi_[i].x(), hi_[i].y(), hi_[i].z()};
+  }
 }
 
 void SpatialGrid::query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi,
@@ -66,12 +71,10 @@ void SpatialGrid::query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi,
     const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_);
     for (std::size_t k = start_[row + static_cast<std::size_t>(x0)];
          k < start_[row + static_cast<std::size_t>(x1) + 1]; ++k) {
-      const int i = order_[k];
-      const Eigen::Vector3d& a = lo_[static_cast<std::size_t>(i)];
-      const Eigen::Vector3d& b = hi_[static_cast<std::size_t>(i)];
-      if (a.x() <= qhi.x() && b.x() >= qlo.x() && a.y() <= qhi.y() && b.y() >= qlo.y() &&
-          a.z() <= qhi.z() && b.z() >= qlo.z())
-        out.push_back(i);
+      const std::array<double, 6>& b = slot_box_[k];
+      if (b[0] <= qhi.x() && b[3] >= qlo.x() && b[1] <= qhi.y() && b[4] >= qlo.y() &&
+          b[2] <= qhi.z() && b[5] >= qlo.z())
+        out.push_back(order_[k]);
     }
   }
 }

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -31,6 +32,8 @@ class SpatialGrid {
  private:
   std::vector<Eigen::Vector3d> lo_, hi_;
   std::vector<int> order_;          // UAV indices by cell
+  // the bounds again in cell order (slot k is order_[k]), so a query reads them in sequence
+  std::vector<std::array<double, 6>> slot_box_;
   std::vector<std::size_t> start_;  // cell c holds order_[start_[c] .. start_[c + 1])
   std::vector<int> cell_of_;
   std::vector<std::size_t> fill_;  // build's scratch

@@ -42,14 +42,16 @@ std::string check_path(const Prediction& p, const PredictionGrid& grid, const Ki
   return {};
 }
 
-void fill_held(const Scene& scene, const SimState& s, int i, const PredictionGrid& grid,
-               Prediction& out) {
-  const KinState& k = s.uav[static_cast<std::size_t>(i)];
+// the model's prediction of command c held from UAV i's state, on the grid
+void fill_prediction(const Scene& scene, const IntegrateScratch& models, const SimState& s, int i,
+                     const Command& c, const PredictionGrid& grid, Prediction& out) {
+  const auto ui = static_cast<std::size_t>(i);
+  const KinState& k = s.uav[ui];
   out.n = grid.samples;
   out.pos_m[0] = k.pos_m;
-  predict_positions(scene.model, scene.uavs[static_cast<std::size_t>(i)].airframe, k,
-                    held_command(scene.model, k), grid.sample_dt_s,
-                    std::span<Eigen::Vector3d>(out.pos_m.data() + 1, static_cast<std::size_t>(out.n)));
+  (void)scene;
+  models.steppers[static_cast<std::size_t>(models.stepper_of[ui])].predict(
+      k, c, std::span<Eigen::Vector3d>(out.pos_m.data() + 1, static_cast<std::size_t>(out.n)));
 }
 
 }  // namespace
@@ -118,7 +120,7 @@ namespace {
 
 // one UAV's decision; writes only its own slots (and the leader's next state for UAV 0)
 void decide_one(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
-                PlanScratch& ps, int i, int worker) {
+                PlanScratch& ps, const IntegrateScratch& models, int i, int worker) {
   const auto ui = static_cast<std::size_t>(i);
   const MissionState& ms = s.mission;
   const KinState& k = s.uav[ui];
@@ -179,29 +181,30 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     }
     s.committed[ui] = d.path;
   } else {
-    Prediction& p = s.committed[ui];
-    p.n = ps.grid.samples;
-    p.pos_m[0] = k.pos_m;
-    predict_positions(scene.model, a, k, d.command, ps.grid.sample_dt_s,
-                      std::span<Eigen::Vector3d>(p.pos_m.data() + 1, static_cast<std::size_t>(p.n)));
+    fill_prediction(scene, models, s, i, d.command, ps.grid, s.committed[ui]);
   }
   s.cmd[ui] = d.command;
   command_rates(scene.model, a, k, d.command, scene.dt_s, &s.cmd_pitch_rate_rps[ui],
                 &s.cmd_yaw_rate_rps[ui]);
-  if (i == 0) ps.leader_next = model_step(scene.model, a, k, d.command, scene.dt_s);
+  // the leader's next state exactly as integrate will produce it
+  if (i == 0)
+    ps.leader_next =
+        models.steppers[static_cast<std::size_t>(models.stepper_of[0])].step(k, d.command, nullptr);
 }
 
 }  // namespace
 
 void stage_plan(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
-                PlanScratch& ps, WorkerPool& pool) {
+                PlanScratch& ps, const IntegrateScratch& models, WorkerPool& pool) {
   const std::size_t n = s.uav.size();
   const auto& order = scene.priority.order;
   // velocities, and the held paths (a teammate seen through its last command)
   pool.run(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       s.vel_mps[i] = s.uav[i].speed_mps * heading_vector(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
-      if (ps.needs_held) fill_held(scene, s, static_cast<int>(i), ps.grid, s.held[i]);
+      if (ps.needs_held)
+        fill_prediction(scene, models, s, static_cast<int>(i), held_command(scene.model, s.uav[i]),
+                        ps.grid, s.held[i]);
     }
   });
   ps.decided.assign(n, 0);
@@ -251,7 +254,7 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
     const std::size_t b0 = ps.level_start[l], e0 = ps.level_start[l + 1];
     auto body = [&](std::size_t b, std::size_t e, int w) {
       for (std::size_t k = b0 + b; k < b0 + e; ++k)
-        decide_one(scene, s, controller, world, ps, ps.by_level[k], w);
+        decide_one(scene, s, controller, world, ps, models, ps.by_level[k], w);
     };
     if (ps.parallel)
       pool.run(e0 - b0, body, 8, 16);
@@ -305,11 +308,10 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
     for (std::size_t i = b; i < e; ++i) {
       const Airframe& a = scene.uavs[i].airframe;
       const KinState& cur = s.uav[i];
-      const KinState nx = model_step(scene.model, a, cur, s.cmd[i], dt);
-      const KinState half = model_step(scene.model, a, cur, s.cmd[i], 0.5 * dt);
+      const KinState nx =
+          is.steppers[static_cast<std::size_t>(is.stepper_of[i])].step(cur, s.cmd[i], &is.half[i]);
       is.next[i] = nx;
-      is.half[i] = half.pos_m;
-      is.bad[i] = !finite(nx) || !half.pos_m.allFinite();
+      is.bad[i] = !finite(nx) || !is.half[i].allFinite();
       // model limits (Table 1): speed range, rates, pitch limit, acceleration
       const double accel = (nx.speed_mps - cur.speed_mps) / dt;
       is.violated[i] = nx.speed_mps < a.speed_min_mps - kEps ||

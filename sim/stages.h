@@ -65,8 +65,10 @@ struct DetectScratch {
   ContactReport contacts;
 };
 
-// the integrate stage's scratch
+// the integrate stage's scratch, and the model prepared for each airframe
 struct IntegrateScratch {
+  std::vector<ModelStepper> steppers;  // one per distinct airframe
+  std::vector<int> stepper_of;         // per UAV
   std::vector<KinState> next;
   std::vector<Eigen::Vector3d> half;
   std::vector<std::uint8_t> bad, violated;
@@ -80,7 +82,7 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
 // Throws InputError naming the UAV and the tick on an invalid command or path (the first such
 // UAV in level and priority order, so the same one for any thread count).
 void stage_plan(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
-                PlanScratch& scratch, WorkerPool& pool);
+                PlanScratch& scratch, const IntegrateScratch& models, WorkerPool& pool);
 
 // the trajectory hash of the state at t, metrics of the state and the command chosen at it;
 // then every observer's on_tick

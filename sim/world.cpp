@@ -236,10 +236,11 @@ void BulletWorld::pairs_within(double watch_m, std::vector<std::pair<int, int>>&
   for (std::size_t i = 0; i < w.uavs.size(); ++i) {
     w.scratch.clear();
     grid_.query(w.lo[i].array() - watch_m, w.hi[i].array() + watch_m, w.scratch);
+    // sorted as it is made: by i, then by j
+    std::sort(w.scratch.begin(), w.scratch.end());
     for (int j : w.scratch)
       if (j > static_cast<int>(i)) out.emplace_back(static_cast<int>(i), j);
   }
-  std::sort(out.begin(), out.end());
 }
 
 void BulletWorld::uavs_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,

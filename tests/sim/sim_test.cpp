@@ -107,10 +107,13 @@ TEST(Sim, RowsPairEachStateWithTheCommandAppliedOverTheNextTick) {
     const bool more = sim.step();
     cmd = sim.state().cmd;
     if (!more) break;
-    // after step(): state is t + dt; the command recorded at t must reproduce it
+    // after step(): state is t + dt; the command recorded at t must reproduce it (the tick loop
+    // integrates eq. 6 with the tabulated closed form: the model's step to rounding)
     for (std::size_t i = 0; i < s.size(); ++i) {
       const KinState expect = step(s.uavs[i].airframe, before[i], cmd[i].f, s.dt_s);
-      ASSERT_EQ(expect.pos_m, sim.state().uav[i].pos_m);
+      ASSERT_LT((expect.pos_m - sim.state().uav[i].pos_m).norm(), 1e-9);
+      ASSERT_NEAR(expect.speed_mps, sim.state().uav[i].speed_mps, 1e-12);
+      ASSERT_NEAR(wrap_angle(expect.yaw_rad - sim.state().uav[i].yaw_rad), 0, 1e-12);
     }
   }
 }

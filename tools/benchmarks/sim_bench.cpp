@@ -42,12 +42,15 @@ Scene swarm_scene(int n) {
   return parse_scene(os.str(), "swarm.json");
 }
 
-void run_ticks(benchmark::State& state, const Scene& scene) {
-  auto sim = std::make_unique<Simulator>(scene);
+void run_ticks(benchmark::State& state, const Scene& scene, int threads = 1) {
+  auto shared = std::make_shared<const Scene>(scene);
+  SimOptions opts;
+  opts.threads = threads;
+  auto sim = std::make_unique<Simulator>(shared, opts);
   for (auto _ : state) {
     if (!sim->step()) {
       state.PauseTiming();
-      sim = std::make_unique<Simulator>(scene);
+      sim = std::make_unique<Simulator>(shared, opts);
       state.ResumeTiming();
     }
   }
@@ -65,9 +68,9 @@ BENCHMARK(BM_Tick_PaperFig7_5uavs)->Unit(benchmark::kMicrosecond);
 
 void BM_Tick_Swarm(benchmark::State& state) {
   const Scene scene = swarm_scene(static_cast<int>(state.range(0)));
-  run_ticks(state, scene);
+  run_ticks(state, scene, static_cast<int>(state.range(1)));
 }
-BENCHMARK(BM_Tick_Swarm)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Tick_Swarm)->ArgsProduct({{100, 1000}, {1, 2}})->Unit(benchmark::kMillisecond);
 
 // one model step: the planner runs 27 candidates x (1 + samples) of these per UAV per tick
 void BM_ModelStep(benchmark::State& state) {
