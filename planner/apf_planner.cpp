@@ -62,6 +62,13 @@ const Field<ApfParams> kFields[] = {
     {{"climb_gain_per_s", "1/s", kDefaults.climb_gain_per_s, 0, 100, true, false,
       "vertical attraction onto an orbit's altitude"},
      &ApfParams::climb_gain_per_s},
+    {{"reversal_cost", "", kDefaults.reversal_cost, 0, 1e9, false, false,
+      "cost per trend entry reversing its sign from the last tick (+1 <-> -1); 0: none"},
+     &ApfParams::reversal_cost},
+    {{"stranger_sense_cost", "", kDefaults.stranger_sense_cost, 0, 1e9, false, false,
+      "strangers in conflict: cost of a candidate's yaw and pitch away from turn-right and "
+      "lower-index-climbs; 0: none"},
+     &ApfParams::stranger_sense_cost},
 };
 
 // the index in all_trends() of trend t with its yaw entry negated (its mirror image)
@@ -120,6 +127,7 @@ void ApfPlanner::reset(const ControllerSetup& setup) {
     table_of_[i] = static_cast<int>(t);
   }
   slot_integral_.assign(static_cast<std::size_t>(setup.uavs), Eigen::Vector3d::Zero());
+  last_.assign(static_cast<std::size_t>(setup.uavs), Trend{});
   scratch_.assign(static_cast<std::size_t>(std::max(setup.workers, 1)), Scratch{});
   for (Scratch& s : scratch_) {
     s.neighbours.reserve(256);
@@ -229,6 +237,11 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
                                               pj.pos_m[k]));
     if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
     c += barrier(std::sqrt(d2), contact, margin);
+    if (tm.stranger && p_.stranger_sense_cost > 0 && obs.model == ModelKind::kPaper) {
+      const int pitch_sense = obs.uav < tm.index ? 1 : -1;  // the lower index climbs
+      const double dp = (sc.cand_f.f_pitch - pitch_sense) / 2.0, dy = (sc.cand_f.f_yaw + 1) / 2.0;
+      c += p_.stranger_sense_cost * (dp * dp + dy * dy);
+    }
   }
   // static obstacles
   for (int o : sc.obstacles) {
@@ -353,6 +366,7 @@ Decision ApfPlanner::decide(const Observation& obs) {
     const PrimitiveTable& table = tables_[static_cast<std::size_t>(table_of_[static_cast<std::size_t>(obs.uav)])];
     const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
     const auto& trends = all_trends();
+    Trend& last = last_[static_cast<std::size_t>(obs.uav)];
     // Ties go to the first trend in all_trends() order, read with yaw turned towards the side
     // the UAV wants to go: a mirror image of the situation then breaks its ties the mirror way,
     // so a mirror-symmetric scene stays symmetric (Figure 4 under mutual avoidance).
@@ -366,7 +380,11 @@ Decision ApfPlanner::decide(const Observation& obs) {
       Eigen::Vector3d v1;
       const KinState s1 = table.tick(s, ph, trends[t], &v1);
       const Eigen::Vector3d vd = desired_velocity(tg, goal, s1.pos_m, integral);
-      sc.order[m++] = {(v1 - vd).squaredNorm() * inv_v2, tie_rank(static_cast<int>(t))};
+      // the command-change cost belongs to the part known before the primitive (a lower bound)
+      const Trend& f = trends[t];
+      const int flips = (f.f_l * last.f_l < 0) + (f.f_pitch * last.f_pitch < 0) + (f.f_yaw * last.f_yaw < 0);
+      sc.order[m++] = {(v1 - vd).squaredNorm() * inv_v2 + flips * p_.reversal_cost,
+                       tie_rank(static_cast<int>(t))};
     }
     std::sort(sc.order.begin(), sc.order.begin() + static_cast<std::ptrdiff_t>(m));
     int best_r = -1;
@@ -376,8 +394,8 @@ Decision ApfPlanner::decide(const Observation& obs) {
       if (attraction == best.cost && r > best_r) continue;
       const int t = tie_rank(r);  // the mirror is its own inverse
       double end_pitch = 0, end_yaw = 0;
-      table.samples(s, ph, trends[static_cast<std::size_t>(t)], n, cand.pos_m.data(), &end_pitch,
-                    &end_yaw);
+      sc.cand_f = trends[static_cast<std::size_t>(t)];
+      table.samples(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
       const double c =
           attraction + repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw));
       if (c < best.cost || (c == best.cost && r < best_r)) {
@@ -387,6 +405,7 @@ Decision ApfPlanner::decide(const Observation& obs) {
         best.path = cand;
       }
     }
+    last = best.command.f;
     return best;
   }
 

@@ -53,6 +53,14 @@ struct ApfParams {
   double collision_weight = 1000.0;
   double loiter_gain = 2.0;       // radial attraction onto an orbit
   double climb_gain_per_s = 0.3;  // vertical attraction onto an orbit's altitude
+  // added per trend entry that reverses its sign from the previous tick (+1 <-> -1): a flight
+  // controller does not flip a rate command at 10 Hz; 0 on the way between costs nothing
+  double reversal_cost = 0.02;
+  // Two strangers closing on each other resolve as aircraft do, without talking: each turns
+  // right, and the one with the lower index climbs while the other descends (TCAS's
+  // complementary senses). Added, for each stranger whose barrier a candidate enters, in
+  // proportion to how far the candidate's yaw and pitch trends are from those senses.
+  double stranger_sense_cost = 1.0;
 
   static constexpr int kMaxSamples = PredictionGrid::kMaxSamples;
   int samples() const;          // primitive samples after t (horizon_s / sample_dt_s)
@@ -87,6 +95,7 @@ class ApfPlanner final : public Controller {
     std::vector<int> lb_start;                  // where each kept teammate's bounds start (-1: none)
     std::vector<int> obstacles;
     Prediction cand;
+    Trend cand_f;  // the trend of `cand` (paper model)
     std::array<std::pair<double, int>, 27> order;  // (attraction, trend index), ascending
   };
   Eigen::Vector3d desired_velocity(const Target& tg, const Eigen::Vector3d& goal_m,
@@ -104,6 +113,7 @@ class ApfPlanner final : public Controller {
   std::vector<PrimitiveTable> tables_;
   std::vector<int> table_of_;  // per UAV
   std::vector<Eigen::Vector3d> slot_integral_;  // per UAV: integral of its slot error (m s)
+  std::vector<Trend> last_;                     // per UAV: the trend it flew last tick
   std::vector<Scratch> scratch_;                // per worker
 };
 

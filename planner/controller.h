@@ -57,6 +57,7 @@ struct Teammate {
   const Prediction* path = nullptr;
   bool committed = false;  // it was decided earlier this tick
   bool avoid = false;      // the avoidance rule says the deciding UAV must keep clear of it
+  bool stranger = false;   // avoided as strangers are, not by priority (see planner/priority.h)
 };
 
 // what one decision sees

@@ -154,6 +154,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     t.vel_mps = s.vel_mps[uj];
     const Relation rel = relation(scene.avoidance, scene.priority, ps.member, i, j);
     t.avoid = rel != Relation::kIgnore;
+    t.stranger = rel == Relation::kMutual && scene.avoidance == Avoidance::kPriority;
     // a senior's path is the one it committed this tick (it is in an earlier level); anyone
     // else is seen through its last command held
     t.committed = rel == Relation::kSenior && ps.decided[uj];

@@ -101,7 +101,11 @@ int SweepRun::arrivals() const {
 }
 
 SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
-                      const std::atomic<bool>* stop, const SweepProgressFn& progress) {
+                      const std::atomic<bool>* stop, const SweepProgressFn& progress,
+                      int threads) {
+  RunOptions ro;
+  ro.stop = stop;
+  ro.threads = threads > 0 ? threads : std::max(1, hardware_threads() / std::max(jobs, 1));
   const SweepSpec& sp = sweep_spec(base);
   SweepResult res;
   res.scene_name = base.name;
@@ -132,7 +136,7 @@ SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int
     }
     r.feasible = r.skip_reason.empty();
     if (r.feasible) {
-      r.metrics = run_headless(v, stop);
+      r.metrics = run_headless(v, ro);
       if (!r.metrics.completed && r.metrics.stop_reason == "interrupted") {
         stopped = true;  // dropped: a partial run is not a sample
         return false;

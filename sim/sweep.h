@@ -71,9 +71,10 @@ using SweepProgressFn = std::function<void(int done, int total)>;
 // depends only on (base, sweep_seed, index). When *stop becomes true, no new run starts, runs in
 // flight are dropped and the result holds the runs that finished (interrupted = true).
 // progress is called from worker threads, serialised.
+// threads: each run's tick threads (0: hardware threads / jobs, at least 1).
 SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
                       const std::atomic<bool>* stop = nullptr,
-                      const SweepProgressFn& progress = {});
+                      const SweepProgressFn& progress = {}, int threads = 0);
 
 // nearest-rank percentile of sorted values (p in [0, 100]; p = 0 is the minimum); NaN when empty
 double percentile(const std::vector<double>& sorted, double p);

@@ -82,6 +82,9 @@ void load_plugins(const std::vector<std::string>& files) {
 }
 
 void SceneFlags::add_to(CLI::App& app) {
+  app.add_option("--threads", threads,
+                 "worker threads for each run's ticks (default: every core for run, cores / --jobs "
+                 "for check and sweep); the results do not depend on it");
   app.add_option("--plugin", plugins,
                  "load controllers from this shared library first (repeatable)");
   app.add_option("--dt", dt_s, "tick length in seconds (scene default; valid (0, 1])");
@@ -94,6 +97,8 @@ void SceneFlags::add_to(CLI::App& app) {
 }
 
 SceneOverrides SceneFlags::overrides() const {
+  if (threads < 0 || threads > 1024)
+    throw InputError("--threads: must lie in [1, 1024] (0: the default), got " + std::to_string(threads));
   load_plugins(plugins);  // before any scene names a controller they provide
   SceneOverrides o;
   o.dt_s = dt_s;

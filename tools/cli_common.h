@@ -40,6 +40,7 @@ struct SceneFlags {
   std::optional<std::string> model, avoidance, controller;
   std::optional<std::uint64_t> seed;
   std::vector<std::string> plugins;
+  int threads = 0;  // --threads: the tick's worker threads (0: the command's default)
   void add_to(CLI::App& app);
   SceneOverrides overrides() const;
 };

@@ -90,6 +90,7 @@ void add_check_command(CLI::App& app, int& exit_code) {
     Progress bar("check", *quiet);
     RunOptions ro;
     ro.stop = &interrupted();
+    ro.threads = flags->threads > 0 ? flags->threads : std::max(1, hardware_threads() / *jobs);
     parallel_for(files.size(), *jobs, [&](std::size_t k) {
       if (interrupted().load()) return false;
       CheckCase c = check_scene(files[k], ov, ro);

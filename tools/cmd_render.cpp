@@ -62,7 +62,7 @@ void add_render_command(CLI::App& app, int& exit_code) {
     std::string run_dir = *replay;
     if (!scene_path->empty()) {
       const Scene scene = load_scene(*scene_path, flags->overrides());
-      const Metrics m = run_scene_to_dir(scene, *out, *quiet);
+      const Metrics m = run_scene_to_dir(scene, *out, *quiet, {}, flags->threads);
       print_summary(scene, m, *out);
       if (!m.completed) {
         exit_code = m.numerical_faults ? 1 : 130;

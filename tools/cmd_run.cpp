@@ -63,9 +63,10 @@ void print_summary(const Scene& scene, const Metrics& m, const std::string& out_
 }
 
 Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet,
-                         const RunWriter::Options& writer) {
+                         const RunWriter::Options& writer, int threads) {
   Progress bar("run " + scene.name, quiet);
   RunOptions o;
+  o.threads = threads;
   o.stop = &interrupted();
   o.progress = [&](std::int64_t done, std::int64_t total) {
     char extra[64];
@@ -148,7 +149,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
                      static_cast<unsigned long long>(**variant), why.c_str());
       validate_scene(scene);
     }
-    const Metrics m = run_scene_to_dir(scene, *out, *quiet, writer);
+    const Metrics m = run_scene_to_dir(scene, *out, *quiet, writer, flags->threads);
     print_summary(scene, m, *out);
     if (*view) std::printf("view       %s\n", write_view(*out, *view_opts, {}, *quiet).c_str());
     exit_code = m.completed ? 0 : (m.numerical_faults ? 1 : 130);

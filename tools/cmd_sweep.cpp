@@ -90,7 +90,8 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
 
     Progress bar("sweep " + scene.name, *quiet);
     const SweepResult res = run_sweep(scene, n, scene.seed, *jobs, &interrupted(),
-                                      [&](int done, int total) { bar.update(done, total); });
+                                      [&](int done, int total) { bar.update(done, total); },
+                                      flags->threads);
     bar.finish();
 
     // files first, so an interrupted sweep still keeps what finished

@@ -32,7 +32,7 @@ void check_output_file(const std::string& flag, const std::filesystem::path& fil
 
 // shared by run and render
 Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet,
-                         const RunWriter::Options& writer = {});
+                         const RunWriter::Options& writer = {}, int threads = 0);
 // --trajectory and --record-every as writer options (InputError naming the flag)
 RunWriter::Options writer_options(const std::string& trajectory, int record_every);
 void print_summary(const Scene& scene, const Metrics& m, const std::string& out_dir);

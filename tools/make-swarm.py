@@ -1,0 +1,71 @@
+#!/usr/bin/python3
+"""tools/make-swarm.py N [--duration S] [--seed K] [--out FILE]: a swarm scene of N UAVs.
+
+The recipe of the swarm benchmark and of scenes/swarm_*.json: UAVs start on a 600 m grid, each
+jittered by up to 300 m, at 800-1200 m, with random headings, at 160 m/s; each flies to its own
+target area at 1000 m drawn uniformly over the grid's square, and orbits it (600 m loiter radius,
+so neighbouring orbits overlap). No formation: every pair are strangers, kept apart by the
+default avoidance rule. The draws come from Python's random.Random(seed), so a file is a pure
+function of its arguments (tests/python/test_swarm_scenes.py regenerates the shipped ones).
+"""
+import argparse
+import json
+import math
+import random
+import sys
+
+
+def swarm(n, duration_s, seed, name=None):
+    rng = random.Random(seed)
+    per_row = math.ceil(math.sqrt(n))
+    side = per_row * 600.0
+    uavs = []
+    for i in range(n):
+        x = (i % per_row) * 600.0 + rng.uniform(0, 300)
+        y = (i // per_row) * 600.0 + rng.uniform(0, 300)
+        z = rng.uniform(800, 1200)
+        yaw = rng.uniform(-180, 180)
+        tx, ty = rng.uniform(0, side), rng.uniform(0, side)
+        uavs.append({"id": f"u{i}", "position_m": [round(x, 3), round(y, 3), round(z, 3)],
+                     "yaw_deg": round(yaw, 3), "speed_mps": 160,
+                     "target_m": [round(tx, 3), round(ty, 3), 1000]})
+    return {
+        "name": name or f"swarm_{n}",
+        "description": f"{n} strangers on a jittered 600 m grid, random headings, each to its own "
+                       "target area, then orbiting overlapping circles",
+        "dt_s": 0.1,
+        "duration_s": duration_s,
+        "seed": seed,
+        "mission": {"cruise_speed_mps": 160, "arrival_radius_m": 300, "loiter_radius_m": 600},
+        # pairs farther apart than this are not measured in continuous time (min separation)
+        "separation_watch_m": 500,
+        "uavs": uavs,
+        "expect": {"collisions": 0, "constraint_violations": 0, "min_separation_m": 100},
+        "sweep": {"position_jitter_m": [150, 150, 50], "yaw_jitter_deg": 30, "speed_jitter_mps": 10,
+                  "min_start_separation_m": 300, "min_time_to_conflict_s": 3, "runs": 100},
+    }
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("n", type=int)
+    ap.add_argument("--duration", type=float, default=120.0)
+    ap.add_argument("--seed", type=int, default=12345)
+    ap.add_argument("--out", default="-")
+    a = ap.parse_args(argv[1:])
+    if not 1 <= a.n <= 1_000_000:
+        print("make-swarm: error: N must lie in [1, 1000000]", file=sys.stderr)
+        return 2
+    text = json.dumps(swarm(a.n, a.duration, a.seed), indent=1) + "\n"
+    if a.out == "-":
+        sys.stdout.write(text)
+    else:
+        with open(a.out + ".tmp", "w") as f:
+            f.write(text)
+        import os
+        os.replace(a.out + ".tmp", a.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
