@@ -92,8 +92,10 @@ TEST(PaperFig4, PriorityAvoidanceSwapsSoonerThanMutual) {
 
 // The scene is an exact mirror image about the leader's track (y -> -y swaps the wingmen), and
 // mutual avoidance plans simultaneously with mirror-consistent ties: the run stays exactly
-// symmetric, the wingmen never collide, and they keep reversing their sideways motion: the
-// stand-off the paper describes ("they repeatedly avoid each other").
+// symmetric, so neither wingman can pass the other. They never collide, never cross the track
+// to their slots, and never stop trying (they keep manoeuvring against each other's barrier):
+// the stand-off the paper describes ("they repeatedly avoid each other ... difficulties reaching
+// the target points").
 TEST(PaperFig4, MutualAvoidanceStaysMirrorSymmetricAndStandsOff) {
   Scene s = load_scene(test::source_dir() + "/scenes/paper_fig4_swap.json");
   s.avoidance = Avoidance::kMutual;
@@ -104,19 +106,20 @@ TEST(PaperFig4, MutualAvoidanceStaysMirrorSymmetricAndStandsOff) {
   EXPECT_GE(m.min_separation_m, 100);
   EXPECT_FALSE(m.assembly_time_s.has_value());
   const RunData& run = mem.run();
-  int reversals = 0, last_sign = 0;
+  std::size_t active = 0, late = 0;
   for (std::size_t k = 0; k < run.tick_count(); ++k) {
     const auto& w1 = run.at(k, 1);
     const auto& w2 = run.at(k, 2);
     ASSERT_EQ(w1.pos_m.y(), -w2.pos_m.y()) << "tick " << k;
     ASSERT_EQ(w1.pos_m.x(), w2.pos_m.x()) << "tick " << k;
     ASSERT_EQ(w1.pos_m.z(), w2.pos_m.z()) << "tick " << k;
-    const double vy = std::sin(w1.yaw_rad);  // wing1's sideways motion
-    const int sign = vy > 1e-9 ? 1 : (vy < -1e-9 ? -1 : 0);
-    if (sign != 0 && last_sign != 0 && sign != last_sign) ++reversals;
-    if (sign != 0) last_sign = sign;
+    ASSERT_GT(w1.pos_m.y(), 0) << "wing1 never crosses to its slot's side, tick " << k;
+    if (run.t_s[k] > 20) {
+      ++late;
+      active += !(w1.f == Trend{});
+    }
   }
-  EXPECT_GE(reversals, 10) << "the wingmen keep dodging each other";
+  EXPECT_GT(active, late / 2) << "the wingmen keep manoeuvring against each other";
 }
 
 }  // namespace
