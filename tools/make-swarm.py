@@ -41,8 +41,10 @@ def swarm(n, duration_s, seed, name=None):
         "separation_watch_m": 500,
         "uavs": uavs,
         "expect": {"collisions": 0, "constraint_violations": 0, "min_separation_m": 100},
-        "sweep": {"position_jitter_m": [150, 150, 50], "yaw_jitter_deg": 30, "speed_jitter_mps": 10,
-                  "min_start_separation_m": 300, "min_time_to_conflict_s": 3, "runs": 100},
+        # variants: starts moved up to 100 m, turned up to 20 degrees; one is run unless two UAVs
+        # start within 200 m or, flying straight on, would touch within half a second
+        "sweep": {"position_jitter_m": [100, 100, 30], "yaw_jitter_deg": 20, "speed_jitter_mps": 10,
+                  "min_start_separation_m": 200, "min_time_to_conflict_s": 0.5, "runs": 100},
     }
 
 
