@@ -52,6 +52,16 @@ set_target_properties(lodepng::lodepng PROPERTIES
 
 include(CTest)  # defines BUILD_TESTING (the render bench reuses a test fixture)
 
+if(UAVSIM_FUZZ)
+  # the fuzz build instruments every library (libFuzzer coverage, ASan, UBSan), so the target links
+  # the same libraries as the simulator instead of keeping its own list of their sources
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "UAVSIM_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 add_subdirectory(models)
 add_subdirectory(planner)
 add_subdirectory(sim)
