@@ -396,10 +396,11 @@ Decision ApfPlanner::decide(const Observation& obs) {
       double end_pitch = 0, end_yaw = 0;
       sc.cand_f = trends[static_cast<std::size_t>(t)];
       table.samples(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
-      const double c =
-          attraction + repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw));
+      const double rep = repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw));
+      const double c = attraction + rep;
       if (c < best.cost || (c == best.cost && r < best_r)) {
         best.cost = c;
+        best.avoiding = rep > 0;
         best_r = r;
         best.command.f = trends[static_cast<std::size_t>(t)];
         best.path = cand;
@@ -422,9 +423,11 @@ Decision ApfPlanner::decide(const Observation& obs) {
     for (int k = 1; k <= n; ++k) cand.pos_m[k] = s.pos_m + v * (k * p_.sample_dt_s);
     double c = (v - vd).squaredNorm() * inv_v2;
     if (c >= best.cost) continue;
-    c += repulsion(obs, sc, cand, s.speed_mps * v.normalized());
+    const double rep = repulsion(obs, sc, cand, s.speed_mps * v.normalized());
+    c += rep;
     if (c < best.cost) {
       best.cost = c;
+      best.avoiding = rep > 0;
       best.command.vel_mps = v;
       best.path = cand;
     }

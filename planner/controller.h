@@ -87,6 +87,9 @@ struct Decision {
   bool has_path = false;  // `path` is set (on the observation's grid, path.pos_m[0] = own pos)
   Prediction path;
   double cost = 0;  // the controller's own score of the command, for diagnostics (0 if none)
+  // the command steers clear of a teammate, terrain or an obstacle (the altitude-discipline
+  // metric does not count such ticks)
+  bool avoiding = false;
 };
 
 // given once, before the first tick

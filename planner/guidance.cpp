@@ -105,6 +105,7 @@ Decision GuidanceController::decide(const Observation& obs) {
   }
 
   // reactive avoidance: away from every teammate inside its safety distance now
+  bool avoiding = false;
   const Eigen::Vector3d v_now = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
   const double speed_ref = std::max(s.speed_mps, a.speed_min_mps);
   for (const Teammate& tm : obs.teammates) {
@@ -123,18 +124,22 @@ Decision GuidanceController::decide(const Observation& obs) {
         d > 1e-6 ? Eigen::Vector3d(rel / d)
                  : Eigen::Vector3d(std::sin(s.yaw_rad), -std::cos(s.yaw_rad), 0.0);
     v_des += p_.avoid_gain * speed_ref * ((d_safe - d) / d_safe) * away;
+    avoiding = true;
   }
   // terrain straight below
   if (obs.world && p_.terrain_clearance_m > 0) {
     const double h = obs.world->terrain_height_below(s.pos_m, std::numeric_limits<double>::infinity());
     if (std::isfinite(h)) {
       const double agl = s.pos_m.z() - h;
-      if (agl < p_.terrain_clearance_m)
+      if (agl < p_.terrain_clearance_m) {
         v_des.z() += speed_ref * std::min(1.0, (p_.terrain_clearance_m - agl) / p_.terrain_clearance_m);
+        avoiding = true;
+      }
     }
   }
 
   Decision d;
+  d.avoiding = avoiding;
   if (obs.model == ModelKind::kPaper)
     d.command.f = nearest_trend(a, s, v_des, obs.dt_s);
   else

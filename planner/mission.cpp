@@ -76,7 +76,6 @@ void MissionState::reset(const Mission& m, std::span<const KinState> uavs) {
   next_event = 0;
   dispersed = !m.has_formation();
   assembled = false;
-  first_assembly_time_s.reset();
   frame = FormationFrame{};
   frame.pitch_rad = uavs[0].pitch_rad;
   frame.yaw_rad = uavs[0].yaw_rad;
@@ -248,7 +247,6 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   }
   if (!ms.assembled && all_in) {
     ms.assembled = true;
-    if (!ms.first_assembly_time_s) ms.first_assembly_time_s = t_s;
   }
   const Phase p = ms.assembled ? Phase::kFormation : Phase::kAssemble;
   for (std::size_t i = 0; i < n; ++i) ms.phase[i] = p;

@@ -103,7 +103,6 @@ struct MissionState {
   std::size_t next_event = 0;
   bool dispersed = false;
   bool assembled = false;  // every wingman reached its current slot since the last change
-  std::optional<double> first_assembly_time_s;
   std::vector<Phase> phase;
   std::vector<std::optional<double>> arrival_time_s;
 

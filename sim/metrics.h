@@ -1,17 +1,31 @@
-// sim/metrics.h: what a run measured (written as DIR/metrics.json).
+// sim/metrics.h: what a run measures, as one table.
+//
+// Every run-level figure is a row of metric_defs(): its JSON key in metrics.json, its unit, how
+// it accumulates, the `expect` key that bounds it in a scene file (and which way), its place in
+// the run summary and whether sweeps tabulate it. metrics.json, the expect keys and their
+// parsing, `uavsim check`'s rows, the run summary and the sweep's columns are all generated from
+// the table, so a metric is added in one place: a field in Metrics (or UavMetrics), its
+// accumulation in measure() (sim/metrics.cpp, called by the tick loop's measure stage), and a row.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "planner/mission.h"
+
 namespace uavsim {
 
 struct Scene;
+
+inline constexpr std::size_t kPhaseCount = 4;  // Phase values (planner/mission.h)
 
 struct UavMetrics {
   double path_length_m = 0.0;
@@ -21,6 +35,23 @@ struct UavMetrics {
   double max_speed_mps = 0.0;
   double min_speed_mps = std::numeric_limits<double>::infinity();
   double min_separation_m = std::numeric_limits<double>::infinity();  // to any teammate
+  // trend reversals: a trend entry going +1 -> -1 or -1 -> +1 from one tick to the next
+  std::int64_t pitch_reversals = 0, yaw_reversals = 0;
+  // per phase: ticks in it, and the more frequent of its pitch and yaw reversals there
+  std::array<std::int64_t, kPhaseCount> phase_ticks{}, phase_pitch_reversals{},
+      phase_yaw_reversals{};
+  // Altitude discipline: once a UAV is within 5 m of its target's altitude it holds it; while
+  // it holds and is not avoiding anything, its largest altitude error. Avoiding, or a new
+  // target altitude, ends holding until it is within 5 m again.
+  double max_altitude_error_m = 0.0;
+  double max_loiter_altitude_error_m = 0.0;  // the same, in orbit over its target area
+  // measure()'s own state
+  bool holding_altitude = false;
+  double held_altitude_m = 0.0;
+  std::int8_t last_f_pitch = 0, last_f_yaw = 0;
+
+  // the largest reversal fraction (pitch or yaw) over phases of at least min_ticks ticks
+  double max_reversal_fraction(std::int64_t min_ticks) const;
 };
 
 struct Metrics {
@@ -41,19 +72,95 @@ struct Metrics {
   std::int64_t constraint_violations = 0;  // ticks where any UAV exceeded a model limit
   int numerical_faults = 0;
 
-  std::optional<double> assembly_time_s;
-  double formation_error_sq_sum = 0.0;  // over wingman-ticks in formation flight
+  std::optional<double> assembly_time_s;  // the formation first assembled
+  double formation_error_sq_sum = 0.0;    // over wingman-ticks in formation flight
   std::int64_t formation_error_samples = 0;
   double formation_error_max_m = 0.0;
+  std::optional<double> reassembly_time_s;  // the longest reassembly after a UAV was lost
 
   std::vector<UavMetrics> per_uav;
   std::string trajectory_hash;  // over the state of every tick, "state64:<16 hex>" (run_format.h)
 
   double formation_error_rms_m() const;
   bool all_arrived() const;
+  double max_trend_reversal_fraction() const;
+  double max_altitude_error_m() const;
+  double max_loiter_altitude_error_m() const;
+
+  // metrics.json: the scene's identity, every metric_defs() row, per_uav (uav_metric_defs())
   nlohmann::json to_json(const Scene& scene) const;
-  // the run-level figures alone (no per-UAV list, no names): JUnit properties, sweep rows
+  // the run-level rows alone (no names, no per-UAV list): JUnit properties
   nlohmann::json to_json_summary() const;
 };
+
+// a row's value in a run: none (null in metrics.json) or a number
+struct MetricValue {
+  bool has = false;
+  double v = 0.0;
+};
+
+enum class ExpectOp : std::uint8_t { kNone, kAtMost, kAtLeast, kAllArrive };
+
+struct MetricDef {
+  const char* key;          // metrics.json key, e.g. "min_separation_m"
+  const char* unit;         // "m", "s", "" ...
+  const char* accumulates;  // how, in a sentence (docs)
+  bool integral;            // a whole number
+  MetricValue (*value)(const Metrics& m);
+  const char* expect_key;   // the scene's expect key (nullptr: none)
+  ExpectOp op;
+  const char* group;        // the run summary's line it is on (nullptr: not in the summary)
+  const char* label;        // its name on that line
+  int precision;            // digits after the point in the summary
+  bool in_sweep;            // a column of sweep.json and sweep.csv
+  // where it happened (pair and time, missing UAVs), for check rows and the summary; may be null
+  std::string (*where)(const Metrics& m, const Scene& s);
+};
+
+// every run-level metric, in the order metrics.json, check rows and the summary list them
+std::span<const MetricDef> metric_defs();
+// the row whose expect key is `key`, or null
+const MetricDef* find_expect(const std::string& key);
+
+struct UavMetricDef {
+  const char* key;
+  const char* unit;
+  const char* doc;
+  nlohmann::json (*value)(const UavMetrics& u);
+};
+std::span<const UavMetricDef> uav_metric_defs();
+
+// "t=12.5 s, a-b" for the closest pair, "" when no pair was measured
+std::string closest_pair_text(const Metrics& m, const Scene& s);
+
+// The one-screen summary `uavsim run` prints (from the table), without the trailing newline.
+std::string summary_text(const Scene& scene, const Metrics& m);
+
+// ---- accumulation: what the tick loop's measure stage hands over ----
+
+// one tick of measurements: the state at t (after the plan stage), and what detect found over
+// the tick just flown, [t - dt, t]
+struct TickFacts {
+  double t_s = 0;
+  bool interval = false;  // false at t = 0: no tick flown yet
+  // per UAV, at t
+  std::span<const KinState> uav;
+  std::span<const Target> target;
+  std::span<const Phase> phase;
+  std::span<const double> cmd_pitch_rate_rps, cmd_yaw_rate_rps;
+  std::span<const Trend> trend;     // recorded trends (zero for the point-mass model)
+  std::span<const std::uint8_t> avoiding;  // the controller said it steered clear of something
+  bool assembled = false;                   // the formation is assembled (mission state)
+  // over [t - dt, t]
+  std::span<const double> path_increment_m;
+  bool violated = false;
+  std::span<const std::pair<int, int>> pairs;  // watched pairs
+  std::span<const double> pair_d_m, pair_when_s;
+  std::span<const double> agl_m;    // each UAV's height above terrain at t
+};
+
+// Adds one tick to m (every numeric metric; collision episodes are counted by the tick loop,
+// which also reports them as events).
+void accumulate(Metrics& m, const Scene& scene, const TickFacts& f);
 
 }  // namespace uavsim

@@ -11,16 +11,16 @@
 #include <sstream>
 
 #include "planner/formation.h"
+#include "sim/metrics.h"
 
 namespace uavsim {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-bool Expectations::empty() const {
-  return !collisions && !terrain_collisions && !obstacle_collisions && !constraint_violations &&
-         !min_separation_m && !min_terrain_clearance_m && !max_assembly_time_s &&
-         !max_formation_error_rms_m && !max_formation_error_max_m && !all_arrive;
+std::optional<double> Expectations::get(const std::string& key) const {
+  const auto it = want.find(key);
+  return it == want.end() ? std::nullopt : std::optional<double>(it->second);
 }
 
 std::int64_t Scene::ticks() const {
@@ -371,27 +371,22 @@ Obstacle read_obstacle(const Reader& r, const json& j, const std::string& path) 
   return o;
 }
 
+// every key is a row of the metrics table (sim/metrics.h)
 void read_expect(const Reader& r, const json& j, const std::string& path, Expectations& e) {
-  r.keys(j, path,
-         {"collisions", "terrain_collisions", "obstacle_collisions", "constraint_violations",
-          "min_separation_m", "min_terrain_clearance_m", "max_assembly_time_s",
-          "max_formation_error_rms_m", "max_formation_error_max_m", "all_arrive"});
-  auto i = [&](const char* k, std::optional<int>& out) {
-    if (j.contains(k)) out = static_cast<int>(r.integer(j, path, k, 0, 0, 1000000000));
-  };
-  auto d = [&](const char* k, std::optional<double>& out) {
-    if (j.contains(k)) out = r.num(j, path, k, 0, 0, 1e9);
-  };
-  i("collisions", e.collisions);
-  i("terrain_collisions", e.terrain_collisions);
-  i("obstacle_collisions", e.obstacle_collisions);
-  i("constraint_violations", e.constraint_violations);
-  d("min_separation_m", e.min_separation_m);
-  d("min_terrain_clearance_m", e.min_terrain_clearance_m);
-  d("max_assembly_time_s", e.max_assembly_time_s);
-  d("max_formation_error_rms_m", e.max_formation_error_rms_m);
-  d("max_formation_error_max_m", e.max_formation_error_max_m);
-  if (j.contains("all_arrive")) e.all_arrive = r.boolean(j, path, "all_arrive", true);
+  std::vector<const char*> allowed;
+  for (const MetricDef& d : metric_defs())
+    if (d.expect_key) allowed.push_back(d.expect_key);
+  r.keys(j, path, allowed);
+  for (const MetricDef& d : metric_defs()) {
+    if (!d.expect_key || !j.contains(d.expect_key)) continue;
+    if (d.op == ExpectOp::kAllArrive) {
+      if (r.boolean(j, path, d.expect_key, true)) e.want[d.expect_key] = 1;
+    } else if (d.integral) {
+      e.want[d.expect_key] = static_cast<double>(r.integer(j, path, d.expect_key, 0, 0, 1000000000));
+    } else {
+      e.want[d.expect_key] = r.num(j, path, d.expect_key, 0, 0, 1e9);
+    }
+  }
 }
 
 SweepSpec read_sweep(const Reader& r, const json& j, const std::string& path) {

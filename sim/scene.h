@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -35,19 +36,13 @@ struct TerrainSpec {
   std::filesystem::path heightmap;  // kHeightmap: resolved path of the PNG
 };
 
-// What a scene must achieve; checked by tests and `uavsim check`. Unset fields are not checked.
+// What a scene must achieve; checked by tests and `uavsim check`. The keys are the expect keys of
+// sim/metrics.h's table (e.g. "min_separation_m", "max_assembly_time_s", "all_arrive"); a key
+// not given is not checked.
 struct Expectations {
-  std::optional<int> collisions;                  // UAV-UAV collision episodes, at most
-  std::optional<int> terrain_collisions;          // at most
-  std::optional<int> obstacle_collisions;         // at most
-  std::optional<int> constraint_violations;       // at most
-  std::optional<double> min_separation_m;         // at least
-  std::optional<double> min_terrain_clearance_m;  // at least
-  std::optional<double> max_assembly_time_s;      // assembled by then (never assembling fails)
-  std::optional<double> max_formation_error_rms_m;
-  std::optional<double> max_formation_error_max_m;
-  std::optional<bool> all_arrive;  // every UAV reaches its target area
-  bool empty() const;
+  std::map<std::string, double> want;  // expect key -> bound (all_arrive: 1)
+  bool empty() const { return want.empty(); }
+  std::optional<double> get(const std::string& key) const;
 };
 
 // Randomized variants of a scene for `uavsim sweep` (issue: collision regression).

@@ -43,6 +43,8 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   s_.mid_m.resize(n);
   s_.vel_mps.resize(n);
   s_.cmd.assign(n, Command{});
+  s_.trend.assign(n, Trend{});
+  s_.avoiding.assign(n, 0);
   s_.cmd_pitch_rate_rps.assign(n, 0.0);
   s_.cmd_yaw_rate_rps.assign(n, 0.0);
   s_.target.assign(n, Target{});
@@ -83,9 +85,8 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
     cell_m = std::max(cell_m, controller_->interaction_radius_m(s_.uav[i], sc.uavs[i].airframe));
   world_ = std::make_unique<BulletWorld>(sc, std::min(0.5 * cell_m, 1e5));
   world_->sync(s_.uav, s_.uav);
-  for (const auto& k : s_.uav)  // clearance at the start
-    s_.metrics.min_terrain_clearance_m =
-        std::min(s_.metrics.min_terrain_clearance_m, world_->height_above_terrain(k.pos_m));
+  r.detect.agl_m.resize(n);
+  for (std::size_t i = 0; i < n; ++i) r.detect.agl_m[i] = world_->height_above_terrain(s_.uav[i].pos_m);
   r.plan.grid = controller_->grid();
   UAVSIM_DEMAND(r.plan.grid.samples >= 1 && r.plan.grid.samples <= PredictionGrid::kMaxSamples &&
                 r.plan.grid.sample_dt_s > 0);
@@ -117,6 +118,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
     r.integrate.stepper_of[i] = static_cast<int>(t);
   }
   r.integrate.next.resize(n);
+  r.integrate.path_increment.assign(n, 0.0);
   r.integrate.half.resize(n);
   r.integrate.bad.assign(n, 0);
   r.integrate.violated.assign(n, 0);
@@ -168,6 +170,7 @@ bool Simulator::step() {
     finish(false, "invalid controller command");
     throw;
   }
+  stage_measure(sc, s_, r.detect, r.integrate, r.events);
   stage_record(sc, s_, observers_, *pool_);
   if (s_.tick >= sc.ticks()) {
     finish(true, "");
@@ -180,7 +183,7 @@ bool Simulator::step() {
   stage_sync(s_, *world_);
   ++s_.tick;
   s_.t_s = tick_time(s_.tick, sc.dt_s);
-  stage_detect(sc, s_, *world_, r.detect, r.events, *pool_);
+  stage_detect(sc, s_, *world_, r.detect, *pool_);
   return true;
 }
 
@@ -195,6 +198,7 @@ const Metrics& Simulator::run(const std::atomic<bool>* stop, const ProgressFn& p
       // record the state reached, so nothing computed is lost
       stage_targets(sc, r.limits, s_, r.phase_before, r.events);
       stage_plan(sc, s_, *controller_, *world_, r.plan, r.integrate, *pool_);
+      stage_measure(sc, s_, r.detect, r.integrate, r.events);
       stage_record(sc, s_, observers_, *pool_);
       finish(false, "interrupted");
       r.events.emit(s_.t_s, "warning",

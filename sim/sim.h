@@ -45,6 +45,8 @@ struct SimState {
   std::vector<Eigen::Vector3d> mid_m;  // position at t - dt/2 (exact), for the continuous checks
   std::vector<Eigen::Vector3d> vel_mps;  // velocity at t (speed along the heading)
   std::vector<Command> cmd;            // command chosen at t
+  std::vector<Trend> trend;            // its trend as recorded (zero for the point-mass model)
+  std::vector<std::uint8_t> avoiding;  // the controller steered clear of something at t
   std::vector<double> cmd_pitch_rate_rps, cmd_yaw_rate_rps;  // rates applied over [t, t + dt]
   std::vector<Target> target;                                // targets at t (recorded)
   std::vector<Prediction> committed;  // paths committed at t (the controller's, or command held)

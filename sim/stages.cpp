@@ -92,27 +92,16 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
   if (ms.formation != formation_before)
     events.emit(s.t_s, "formation_change", {{"formation", m.formations[ms.formation].name}});
   if (ms.dispersed && !dispersed_before) events.emit(s.t_s, "disperse", nlohmann::json::object());
-  if (ms.assembled && !assembled_before) {
+  if (ms.assembled && !assembled_before)
     events.emit(s.t_s, "assembled", {{"formation", m.formations[ms.formation].name}});
-    if (!s.metrics.assembly_time_s) s.metrics.assembly_time_s = s.t_s;
-  }
   for (std::size_t i = 0; i < s.uav.size(); ++i) {
     if (ms.phase[i] != phase_before[i] && s.tick > 0)
       events.emit(s.t_s, "phase",
                   {{"uav", scene.uavs[i].id},
                    {"from", phase_name(phase_before[i])},
                    {"to", phase_name(ms.phase[i])}});
-    if (ms.phase[i] == Phase::kLoiter && phase_before[i] != Phase::kLoiter) {
-      s.metrics.per_uav[i].arrival_time_s = ms.arrival_time_s[i];
+    if (ms.phase[i] == Phase::kLoiter && phase_before[i] != Phase::kLoiter)
       events.emit(s.t_s, "arrival", {{"uav", scene.uavs[i].id}});
-    }
-    // formation error: wingmen in formation flight, after assembly
-    if (i > 0 && ms.phase[i] == Phase::kFormation) {
-      const double e = (s.uav[i].pos_m - s.target[i].pos_m).norm();
-      s.metrics.formation_error_sq_sum += e * e;
-      ++s.metrics.formation_error_samples;
-      s.metrics.formation_error_max_m = std::max(s.metrics.formation_error_max_m, e);
-    }
   }
 }
 
@@ -185,6 +174,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     fill_prediction(scene, models, s, i, d.command, ps.grid, s.committed[ui]);
   }
   s.cmd[ui] = d.command;
+  s.avoiding[ui] = d.avoiding ? 1 : 0;
   command_rates(scene.model, a, k, d.command, scene.dt_s, &s.cmd_pitch_rate_rps[ui],
                 &s.cmd_yaw_rate_rps[ui]);
   // the leader's next state exactly as integrate will produce it
@@ -290,13 +280,6 @@ void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const
   }, 1024, 2048);
   s.hash = hash_fold(s.hash, hash_word(s.t_s));
   for (std::size_t i = 0; i < n; ++i) s.hash = hash_fold(s.hash, s.hash_words[i]);
-  for (std::size_t i = 0; i < n; ++i) {
-    UavMetrics& u = s.metrics.per_uav[i];
-    u.max_yaw_rate_rps = std::max(u.max_yaw_rate_rps, std::abs(s.cmd_yaw_rate_rps[i]));
-    u.max_pitch_rate_rps = std::max(u.max_pitch_rate_rps, std::abs(s.cmd_pitch_rate_rps[i]));
-    u.max_speed_mps = std::max(u.max_speed_mps, s.uav[i].speed_mps);
-    u.min_speed_mps = std::min(u.min_speed_mps, s.uav[i].speed_mps);
-  }
   for (TickObserver* o : observers) o->on_tick(scene, s);
 }
 
@@ -334,27 +317,24 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
   }
   for (std::size_t i = 0; i < n; ++i) {
     const KinState& cur = s.uav[i];
-    s.metrics.per_uav[i].path_length_m +=
-        (is.half[i] - cur.pos_m).norm() + (is.next[i].pos_m - is.half[i]).norm();
+    is.path_increment[i] = (is.half[i] - cur.pos_m).norm() + (is.next[i].pos_m - is.half[i]).norm();
     s.prev[i] = cur;
     s.mid_m[i] = is.half[i];
     s.uav[i] = is.next[i];
   }
-  if (violated) ++s.metrics.constraint_violations;
+  is.any_violation = violated;
   return true;
 }
 
 void stage_sync(const SimState& s, BulletWorld& world) { world.sync(s.prev, s.uav); }
 
 void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScratch& ds,
-                  const EventSink& events, WorkerPool& pool) {
-  Metrics& m = s.metrics;
+                  WorkerPool& pool) {
   // the tick just integrated spans [t0, t0 + dt]; the clock already reads its end
   const double dt = scene.dt_s, t0 = s.t_s - dt;
   world.detect(s.prev, s.uav, ds.contacts);
-
   // continuous-time separation: closest approach over the tick's two exact half-steps, every
-  // pair in parallel, then reduced in pair order
+  // pair in parallel; and every UAV's height above the terrain
   world.pairs_within(scene.separation_watch_m, ds.watch_pairs);
   const std::size_t np = ds.watch_pairs.size();
   ds.pair_d.resize(np);
@@ -371,29 +351,51 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
       ds.pair_when[k] = t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2);
     }
   }, 512, 1024);
+  pool.run(s.uav.size(), [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) ds.agl_m[i] = world.height_above_terrain(s.uav[i].pos_m);
+  }, 1024, 2048);
+  ds.interval = true;
+}
+
+void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, IntegrateScratch& is,
+                   const EventSink& events) {
+  Metrics& m = s.metrics;
+  const std::size_t n = s.uav.size();
+  for (std::size_t i = 0; i < n; ++i) s.trend[i] = recorded_trend(scene.model, s.cmd[i]);
+  TickFacts f;
+  f.t_s = s.t_s;
+  f.interval = ds.interval;
+  f.uav = s.uav;
+  f.target = s.target;
+  f.phase = s.mission.phase;
+  f.cmd_pitch_rate_rps = s.cmd_pitch_rate_rps;
+  f.cmd_yaw_rate_rps = s.cmd_yaw_rate_rps;
+  f.trend = s.trend;
+  f.avoiding = s.avoiding;
+  f.path_increment_m = is.path_increment;
+  f.violated = is.any_violation;
+  f.pairs = ds.watch_pairs;
+  f.pair_d_m = ds.pair_d;
+  f.pair_when_s = ds.pair_when;
+  f.agl_m = ds.agl_m;
+  f.assembled = s.mission.assembled;
+  accumulate(m, scene, f);
+  if (!ds.interval) return;
+  ds.interval = false;
+
+  // collision episodes: a pair closer than r_i + r_j counts once until it is apart again
+  const double t = s.t_s;
   s.pairs_in_contact_next.clear();
-  for (std::size_t k = 0; k < np; ++k) {
+  for (std::size_t k = 0; k < ds.watch_pairs.size(); ++k) {
     const auto [i, j] = ds.watch_pairs[k];
-    const double d = ds.pair_d[k], when = ds.pair_when[k];
-    if (d < m.min_separation_m) {
-      m.min_separation_m = d;
-      m.min_separation_pair = {i, j};
-      m.min_separation_time_s = when;
-    }
-    m.per_uav[i].min_separation_m = std::min(m.per_uav[i].min_separation_m, d);
-    m.per_uav[j].min_separation_m = std::min(m.per_uav[j].min_separation_m, d);
     const double contact =
         scene.uavs[i].airframe.collision_radius_m + scene.uavs[j].airframe.collision_radius_m;
-    if (d < contact) s.pairs_in_contact_next.emplace_back(i, j);
+    if (ds.pair_d[k] < contact) s.pairs_in_contact_next.emplace_back(i, j);
   }
-  std::sort(s.pairs_in_contact_next.begin(), s.pairs_in_contact_next.end());
-  s.pairs_in_contact_next.erase(
-      std::unique(s.pairs_in_contact_next.begin(), s.pairs_in_contact_next.end()),
-      s.pairs_in_contact_next.end());
   for (const auto& p : s.pairs_in_contact_next) {
     if (!std::binary_search(s.pairs_in_contact.begin(), s.pairs_in_contact.end(), p)) {
       ++m.collisions;
-      events.emit(t0 + dt, "collision",
+      events.emit(t, "collision",
                   {{"kind", "uav"},
                    {"uavs", {scene.uavs[p.first].id, scene.uavs[p.second].id}},
                    {"uav_index", {p.first, p.second}},
@@ -403,7 +405,7 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   // an episode ends when the pair is apart again (the renderer and viewer draw the span)
   for (const auto& p : s.pairs_in_contact)
     if (!std::binary_search(s.pairs_in_contact_next.begin(), s.pairs_in_contact_next.end(), p))
-      events.emit(t0 + dt, "collision_end",
+      events.emit(t, "collision_end",
                   {{"kind", "uav"},
                    {"uavs", {scene.uavs[p.first].id, scene.uavs[p.second].id}},
                    {"uav_index", {p.first, p.second}}});
@@ -416,29 +418,27 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
     const bool touching =
         k < ds.contacts.terrain.size() && ds.contacts.terrain[k] == static_cast<int>(i);
     if (touching) ++k;
-    const double agl_m = world.height_above_terrain(s.uav[i].pos_m);
     if (touching && !tc[i]) {
       ++m.terrain_collisions;
-      events.emit(t0 + dt, "collision",
-                  {{"kind", "terrain"}, {"uav", scene.uavs[i].id}, {"height_above_terrain_m", agl_m}});
+      events.emit(t, "collision",
+                  {{"kind", "terrain"}, {"uav", scene.uavs[i].id}, {"height_above_terrain_m", ds.agl_m[i]}});
     }
     if (!touching && tc[i])
-      events.emit(t0 + dt, "collision_end", {{"kind", "terrain"}, {"uav", scene.uavs[i].id}});
+      events.emit(t, "collision_end", {{"kind", "terrain"}, {"uav", scene.uavs[i].id}});
     tc[i] = touching;
-    m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, agl_m);
   }
   // static obstacles
   s.obstacle_contacts_next.assign(ds.contacts.obstacles.begin(), ds.contacts.obstacles.end());
   for (const auto& p : s.obstacle_contacts_next) {
     if (!std::binary_search(s.obstacle_contacts.begin(), s.obstacle_contacts.end(), p)) {
       ++m.obstacle_collisions;
-      events.emit(t0 + dt, "collision",
+      events.emit(t, "collision",
                   {{"kind", "obstacle"}, {"uav", scene.uavs[p.first].id}, {"obstacle", p.second}});
     }
   }
   for (const auto& p : s.obstacle_contacts)
     if (!std::binary_search(s.obstacle_contacts_next.begin(), s.obstacle_contacts_next.end(), p))
-      events.emit(t0 + dt, "collision_end",
+      events.emit(t, "collision_end",
                   {{"kind", "obstacle"}, {"uav", scene.uavs[p.first].id}, {"obstacle", p.second}});
   std::swap(s.obstacle_contacts, s.obstacle_contacts_next);
 }

@@ -58,11 +58,13 @@ struct PlanScratch {
   std::vector<Worker> workers;         // one per pool thread
 };
 
-// the detect stage's scratch
+// what the detect stage found over the tick just flown, for the measure stage
 struct DetectScratch {
   std::vector<std::pair<int, int>> watch_pairs;
-  std::vector<double> pair_d, pair_when;
+  std::vector<double> pair_d, pair_when;  // each watched pair's closest approach, and when
+  std::vector<double> agl_m;              // each UAV's height above terrain at the tick's end
   ContactReport contacts;
+  bool interval = false;  // set by detect, consumed by measure
 };
 
 // the integrate stage's scratch, and the model prepared for each airframe
@@ -72,9 +74,11 @@ struct IntegrateScratch {
   std::vector<KinState> next;
   std::vector<Eigen::Vector3d> half;
   std::vector<std::uint8_t> bad, violated;
+  std::vector<double> path_increment;  // each UAV's path over the tick (exact half-steps)
+  bool any_violation = false;
 };
 
-// formation manager: events, phases, targets (eq. 7); formation-error metrics of the state at t
+// formation manager: events, phases, targets (eq. 7)
 void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& s,
                    std::vector<Phase>& phase_before, const EventSink& events);
 
@@ -84,8 +88,7 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
 void stage_plan(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
                 PlanScratch& scratch, const IntegrateScratch& models, WorkerPool& pool);
 
-// the trajectory hash of the state at t, metrics of the state and the command chosen at it;
-// then every observer's on_tick
+// the trajectory hash of the state at t, then every observer's on_tick
 void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const> observers,
                   WorkerPool& pool);
 
@@ -96,9 +99,16 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
 // Bullet bodies to the new poses, broadphase bounds to the tick's sweep
 void stage_sync(const SimState& s, BulletWorld& world);
 
-// contacts and continuous-time separation over the tick just integrated (the clock reads its end)
+// contacts, continuous-time closest approaches and terrain clearance over the tick just
+// integrated (the clock reads its end); the facts go to the measure stage
 void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScratch& scratch,
-                  const EventSink& events, WorkerPool& pool);
+                  WorkerPool& pool);
+
+// Every metric accumulates here, once a tick, after the plan stage: from the state at t and the
+// command chosen at it, and from what integrate and detect found over the tick before
+// (sim/metrics.h's accumulate). Counts collision episodes and reports them as events.
+void stage_measure(const Scene& scene, SimState& s, DetectScratch& detect,
+                   IntegrateScratch& integrate, const EventSink& events);
 
 // counts a numerical fault of UAV i and emits its warning event
 void report_non_finite(const Scene& scene, SimState& s, const EventSink& events, double t_s,

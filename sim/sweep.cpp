@@ -204,11 +204,17 @@ nlohmann::json sweep_json(const SweepResult& r) {
       j["skipped"] = x.skip_reason;
     } else {
       const Metrics& m = x.metrics;
-      j["collisions"] = m.collisions;
-      j["terrain_collisions"] = m.terrain_collisions;
-      j["min_separation_m"] = finite_or_null(m.min_separation_m);
-      j["assembly_time_s"] = m.assembly_time_s ? json(*m.assembly_time_s) : json();
-      j["arrivals"] = x.arrivals();
+      // the metrics table's sweep columns (sim/metrics.h)
+      for (const MetricDef& d : metric_defs()) {
+        if (!d.in_sweep) continue;
+        const MetricValue v = d.value(m);
+        if (!v.has || !std::isfinite(v.v))
+          j[d.key] = nullptr;
+        else if (d.integral)
+          j[d.key] = static_cast<long long>(std::llround(v.v));
+        else
+          j[d.key] = v.v;
+      }
       j["completed"] = m.completed;
       j["pass"] = x.pass;
       j["failed"] = failing_figures(x);
@@ -256,19 +262,28 @@ std::string exact(double v) {
 
 std::string sweep_csv(const SweepResult& r) {
   std::ostringstream os;
-  os << "index,seed,feasible,collisions,min_separation_m,assembly_time_s,arrivals,pass,failed\n";
+  os << "index,seed,feasible";
+  for (const MetricDef& d : metric_defs())
+    if (d.in_sweep) os << ',' << d.key;
+  os << ",pass,failed\n";
   for (const SweepRun& x : r.runs) {
-    os << x.index << ',' << x.seed << ',' << (x.feasible ? 1 : 0) << ',';
+    os << x.index << ',' << x.seed << ',' << (x.feasible ? 1 : 0);
+    for (const MetricDef& d : metric_defs()) {
+      if (!d.in_sweep) continue;
+      os << ',';
+      if (!x.feasible) continue;
+      const MetricValue v = d.value(x.metrics);
+      if (!v.has || !std::isfinite(v.v)) continue;
+      if (d.integral)
+        os << std::llround(v.v);
+      else
+        os << exact(v.v);
+    }
     if (!x.feasible) {
-      os << ",,,,0,skipped\n";
+      os << ",0,skipped\n";
       continue;
     }
-    const Metrics& m = x.metrics;
-    os << m.collisions << ',';
-    if (std::isfinite(m.min_separation_m)) os << exact(m.min_separation_m);
-    os << ',';
-    if (m.assembly_time_s) os << exact(*m.assembly_time_s);
-    os << ',' << x.arrivals() << ',' << (x.pass ? 1 : 0) << ',' << failing_figures(x) << '\n';
+    os << ',' << (x.pass ? 1 : 0) << ',' << failing_figures(x) << '\n';
   }
   return os.str();
 }

@@ -15,43 +15,11 @@ namespace uavsim::cli {
 
 namespace {
 
-std::string fmt(double v, const char* unit, int prec = 1) {
-  if (!std::isfinite(v)) return "-";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f%s", prec, v, unit);
-  return b;
-}
 
 }  // namespace
 
 void print_summary(const Scene& scene, const Metrics& m, const std::string& out_dir) {
-  std::printf("scene      %s (%zu UAVs, model %s, controller %s, avoidance %s, dt %g s)\n",
-              scene.name.c_str(), scene.size(), model_name(scene.model),
-              scene.controller.type.c_str(), avoidance_name(scene.avoidance), scene.dt_s);
-  std::printf("simulated  %.1f s in %lld ticks, %.2f s wall (%.0f ticks/s)%s\n", m.sim_time_s,
-              static_cast<long long>(m.ticks), m.wall_time_s,
-              m.wall_time_s > 0 ? m.ticks / m.wall_time_s : 0.0,
-              m.completed ? "" : ("  [STOPPED: " + m.stop_reason + "]").c_str());
-  std::string pair = "-";
-  if (m.min_separation_pair.first >= 0)
-    pair = scene.uavs[m.min_separation_pair.first].id + "-" +
-           scene.uavs[m.min_separation_pair.second].id +
-           " at t=" + fmt(m.min_separation_time_s, " s");
-  std::printf("separation min %s (%s)\n", fmt(m.min_separation_m, " m").c_str(), pair.c_str());
-  std::printf("collisions uav %d, terrain %d, obstacle %d; min terrain clearance %s\n",
-              m.collisions, m.terrain_collisions, m.obstacle_collisions,
-              fmt(m.min_terrain_clearance_m, " m").c_str());
-  std::printf("limits     %lld constraint violations, %d numerical faults\n",
-              static_cast<long long>(m.constraint_violations), m.numerical_faults);
-  if (scene.mission.has_formation())
-    std::printf("formation  assembled at %s; error rms %s, max %s\n",
-                m.assembly_time_s ? fmt(*m.assembly_time_s, " s").c_str() : "never",
-                m.formation_error_samples ? fmt(m.formation_error_rms_m(), " m", 2).c_str() : "-",
-                m.formation_error_samples ? fmt(m.formation_error_max_m, " m", 2).c_str() : "-");
-  int arrived = 0;
-  for (const auto& u : m.per_uav) arrived += u.arrival_time_s.has_value();
-  std::printf("arrivals   %d of %zu\n", arrived, scene.size());
-  std::printf("hash       %s\n", m.trajectory_hash.c_str());
+  std::printf("%s\n", summary_text(scene, m).c_str());
   if (!out_dir.empty()) {
     std::string files;
     for (const char* f : {"trajectory.csv", "trajectory.h5", "metrics.json", "events.jsonl",

@@ -58,7 +58,6 @@ TEST(Mission, SlotsFollowEq7AndAssemblyIsDetected) {
   EXPECT_LT((t[1].pos_m - u[1].pos_m).norm(), 1e-9);
   EXPECT_TRUE(ms.assembled);
   EXPECT_EQ(ms.phase[2], Phase::kFormation);
-  ASSERT_TRUE(ms.first_assembly_time_s.has_value());
 }
 
 TEST(Mission, EventsFireByTimeAndByWaypointThenDispersalAndOrbit) {

@@ -19,7 +19,9 @@ const fs::path kFig7 = kSourceDir / "scenes/paper_fig7.json";
 TEST(Check, PassingSceneExitsZero) {
   const CmdResult r = run_uavsim("check -q " + quote(kData / "pair_pass.json"), "/dev/null");
   EXPECT_EQ(r.rc, 0) << r.out;
-  EXPECT_NE(r.out.find("pair_pass  PASS  collisions 0 <= 0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pair_pass  PASS  min_separation_m 1000 >= 500, collisions 0 <= 0"),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("1 passed, 0 failed"), std::string::npos) << r.out;
 }
 
