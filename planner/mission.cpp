@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "models/demand.h"
+#include "planner/assignment.h"
 #include "planner/formation.h"
 
 namespace uavsim {
@@ -18,12 +20,16 @@ const char* phase_name(Phase p) {
       return "disperse";
     case Phase::kLoiter:
       return "loiter";
+    case Phase::kLost:
+      return "lost";
+    case Phase::kRemoved:
+      return "removed";
   }
   return "?";
 }
 
 bool parse_phase(std::string_view s, Phase* out) {
-  for (Phase p : {Phase::kAssemble, Phase::kFormation, Phase::kDisperse, Phase::kLoiter}) {
+  for (Phase p : kAllPhases) {
     if (s == phase_name(p)) {
       *out = p;
       return true;
@@ -69,7 +75,18 @@ KinState FormationFrame::as_leader(const Eigen::Vector3d& p, double v, double ah
   return k;
 }
 
-void MissionState::reset(const Mission& m, std::span<const KinState> uavs) {
+std::vector<Eigen::Vector3d> slots_for(const FormationDef& f, int n_wingmen) {
+  if (f.name == "custom" || n_wingmen >= static_cast<int>(f.slots_body_m.size()))
+    return f.slots_body_m;
+  std::vector<Eigen::Vector3d> out;
+  if (n_wingmen <= 0) return out;
+  const std::string err = make_slots(f.name, n_wingmen, f.spacing_m, f.angle_deg, out);
+  UAVSIM_DEMAND(err.empty());  // a shape valid for n wingmen is valid for fewer
+  return out;
+}
+
+void MissionState::reset(const Mission& m, std::span<const KinState> uavs,
+                         std::span<const int> ranks) {
   const std::size_t n = uavs.size();
   formation = 0;
   waypoint = 0;
@@ -82,6 +99,20 @@ void MissionState::reset(const Mission& m, std::span<const KinState> uavs) {
   frame_updates = 0;
   phase.assign(n, dispersed ? Phase::kDisperse : Phase::kAssemble);
   arrival_time_s.assign(n, std::nullopt);
+  leader = 0;
+  slot_of.assign(n, -1);
+  for (std::size_t i = 1; i < n && m.has_formation(); ++i) slot_of[i] = static_cast<int>(i) - 1;
+  slots_body_m = m.has_formation() ? m.formations[0].slots_body_m : std::vector<Eigen::Vector3d>{};
+  slots_body_m.reserve(n);
+  lost.assign(n, 0);
+  removed.assign(n, 0);
+  lost_vel_mps.assign(n, Eigen::Vector3d::Zero());
+  rank.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    rank[i] = ranks.size() == n ? ranks[i] : static_cast<int>(i);
+  reslots = 0;
+  reslot_time_s.reset();
+  reassembled_after_s.reset();
 }
 
 Target slot_target(const FormationFrame& f, const Eigen::Vector3d& leader_pos, double leader_speed,
@@ -162,7 +193,7 @@ void turn_frame(const Mission& m, const FormationLimits& lim, const KinState& le
   if (std::abs(wrap_angle(lead.yaw_rad - f.yaw_rad)) > 0.15) yaw_goal = lead.yaw_rad;
   if (std::abs(lead.pitch_rad - f.pitch_rad) > 0.1) pitch_goal = lead.pitch_rad;
 
-  const auto& slots = m.formations[ms.formation].slots_body_m;
+  const auto& slots = ms.slots_body_m;
   const double v = lead.speed_mps;
   const double cap_y = max_formation_turn_rate(slots, v, lim.speed_lo_mps, lim.speed_hi_mps,
                                                lim.rate_cap_rps, false);
@@ -177,17 +208,87 @@ void turn_frame(const Mission& m, const FormationLimits& lim, const KinState& le
       turn_rate(pitch_goal - f.pitch_rad, f.pitch_rate_rps, cap_p, std::min(acc_p, 1e3), dt);
 }
 
+// the formation's members still flying in it: the leader and the wingmen with a slot
+std::vector<int> wingmen(const MissionState& ms) {
+  std::vector<int> w;
+  for (std::size_t i = 0; i < ms.lost.size(); ++i)
+    if (!ms.lost[i] && static_cast<int>(i) != ms.leader) w.push_back(static_cast<int>(i));
+  return w;
+}
+
+// Gives the remaining wingmen the slots of `f` for their number, by the assignment of least total
+// squared distance from where each is to where each slot is now.
+void reslot(const FormationDef& f, std::span<const KinState> uavs, MissionState& ms) {
+  const std::vector<int> w = wingmen(ms);
+  ms.slots_body_m = slots_for(f, static_cast<int>(w.size()));
+  std::fill(ms.slot_of.begin(), ms.slot_of.end(), -1);
+  if (w.empty() || ms.leader < 0) return;
+  const KinState ref = ms.frame.as_leader(uavs[static_cast<std::size_t>(ms.leader)].pos_m,
+                                          uavs[static_cast<std::size_t>(ms.leader)].speed_mps);
+  std::vector<std::vector<double>> cost(w.size(), std::vector<double>(ms.slots_body_m.size()));
+  for (std::size_t a = 0; a < w.size(); ++a)
+    for (std::size_t b = 0; b < ms.slots_body_m.size(); ++b)
+      cost[a][b] = (uavs[static_cast<std::size_t>(w[a])].pos_m -
+                    slot_to_world(ref, ms.slots_body_m[b])).squaredNorm();
+  const std::vector<int> col = min_cost_assignment(cost);
+  for (std::size_t a = 0; a < w.size(); ++a) ms.slot_of[static_cast<std::size_t>(w[a])] = col[a];
+}
+
+// a `lose` event: UAV u leaves the formation; a wingman takes over a lost leader's route
+void lose(const Mission& m, const MissionEvent& e, std::span<const KinState> uavs, double t_s,
+          MissionState& ms) {
+  const auto u = static_cast<std::size_t>(e.uav);
+  if (ms.lost[u]) return;
+  ms.lost[u] = 1;
+  ms.removed[u] = e.remove ? 1 : 0;
+  ms.phase[u] = e.remove ? Phase::kRemoved : Phase::kLost;
+  ms.slot_of[u] = -1;
+  const KinState& k = uavs[u];
+  ms.lost_vel_mps[u] = k.speed_mps * Eigen::Vector3d(std::cos(k.yaw_rad), std::sin(k.yaw_rad), 0);
+  if (!m.has_formation() || ms.dispersed) return;
+  if (static_cast<int>(u) == ms.leader) {
+    ms.leader = -1;
+    for (std::size_t i = 0; i < ms.lost.size(); ++i)
+      if (!ms.lost[i] && (ms.leader < 0 || ms.rank[i] < ms.rank[static_cast<std::size_t>(ms.leader)]))
+        ms.leader = static_cast<int>(i);
+    ms.frame_updates = 0;  // the frame restarts from the new leader's attitude
+    if (ms.leader >= 0) {
+      ms.frame.pitch_rad = uavs[static_cast<std::size_t>(ms.leader)].pitch_rad;
+      ms.frame.yaw_rad = uavs[static_cast<std::size_t>(ms.leader)].yaw_rad;
+      ms.frame.pitch_rate_rps = ms.frame.yaw_rate_rps = 0;
+    }
+  }
+  reslot(m.formations[static_cast<std::size_t>(ms.formation)], uavs, ms);
+  ++ms.reslots;
+  ms.assembled = false;
+  ms.reslot_time_s = t_s;
+}
+
+// targets of the UAVs that are out of the mission: lost ones fly on straight and level, removed
+// ones stay where they left
+void lost_targets(std::span<const KinState> uavs, const MissionState& ms,
+                  std::span<Target> targets) {
+  for (std::size_t i = 0; i < ms.lost.size(); ++i) {
+    if (!ms.lost[i]) continue;
+    Target& tg = targets[i];
+    tg.kind = Target::Kind::kVelocity;
+    tg.vel_mps = ms.removed[i] ? Eigen::Vector3d::Zero() : ms.lost_vel_mps[i];
+    tg.speed_mps = tg.vel_mps.norm();
+    tg.pos_m = uavs[i].pos_m + 10.0 * tg.vel_mps;  // where it heads, at its altitude
+    tg.radius_m = 0;
+  }
+}
+
 }  // namespace
 
 void update_mission(const Mission& m, const FormationLimits& lim, std::span<const KinState> uavs,
                     double t_s, double dt_s, MissionState& ms, std::span<Target> targets) {
   const std::size_t n = uavs.size();
-  const KinState& lead = uavs[0];
 
   // the leader's route
-  if (!ms.dispersed) {
+  if (!ms.dispersed && ms.leader >= 0) {
     while (ms.waypoint < static_cast<int>(m.waypoints_m.size()) &&
-           reached(m, lead, m.waypoints_m[ms.waypoint]))
+           reached(m, uavs[static_cast<std::size_t>(ms.leader)], m.waypoints_m[ms.waypoint]))
       ++ms.waypoint;
   }
 
@@ -199,15 +300,25 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
     if (!due) break;
     if (e.action == MissionEvent::Action::kDisperse) {
       ms.dispersed = true;
+    } else if (e.action == MissionEvent::Action::kLose) {
+      lose(m, e, uavs, t_s, ms);
     } else if (!ms.dispersed) {
       ms.formation = e.formation;
       ms.assembled = false;  // the wingmen re-assemble into the new shape
+      const FormationDef& f = m.formations[static_cast<std::size_t>(e.formation)];
+      if (ms.reslots == 0) {
+        ms.slots_body_m = f.slots_body_m;  // every wingman keeps its scene-order slot
+      } else {
+        reslot(f, uavs, ms);  // fewer wingmen than the shape was written for
+      }
     }
     ++ms.next_event;
   }
 
+  lost_targets(uavs, ms, targets);
   if (ms.dispersed) {
     for (std::size_t i = 0; i < n; ++i) {
+      if (ms.lost[i]) continue;
       Target& tg = targets[i];
       tg.pos_m = *m.targets_m[i];
       tg.vel_mps.setZero();
@@ -226,8 +337,11 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
 
   // formation flight: the leader flies the formation frame along its route, wingmen hold their
   // slots on it (eq. 7)
+  if (ms.leader < 0) return;  // every member is lost
+  const auto li = static_cast<std::size_t>(ms.leader);
+  const KinState& lead = uavs[li];
   turn_frame(m, lim, lead, dt_s, ms);
-  Target& lt = targets[0];
+  Target& lt = targets[li];
   lt.kind = Target::Kind::kVelocity;
   lt.pos_m = ms.waypoint < static_cast<int>(m.waypoints_m.size()) ? m.waypoints_m[ms.waypoint]
                                                                   : m.waypoints_m.back();
@@ -235,10 +349,11 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   const KinState next = ms.frame.as_leader(lead.pos_m, m.cruise_speed_mps, dt_s);
   lt.vel_mps = m.cruise_speed_mps * heading_vector(next.pitch_rad, next.yaw_rad);
 
-  const FormationDef& f = m.formations[ms.formation];
   bool all_in = true;
-  for (std::size_t i = 1; i < n; ++i) {
-    targets[i] = slot_target(ms.frame, lead.pos_m, lead.speed_mps, f.slots_body_m[i - 1], 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (ms.slot_of[i] < 0) continue;
+    targets[i] = slot_target(ms.frame, lead.pos_m, lead.speed_mps,
+                             ms.slots_body_m[static_cast<std::size_t>(ms.slot_of[i])], 0.0);
     // in its slot and moving with it: a wingman passing through at speed has not assembled
     const Eigen::Vector3d v =
         uavs[i].speed_mps * heading_vector(uavs[i].pitch_rad, uavs[i].yaw_rad);
@@ -247,9 +362,13 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   }
   if (!ms.assembled && all_in) {
     ms.assembled = true;
+    if (ms.reslot_time_s)
+      ms.reassembled_after_s = std::max(ms.reassembled_after_s.value_or(0.0), t_s - *ms.reslot_time_s);
+    ms.reslot_time_s.reset();
   }
   const Phase p = ms.assembled ? Phase::kFormation : Phase::kAssemble;
-  for (std::size_t i = 0; i < n; ++i) ms.phase[i] = p;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!ms.lost[i]) ms.phase[i] = p;
 }
 
 }  // namespace uavsim

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -28,7 +29,11 @@
 
 namespace uavsim {
 
-enum class Phase : std::uint8_t { kAssemble, kFormation, kDisperse, kLoiter };
+// kLost: the UAV lost its link and flies on straight and level; kRemoved: it left the world
+enum class Phase : std::uint8_t { kAssemble, kFormation, kDisperse, kLoiter, kLost, kRemoved };
+inline constexpr std::array<Phase, 6> kAllPhases = {Phase::kAssemble, Phase::kFormation,
+                                                    Phase::kDisperse, Phase::kLoiter,
+                                                    Phase::kLost,     Phase::kRemoved};
 // the phase's name in trajectory.csv; parse_phase is its inverse (false for any other text)
 const char* phase_name(Phase p);
 bool parse_phase(std::string_view s, Phase* out);
@@ -36,13 +41,22 @@ bool parse_phase(std::string_view s, Phase* out);
 struct FormationDef {
   std::string name;                           // shape name or "custom"
   std::vector<Eigen::Vector3d> slots_body_m;  // slot k: wingman k+1 in scene order
+  double spacing_m = 0.0, angle_deg = 0.0;    // a named shape's parameters (make_slots)
 };
+
+// The slots of `f` for a formation of n_wingmen (<= the scene's): a named shape rebuilt for that
+// many, a custom shape's own slots (the assignment then picks n_wingmen of them).
+std::vector<Eigen::Vector3d> slots_for(const FormationDef& f, int n_wingmen);
 
 struct MissionEvent {
   std::optional<double> at_time_s;  // fires when t_s >= at_time_s ...
   std::optional<int> at_waypoint;   // ... or when the leader has reached waypoint at_waypoint
-  enum class Action : std::uint8_t { kFormation, kDisperse } action = Action::kDisperse;
+  // kLose: UAV `uav` loses its link and flies on straight and level (a hazard to the rest), or
+  // with `remove` leaves the world; the formation re-slots the others (emergency handling)
+  enum class Action : std::uint8_t { kFormation, kDisperse, kLose } action = Action::kDisperse;
   int formation = -1;  // kFormation: index into Mission::formations
+  int uav = -1;        // kLose: the UAV (index)
+  bool remove = false; // kLose: leaves the world instead of flying on
 };
 
 // Immutable mission description (part of the Scene).
@@ -95,6 +109,11 @@ struct FormationFrame {
 };
 
 // Mutable mission progress (part of SimState). Sized by reset(); never reallocates afterwards.
+//
+// Emergency handling (a `lose` event): the lost UAV leaves the formation; the others keep their
+// priorities and are re-slotted into the shape for one wingman fewer by the assignment of least
+// total squared distance from where they are to the new slots (planner/assignment.h). If the
+// leader is lost, the remaining member of highest priority takes over its route.
 struct MissionState {
   FormationFrame frame;
   std::int64_t frame_updates = 0;
@@ -105,8 +124,19 @@ struct MissionState {
   bool assembled = false;  // every wingman reached its current slot since the last change
   std::vector<Phase> phase;
   std::vector<std::optional<double>> arrival_time_s;
+  int leader = 0;                             // the UAV flying the route; -1 once none is left
+  std::vector<int> slot_of;                   // per UAV: its slot in slots_body_m, or -1
+  std::vector<Eigen::Vector3d> slots_body_m;  // the current shape
+  std::vector<std::uint8_t> lost;             // per UAV: lost (flying on, or removed)
+  std::vector<std::uint8_t> removed;          // per UAV: gone from the world
+  std::vector<Eigen::Vector3d> lost_vel_mps;  // a lost UAV's straight-and-level velocity
+  std::vector<int> rank;                      // priority ranks (0 = highest), for a takeover
+  std::int64_t reslots = 0;                   // re-slottings so far
+  std::optional<double> reslot_time_s;        // when the formation last re-slotted ...
+  std::optional<double> reassembled_after_s;  // ... and how long it took to assemble again
 
-  void reset(const Mission& m, std::span<const KinState> uavs);
+  // `rank`: priority ranks by UAV (empty: by index)
+  void reset(const Mission& m, std::span<const KinState> uavs, std::span<const int> rank = {});
 };
 
 // The formation-manager stage: fires due events, advances the leader's route, turns the

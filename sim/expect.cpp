@@ -39,7 +39,7 @@ std::vector<ExpectResult> check_expectations(const Scene& s, const Metrics& m) {
         r.pass = v.has && v.v >= *want;
         break;
       case ExpectOp::kAllArrive:
-        r.expected = std::to_string(m.per_uav.size());
+        r.expected = std::to_string(m.expected_arrivals());
         r.pass = m.all_arrived();
         break;
       case ExpectOp::kNone:

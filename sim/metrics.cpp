@@ -27,7 +27,7 @@ MetricValue opt_value(const std::optional<double>& v) { return {v.has_value(), v
 std::string arrivals_where(const Metrics& m, const Scene& s) {
   std::string missing;
   for (std::size_t i = 0; i < m.per_uav.size() && i < s.uavs.size(); ++i)
-    if (!m.per_uav[i].arrival_time_s) missing += (missing.empty() ? "" : ",") + s.uavs[i].id;
+    if (!m.per_uav[i].arrival_time_s && !m.per_uav[i].lost) missing += (missing.empty() ? "" : ",") + s.uavs[i].id;
   return missing.empty() ? "" : "never arrived: " + missing;
 }
 
@@ -130,8 +130,14 @@ double Metrics::formation_error_rms_m() const {
 
 bool Metrics::all_arrived() const {
   for (const auto& u : per_uav)
-    if (!u.arrival_time_s) return false;
+    if (!u.arrival_time_s && !u.lost) return false;
   return !per_uav.empty();
+}
+
+int Metrics::expected_arrivals() const {
+  int n = 0;
+  for (const auto& u : per_uav) n += !u.lost;
+  return n;
 }
 
 double Metrics::max_trend_reversal_fraction() const {
@@ -253,6 +259,7 @@ nlohmann::json Metrics::to_json(const Scene& scene) const {
 void accumulate(Metrics& m, const Scene& scene, const TickFacts& f) {
   const std::size_t n = f.uav.size();
   if (f.assembled && !m.assembly_time_s) m.assembly_time_s = f.t_s;
+  if (f.reassembled_after_s) m.reassembly_time_s = f.reassembled_after_s;
   for (std::size_t i = 0; i < n; ++i) {
     UavMetrics& u = m.per_uav[i];
     const KinState& k = f.uav[i];
@@ -263,6 +270,7 @@ void accumulate(Metrics& m, const Scene& scene, const TickFacts& f) {
     u.min_speed_mps = std::min(u.min_speed_mps, k.speed_mps);
     const auto ph = static_cast<std::size_t>(f.phase[i]);
     ++u.phase_ticks[ph];
+    if (f.phase[i] == Phase::kLost || f.phase[i] == Phase::kRemoved) u.lost = true;
     if (f.phase[i] == Phase::kLoiter && !u.arrival_time_s) u.arrival_time_s = f.t_s;
     const Trend tr = f.trend[i];
     if (tr.f_pitch * u.last_f_pitch < 0) {
@@ -293,7 +301,7 @@ void accumulate(Metrics& m, const Scene& scene, const TickFacts& f) {
       }
     }
     // formation error: wingmen in formation flight, after assembly
-    if (i > 0 && f.phase[i] == Phase::kFormation && f.target[i].kind == Target::Kind::kSlot) {
+    if (f.phase[i] == Phase::kFormation && f.target[i].kind == Target::Kind::kSlot) {
       const double e = (k.pos_m - f.target[i].pos_m).norm();
       m.formation_error_sq_sum += e * e;
       ++m.formation_error_samples;
@@ -363,7 +371,9 @@ std::string summary_text(const Scene& scene, const Metrics& m) {
       text = v.has ? "assembled at " + f1(v.v) + " s"
                    : "not assembled in " + f1(m.sim_time_s) + " s";
     } else if (std::string(d.key) == "arrivals") {
-      text = targets ? std::to_string(static_cast<int>(v.v)) + " of " + std::to_string(scene.size())
+      text = targets ? std::to_string(static_cast<int>(v.v)) + " of " +
+                           std::to_string(m.expected_arrivals()) +
+                           (m.expected_arrivals() < static_cast<int>(scene.size()) ? " (not lost)" : "")
                      : "no target areas";
     } else {
       text = std::string(d.label) + " " +

@@ -25,7 +25,7 @@ namespace uavsim {
 
 struct Scene;
 
-inline constexpr std::size_t kPhaseCount = 4;  // Phase values (planner/mission.h)
+inline constexpr std::size_t kPhaseCount = kAllPhases.size();  // Phase values (planner/mission.h)
 
 struct UavMetrics {
   double path_length_m = 0.0;
@@ -45,6 +45,7 @@ struct UavMetrics {
   // target altitude, ends holding until it is within 5 m again.
   double max_altitude_error_m = 0.0;
   double max_loiter_altitude_error_m = 0.0;  // the same, in orbit over its target area
+  bool lost = false;  // lost mid-flight (a lose event): not expected to arrive
   // measure()'s own state
   bool holding_altitude = false;
   double held_altitude_m = 0.0;
@@ -82,7 +83,8 @@ struct Metrics {
   std::string trajectory_hash;  // over the state of every tick, "state64:<16 hex>" (run_format.h)
 
   double formation_error_rms_m() const;
-  bool all_arrived() const;
+  bool all_arrived() const;  // every UAV not lost reached its target area
+  int expected_arrivals() const;  // UAVs not lost
   double max_trend_reversal_fraction() const;
   double max_altitude_error_m() const;
   double max_loiter_altitude_error_m() const;
@@ -151,6 +153,7 @@ struct TickFacts {
   std::span<const Trend> trend;     // recorded trends (zero for the point-mass model)
   std::span<const std::uint8_t> avoiding;  // the controller said it steered clear of something
   bool assembled = false;                   // the formation is assembled (mission state)
+  std::optional<double> reassembled_after_s;  // the longest re-assembly after a lose event so far
   // over [t - dt, t]
   std::span<const double> path_increment_m;
   bool violated = false;

@@ -185,7 +185,7 @@ void H5TrajectoryWriter::close(std::span<const std::string> ids, int record_ever
   {
     Id type = vlen_string_type();
     std::vector<const char*> names;
-    for (Phase p : {Phase::kAssemble, Phase::kFormation, Phase::kDisperse, Phase::kLoiter})
+    for (Phase p : kAllPhases)
       names.push_back(phase_name(p));
     const hsize_t n = names.size();
     Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
@@ -299,7 +299,7 @@ void read_trajectory_h5(const fs::path& file, RunData& run) {
     s.f = Trend{fv[0], fv[1], fv[2]};
     s.target_m = {d(13, r), d(14, r), d(15, r)};
     const unsigned ph = data[16][r];
-    if (ph > static_cast<unsigned>(Phase::kLoiter)) bad(where + ": phase " + std::to_string(ph) + " is not one of phase_names");
+    if (ph >= kAllPhases.size()) bad(where + ": phase " + std::to_string(ph) + " is not one of phase_names");
     s.phase = static_cast<Phase>(ph);
     run.samples.push_back(s);
   }

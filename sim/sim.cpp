@@ -49,7 +49,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   s_.cmd_yaw_rate_rps.assign(n, 0.0);
   s_.target.assign(n, Target{});
   s_.committed.assign(n, Prediction{});
-  s_.mission.reset(sc.mission, s_.uav);
+  s_.mission.reset(sc.mission, s_.uav, sc.priority.rank);
   s_.terrain_contact.assign(n, 0);
   s_.pairs_in_contact.reserve(16);
   s_.pairs_in_contact_next.reserve(16);
@@ -94,7 +94,12 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   // formation members: every UAV of a mission with a formation (the leader and its wingmen)
   r.plan.member.assign(n, sc.mission.has_formation() ? 1 : 0);
   // some pair avoids mutually: every UAV under "mutual", strangers under "priority"
-  const bool strangers = std::find(r.plan.member.begin(), r.plan.member.end(), 0) != r.plan.member.end();
+  // (a UAV lost mid-flight becomes one)
+  const bool loses = std::any_of(sc.mission.events.begin(), sc.mission.events.end(), [](const MissionEvent& e) {
+    return e.action == MissionEvent::Action::kLose;
+  });
+  const bool strangers =
+      loses || std::find(r.plan.member.begin(), r.plan.member.end(), 0) != r.plan.member.end();
   r.plan.needs_held = n > 1 && (sc.avoidance == Avoidance::kMutual ||
                                 (sc.avoidance == Avoidance::kPriority && strangers));
   if (r.plan.needs_held) s_.held.assign(n, Prediction{});

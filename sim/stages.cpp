@@ -84,11 +84,26 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
   phase_before.assign(ms.phase.begin(), ms.phase.end());
   const int formation_before = ms.formation;
   const bool dispersed_before = ms.dispersed, assembled_before = ms.assembled;
-  const int wp_before = ms.waypoint;
+  const int wp_before = ms.waypoint, leader_before = ms.leader;
+  const std::int64_t reslots_before = ms.reslots;
   update_mission(m, limits, s.uav, s.t_s, scene.dt_s, ms, s.target);
 
-  if (ms.waypoint != wp_before && s.tick > 0)
-    events.emit(s.t_s, "waypoint", {{"uav", scene.uavs[0].id}, {"waypoint", wp_before}});
+  if (ms.waypoint != wp_before && s.tick > 0 && ms.leader >= 0)
+    events.emit(s.t_s, "waypoint", {{"uav", scene.uavs[static_cast<std::size_t>(ms.leader)].id},
+                                    {"waypoint", wp_before}});
+  for (std::size_t i = 0; i < s.uav.size(); ++i)
+    if (ms.lost[i] && phase_before[i] != Phase::kLost && phase_before[i] != Phase::kRemoved)
+      events.emit(s.t_s, "lost", {{"uav", scene.uavs[i].id}, {"mode", ms.removed[i] ? "remove" : "fly_on"}});
+  if (ms.reslots != reslots_before) {
+    nlohmann::json slots = nlohmann::json::object();
+    for (std::size_t i = 0; i < s.uav.size(); ++i)
+      if (ms.slot_of[i] >= 0) slots[scene.uavs[i].id] = ms.slot_of[i];
+    events.emit(s.t_s, "reslotted",
+                {{"leader", ms.leader >= 0 ? nlohmann::json(scene.uavs[static_cast<std::size_t>(ms.leader)].id)
+                                           : nlohmann::json()},
+                 {"leader_changed", ms.leader != leader_before},
+                 {"slots", slots}});
+  }
   if (ms.formation != formation_before)
     events.emit(s.t_s, "formation_change", {{"formation", m.formations[ms.formation].name}});
   if (ms.dispersed && !dispersed_before) events.emit(s.t_s, "disperse", nlohmann::json::object());
@@ -126,8 +141,9 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
   obs.target_time_s = s.t_s;
   obs.phase = ms.phase[ui];
   // a wingman decided after its leader tracks the slot of the leader's committed next state
-  if (obs.target.kind == Target::Kind::kSlot && ps.decided[0]) {
-    const auto& slot = scene.mission.formations[ms.formation].slots_body_m[ui - 1];
+  if (obs.target.kind == Target::Kind::kSlot && ms.leader >= 0 &&
+      ps.decided[static_cast<std::size_t>(ms.leader)]) {
+    const auto& slot = ms.slots_body_m[static_cast<std::size_t>(ms.slot_of[ui])];
     obs.target =
         slot_target(ms.frame, ps.leader_next.pos_m, ps.leader_next.speed_mps, slot, scene.dt_s);
     obs.target_time_s = s.t_s + scene.dt_s;
@@ -141,7 +157,9 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     t.state = &s.uav[uj];
     t.airframe = &scene.uavs[uj].airframe;
     t.vel_mps = s.vel_mps[uj];
-    const Relation rel = relation(scene.avoidance, scene.priority, ps.member, i, j);
+    // a UAV that lost its link avoids nobody; the others see it as a stranger (not a member)
+    const Relation rel = ms.lost[ui] ? Relation::kIgnore
+                                     : relation(scene.avoidance, scene.priority, ps.member, i, j);
     t.avoid = rel != Relation::kIgnore;
     t.stranger = rel == Relation::kMutual && scene.avoidance == Avoidance::kPriority;
     // a senior's path is the one it committed this tick (it is in an earlier level); anyone
@@ -178,9 +196,20 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
   command_rates(scene.model, a, k, d.command, scene.dt_s, &s.cmd_pitch_rate_rps[ui],
                 &s.cmd_yaw_rate_rps[ui]);
   // the leader's next state exactly as integrate will produce it
-  if (i == 0)
+  if (i == ms.leader)
     ps.leader_next =
         models.steppers[static_cast<std::size_t>(models.stepper_of[0])].step(k, d.command, nullptr);
+}
+
+// a UAV that left the world is not decided: it stays where it left, still
+void gone(const Scene& scene, SimState& s, const IntegrateScratch& models, const PlanScratch& ps,
+          int i) {
+  const auto ui = static_cast<std::size_t>(i);
+  s.cmd[ui] = held_command(scene.model, s.uav[ui]);
+  s.avoiding[ui] = 0;
+  s.cmd_pitch_rate_rps[ui] = s.cmd_yaw_rate_rps[ui] = 0;
+  fill_prediction(scene, models, s, i, s.cmd[ui], ps.grid, s.committed[ui]);
+  for (int k = 0; k <= s.committed[ui].n; ++k) s.committed[ui].pos_m[static_cast<std::size_t>(k)] = s.uav[ui].pos_m;
 }
 
 }  // namespace
@@ -189,6 +218,10 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
                 PlanScratch& ps, const IntegrateScratch& models, WorkerPool& pool) {
   const std::size_t n = s.uav.size();
   const auto& order = scene.priority.order;
+  const MissionState& ms = s.mission;
+  // a lost UAV is no longer a formation member (the others avoid it as a stranger)
+  for (std::size_t i = 0; i < n; ++i)
+    if (ms.lost[i]) ps.member[i] = 0;
   // velocities, and the held paths (a teammate seen through its last command)
   pool.run(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
@@ -212,8 +245,9 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
       std::sort(box.begin(), box.end());
       std::vector<int>& near = ps.near[i];
       near.clear();
+      if (ms.removed[i]) continue;
       for (int j : box)
-        if (j != static_cast<int>(i)) near.push_back(j);
+        if (j != static_cast<int>(i) && !ms.removed[static_cast<std::size_t>(j)]) near.push_back(j);
     }
   });
 
@@ -226,9 +260,10 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
     for (int j : ps.near[ui])
       if (relation(scene.avoidance, scene.priority, ps.member, i, j) == Relation::kSenior)
         lv = std::max(lv, ps.level[static_cast<std::size_t>(j)] + 1);
-    if (has_leader_slot && i != 0 && s.target[ui].kind == Target::Kind::kSlot &&
-        scene.priority.rank[0] < scene.priority.rank[ui])
-      lv = std::max(lv, ps.level[0] + 1);
+    if (has_leader_slot && ms.leader >= 0 && i != ms.leader &&
+        s.target[ui].kind == Target::Kind::kSlot &&
+        scene.priority.rank[static_cast<std::size_t>(ms.leader)] < scene.priority.rank[ui])
+      lv = std::max(lv, ps.level[static_cast<std::size_t>(ms.leader)] + 1);
     ps.level[ui] = lv;
     top = std::max(top, lv);
   }
@@ -244,8 +279,14 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
   for (std::size_t l = 0; l + 1 < ps.level_start.size(); ++l) {
     const std::size_t b0 = ps.level_start[l], e0 = ps.level_start[l + 1];
     auto body = [&](std::size_t b, std::size_t e, int w) {
-      for (std::size_t k = b0 + b; k < b0 + e; ++k)
-        decide_one(scene, s, controller, world, ps, models, ps.by_level[k], w);
+      for (std::size_t k = b0 + b; k < b0 + e; ++k) {
+        const int i = ps.by_level[k];
+        if (ms.removed[static_cast<std::size_t>(i)]) {
+          gone(scene, s, models, ps, i);
+        } else {
+          decide_one(scene, s, controller, world, ps, models, i, w);
+        }
+      }
     };
     if (ps.parallel)
       pool.run(e0 - b0, body, 8, 16);
@@ -317,6 +358,10 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
   }
   for (std::size_t i = 0; i < n; ++i) {
     const KinState& cur = s.uav[i];
+    if (s.mission.removed[i]) {  // gone from the world: it stays where it left
+      is.next[i] = cur;
+      is.half[i] = cur.pos_m;
+    }
     is.path_increment[i] = (is.half[i] - cur.pos_m).norm() + (is.next[i].pos_m - is.half[i]).norm();
     s.prev[i] = cur;
     s.mid_m[i] = is.half[i];
@@ -336,6 +381,17 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   // continuous-time separation: closest approach over the tick's two exact half-steps, every
   // pair in parallel; and every UAV's height above the terrain
   world.pairs_within(scene.separation_watch_m, ds.watch_pairs);
+  const auto& removed = s.mission.removed;
+  if (std::find(removed.begin(), removed.end(), 1) != removed.end()) {  // they left the world
+    auto left = [&](const std::pair<int, int>& p) {
+      return removed[static_cast<std::size_t>(p.first)] || removed[static_cast<std::size_t>(p.second)];
+    };
+    std::erase_if(ds.watch_pairs, left);
+    std::erase_if(ds.contacts.terrain, [&](int i) { return removed[static_cast<std::size_t>(i)] != 0; });
+    std::erase_if(ds.contacts.obstacles, [&](const std::pair<int, int>& p) {
+      return removed[static_cast<std::size_t>(p.first)] != 0;
+    });
+  }
   const std::size_t np = ds.watch_pairs.size();
   ds.pair_d.resize(np);
   ds.pair_when.resize(np);
@@ -352,7 +408,9 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
     }
   }, 512, 1024);
   pool.run(s.uav.size(), [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t i = b; i < e; ++i) ds.agl_m[i] = world.height_above_terrain(s.uav[i].pos_m);
+    for (std::size_t i = b; i < e; ++i)
+      ds.agl_m[i] = removed[i] ? std::numeric_limits<double>::infinity()
+                               : world.height_above_terrain(s.uav[i].pos_m);
   }, 1024, 2048);
   ds.interval = true;
 }
@@ -379,6 +437,7 @@ void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, Integrate
   f.pair_when_s = ds.pair_when;
   f.agl_m = ds.agl_m;
   f.assembled = s.mission.assembled;
+  f.reassembled_after_s = s.mission.reassembled_after_s;
   accumulate(m, scene, f);
   if (!ds.interval) return;
   ds.interval = false;

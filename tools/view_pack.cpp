@@ -279,7 +279,7 @@ ViewPage pack_view(const RunData& run, const ViewOptions& opts, const fs::path& 
   d["trend"] = b64(trend);
   d["phase"] = b64(phase);
   json names = json::array();
-  for (Phase ph : {Phase::kAssemble, Phase::kFormation, Phase::kDisperse, Phase::kLoiter})
+  for (Phase ph : kAllPhases)
     names.push_back(phase_name(ph));
   d["phase_names"] = names;
   d["nearest_m"] = b64(near_d);

@@ -9,6 +9,7 @@
 #include <tuple>
 #include <vector>
 
+#include "planner/assignment.h"
 #include "planner/formation.h"
 
 namespace uavsim {
@@ -163,6 +164,123 @@ TEST(Phase, NamesRoundTripAndOthersAreRefused) {
   EXPECT_FALSE(parse_phase("Formation", &x));
   EXPECT_FALSE(parse_phase("", &x));
   EXPECT_EQ(x, Phase::kFormation);  // untouched on failure
+}
+
+// Emergency handling: a leader and three wingmen in a V of three, heading east.
+struct LoseRig {
+  Mission m;
+  std::vector<Airframe> af = std::vector<Airframe>(4);
+  FormationLimits lim;
+  std::vector<KinState> u = std::vector<KinState>(4);
+  MissionState ms;
+  std::vector<Target> t = std::vector<Target>(4);
+
+  LoseRig(std::vector<int> rank, MissionEvent e) {
+    FormationDef v;
+    v.name = "v";
+    v.spacing_m = 200;
+    v.angle_deg = 45;
+    make_slots("v", 3, 200, 45, v.slots_body_m);
+    m.formations.push_back(v);
+    m.waypoints_m = {{20000, 0, 1000}};
+    m.events.push_back(e);
+    lim = FormationLimits::from(m, af);
+    for (auto& k : u) k.speed_mps = 160;
+    u[0].pos_m = {0, 0, 1000};
+    for (int i = 1; i < 4; ++i) u[i].pos_m = slot_to_world(u[0], v.slots_body_m[i - 1]);
+    ms.reset(m, u, rank);
+  }
+  void update(double t_s) { update_mission(m, lim, u, t_s, 0.1, ms, t); }
+};
+
+MissionEvent lose_at(double t_s, int uav, bool remove = false) {
+  MissionEvent e;
+  e.at_time_s = t_s;
+  e.action = MissionEvent::Action::kLose;
+  e.uav = uav;
+  e.remove = remove;
+  return e;
+}
+
+TEST(MissionLose, AWingmanLostFliesOnAndTheOthersTakeTheSmallerShapeByLeastDistance) {
+  LoseRig r({0, 1, 2, 3}, lose_at(1.0, 2));
+  r.update(0.0);
+  EXPECT_TRUE(r.ms.assembled);
+  r.u[2].yaw_rad = 0.3;  // it was turning and climbing when it lost its link
+  r.u[2].pitch_rad = 0.1;
+  r.update(1.0);
+  EXPECT_TRUE(r.ms.lost[2]);
+  EXPECT_EQ(r.ms.phase[2], Phase::kLost);
+  // it flies on straight and level, at its heading and speed
+  EXPECT_EQ(r.t[2].kind, Target::Kind::kVelocity);
+  EXPECT_NEAR(r.t[2].vel_mps.z(), 0, 1e-12);
+  EXPECT_NEAR(r.t[2].vel_mps.norm(), 160, 1e-9);
+  EXPECT_NEAR(std::atan2(r.t[2].vel_mps.y(), r.t[2].vel_mps.x()), 0.3, 1e-12);
+  // the V for two, and the assignment of least total squared distance (both are tried)
+  std::vector<Eigen::Vector3d> v2;
+  make_slots("v", 2, 200, 45, v2);
+  ASSERT_EQ(r.ms.slots_body_m.size(), 2u);
+  for (int k = 0; k < 2; ++k) EXPECT_LT((r.ms.slots_body_m[k] - v2[k]).norm(), 1e-12);
+  const int a = r.ms.slot_of[1], b = r.ms.slot_of[3];
+  ASSERT_TRUE((a == 0 && b == 1) || (a == 1 && b == 0));
+  auto cost = [&](int s1, int s3) {
+    return (r.u[1].pos_m - slot_to_world(r.u[0], v2[s1])).squaredNorm() +
+           (r.u[3].pos_m - slot_to_world(r.u[0], v2[s3])).squaredNorm();
+  };
+  EXPECT_LE(cost(a, b), cost(b, a));
+  EXPECT_EQ(r.ms.slot_of[2], -1);
+  EXPECT_EQ(r.ms.leader, 0);
+  EXPECT_EQ(r.ms.reslots, 1);
+  EXPECT_FALSE(r.ms.assembled);  // the wingmen must reach their new slots
+  EXPECT_EQ(r.t[1].kind, Target::Kind::kSlot);
+}
+
+TEST(MissionLose, ALostLeaderIsReplacedByTheWingmanOfHighestPriority) {
+  // UAV 3 ranks above UAVs 1 and 2
+  LoseRig r({0, 2, 3, 1}, lose_at(2.0, 0));
+  r.update(0.0);
+  r.update(2.0);
+  EXPECT_EQ(r.ms.leader, 3);
+  EXPECT_EQ(r.ms.phase[0], Phase::kLost);
+  EXPECT_EQ(r.t[3].kind, Target::Kind::kVelocity);  // it flies the route
+  EXPECT_EQ(r.t[3].pos_m, r.m.waypoints_m[0]);
+  EXPECT_EQ(r.t[1].kind, Target::Kind::kSlot);
+  EXPECT_EQ(r.t[2].kind, Target::Kind::kSlot);
+  EXPECT_NE(r.ms.slot_of[1], r.ms.slot_of[2]);
+  EXPECT_EQ(r.ms.slot_of[3], -1);
+}
+
+TEST(MissionLose, ReassemblyTimeRunsFromTheLossToTheNewSlots) {
+  LoseRig r({0, 1, 2, 3}, lose_at(1.0, 1, /*remove=*/true));
+  r.update(0.0);
+  r.update(1.0);
+  EXPECT_EQ(r.ms.phase[1], Phase::kRemoved);
+  EXPECT_TRUE(r.ms.removed[1]);
+  EXPECT_EQ(r.t[1].vel_mps, Eigen::Vector3d::Zero());  // it stays where it left
+  EXPECT_FALSE(r.ms.reassembled_after_s);
+  // the wingmen reach their new slots 3.5 s later
+  r.update(4.5);
+  for (int i : {2, 3}) r.u[i].pos_m = r.t[i].pos_m;
+  r.update(4.5);
+  EXPECT_TRUE(r.ms.assembled);
+  ASSERT_TRUE(r.ms.reassembled_after_s);
+  EXPECT_DOUBLE_EQ(*r.ms.reassembled_after_s, 3.5);
+  EXPECT_EQ(r.ms.phase[2], Phase::kFormation);
+  EXPECT_EQ(r.ms.phase[1], Phase::kRemoved);  // it stays out
+}
+
+TEST(MissionLose, ANamedShapeRebuildsForFewerWingmenACustomOneKeepsItsSlots) {
+  FormationDef v;
+  v.name = "line_abreast";
+  v.spacing_m = 150;
+  make_slots(v.name, 4, 150, 45, v.slots_body_m);
+  std::vector<Eigen::Vector3d> want;
+  make_slots(v.name, 2, 150, 45, want);
+  const auto got = slots_for(v, 2);
+  ASSERT_EQ(got.size(), 2u);
+  for (int k = 0; k < 2; ++k) EXPECT_LT((got[k] - want[k]).norm(), 1e-12);
+  v.name = "custom";
+  EXPECT_EQ(slots_for(v, 2).size(), 4u);  // the assignment picks two of the four
 }
 
 }  // namespace

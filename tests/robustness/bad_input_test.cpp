@@ -137,6 +137,32 @@ const BadCase kCases[] = {
         "expect.all_arrive: must be true or false"),
     edit(
         "SeedIsFractional", [](json& j) { j["seed"] = 1.5; }, "seed: must be a whole number"),
+    // lose events (emergency re-slotting)
+    edit(
+        "LoseUnknownUav",
+        [](json& j) { j["mission"]["events"].push_back({{"at_time_s", 5}, {"action", "lose"}, {"uav", "wing9"}}); },
+        "mission.events[1].uav: names no UAV: 'wing9' (the scene's ids: lead, wing1"),
+    edit(
+        "LoseWithoutUav",
+        [](json& j) { j["mission"]["events"].push_back({{"at_time_s", 5}, {"action", "lose"}}); },
+        "mission.events[1].uav: is required for action \"lose\""),
+    edit(
+        "LoseTwice",
+        [](json& j) {
+          j["mission"]["events"].push_back({{"at_time_s", 5}, {"action", "lose"}, {"uav", "wing1"}});
+          j["mission"]["events"].push_back({{"at_time_s", 9}, {"action", "lose"}, {"uav", "wing1"}});
+        },
+        "mission.events[2].uav: 'wing1' is already lost by an earlier event"),
+    edit(
+        "LoseBadMode",
+        [](json& j) {
+          j["mission"]["events"].push_back(
+              {{"at_time_s", 5}, {"action", "lose"}, {"uav", "wing1"}, {"mode", "crash"}});
+        },
+        "mission.events[1].mode: must be \"fly_on\""),
+    edit(
+        "ModeOnDisperse", [](json& j) { j["mission"]["events"][0]["mode"] = "remove"; },
+        "mission.events[0].mode: only applies to action \"lose\""),
     // NaN / Inf spelled as strings, and numbers beyond double
     edit(
         "NaNAsString", [](json& j) { j["uavs"][2]["yaw_deg"] = "NaN"; },
