@@ -48,7 +48,7 @@ HEADER = ("t_s,uav,x_m,y_m,z_m,pitch_rad,yaw_rad,speed_mps,pitch_rate_rps,yaw_ra
 CSV_COLUMNS = HEADER.split(",")
 # the per-UAV numeric columns, kept as [ticks, uavs] arrays
 VALUE_COLUMNS = [c for c in CSV_COLUMNS if c not in ("t_s", "uav", "phase")]
-KNOWN_PHASES = ["assemble", "formation", "disperse", "loiter"]
+KNOWN_PHASES = ["assemble", "formation", "disperse", "loiter", "lost", "removed"]  # planner/mission.h kAllPhases
 PHASE_WORD = re.compile(r"[a-z][a-z0-9_]*\Z")
 H5_FORMAT = "uavsim-trajectory/1"
 

@@ -38,6 +38,8 @@ export const PHASE_COLORS = {
   formation: '#3fb950',
   disperse: '#58a6ff',
   loiter: '#a371f7',
+  lost: '#ff7b72',
+  removed: '#6e7681',
 };
 export function phaseColor(name) {
   return PHASE_COLORS[name] || '#6e7681';
