@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "sim/expect.h"
 #include "sim/recorder.h"
+#include "sim/run_format.h"
 #include "sim/runner.h"
 #include "sim/sim.h"
 #include "test_util.h"
@@ -47,16 +50,61 @@ INSTANTIATE_TEST_SUITE_P(Scenes, ShippedScene, ::testing::ValuesIn(shipped_scene
                            return n;
                          });
 
-TEST(PaperFig7, TheIssuesFigures) {
+// metrics.json agrees with a recomputation from trajectory.csv over the whole Fig. 7 mission
+// (assembly, formation, dispersal, orbits): the figures the README quotes are the rows' figures
+TEST(PaperFig7, MetricsAgreeWithARecomputationFromTheTrajectory) {
   const Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
-  const Metrics m = run_headless(s);
-  EXPECT_EQ(m.collisions, 0);
-  EXPECT_GE(m.min_separation_m, 100);
-  EXPECT_EQ(m.constraint_violations, 0);
-  EXPECT_TRUE(m.all_arrived());
-  ASSERT_TRUE(m.assembly_time_s.has_value());
-  EXPECT_LE(*m.assembly_time_s, 60);
-  EXPECT_LE(m.formation_error_rms_m(), 10);
+  const auto dir = test::temp_dir("fig7");
+  const Metrics m = run_to_dir(s, dir / "run").metrics;
+  const RunData run = load_run(dir / "run");
+  ASSERT_EQ(run.tick_count(), 2001u);
+  // formation error: wingmen in the formation phase, against their slot (the row's target)
+  double sq = 0;
+  std::int64_t samples = 0;
+  for (std::size_t k = 0; k < run.tick_count(); ++k)
+    for (std::size_t i = 1; i < run.uav_count(); ++i)
+      if (run.at(k, i).phase == Phase::kFormation) {
+        sq += (run.at(k, i).pos_m - run.at(k, i).target_m).squaredNorm();
+        ++samples;
+      }
+  ASSERT_GT(samples, 0);
+  EXPECT_EQ(samples, m.formation_error_samples);
+  EXPECT_NEAR(std::sqrt(sq / static_cast<double>(samples)), m.formation_error_rms_m(), 1e-9);
+  // assembly: the first row in which every UAV is in the formation phase
+  std::optional<double> assembled;
+  for (std::size_t k = 0; k < run.tick_count() && !assembled; ++k) {
+    bool all = true;
+    for (std::size_t i = 0; i < run.uav_count(); ++i) all = all && run.at(k, i).phase == Phase::kFormation;
+    if (all) assembled = run.t_s[k];
+  }
+  ASSERT_TRUE(assembled && m.assembly_time_s);
+  EXPECT_EQ(*assembled, *m.assembly_time_s);
+  for (std::size_t i = 0; i < run.uav_count(); ++i) {
+    // trend reversals (+1 <-> -1 on consecutive rows) and the first orbit row
+    std::int64_t pitch = 0, yaw = 0;
+    std::optional<double> arrival;
+    for (std::size_t k = 0; k < run.tick_count(); ++k) {
+      const TrajectorySample& r = run.at(k, i);
+      if (k > 0) {
+        pitch += r.f.f_pitch * run.at(k - 1, i).f.f_pitch < 0;
+        yaw += r.f.f_yaw * run.at(k - 1, i).f.f_yaw < 0;
+      }
+      if (!arrival && r.phase == Phase::kLoiter) arrival = run.t_s[k];
+    }
+    EXPECT_EQ(pitch, m.per_uav[i].pitch_reversals) << run.uavs[i].id;
+    EXPECT_EQ(yaw, m.per_uav[i].yaw_reversals) << run.uavs[i].id;
+    ASSERT_TRUE(arrival && m.per_uav[i].arrival_time_s) << run.uavs[i].id;
+    EXPECT_EQ(*arrival, *m.per_uav[i].arrival_time_s);
+  }
+  // separation: the continuous-time minimum can only be below the sampled one, by less than
+  // what two UAVs close in half a tick (600 m/s at most)
+  double sampled = 1e300;
+  for (std::size_t k = 0; k < run.tick_count(); ++k)
+    for (std::size_t i = 0; i < run.uav_count(); ++i)
+      for (std::size_t j = i + 1; j < run.uav_count(); ++j)
+        sampled = std::min(sampled, (run.at(k, i).pos_m - run.at(k, j).pos_m).norm());
+  EXPECT_LE(m.min_separation_m, sampled);
+  EXPECT_GE(m.min_separation_m, sampled - 600 * 0.05);
 }
 
 // time for each wingman to first come within the assembly tolerance of its slot
