@@ -1,10 +1,17 @@
-// tools/bench/sim_bench.cpp: simulation speed, in ticks per second (Google Benchmark).
-//   5 UAVs:    scenes/paper_fig7.json (assembly, formation flight, dispersal)
-//   100, 1000: a swarm scattered over a square, each flying across it to its own target area,
-//              with priority avoidance among all of them (one UAV per ~0.36 km^2, 800-1200 m up)
+// tools/benchmarks/sim_bench.cpp: simulation speed, in ticks per second (Google Benchmark).
+//   5 UAVs:  scenes/paper_fig7.json (assembly, formation flight, dispersal)
+//   swarms:  the recipe of tools/make-swarm.py and scenes/swarm_*.json (a jittered 600 m grid,
+//            random headings, 160 m/s, each UAV to its own target area over the grid's square,
+//            overlapping 600 m orbits, no formation: every pair kept apart as strangers), for
+//            10 .. 100 000 UAVs and 1 or 2 threads. The draws use std::mt19937_64, not Python's
+//            generator, so the layouts differ from the shipped files but not their density.
+// Counters: ticks_per_s, uav_ticks_per_s, and state_mb: the resident memory the simulator of
+// that size added (its scene, state, Bullet world and scratch), from /proc/self/statm.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -22,31 +29,45 @@ using namespace uavsim;
 
 Scene swarm_scene(int n) {
   std::mt19937_64 rng(12345);
-  const double side = std::sqrt(static_cast<double>(n)) * 600.0;
-  std::uniform_real_distribution<double> xy(0.0, side), z(800.0, 1200.0), yaw(-180.0, 180.0);
+  const int per_row = static_cast<int>(std::ceil(std::sqrt(n)));
+  const double side = per_row * 600.0;
+  std::uniform_real_distribution<double> jitter(0, 300), xy(0.0, side), z(800.0, 1200.0),
+      yaw(-180.0, 180.0);
   std::ostringstream os;
   os.precision(17);
-  os << "{\"name\": \"swarm" << n
-     << "\", \"duration_s\": 600, \"mission\": {\"cruise_speed_mps\": 160},"
-     << " \"uavs\": [";
+  os << "{\"name\": \"swarm" << n << "\", \"duration_s\": 600, \"separation_watch_m\": 500,"
+     << " \"mission\": {\"cruise_speed_mps\": 160, \"arrival_radius_m\": 300,"
+     << " \"loiter_radius_m\": 600}, \"uavs\": [";
   for (int i = 0; i < n; ++i) {
-    // starts on a jittered grid so no two spheres overlap
-    const int per_row = static_cast<int>(std::ceil(std::sqrt(n)));
-    const double x = (i % per_row) * 600.0 + std::uniform_real_distribution<double>(0, 300)(rng);
-    const double y = (i / per_row) * 600.0 + std::uniform_real_distribution<double>(0, 300)(rng);
-    os << (i ? "," : "") << "{\"id\": \"u" << i << "\", \"position_m\": [" << x << ", " << y << ", "
-       << z(rng) << "], \"yaw_deg\": " << yaw(rng) << ", \"target_m\": [" << xy(rng) << ", "
-       << xy(rng) << ", 1000]}";
+    const double x = (i % per_row) * 600.0 + jitter(rng);
+    const double y = (i / per_row) * 600.0 + jitter(rng);
+    const double zz = z(rng), h = yaw(rng), tx = xy(rng), ty = xy(rng);
+    os << (i ? "," : "") << "{\"id\": \"u" << i << "\", \"position_m\": [" << x << ", " << y
+       << ", " << zz << "], \"yaw_deg\": " << h << ", \"speed_mps\": 160, \"target_m\": [" << tx
+       << ", " << ty << ", 1000]}";
   }
   os << "]}";
   return parse_scene(os.str(), "swarm.json");
 }
 
+// resident memory of this process, MB
+double resident_mb() {
+  long pages = 0, resident = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) / 1048576.0;
+}
+
 void run_ticks(benchmark::State& state, const Scene& scene, int threads = 1) {
+  const double before_mb = resident_mb();
   auto shared = std::make_shared<const Scene>(scene);
   SimOptions opts;
   opts.threads = threads;
   auto sim = std::make_unique<Simulator>(shared, opts);
+  sim->step();  // the first tick sizes what grows on first use
+  state.counters["state_mb"] = resident_mb() - before_mb;
   for (auto _ : state) {
     if (!sim->step()) {
       state.PauseTiming();
@@ -70,7 +91,11 @@ void BM_Tick_Swarm(benchmark::State& state) {
   const Scene scene = swarm_scene(static_cast<int>(state.range(0)));
   run_ticks(state, scene, static_cast<int>(state.range(1)));
 }
-BENCHMARK(BM_Tick_Swarm)->ArgsProduct({{100, 1000}, {1, 2}})->Unit(benchmark::kMillisecond);
+// Args: UAVs, threads
+BENCHMARK(BM_Tick_Swarm)
+    ->ArgsProduct({{10, 100, 1000, 10000, 100000}, {1, 2}})
+    ->ArgNames({"uavs", "threads"})
+    ->Unit(benchmark::kMillisecond);
 
 // one model step: the planner runs 27 candidates x (1 + samples) of these per UAV per tick
 void BM_ModelStep(benchmark::State& state) {
