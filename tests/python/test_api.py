@@ -100,6 +100,26 @@ def test_hash_equals_the_cli(uavsim, uavsim_bin, tmp_path):
     assert m == cli_m
 
 
+def test_threads_trajectory_and_record_every(uavsim, uavsim_bin, tmp_path):
+    swarm = os.path.join(REPO, "scenes", "swarm_100.json")
+    hashes = set()
+    for threads in (1, 2, 3):
+        sim = uavsim.Simulator(uavsim.load_scene(swarm, duration_s=5), threads=threads)
+        hashes.add(sim.run()["trajectory_hash"])
+    assert len(hashes) == 1  # byte-identical for any thread count
+    cli_run(uavsim_bin, FIG7, tmp_path / "cli", "--duration", "10", "--trajectory", "hdf5",
+            "--record-every", "5")
+    scene = uavsim.load_scene(FIG7, duration_s=10)
+    uavsim.Simulator(scene, out_dir=tmp_path / "py", trajectory="hdf5", record_every=5).run()
+    assert sorted(os.listdir(tmp_path / "py")) == sorted(os.listdir(tmp_path / "cli"))
+    assert "trajectory.h5" in os.listdir(tmp_path / "py")
+    for bad in (dict(threads=-1), dict(out_dir=tmp_path / "x", trajectory="parquet"),
+                dict(out_dir=tmp_path / "y", record_every=0), dict(trajectory="hdf5")):
+        with pytest.raises(ValueError):
+            uavsim.Simulator(scene, **bad)
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
+
+
 def test_out_dir_holds_exactly_what_uavsim_run_writes(uavsim, uavsim_bin, tmp_path):
     cli_run(uavsim_bin, FIG7, tmp_path / "cli", "--duration", "30")
     scene = uavsim.load_scene(FIG7, duration_s=30)

@@ -41,8 +41,19 @@ class EventLog final : public TickObserver {
 class PySimulator {
  public:
   PySimulator(const PyScene& sc, py::object controller, py::object out_dir, py::object agents,
-              bool force, bool record)
+              bool force, bool record, int threads, const std::string& trajectory,
+              int record_every)
       : scene_(sc.scene), ids_(id_tuple(*scene_)) {
+    if (threads < 0 || threads > 1024)
+      throw py::value_error("threads: must lie in [0, 1024] (0: every hardware thread), got " +
+                            std::to_string(threads));
+    if (record_every < 1 || record_every > 1000000)
+      throw py::value_error("record_every: must lie in [1, 1000000], got " +
+                            std::to_string(record_every));
+    TrajectoryFormat format = TrajectoryFormat::kCsv;
+    if (!parse_trajectory_format(trajectory, &format))
+      throw py::value_error("trajectory: must be \"csv\", \"hdf5\" or \"none\", got \"" +
+                            trajectory + "\"");
     std::vector<Airframe> airframes;
     for (const auto& u : scene_->uavs) airframes.push_back(u.airframe);
     limits_ = FormationLimits::from(scene_->mission, airframes);
@@ -56,10 +67,15 @@ class PySimulator {
     }
     SimOptions so;
     so.controller = ctl;
+    so.threads = threads;
+    if (out_dir.is_none() && (format != TrajectoryFormat::kCsv || record_every != 1))
+      throw py::value_error("trajectory and record_every: apply to what out_dir gets; give out_dir");
     if (!out_dir.is_none()) {
       const std::string dir = py::str(py::module_::import("os").attr("fspath")(out_dir));
       RunWriter::Options wo;
       wo.force = force;
+      wo.trajectory = format;
+      wo.record_every = record_every;
       rec_ = std::make_unique<RunRecorder>(dir, wo);  // InputError (ValueError) on a bad DIR
       so.observers.push_back(rec_.get());
     }
@@ -332,11 +348,18 @@ out_dir     writes trajectory.csv, events.jsonl, metrics.json and run_scene.json
             nothing and leaves out_dir as it was.
 force       write into a non-empty out_dir that holds no uavsim run.
 record      keep the run in memory, for render().
+threads     worker threads for the tick (0, the default: every hardware thread). The run is
+            byte-identical for any number. A Python controller is called from one thread.
+trajectory  what out_dir gets as the trajectory: "csv" (trajectory.csv, the default), "hdf5"
+            (trajectory.h5) or "none", as `uavsim run --trajectory`.
+record_every  record every K-th tick (and the last), as `uavsim run --record-every`.
 )doc")
-      .def(py::init<const PyScene&, py::object, py::object, py::object, bool, bool>(),
+      .def(py::init<const PyScene&, py::object, py::object, py::object, bool, bool, int,
+                    const std::string&, int>(),
            py::arg("scene"), py::arg("controller") = py::none(), py::arg("out_dir") = py::none(),
            py::arg("agents") = py::none(), py::kw_only(), py::arg("force") = false,
-           py::arg("record") = false)
+           py::arg("record") = false, py::arg("threads") = 0, py::arg("trajectory") = "csv",
+           py::arg("record_every") = 1)
       .def("step", &PySimulator::step,
            "Runs one tick. Returns False once the run is over (the final row was recorded); "
            "out_dir is written then.")
