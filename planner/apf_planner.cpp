@@ -45,6 +45,10 @@ const Field<ApfParams> kFields[] = {
     {{"closing_margin_s", "s", kDefaults.closing_margin_s, 0, 60, false, false,
       "... plus this many seconds of the pair's relative speed"},
      &ApfParams::closing_margin_s},
+    {{"stranger_margin_m", "m", kDefaults.stranger_margin_m, 0, kBig, true, false,
+      "separation_margin_m for strangers (no common formation): they have no slots to keep, so "
+      "they keep wider apart"},
+     &ApfParams::stranger_margin_m},
     {{"obstacle_margin_m", "m", kDefaults.obstacle_margin_m, 0, kBig, true, false,
       "obstacle repulsion acts within r_i + margin"},
      &ApfParams::obstacle_margin_m},
@@ -158,7 +162,8 @@ double ApfPlanner::interaction_radius_m(const KinState& s, const Airframe& a) co
   const double H = p_.horizon_s;
   const double reach_i = (s.speed_mps + a.accel_up_mps2 * H) * H;
   const double reach_j = (speed_now_max_ + max_accel_up_ * H) * H;
-  const double teammate = reach_j + setup_.max_radius_m + p_.separation_margin_m +
+  const double teammate = reach_j + setup_.max_radius_m +
+                          std::max(p_.separation_margin_m, p_.stranger_margin_m) +
                           p_.closing_margin_s * (s.speed_mps + speed_now_max_);
   return reach_i + a.collision_radius_m + std::max(teammate, p_.obstacle_margin_m);
 }
@@ -298,7 +303,8 @@ Decision ApfPlanner::decide(const Observation& obs) {
     const KinState& sj = *tm.state;
     const Airframe& aj = *tm.airframe;
     const double closing = (v_now - tm.vel_mps).norm();
-    const double margin = p_.separation_margin_m + p_.closing_margin_s * closing;
+    const double margin = (tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m) +
+                          p_.closing_margin_s * closing;
     const double safe = a.collision_radius_m + aj.collision_radius_m + margin;
     const double gap =
         (s.pos_m - sj.pos_m).norm() - reach_i - (sj.speed_mps + aj.accel_up_mps2 * H) * H;

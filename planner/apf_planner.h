@@ -47,6 +47,7 @@ struct ApfParams {
   double slot_integral_max_mps = 30.0;      // cap on Ki * integral
   double separation_margin_m = 50.0;        // teammate repulsion acts within r_i + r_j + margin ...
   double closing_margin_s = 0.5;            // ... plus this many seconds of their relative speed
+  double stranger_margin_m = 150.0;         // the margin for strangers (UAVs of no common formation)
   double obstacle_margin_m = 100.0;    // obstacle repulsion acts within r_i + margin of a surface
   double terrain_clearance_m = 200.0;  // terrain repulsion acts below this height above ground
   double repulsion_weight = 4.0;
