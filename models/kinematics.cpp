@@ -4,6 +4,8 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+
+#include "models/demand.h"
 #include <numbers>
 
 namespace uavsim {
@@ -96,6 +98,9 @@ Eigen::Vector3d piece_displacement(double v0, double acc, double theta0, double 
 }
 
 KinState step(const Airframe& a, const KinState& s, Trend f, double dt_s) {
+  // the documented precondition, checked in debug builds only: this is the planner's inner loop
+  // (model_step, its public door, checks it always)
+  UAVSIM_ASSERT(dt_s > 0 && std::isfinite(dt_s));
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const double w_pitch = pitch_rate_of(a, f);  // eq. (4), v_theta
   const double w_yaw = yaw_rate_of(a, f);      // eq. (4), v_psi
