@@ -6,9 +6,16 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(FREETYPE2 REQUIRED IMPORTED_TARGET freetype2)
 
 add_library(uavsim_render STATIC
-  image.cpp
+  camera.cpp
+  caption.cpp
+  colours.cpp
   frame_renderer.cpp
-  render.cpp)
+  gl_context.cpp
+  image.cpp
+  meshes.cpp
+  render.cpp
+  terrain.cpp
+  view_math.cpp)
 target_link_libraries(uavsim_render
   PUBLIC uavsim_scene
   PRIVATE lodepng::lodepng ZLIB::ZLIB Threads::Threads PkgConfig::OSMESA PkgConfig::FREETYPE2)
