@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 
+#include "sim/render/camera.h"
 #include "sim/render/frame_renderer.h"
 #include "sim/render/image.h"
 
@@ -37,6 +38,122 @@ struct Pipeline {
   std::exception_ptr error;
 };
 
+// the output directory, created and cleared of an earlier render's frames (and temp files) so a
+// shorter render never leaves stale frames for make-video to pick up
+fs::path prepare_output_dir(const RunData& run, const RenderOptions& opts) {
+  const fs::path out = opts.out_dir.empty() ? run.dir / "frames" : opts.out_dir;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec || !fs::is_directory(out))
+    throw InputError(out.string() + ": cannot create directory");
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("frame_", 0) == 0 && name.find(".png") != std::string::npos)
+      fs::remove(e.path(), ec);
+  }
+  return out;
+}
+
+fs::path frame_path(const fs::path& out, std::size_t k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "frame_%05zu.png", k);
+  return out / buf;
+}
+
+// an encoder thread: takes frames from pl.todo until closing, writes each PNG, recycles the image;
+// the first error is kept in pl.error
+void encode_frames(Pipeline& pl, const fs::path& out, int level) {
+  while (true) {
+    std::pair<std::size_t, Image> job;
+    {
+      std::unique_lock lk(pl.mu);
+      pl.cv.wait(lk, [&] { return !pl.todo.empty() || pl.closing; });
+      if (pl.todo.empty()) return;
+      job = std::move(pl.todo.front());
+      pl.todo.pop_front();
+    }
+    try {
+      write_file_atomic(frame_path(out, job.first), encode_png(job.second, level));
+    } catch (...) {
+      std::lock_guard lk(pl.mu);
+      if (!pl.error) pl.error = std::current_exception();
+    }
+    std::lock_guard lk(pl.mu);
+    ++pl.done;
+    pl.free_.push_back(std::move(job.second));
+    pl.cv.notify_all();
+  }
+}
+
+// the encoder threads of one render; close() lets them drain the queue and joins them (also on
+// unwinding)
+class EncoderPool {
+ public:
+  EncoderPool(Pipeline& pl, std::size_t nthreads, const fs::path& out, int level) : pl_(pl) {
+    for (std::size_t i = 0; i < nthreads; ++i)
+      pool_.emplace_back([&pl, out, level] { encode_frames(pl, out, level); });
+  }
+  ~EncoderPool() { close(); }
+  EncoderPool(const EncoderPool&) = delete;
+  EncoderPool& operator=(const EncoderPool&) = delete;
+  void close() {
+    {
+      std::lock_guard lk(pl_.mu);
+      pl_.closing = true;
+    }
+    pl_.cv.notify_all();
+    for (auto& t : pool_) t.join();
+    pool_.clear();
+  }
+
+ private:
+  Pipeline& pl_;
+  std::vector<std::thread> pool_;
+};
+
+// draws every frame on the calling thread and hands it to the encoders (or, with no encoder
+// threads, encodes it here); stops early on opts.stop or an encoder's error. returns the time spent
+// drawing.
+double draw_frames(FrameRenderer& renderer, const std::vector<double>& times,
+                   const RenderOptions& opts, const fs::path& out, Pipeline& pl,
+                   const ProgressFn& progress, RenderStats& st) {
+  const bool inline_encode = opts.encoder_threads == 0;
+  double render_s = 0;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    if (opts.stop && opts.stop->load()) {
+      st.interrupted = true;
+      break;
+    }
+    Image img;
+    std::size_t done_now;
+    {
+      // wait for a free buffer (bounded memory; the encoders are the bottleneck otherwise)
+      std::unique_lock lk(pl.mu);
+      pl.cv.wait(lk, [&] { return !pl.free_.empty() || pl.error; });
+      if (pl.error) break;
+      img = std::move(pl.free_.back());
+      pl.free_.pop_back();
+    }
+    const auto r0 = std::chrono::steady_clock::now();
+    renderer.render(times[k], img);
+    render_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+    if (inline_encode) {
+      write_file_atomic(frame_path(out, k), encode_png(img, opts.png_level));
+      std::lock_guard lk(pl.mu);
+      ++pl.done;
+      pl.free_.push_back(std::move(img));
+      done_now = pl.done;
+    } else {
+      std::lock_guard lk(pl.mu);
+      pl.todo.emplace_back(k, std::move(img));
+      done_now = pl.done;
+      pl.cv.notify_all();
+    }
+    if (progress) progress(done_now, times.size());
+  }
+  return render_s;
+}
+
 }  // namespace
 
 void validate_options(const RenderOptions& o) {
@@ -51,7 +168,7 @@ void validate_options(const RenderOptions& o) {
   if (!std::isfinite(o.fps) || !(o.fps > 0) || o.fps > 1000) {
     throw InputError("--fps: must be a finite number in (0, 1000], got " + num(o.fps));
   }
-  if (o.camera != "overview" && o.camera != "chase" && o.camera != "top" && o.camera != "orbit") {
+  if (!parse_camera(o.camera)) {
     throw InputError("--camera: must be one of overview, chase, top, orbit, got \"" +
                            o.camera + "\"");
   }
@@ -108,109 +225,20 @@ RenderStats render_run(const fs::path& run_dir, const RenderOptions& opts, Progr
 RenderStats render_run(const RunData& run, const RenderOptions& opts, ProgressFn progress) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
+  // check everything before touching the output directory
   const std::vector<double> times = frame_times(run, opts);
   FrameRenderer renderer(run, opts);
+  const fs::path out = prepare_output_dir(run, opts);
 
-  // output directory, cleared of an earlier render's frames (and temp files) so a shorter render
-  // never leaves stale frames for make-video to pick up
-  const fs::path out = opts.out_dir.empty() ? run.dir / "frames" : opts.out_dir;
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec || !fs::is_directory(out))
-    throw InputError(out.string() + ": cannot create directory");
-  for (const auto& e : fs::directory_iterator(out)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("frame_", 0) == 0 && name.find(".png") != std::string::npos)
-      fs::remove(e.path(), ec);
-  }
-  auto frame_path = [&](std::size_t k) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "frame_%05zu.png", k);
-    return out / buf;
-  };
-
+  // draw here, encode on the pool, with encoders + 2 images in flight
   RenderStats st;
   st.frames_total = times.size();
-  const int level = opts.png_level;
-  Pipeline pl;
   const std::size_t nthreads = static_cast<std::size_t>(opts.encoder_threads);
-  const std::size_t nbuf = nthreads + 2;
-  for (std::size_t i = 0; i < nbuf; ++i) pl.free_.emplace_back();
-
-  auto encoder = [&] {
-    while (true) {
-      std::pair<std::size_t, Image> job;
-      {
-        std::unique_lock lk(pl.mu);
-        pl.cv.wait(lk, [&] { return !pl.todo.empty() || pl.closing; });
-        if (pl.todo.empty()) return;
-        job = std::move(pl.todo.front());
-        pl.todo.pop_front();
-      }
-      try {
-        write_file_atomic(frame_path(job.first), encode_png(job.second, level));
-      } catch (...) {
-        std::lock_guard lk(pl.mu);
-        if (!pl.error) pl.error = std::current_exception();
-      }
-      std::lock_guard lk(pl.mu);
-      ++pl.done;
-      pl.free_.push_back(std::move(job.second));
-      pl.cv.notify_all();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t i = 0; i < nthreads; ++i) pool.emplace_back(encoder);
-
-  auto finish = [&] {
-    {
-      std::lock_guard lk(pl.mu);
-      pl.closing = true;
-    }
-    pl.cv.notify_all();
-    for (auto& t : pool) t.join();
-    pool.clear();
-  };
-
-  double render_s = 0;
-  try {
-    for (std::size_t k = 0; k < times.size(); ++k) {
-      if (opts.stop && opts.stop->load()) {
-        st.interrupted = true;
-        break;
-      }
-      Image img;
-      std::size_t done_now;
-      {
-        // wait for a free buffer (bounded memory; the encoders are the bottleneck otherwise)
-        std::unique_lock lk(pl.mu);
-        pl.cv.wait(lk, [&] { return !pl.free_.empty() || pl.error; });
-        if (pl.error) break;
-        img = std::move(pl.free_.back());
-        pl.free_.pop_back();
-      }
-      const auto r0 = clock::now();
-      renderer.render(times[k], img);
-      render_s += std::chrono::duration<double>(clock::now() - r0).count();
-      if (nthreads == 0) {
-        write_file_atomic(frame_path(k), encode_png(img, level));
-        std::lock_guard lk(pl.mu);
-        ++pl.done;
-        pl.free_.push_back(std::move(img));
-        done_now = pl.done;
-      } else {
-        std::lock_guard lk(pl.mu);
-        pl.todo.emplace_back(k, std::move(img));
-        done_now = pl.done;
-        pl.cv.notify_all();
-      }
-      if (progress) progress(done_now, times.size());
-    }
-  } catch (...) {
-    finish();
-    throw;
-  }
-  finish();
+  Pipeline pl;
+  for (std::size_t i = 0; i < nthreads + 2; ++i) pl.free_.emplace_back();
+  EncoderPool pool(pl, nthreads, out, opts.png_level);
+  const double render_s = draw_frames(renderer, times, opts, out, pl, progress, st);
+  pool.close();
   if (pl.error) std::rethrow_exception(pl.error);
 
   st.frames = pl.done;
