@@ -30,7 +30,7 @@ class FrameRenderer {
   // camera of the last render(); nullopt if it is behind the camera or outside the depth range
   std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& p_m) const;
 
-  // pairs (i < j) closer than r_i + r_j at the last render()
+  // pairs (i < j) in a collision episode (events.jsonl) at the time of the last render()
   const std::vector<std::pair<std::size_t, std::size_t>>& colliding_pairs() const;
 
  private:
