@@ -1,10 +1,9 @@
 // sim/render/camera.cpp: camera framing and placement.
 #include "sim/render/camera.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Geometry>
 
 #include "sim/render/view_math.h"
 

@@ -6,13 +6,12 @@
 
 #include <GL/gl.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
-
-#include <Eigen/Geometry>
 
 #include "sim/palette.h"
 #include "sim/render/camera.h"
@@ -92,9 +91,9 @@ struct FrameRenderer::Impl {
     compile_list(lists.sphere, sphere_mesh());
     compile_list(lists.cyl, cylinder_mesh());
     compile_list(lists.box, box_mesh());
-    build_terrain(run.terrain, bounds.lo_m, bounds.hi_m,
-                  TerrainLists{.ground = lists.ground, .grid = lists.grid,
-                               .heightfield = lists.terrain});
+    build_terrain(
+        run.terrain, bounds.lo_m, bounds.hi_m,
+        TerrainLists{.ground = lists.ground, .grid = lists.grid, .heightfield = lists.terrain});
     build_sky(lists.sky);
   }
 
@@ -328,8 +327,7 @@ struct FrameRenderer::Impl {
 
   void draw_planes() {
     // icon wingspan on screen: bigger in the chase view, where the lead is close
-    const double span_px =
-        std::max(14.0, cam.kind() == CameraKind::kChase ? H / 8.0 : H / 17.0);
+    const double span_px = std::max(14.0, cam.kind() == CameraKind::kChase ? H / 8.0 : H / 17.0);
     for (std::size_t i = 0; i < run.uav_count(); ++i) {
       const TrajectorySample& u = now[i];
       const double scale = std::max(12.0, span_px * cam.m_per_px(u.pos_m));

@@ -1,9 +1,8 @@
 // sim/render/meshes.cpp: mesh builders.
 #include "sim/render/meshes.h"
 
-#include <cmath>
-
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "sim/render/view_math.h"
 

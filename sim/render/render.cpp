@@ -44,8 +44,7 @@ fs::path prepare_output_dir(const RunData& run, const RenderOptions& opts) {
   const fs::path out = opts.out_dir.empty() ? run.dir / "frames" : opts.out_dir;
   std::error_code ec;
   fs::create_directories(out, ec);
-  if (ec || !fs::is_directory(out))
-    throw InputError(out.string() + ": cannot create directory");
+  if (ec || !fs::is_directory(out)) throw InputError(out.string() + ": cannot create directory");
   for (const auto& e : fs::directory_iterator(out)) {
     const std::string name = e.path().filename().string();
     if (name.rfind("frame_", 0) == 0 && name.find(".png") != std::string::npos)
@@ -158,23 +157,20 @@ double draw_frames(FrameRenderer& renderer, const std::vector<double>& times,
 
 void validate_options(const RenderOptions& o) {
   if (o.width < 16 || o.width > 8192) {
-    throw InputError("--width: must be an integer in 16..8192, got " +
-                           std::to_string(o.width));
+    throw InputError("--width: must be an integer in 16..8192, got " + std::to_string(o.width));
   }
   if (o.height < 16 || o.height > 8192) {
-    throw InputError("--height: must be an integer in 16..8192, got " +
-                           std::to_string(o.height));
+    throw InputError("--height: must be an integer in 16..8192, got " + std::to_string(o.height));
   }
   if (!std::isfinite(o.fps) || !(o.fps > 0) || o.fps > 1000) {
     throw InputError("--fps: must be a finite number in (0, 1000], got " + num(o.fps));
   }
   if (!parse_camera(o.camera)) {
-    throw InputError("--camera: must be one of overview, chase, top, orbit, got \"" +
-                           o.camera + "\"");
+    throw InputError("--camera: must be one of overview, chase, top, orbit, got \"" + o.camera +
+                     "\"");
   }
   if (!std::isfinite(o.trail_s) || o.trail_s < 0) {
-    throw InputError("--trail: must be a finite number >= 0 (seconds), got " +
-                           num(o.trail_s));
+    throw InputError("--trail: must be a finite number >= 0 (seconds), got " + num(o.trail_s));
   }
   if (o.from_s && !std::isfinite(*o.from_s))
     throw InputError("--from: must be finite, got " + num(*o.from_s));
@@ -182,15 +178,14 @@ void validate_options(const RenderOptions& o) {
     throw InputError("--to: must be finite, got " + num(*o.to_s));
   if (o.from_s && o.to_s && !(*o.from_s < *o.to_s)) {
     throw InputError("--from: must be less than --to, got " + num(*o.from_s) +
-                           " >= " + num(*o.to_s));
+                     " >= " + num(*o.to_s));
   }
   if (o.encoder_threads < 0 || o.encoder_threads > 64) {
     throw InputError("--encoders: must be an integer in 0..64, got " +
-                           std::to_string(o.encoder_threads));
+                     std::to_string(o.encoder_threads));
   }
   if (o.png_level < 1 || o.png_level > 9) {
-    throw InputError("png level: must be an integer in 1..9, got " +
-                           std::to_string(o.png_level));
+    throw InputError("png level: must be an integer in 1..9, got " + std::to_string(o.png_level));
   }
 }
 

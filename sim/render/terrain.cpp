@@ -1,11 +1,10 @@
 // sim/render/terrain.cpp: sky dome, ground, grid and heightfield display lists.
 #include "sim/render/terrain.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "sim/render/colours.h"
 #include "sim/render/view_math.h"

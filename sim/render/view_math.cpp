@@ -1,9 +1,8 @@
 // sim/render/view_math.cpp: camera matrices and the airplane's attitude.
 #include "sim/render/view_math.h"
 
-#include <cmath>
-
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace uavsim::render {
 

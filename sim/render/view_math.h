@@ -13,7 +13,8 @@ inline constexpr double kPi = std::numbers::pi;
 Eigen::Matrix4d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& center,
                         const Eigen::Vector3d& up);
 
-// perspective projection, vertical field of view fovy_rad, near n and far f > n > 0 (gluPerspective)
+// perspective projection, vertical field of view fovy_rad, near n and far f > n > 0
+// (gluPerspective)
 Eigen::Matrix4d perspective(double fovy_rad, double aspect, double n, double f);
 
 // orthographic projection of the box l..r x b..t x n..f (glOrtho)
