@@ -82,7 +82,7 @@ def test_trend_table(uavsim):
     assert not t.flags.writeable
     assert uavsim.trend_index((1, -1, 0)) == next(k for k in range(27)
                                                   if tuple(t[k]) == (1, -1, 0))
-    assert uavsim.PHASES == ("assemble", "formation", "disperse", "loiter")
+    assert uavsim.PHASES == ("assemble", "formation", "disperse", "loiter", "lost", "removed")
     assert uavsim.TARGET_KINDS == ("velocity", "slot", "area", "loiter")
 
 

@@ -134,13 +134,14 @@ def test_csv_structure_errors(plot, mkrun):
             read(plot, d)
 
 
-def test_csv_phases_beyond_the_known_four_are_kept_by_name(plot, mkrun):
+def test_csv_phases_beyond_the_known_ones_are_kept_by_name(plot, mkrun):
     ids = ["lead", "wing1"]
-    ph = [["assemble", "lost"] if k < 20 else ["formation", "formation"] for k in range(41)]
+    ph = [["assemble", "ditched"] if k < 20 else ["formation", "lost"] for k in range(41)]
     tr = read(plot, mkrun(ids=ids, phases=ph))
-    assert tr.phase_names == ["assemble", "formation", "disperse", "loiter", "lost"]
-    assert tr.phase[0, 1] == 4
-    assert tr.phase_mask("lost")[:20, 1].all() and not tr.phase_mask("lost")[:, 0].any()
+    known = ["assemble", "formation", "disperse", "loiter", "lost", "removed"]
+    assert tr.phase_names == known + ["ditched"]
+    assert tr.phase[0, 1] == 6 and tr.phase[30, 1] == 4
+    assert tr.phase_mask("ditched")[:20, 1].all() and not tr.phase_mask("ditched")[:, 0].any()
 
 
 def test_csv_phase_must_be_a_lowercase_word(plot, mkrun):
