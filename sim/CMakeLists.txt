@@ -19,6 +19,8 @@ add_library(uavsim_sim
   sim.cpp
   spatial_grid.cpp
   stages.cpp
+  study.cpp
   sweep.cpp
+  sweep_wire.cpp
   world.cpp)
 target_link_libraries(uavsim_sim PUBLIC uavsim_scene PkgConfig::BULLET Threads::Threads)

@@ -1,13 +1,14 @@
 #include "sim/sweep.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
+#include "sim/number_text.h"
 #include "sim/parallel.h"
 #include "sim/runner.h"
 #include "sim/sim.h"
@@ -103,6 +104,14 @@ int SweepRun::arrivals() const {
 SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
                       const std::atomic<bool>* stop, const SweepProgressFn& progress,
                       int threads) {
+  return run_sweep_share(base, runs, sweep_seed, jobs, SweepShare{}, stop, progress, threads);
+}
+
+SweepResult run_sweep_share(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
+                            SweepShare share, const std::atomic<bool>* stop,
+                            const SweepProgressFn& progress, int threads) {
+  if (share.first < 0 || share.stride < 1)
+    throw std::invalid_argument("run_sweep_share: first >= 0 and stride >= 1 are required");
   RunOptions ro;
   ro.stop = stop;
   ro.threads = threads > 0 ? threads : std::max(1, hardware_threads() / std::max(jobs, 1));
@@ -111,7 +120,9 @@ SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int
   res.scene_name = base.name;
   res.sweep_seed = sweep_seed;
   res.runs_requested = runs;
-  std::vector<std::optional<SweepRun>> slots(static_cast<std::size_t>(std::max(runs, 0)));
+  // this share's runs: first, first + stride, ...
+  const int mine = runs > share.first ? (runs - share.first + share.stride - 1) / share.stride : 0;
+  std::vector<std::optional<SweepRun>> slots(static_cast<std::size_t>(mine));
   std::atomic<bool> stopped{false};
   std::mutex progress_mu;
   int finished = 0;
@@ -121,7 +132,7 @@ SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int
       stopped = true;
       return false;
     }
-    const int k = static_cast<int>(idx);
+    const int k = share.first + static_cast<int>(idx) * share.stride;
     SweepRun r;
     r.index = k;
     r.seed = variant_seed(sweep_seed, static_cast<std::uint64_t>(k));
@@ -145,10 +156,10 @@ SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int
       r.rows = check_expectations(v, r.metrics);
       r.pass = all_pass(r.rows);
     }
-    slots[static_cast<std::size_t>(k)] = std::move(r);
+    slots[idx] = std::move(r);
     if (progress) {
       std::lock_guard<std::mutex> lock(progress_mu);
-      progress(++finished, runs);
+      progress(++finished, mine);
     }
     return true;
   });
@@ -156,6 +167,21 @@ SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int
   for (auto& s : slots)
     if (s) res.runs.push_back(std::move(*s));
   return res;
+}
+
+SweepResult merge_sweep_shares(std::vector<SweepResult> shares) {
+  SweepResult out;
+  if (shares.empty()) return out;
+  out.scene_name = shares.front().scene_name;
+  out.sweep_seed = shares.front().sweep_seed;
+  out.runs_requested = shares.front().runs_requested;
+  for (SweepResult& s : shares) {
+    out.interrupted = out.interrupted || s.interrupted;
+    for (SweepRun& r : s.runs) out.runs.push_back(std::move(r));
+  }
+  std::sort(out.runs.begin(), out.runs.end(),
+            [](const SweepRun& a, const SweepRun& b) { return a.index < b.index; });
+  return out;
 }
 
 double percentile(const std::vector<double>& sorted, double p) {
@@ -169,10 +195,6 @@ double percentile(const std::vector<double>& sorted, double p) {
 
 namespace {
 
-nlohmann::json finite_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
-}
-
 nlohmann::json percentiles(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   nlohmann::json j = nlohmann::json::object();
@@ -184,14 +206,14 @@ nlohmann::json percentiles(std::vector<double> v) {
   return j;
 }
 
-std::string failing_figures(const SweepRun& r) {
+}  // namespace
+
+std::string failing_figures(const std::vector<ExpectResult>& rows) {
   std::string s;
-  for (const auto& row : r.rows)
+  for (const auto& row : rows)
     if (!row.pass) s += (s.empty() ? "" : ";") + row.figure;
   return s;
 }
-
-}  // namespace
 
 nlohmann::json sweep_json(const SweepResult& r) {
   using nlohmann::json;
@@ -211,7 +233,7 @@ nlohmann::json sweep_json(const SweepResult& r) {
       j["arrivals"] = x.arrivals();
       j["completed"] = m.completed;
       j["pass"] = x.pass;
-      j["failed"] = failing_figures(x);
+      j["failed"] = failing_figures(x.rows);
       j["trajectory_hash"] = m.trajectory_hash;
       ++feasible;
       ++done;
@@ -245,15 +267,6 @@ nlohmann::json sweep_json(const SweepResult& r) {
           {"runs", runs}};
 }
 
-namespace {
-// shortest text that reads back exactly
-std::string exact(double v) {
-  char b[32];
-  const auto e = std::to_chars(b, b + sizeof b, v);
-  return std::string(b, e.ptr);
-}
-}  // namespace
-
 std::string sweep_csv(const SweepResult& r) {
   std::ostringstream os;
   os << "index,seed,feasible,collisions,min_separation_m,assembly_time_s,arrivals,pass,failed\n";
@@ -265,10 +278,10 @@ std::string sweep_csv(const SweepResult& r) {
     }
     const Metrics& m = x.metrics;
     os << m.collisions << ',';
-    if (std::isfinite(m.min_separation_m)) os << exact(m.min_separation_m);
+    if (std::isfinite(m.min_separation_m)) os << exact_text(m.min_separation_m);
     os << ',';
-    if (m.assembly_time_s) os << exact(*m.assembly_time_s);
-    os << ',' << x.arrivals() << ',' << (x.pass ? 1 : 0) << ',' << failing_figures(x) << '\n';
+    if (m.assembly_time_s) os << exact_text(*m.assembly_time_s);
+    os << ',' << x.arrivals() << ',' << (x.pass ? 1 : 0) << ',' << failing_figures(x.rows) << '\n';
   }
   return os.str();
 }

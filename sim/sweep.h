@@ -76,8 +76,25 @@ SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int
                       const std::atomic<bool>* stop = nullptr,
                       const SweepProgressFn& progress = {}, int threads = 0);
 
+// Which runs of a sweep one process takes: k = first, first + stride, ... (`mpirun`: rank r of P
+// takes first = r, stride = P). Run k's result does not depend on who runs it.
+struct SweepShare {
+  int first = 0;
+  int stride = 1;
+};
+// run_sweep over the runs of `share` only; progress counts them (total: their number). The
+// result's runs are by index, a subset of 0 .. runs-1; merge the shares with merge_sweep_shares.
+SweepResult run_sweep_share(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
+                            SweepShare share, const std::atomic<bool>* stop = nullptr,
+                            const SweepProgressFn& progress = {}, int threads = 0);
+// the shares' runs together, sorted by index (interrupted when any share was)
+SweepResult merge_sweep_shares(std::vector<SweepResult> shares);
+
 // nearest-rank percentile of sorted values (p in [0, 100]; p = 0 is the minimum); NaN when empty
 double percentile(const std::vector<double>& sorted, double p);
+
+// the figures of failed rows, ";"-separated (sweep.json/csv "failed")
+std::string failing_figures(const std::vector<ExpectResult>& rows);
 
 // DIR/sweep.json and DIR/sweep.csv contents (no wall times: identical for any jobs)
 nlohmann::json sweep_json(const SweepResult& r);

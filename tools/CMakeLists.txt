@@ -5,19 +5,35 @@ add_library(uavsim_cli STATIC
   cmd_check.cpp
   cmd_render.cpp
   cmd_run.cpp
+  cmd_study.cpp
   cmd_sweep.cpp
   cmd_view.cpp
+  out_dir.cpp
+  sweep_ranks.cpp
   view_pack.cpp)
 target_link_libraries(uavsim_cli PUBLIC uavsim_sim CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})
 # uavsim view reads the viewer's bundle from the build (or $UAVSIM_VIEWER_DIR)
 target_compile_definitions(uavsim_cli PRIVATE UAVSIM_VIEWER_BUILD_DIR="${CMAKE_BINARY_DIR}/viewer"
-                                              UAVSIM_VERSION="${PROJECT_VERSION}")
+                                              UAVSIM_VERSION="${PROJECT_VERSION}"
+                                              # uavsim study draws study.png with plot_study.py
+                                              UAVSIM_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 if(UAVSIM_RENDER)
   target_link_libraries(uavsim_cli PUBLIC uavsim_render)
   target_compile_definitions(uavsim_cli PUBLIC UAVSIM_WITH_RENDER=1)
 endif()
+# `mpirun -n P uavsim sweep ...`: the sweep over MPI ranks (tools/mpi_sweep.cpp). Only the
+# executable links MPI (not uavsim_cli, which the Python module and the tests link too); it calls
+# MPI_Init only when an MPI launcher started it.
+option(UAVSIM_MPI "spread `uavsim sweep` over MPI ranks (Open MPI: libopenmpi-dev)" ON)
+add_library(uavsim_mpi STATIC mpi_sweep.cpp)
+target_link_libraries(uavsim_mpi PUBLIC uavsim_cli)
+if(UAVSIM_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_link_libraries(uavsim_mpi PRIVATE MPI::MPI_C)
+  target_compile_definitions(uavsim_mpi PRIVATE UAVSIM_WITH_MPI=1)
+endif()
 add_executable(uavsim uavsim.cpp)
-target_link_libraries(uavsim PRIVATE uavsim_cli)
+target_link_libraries(uavsim PRIVATE uavsim_cli uavsim_mpi)
 
 if(UAVSIM_BENCH)
   find_package(benchmark REQUIRED)

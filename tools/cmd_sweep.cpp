@@ -1,8 +1,5 @@
 // tools/cmd_sweep.cpp: `uavsim sweep SCENE --runs N --out DIR`: randomized start variants of a
 // scene (sim/sweep.h), each run headless and checked against the scene's expect block.
-#include <unistd.h>
-
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,9 +7,11 @@
 #include <thread>
 
 #include "sim/atomic_file.h"
+#include "sim/number_text.h"
 #include "sim/recorder.h"
 #include "sim/sweep.h"
 #include "tools/commands.h"
+#include "tools/sweep_ranks.h"
 
 namespace uavsim::cli {
 
@@ -38,24 +37,6 @@ std::string fmt_g(double v) {
   return b;
 }
 
-// shortest text that reads back as exactly v
-std::string exact(double v) {
-  char b[32];
-  const auto r = std::to_chars(b, b + sizeof b, v);
-  return std::string(b, r.ptr);
-}
-
-// creates DIR (refusing a file or an unwritable place) before any run starts
-void prepare_out_dir(const std::string& flag, const fs::path& dir) {
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-    throw InputError(flag + " " + dir.string() + ": exists and is not a directory");
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(flag + " " + dir.string() + ": cannot be created: " + ec.message());
-  if (::access(dir.c_str(), W_OK) != 0)
-    throw InputError(flag + " " + dir.string() + ": is not writable");
-}
-
 }  // namespace
 
 void add_sweep_command(CLI::App& app, int& exit_code) {
@@ -74,34 +55,54 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", *out,
                   "output directory for sweep.json and sweep.csv (created if missing)")
       ->required();
-  cmd->add_option("-j,--jobs", *jobs,
-                  "worker threads (default: hardware threads); results do not depend on it");
+  auto* jobs_opt = cmd->add_option(
+      "-j,--jobs", *jobs,
+      "worker threads (default: hardware threads; under mpirun or srun per rank, the machine's "
+      "threads shared by its ranks); results do not depend on it");
   cmd->add_flag("-q,--quiet", *quiet, "no progress output");
   flags->add_to(*cmd);  // --seed is the sweep seed S: run k's variant seed is splitmix64(S, k)
   cmd->callback([=, &exit_code] {
-    const Scene scene = load_scene(*scene_path, flags->overrides());
-    const SweepSpec& spec = sweep_spec(scene);
-    const int n = runs->value_or(spec.runs);
-    if (n < 1 || n > 1000000)
-      throw InputError("--runs: must lie in [1, 1000000], got " + std::to_string(n));
-    if (*jobs < 1 || *jobs > 1024)
-      throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(*jobs));
-    prepare_out_dir("--out", *out);
+    // this process alone, or one rank of an MPI job (mpirun, srun): tools/sweep_ranks.h
+    const std::unique_ptr<SweepRanks> ranks = make_sweep_ranks();
+    Scene scene;
+    int n = 0;
+    const int n_jobs = jobs_opt->count() ? *jobs : ranks->default_jobs();
+    const bool ok = ranks->agree([&] {
+      scene = load_scene(*scene_path, flags->overrides());
+      const SweepSpec& spec = sweep_spec(scene);
+      n = runs->value_or(spec.runs);
+      if (n < 1 || n > 1000000)
+        throw InputError("--runs: must lie in [1, 1000000], got " + std::to_string(n));
+      if (n_jobs < 1 || n_jobs > 1024)
+        throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(n_jobs));
+      if (ranks->root()) prepare_out_dir("--out", *out);
+    });
+    if (!ok) {
+      exit_code = 2;  // another rank reported the bad input
+      return;
+    }
 
-    Progress bar("sweep " + scene.name, *quiet);
-    const SweepResult res = run_sweep(scene, n, scene.seed, *jobs, &interrupted(),
-                                      [&](int done, int total) { bar.update(done, total); },
-                                      flags->threads);
+    Progress bar("sweep " + scene.name, *quiet || !ranks->root());
+    const SweepResult res = ranks->run(scene, n, scene.seed, n_jobs, &interrupted(),
+                                       [&](int done, int total) { bar.update(done, total); },
+                                       flags->threads);
     bar.finish();
-
+    // rank 0 writes and reports; every rank exits with its code
+    exit_code = ranks->root_only([&] {
+    if (res.interrupted && ranks->distributed()) {
+      std::printf("INTERRUPTED: the %d ranks stopped; nothing written (a sweep over MPI ranks is "
+                  "all or nothing)\n",
+                  ranks->size());
+      return 130;
+    }
     // files first, so an interrupted sweep still keeps what finished
     write_file_atomic(fs::path(*out) / "sweep.json", sweep_json(res).dump(2) + "\n");
     write_file_atomic(fs::path(*out) / "sweep.csv", sweep_csv(res));
 
     // the flags a replay needs besides the variant seed
     std::string replay_flags;
-    if (flags->dt_s) replay_flags += " --dt " + exact(*flags->dt_s);
-    if (flags->duration_s) replay_flags += " --duration " + exact(*flags->duration_s);
+    if (flags->dt_s) replay_flags += " --dt " + exact_text(*flags->dt_s);
+    if (flags->duration_s) replay_flags += " --duration " + exact_text(*flags->duration_s);
     if (flags->model) replay_flags += " --model " + shell_quote(*flags->model);
     if (flags->avoidance) replay_flags += " --avoidance " + shell_quote(*flags->avoidance);
     if (flags->controller) replay_flags += " --controller " + shell_quote(*flags->controller);
@@ -144,10 +145,10 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
     if (res.interrupted) {
       std::printf("INTERRUPTED: kept the %zu runs that finished; runs in flight were dropped\n",
                   res.runs.size());
-      exit_code = 130;
-    } else {
-      exit_code = failed ? 1 : 0;
+      return 130;
     }
+    return failed ? 1 : 0;
+    });
   });
 }
 

@@ -18,6 +18,7 @@ void add_run_command(CLI::App& app, int& exit_code);
 void add_render_command(CLI::App& app, int& exit_code);  // tools/cmd_render.cpp
 void add_check_command(CLI::App& app, int& exit_code);   // tools/cmd_check.cpp
 void add_sweep_command(CLI::App& app, int& exit_code);   // tools/cmd_sweep.cpp
+void add_study_command(CLI::App& app, int& exit_code);   // tools/cmd_study.cpp
 void add_controllers_command(CLI::App& app, int& exit_code);  // tools/cmd_run.cpp
 void add_view_command(CLI::App& app, int& exit_code);          // tools/cmd_view.cpp
 
@@ -29,6 +30,10 @@ std::filesystem::path write_view(const std::filesystem::path& run_dir, const Vie
 // refuses (InputError naming the flag) an output file that cannot be written: a directory, a
 // missing or unwritable folder
 void check_output_file(const std::string& flag, const std::filesystem::path& file);
+
+// creates DIR for a command's output files, refusing (InputError naming the flag) a file or an
+// unwritable place, before any run starts (tools/out_dir.cpp; sweep, study)
+void prepare_out_dir(const std::string& flag, const std::filesystem::path& dir);
 
 // shared by run and render
 Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet,

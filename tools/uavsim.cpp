@@ -3,6 +3,7 @@
 #include <exception>
 
 #include "tools/commands.h"
+#include "tools/sweep_ranks.h"
 
 int main(int argc, char** argv) {
   using namespace uavsim;
@@ -15,8 +16,10 @@ int main(int argc, char** argv) {
   cli::add_render_command(app, exit_code);
   cli::add_check_command(app, exit_code);
   cli::add_sweep_command(app, exit_code);
+  cli::add_study_command(app, exit_code);
   cli::add_controllers_command(app, exit_code);
   cli::add_view_command(app, exit_code);
+  cli::install_mpi_sweep();  // used only under mpirun / srun
   cli::install_signal_handlers();
   try {
     app.parse(argc, argv);
