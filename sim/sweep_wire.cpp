@@ -9,7 +9,7 @@ namespace uavsim {
 
 namespace {
 
-constexpr std::string_view kMagic = "uavsim-sweep-runs/1\n";
+constexpr std::string_view kMagic = "uavsim-sweep-runs/2\n";
 
 class Out {
  public:
@@ -115,6 +115,7 @@ void put(Out& o, const Metrics& m) {
   o.f64(m.formation_error_sq_sum);
   o.i64(m.formation_error_samples);
   o.f64(m.formation_error_max_m);
+  o.opt(m.reassembly_time_s);
   o.u64(m.per_uav.size());
   for (const UavMetrics& u : m.per_uav) {
     o.f64(u.path_length_m);
@@ -124,6 +125,19 @@ void put(Out& o, const Metrics& m) {
     o.f64(u.max_speed_mps);
     o.f64(u.min_speed_mps);
     o.f64(u.min_separation_m);
+    o.i64(u.pitch_reversals);
+    o.i64(u.yaw_reversals);
+    for (std::size_t p = 0; p < kPhaseCount; ++p) {
+      o.i64(u.phase_ticks[p]);
+      o.i64(u.phase_pitch_reversals[p]);
+      o.i64(u.phase_yaw_reversals[p]);
+    }
+    o.f64(u.max_altitude_error_m);
+    o.f64(u.max_loiter_altitude_error_m);
+    o.flag(u.holding_altitude);
+    o.f64(u.held_altitude_m);
+    o.i64(u.last_f_pitch);
+    o.i64(u.last_f_yaw);
   }
   o.str(m.trajectory_hash);
 }
@@ -149,6 +163,7 @@ Metrics get_metrics(In& in) {
   m.formation_error_sq_sum = in.f64();
   m.formation_error_samples = in.i64();
   m.formation_error_max_m = in.f64();
+  m.reassembly_time_s = in.opt();
   m.per_uav.resize(in.count());
   for (UavMetrics& u : m.per_uav) {
     u.path_length_m = in.f64();
@@ -158,6 +173,19 @@ Metrics get_metrics(In& in) {
     u.max_speed_mps = in.f64();
     u.min_speed_mps = in.f64();
     u.min_separation_m = in.f64();
+    u.pitch_reversals = in.i64();
+    u.yaw_reversals = in.i64();
+    for (std::size_t p = 0; p < kPhaseCount; ++p) {
+      u.phase_ticks[p] = in.i64();
+      u.phase_pitch_reversals[p] = in.i64();
+      u.phase_yaw_reversals[p] = in.i64();
+    }
+    u.max_altitude_error_m = in.f64();
+    u.max_loiter_altitude_error_m = in.f64();
+    u.holding_altitude = in.flag();
+    u.held_altitude_m = in.f64();
+    u.last_f_pitch = static_cast<std::int8_t>(in.i64());
+    u.last_f_yaw = static_cast<std::int8_t>(in.i64());
   }
   m.trajectory_hash = in.str();
   return m;

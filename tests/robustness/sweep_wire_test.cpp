@@ -2,6 +2,7 @@
 // refused; sweep shares (run k on rank k mod P) merge into the one-process sweep.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -21,7 +22,19 @@ const fs::path kFig7 = kSourceDir / "scenes/paper_fig7.json";
 
 TEST(SweepWire, RunsRoundTripExactly) {
   Scene s = load_scene(kFig7, duration(12.0));
-  s.sweep->min_start_separation_m = 450;  // some variants infeasible: skip reasons travel too
+  // some variants infeasible, so skip reasons travel too: demand the median of the 6 variants'
+  // closest start distances
+  std::vector<double> closest;
+  for (int k = 0; k < 6; ++k) {
+    const Scene v = make_variant(s, variant_seed(9, static_cast<std::uint64_t>(k)));
+    double d = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < v.uavs.size(); ++i)
+      for (std::size_t j = i + 1; j < v.uavs.size(); ++j)
+        d = std::min(d, (v.uavs[i].initial.pos_m - v.uavs[j].initial.pos_m).norm());
+    closest.push_back(d);
+  }
+  std::sort(closest.begin(), closest.end());
+  s.sweep->min_start_separation_m = 0.5 * (closest[2] + closest[3]);
   SweepResult r = run_sweep(s, 6, 9, 2, nullptr, {}, 1);
   ASSERT_EQ(r.runs.size(), 6u);
   int skipped = 0;
