@@ -21,19 +21,20 @@ if(UAVSIM_RENDER)
   target_link_libraries(uavsim_cli PUBLIC uavsim_render)
   target_compile_definitions(uavsim_cli PUBLIC UAVSIM_WITH_RENDER=1)
 endif()
-# `mpirun -n P uavsim sweep ...`: the sweep over MPI ranks (tools/mpi_sweep.cpp). Only the
-# executable links MPI (not uavsim_cli, which the Python module and the tests link too); it calls
-# MPI_Init only when an MPI launcher started it.
-option(UAVSIM_MPI "spread `uavsim sweep` over MPI ranks (Open MPI: libopenmpi-dev)" ON)
-add_library(uavsim_mpi STATIC mpi_sweep.cpp)
-target_link_libraries(uavsim_mpi PUBLIC uavsim_cli)
+add_executable(uavsim uavsim.cpp)
+target_link_libraries(uavsim PRIVATE uavsim_cli)
+# `mpirun -n P uavsim sweep ...`: the sweep over MPI ranks (tools/mpi_sweep.cpp) lives in a
+# second executable, uavsim-mpi, which uavsim exec()s under an MPI launcher. uavsim itself (and
+# uavsim_cli, which the Python module and the tests link) carries no MPI, so it runs where no
+# MPI library is installed.
+option(UAVSIM_MPI "build uavsim-mpi: `uavsim sweep` over MPI ranks (Open MPI: libopenmpi-dev)" ON)
 if(UAVSIM_MPI)
   find_package(MPI REQUIRED COMPONENTS C)
-  target_link_libraries(uavsim_mpi PRIVATE MPI::MPI_C)
-  target_compile_definitions(uavsim_mpi PRIVATE UAVSIM_WITH_MPI=1)
+  add_executable(uavsim-mpi uavsim.cpp mpi_sweep.cpp)
+  target_link_libraries(uavsim-mpi PRIVATE uavsim_cli MPI::MPI_C)
+  target_compile_definitions(uavsim-mpi PRIVATE UAVSIM_MPI_BINARY=1)
+  add_dependencies(uavsim uavsim-mpi)  # building uavsim builds the pair
 endif()
-add_executable(uavsim uavsim.cpp)
-target_link_libraries(uavsim PRIVATE uavsim_cli uavsim_mpi)
 
 if(UAVSIM_BENCH)
   find_package(benchmark REQUIRED)

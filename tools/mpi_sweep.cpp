@@ -1,4 +1,5 @@
-// tools/mpi_sweep.cpp: `uavsim sweep` over the ranks of an MPI job (tools/sweep_ranks.h).
+// tools/mpi_sweep.cpp: `uavsim sweep` over the ranks of an MPI job (tools/sweep_ranks.h); linked
+// into uavsim-mpi alone.
 //
 // Rank r of P runs the sweep's runs k = r, r + P, r + 2P, ... (sim/sweep.h: run k depends only on
 // the scene, the sweep seed and k, so the split cannot change a result). Each rank then sends its
@@ -10,8 +11,6 @@
 // ranks then agree (one allreduce) that the sweep was interrupted and nothing is gathered or
 // written: a sweep on many machines is all or nothing.
 #include "tools/sweep_ranks.h"
-
-#ifdef UAVSIM_WITH_MPI
 
 #define OMPI_SKIP_MPICXX 1  // the C interface only (no libmpi_cxx)
 #define MPICH_SKIP_MPICXX 1
@@ -177,10 +176,3 @@ void install_mpi_sweep() { set_mpi_sweep_ranks(&make_mpi); }
 
 }  // namespace uavsim::cli
 
-#else  // built with -DUAVSIM_MPI=OFF: an MPI launch is refused (make_sweep_ranks)
-
-namespace uavsim::cli {
-void install_mpi_sweep() {}
-}  // namespace uavsim::cli
-
-#endif

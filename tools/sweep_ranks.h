@@ -2,10 +2,13 @@
 // an MPI job (`mpirun -n P uavsim sweep ...`, `srun -n P uavsim sweep ...`).
 //
 // The sweep command talks to this interface only. The plain implementation here runs everything
-// in-process. The MPI one (tools/mpi_sweep.cpp, linked into the uavsim executable alone, so the
-// Python module and the test binaries carry no MPI) is installed by main() with
-// install_mpi_sweep(); make_sweep_ranks() picks it only when an MPI launcher started this
-// process, so a plain run never calls MPI_Init and needs no MPI runtime.
+// in-process. The MPI one (tools/mpi_sweep.cpp) is linked into a second executable alone,
+// uavsim-mpi (built beside uavsim), whose main() installs it with install_mpi_sweep();
+// make_sweep_ranks() picks it only when an MPI launcher started the process. The uavsim
+// executable, the Python module and the test binaries carry no MPI: a plain run never loads an
+// MPI library, so it runs on a machine without one. Under a launcher, `uavsim sweep` exec()s
+// uavsim-mpi with the same arguments (same pid and environment, so the launcher's rank
+// bookkeeping and MPI_Init work as if it had started uavsim-mpi itself).
 #pragma once
 
 #include <atomic>
@@ -59,9 +62,15 @@ bool launched_by_mpi();
 // plain one. InputError under a launcher when this build has no MPI.
 std::unique_ptr<SweepRanks> make_sweep_ranks();
 
+// In the uavsim executable: when an MPI launcher started this process for the sweep command,
+// replaces it with uavsim-mpi from this executable's folder (same arguments). Returns when not
+// launched by MPI, for other commands, or when there is no uavsim-mpi (make_sweep_ranks then
+// refuses the launch with a message).
+void exec_mpi_sibling_if_launched(int argc, char** argv);
+
 using SweepRanksFactory = std::unique_ptr<SweepRanks> (*)();
 void set_mpi_sweep_ranks(SweepRanksFactory f);
-// tools/mpi_sweep.cpp: installs the MPI implementation (main() calls it)
+// tools/mpi_sweep.cpp: installs the MPI implementation (uavsim-mpi's main() calls it)
 void install_mpi_sweep();
 
 }  // namespace uavsim::cli

@@ -1,4 +1,7 @@
-// tools/uavsim.cpp: the uavsim command line.
+// tools/uavsim.cpp: the uavsim command line; built twice: `uavsim` (no MPI) and, with
+// -DUAVSIM_MPI=ON, `uavsim-mpi` (the same commands, `sweep` spread over MPI ranks). Under an MPI
+// launcher `uavsim sweep` replaces itself with its sibling uavsim-mpi (tools/sweep_ranks.h), so
+// `mpirun -n P uavsim sweep ...` works while a plain `uavsim` needs no MPI library at all.
 #include <cstdio>
 #include <exception>
 
@@ -19,7 +22,11 @@ int main(int argc, char** argv) {
   cli::add_study_command(app, exit_code);
   cli::add_controllers_command(app, exit_code);
   cli::add_view_command(app, exit_code);
+#ifdef UAVSIM_MPI_BINARY
   cli::install_mpi_sweep();  // used only under mpirun / srun
+#else
+  cli::exec_mpi_sibling_if_launched(argc, argv);  // returns unless it exec'd uavsim-mpi
+#endif
   cli::install_signal_handlers();
   try {
     app.parse(argc, argv);

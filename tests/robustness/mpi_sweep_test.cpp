@@ -109,6 +109,19 @@ TEST(MpiSweep, InterruptWritesNothing) {
   EXPECT_FALSE(fs::exists(tmp / "o/sweep.csv"));
 }
 
+TEST(MpiSweep, OnlyUavsimMpiLinksMpi) {
+  // uavsim must start on a machine without an MPI library: only its sibling links one
+  if (std::system("command -v ldd > /dev/null 2>&1") != 0) GTEST_SKIP() << "no ldd";
+  const fs::path sibling = fs::path(kUavsim).parent_path() / "uavsim-mpi";
+  ASSERT_TRUE(fs::exists(sibling)) << sibling;
+  const CmdResult plain = shell("ldd " + quote(kUavsim) + " 2>&1");
+  const CmdResult mpi = shell("ldd " + quote(sibling) + " 2>&1");
+  ASSERT_EQ(plain.rc, 0) << plain.out;
+  ASSERT_EQ(mpi.rc, 0) << mpi.out;
+  EXPECT_EQ(plain.out.find("libmpi"), std::string::npos) << plain.out;
+  EXPECT_NE(mpi.out.find("libmpi"), std::string::npos) << "the check would see it:\n" << mpi.out;
+}
+
 TEST(MpiSweep, APlainRunNeverStartsMpi) {
   // a library whose MPI_Init and MPI_Init_thread exit with 42, preloaded over Open MPI's
   const std::string trap = std::string(UAVSIM_BINARY_DIR) + "/tests/libuavsim_mpi_init_trap.so";
