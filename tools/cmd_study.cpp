@@ -19,7 +19,10 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "sim/atomic_file.h"
 #include "sim/study.h"
@@ -100,6 +103,12 @@ std::string draw_plot(const Plotter& p, const std::string& study, std::string* e
   std::error_code ec;
   fs::remove_all(dir, ec);
   return png;
+}
+
+// DIR as it was before the study, when the study made it and wrote nothing into it
+void remove_if_made_and_empty(bool made, const fs::path& dir) {
+  std::error_code ec;
+  if (made && fs::is_empty(dir, ec)) fs::remove(dir, ec);
 }
 
 // ---- the summary on stdout
@@ -244,9 +253,6 @@ void add_study_command(CLI::App& app, int& exit_code) {
                          *orders_arg + "'");
       orders = random_orders(scene, n, scene.seed);
     }
-    prepare_out_dir("--out", *out);
-    for (const char* name : {"study.json", "study.csv", "study.png"})
-      check_output_file("--out", fs::path(*out) / name);
     const Plotter plotter = find_plotter();
     if (!*no_plot) {
       std::error_code ec;
@@ -259,6 +265,10 @@ void add_study_command(CLI::App& app, int& exit_code) {
                          "or set UAVSIM_PYTHON), or pass --no-plot");
     }
 
+    const bool made_dir = prepare_out_dir("--out", *out);
+    for (const char* name : {"study.json", "study.csv", "study.png"})
+      check_output_file("--out", fs::path(*out) / name);
+
     // ---- the runs
     Progress bar("study " + scene.name, *quiet || ::isatty(2) == 0);
     const StudyResult res =
@@ -269,6 +279,7 @@ void add_study_command(CLI::App& app, int& exit_code) {
       std::printf("INTERRUPTED: %zu of %zu runs finished; nothing written\n",
                   res.runs.size() + res.mutual.has_value() + res.none.has_value(),
                   orders.orders.size() + 2);
+      remove_if_made_and_empty(made_dir, *out);
       exit_code = 130;
       return;
     }
@@ -281,13 +292,18 @@ void add_study_command(CLI::App& app, int& exit_code) {
       png = draw_plot(plotter, text, &plot_error);
       if (interrupted().load()) {
         std::printf("INTERRUPTED while drawing study.png; nothing written\n");
+        remove_if_made_and_empty(made_dir, *out);
         exit_code = 130;
         return;
       }
     }
-    write_file_atomic(fs::path(*out) / "study.json", text);
-    write_file_atomic(fs::path(*out) / "study.csv", study_csv(res));
-    if (!png.empty()) write_file_atomic(fs::path(*out) / "study.png", png);
+    // as a set: every file is written before any is moved into place
+    const std::string csv = study_csv(res);
+    std::vector<std::pair<fs::path, std::string_view>> files = {
+        {fs::path(*out) / "study.csv", csv}};
+    if (!png.empty()) files.emplace_back(fs::path(*out) / "study.png", png);
+    files.emplace_back(fs::path(*out) / "study.json", text);  // last: its presence means done
+    write_files_atomic(files);
     print_summary(j, *out);
     if (!png.empty()) std::printf("wrote %s/study.png\n", out->c_str());
     if (!*no_plot && png.empty()) {

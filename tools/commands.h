@@ -32,8 +32,9 @@ std::filesystem::path write_view(const std::filesystem::path& run_dir, const Vie
 void check_output_file(const std::string& flag, const std::filesystem::path& file);
 
 // creates DIR for a command's output files, refusing (InputError naming the flag) a file or an
-// unwritable place, before any run starts (tools/out_dir.cpp; sweep, study)
-void prepare_out_dir(const std::string& flag, const std::filesystem::path& dir);
+// unwritable place, before any run starts (tools/out_dir.cpp; sweep, study). True when it
+// created DIR.
+bool prepare_out_dir(const std::string& flag, const std::filesystem::path& dir);
 
 // shared by run and render
 Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet,

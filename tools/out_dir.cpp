@@ -11,14 +11,16 @@ namespace uavsim::cli {
 
 namespace fs = std::filesystem;
 
-void prepare_out_dir(const std::string& flag, const fs::path& dir) {
+bool prepare_out_dir(const std::string& flag, const fs::path& dir) {
   std::error_code ec;
+  const bool existed = fs::exists(dir, ec);
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw InputError(flag + " " + dir.string() + ": exists and is not a directory");
   fs::create_directories(dir, ec);
   if (ec) throw InputError(flag + " " + dir.string() + ": cannot be created: " + ec.message());
   if (::access(dir.c_str(), W_OK) != 0)
     throw InputError(flag + " " + dir.string() + ": is not writable");
+  return !existed;
 }
 
 }  // namespace uavsim::cli
