@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <mutex>
@@ -133,16 +134,25 @@ StudyOrders random_orders(const Scene& s, int count, std::uint64_t seed) {
 
 namespace {
 
-std::optional<double> fig_collisions(const Metrics& m) { return m.collisions; }
+// a figure the metrics table defines (sim/metrics.cpp): the study reads it from there
+std::optional<double> from_table(const char* key, const Metrics& m) {
+  for (const MetricDef& d : metric_defs())
+    if (std::strcmp(d.key, key) == 0) {
+      const MetricValue v = d.value(m);
+      if (!v.has || !std::isfinite(v.v)) return std::nullopt;
+      return v.v;
+    }
+  throw std::logic_error(std::string("study: no metric ") + key + " in metric_defs()");
+}
+std::optional<double> fig_collisions(const Metrics& m) { return from_table("collisions", m); }
 std::optional<double> fig_min_separation(const Metrics& m) {
-  return std::isfinite(m.min_separation_m) ? std::optional<double>(m.min_separation_m)
-                                           : std::nullopt;
+  return from_table("min_separation_m", m);
 }
-std::optional<double> fig_assembly(const Metrics& m) { return m.assembly_time_s; }
+std::optional<double> fig_assembly(const Metrics& m) { return from_table("assembly_time_s", m); }
 std::optional<double> fig_formation_rms(const Metrics& m) {
-  return m.formation_error_samples ? std::optional<double>(m.formation_error_rms_m())
-                                   : std::nullopt;
+  return from_table("formation_error_rms_m", m);
 }
+// the study's own: sums and maxima over UAVs the table keeps per UAV
 std::optional<double> fig_path_length(const Metrics& m) {
   double sum = 0;  // in UAV order: the same bytes for any split
   for (const auto& u : m.per_uav) sum += u.path_length_m;

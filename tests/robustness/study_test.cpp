@@ -177,6 +177,35 @@ TEST(StudyRun, EachOrderIsFlownUnderItsOwnPriority) {
   EXPECT_GE(hashes.size(), 3u);
 }
 
+TEST(StudyRun, TheSceneOrderAndTheBaselinesReproduceThePlainRuns) {
+  // the identity order is the scene's own priority: its run is the plain run, hash for hash;
+  // mutual and none are the plain run under --avoidance mutual / none
+  const Scene s = load_scene(kFig7, duration(30.0));
+  StudyOrders o = all_orders(s);
+  ASSERT_EQ(o.orders.front(), s.priority.order) << "fig7's scene order is the identity";
+  o.orders.resize(2);  // the identity and one other
+  const StudyResult r = run_priority_study(s, o, Avoidance::kPriority, 2, 1);
+  ASSERT_FALSE(r.interrupted);
+  ASSERT_EQ(r.runs.size(), 2u);
+  RunOptions ro;
+  ro.threads = 1;
+  const Metrics plain = run_headless(s, ro);
+  EXPECT_EQ(r.runs[0].metrics.trajectory_hash, plain.trajectory_hash);
+  nlohmann::json a = r.runs[0].metrics.to_json(s), b = plain.to_json(s);
+  a.erase("wall_time_s");
+  b.erase("wall_time_s");
+  EXPECT_EQ(a.dump(), b.dump()) << "every metric";
+  EXPECT_NE(r.runs[1].metrics.trajectory_hash, plain.trajectory_hash) << "the check can fail";
+  for (const auto& [avoidance, run] :
+       {std::pair{Avoidance::kMutual, &r.mutual}, std::pair{Avoidance::kNone, &r.none}}) {
+    Scene v = s;
+    v.avoidance = avoidance;
+    ASSERT_TRUE(run->has_value());
+    EXPECT_EQ((*run)->metrics.trajectory_hash, run_headless(v, ro).trajectory_hash)
+        << avoidance_name(avoidance);
+  }
+}
+
 TEST(StudyRun, AStopMarksTheStudyInterrupted) {
   const Scene s = load_scene(kFig7);
   std::atomic<bool> stop{true};
