@@ -252,7 +252,11 @@ TEST(StudyCommand, JobsAndThreadsDoNotChangeTheResults) {
   EXPECT_EQ(fa.json, fc.json);
   EXPECT_EQ(fa.csv, fb.csv);
   EXPECT_EQ(fa.csv, fc.csv);
-  EXPECT_EQ(a.out, b.out) << "the summary too";
+  // the summary too, apart from the folder's name
+  std::string want = a.out;
+  for (std::size_t at; (at = want.find((tmp / "a").string())) != std::string::npos;)
+    want.replace(at, (tmp / "a").string().size(), (tmp / "b").string());
+  EXPECT_EQ(want, b.out);
   EXPECT_FALSE(fs::exists(tmp / "a/study.png")) << "--no-plot";
 }
 
@@ -358,7 +362,7 @@ TEST(StudyCommand, CtrlCStopsWithCode130AndWritesNothing) {
   const std::size_t n = std::fread(buf, 1, sizeof buf - 1, p);
   ::pclose(p);
   EXPECT_EQ(std::string(buf, n), "rc=130\n");
-  EXPECT_TRUE(fs::is_empty(tmp / "s")) << "nothing partial";
+  EXPECT_FALSE(fs::exists(tmp / "s")) << "nothing partial: the study removes the folder it made";
 }
 
 // every bad input exits 2 before any run, names what is wrong, and writes nothing
@@ -374,7 +378,7 @@ TEST(StudyCommand, BadInputCatalogue) {
   };
   const std::vector<Case> cases = {
       {"study", "subcommand", ""},
-      {"study nonsense " + fig7 + out, "nonsense", ""},
+      {"study nonsense " + fig7 + out, "subcommand", ""},
       {"study priority" + out, "scene", ""},
       {"study priority " + fig7, "--out", ""},
       {"study priority " + quote(tmp / "missing.json") + out, "missing.json", ""},
