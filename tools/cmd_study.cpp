@@ -182,7 +182,7 @@ void print_summary(const json& j, const std::string& out) {
                 scene.c_str(), mutual.c_str(), none.c_str());
   }
   std::printf("orders [index]:\n");
-  for (const char* key : {"min_separation_m", "assembly_time_s"}) {
+  for (const char* key : {"min_separation_m", "assembly_time_s", "formation_error_rms_m"}) {
     const json& a = j["aggregate"][key];
     if (a["best"].is_null() || a["measured"].get<int>() == 0) continue;
     std::printf("  %s best  [%d] %s\n", key, a["best"]["index"].get<int>(),
