@@ -161,7 +161,8 @@ std::optional<double> fig_path_length(const Metrics& m) {
 std::optional<double> fig_all_arrived(const Metrics& m) {
   if (!m.all_arrived()) return std::nullopt;
   double last = 0;
-  for (const auto& u : m.per_uav) last = std::max(last, *u.arrival_time_s);
+  for (const auto& u : m.per_uav)  // a lost UAV is not expected to arrive (all_arrived())
+    if (u.arrival_time_s) last = std::max(last, *u.arrival_time_s);
   return last;
 }
 
@@ -175,7 +176,7 @@ constexpr StudyFigure kFigures[] = {
     {"formation_error_rms_m", "m", "wingmen's distance to their slots in formation flight, RMS",
      false, false, fig_formation_rms},
     {"path_length_m", "m", "distance flown by all UAVs together", false, false, fig_path_length},
-    {"all_arrived_time_s", "s", "when the last UAV reached its target area (null: not all did)",
+    {"all_arrived_time_s", "s", "when the last UAV reached its target area (null: not all did; lost UAVs aside)",
      false, false, fig_all_arrived},
 };
 

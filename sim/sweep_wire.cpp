@@ -9,7 +9,17 @@ namespace uavsim {
 
 namespace {
 
-constexpr std::string_view kMagic = "uavsim-sweep-runs/2\n";
+// A tripwire for the rule in sim/sweep_wire.h (every field travels): on the one ABI these sizes
+// were taken on, a field added to these structs changes their size and stops the build here.
+// Add the field to put()/get_metrics() (and bump kMagic), then update the size.
+#if defined(__x86_64__) && defined(__GLIBCXX__) && !defined(_GLIBCXX_DEBUG)
+static_assert(sizeof(Metrics) == 240, "Metrics changed: carry the new field in sweep_wire.cpp");
+static_assert(sizeof(UavMetrics) == 264, "UavMetrics changed: carry the new field here");
+static_assert(sizeof(SweepRun) == 336, "SweepRun changed: carry the new field here");
+static_assert(sizeof(ExpectResult) == 136, "ExpectResult changed: carry the new field here");
+#endif
+
+constexpr std::string_view kMagic = "uavsim-sweep-runs/3\n";
 
 class Out {
  public:
@@ -134,6 +144,7 @@ void put(Out& o, const Metrics& m) {
     }
     o.f64(u.max_altitude_error_m);
     o.f64(u.max_loiter_altitude_error_m);
+    o.flag(u.lost);
     o.flag(u.holding_altitude);
     o.f64(u.held_altitude_m);
     o.i64(u.last_f_pitch);
@@ -182,6 +193,7 @@ Metrics get_metrics(In& in) {
     }
     u.max_altitude_error_m = in.f64();
     u.max_loiter_altitude_error_m = in.f64();
+    u.lost = in.flag();
     u.holding_altitude = in.flag();
     u.held_altitude_m = in.f64();
     u.last_f_pitch = static_cast<std::int8_t>(in.i64());
