@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "models/pointmass.h"
+#include "planner/formation.h"
 #include "planner/priority.h"
 
 namespace uavsim {
@@ -22,7 +23,7 @@ const Field<ApfParams> kFields[] = {
       "spacing of predicted samples (closest approach is computed between them)"},
      &ApfParams::sample_dt_s},
     {{"terrain_lookahead_s", "s", kDefaults.terrain_lookahead_s, 0, 120, false, false,
-      "terrain is also checked this far ahead at the current speed"},
+      "terrain is also checked this far ahead, along the predicted route (or straight on)"},
      &ApfParams::terrain_lookahead_s},
     {{"slot_gain_per_s", "1/s", kDefaults.slot_gain_per_s, 0, 100, true, false,
       "proportional attraction of a wingman to its slot"},
@@ -70,6 +71,21 @@ const Field<ApfParams> kFields[] = {
       "lower-index-climbs; 0: none"},
      &ApfParams::stranger_sense_cost},
 };
+
+// Attraction |v1 - v_des|^2, decomposed: the horizontal velocity each would have level (speed
+// along the heading's azimuth) and the vertical velocity apart. Undecomposed, a UAV turning back
+// towards a level target scores a climb or dive better than level flight (pitching shortens the
+// horizontal velocity that points away from the goal), so turn-backs climbed hundreds of metres;
+// decomposed, pitch only ever buys vertical velocity towards v_des's. Both are zero only at
+// v1 = v_des, and for small pitch this is the plain squared difference.
+double attraction_sq(const Eigen::Vector3d& v1, const Eigen::Vector3d& vd) {
+  const double h1 = std::hypot(v1.x(), v1.y()), hd = std::hypot(vd.x(), vd.y());
+  if (h1 < 1e-9 || hd < 1e-9) return (v1 - vd).squaredNorm();
+  const double n1 = v1.norm() / h1, nd = vd.norm() / hd;
+  const double dx = v1.x() * n1 - vd.x() * nd, dy = v1.y() * n1 - vd.y() * nd;
+  const double dz = v1.z() - vd.z();
+  return dx * dx + dy * dy + dz * dz;
+}
 
 // the index in all_trends() of trend t with its yaw entry negated (its mirror image)
 int yaw_mirror(int t) {
@@ -133,6 +149,7 @@ void ApfPlanner::reset(const ControllerSetup& setup) {
     s.neighbours.reserve(256);
     s.neighbour_margin.reserve(256);
     s.obstacles.reserve(64);
+    s.target_ahead.reserve(4 * static_cast<std::size_t>(ApfParams::kMaxSamples) + 1);
   }
 }
 
@@ -256,11 +273,13 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
     const double margin = std::max(p_.terrain_clearance_m - ri, 1.0);
     double agl_min = std::numeric_limits<double>::infinity();
     const int extra = p_.terrain_samples();
+    const bool along = !sc.target_ahead.empty();
     for (int k = 1; k <= cand.n + extra; ++k) {
       const Eigen::Vector3d q =
-          k <= cand.n
-              ? cand.pos_m[k]
-              : Eigen::Vector3d(cand.pos_m[cand.n] + end_vel * ((k - cand.n) * p_.sample_dt_s));
+          k <= cand.n ? cand.pos_m[k]
+          : along     ? Eigen::Vector3d(cand.pos_m[cand.n] + sc.target_ahead[static_cast<std::size_t>(k)] -
+                                        sc.target_ahead[static_cast<std::size_t>(cand.n)])
+                      : Eigen::Vector3d(cand.pos_m[cand.n] + end_vel * ((k - cand.n) * p_.sample_dt_s));
       if (q.z() > ceiling) continue;
       const double h = obs.world->terrain_height_below(q, std::numeric_limits<double>::infinity());
       if (std::isfinite(h)) agl_min = std::min(agl_min, q.z() - h);  // else no terrain there
@@ -331,6 +350,17 @@ Decision ApfPlanner::decide(const Observation& obs) {
     sc.neighbours.push_back(static_cast<int>(k));
     sc.neighbour_margin.push_back(margin);
   }
+  // the target's path ahead, for the terrain look-ahead: a slot or the leader's frame
+  sc.target_ahead.clear();
+  if (obs.world && obs.frame_ahead && obs.frame_ahead->n > 0 && p_.terrain_samples() > 0 &&
+      (tg.kind == Target::Kind::kSlot || tg.kind == Target::Kind::kVelocity)) {
+    const int total = n + p_.terrain_samples();
+    for (int k = 0; k <= total; ++k) {
+      const KinState f = obs.frame_ahead->at(k * p_.sample_dt_s, s.speed_mps);
+      sc.target_ahead.push_back(tg.kind == Target::Kind::kSlot ? slot_to_world(f, tg.slot_body_m)
+                                                               : f.pos_m);
+    }
+  }
   sc.obstacles.clear();
   if (obs.world && !obs.obstacles.empty()) {
     const double reach = interaction_radius_m(s, a);
@@ -383,7 +413,7 @@ Decision ApfPlanner::decide(const Observation& obs) {
       // the command-change cost belongs to the part known before the primitive (a lower bound)
       const Trend& f = trends[t];
       const int flips = (f.f_l * last.f_l < 0) + (f.f_pitch * last.f_pitch < 0) + (f.f_yaw * last.f_yaw < 0);
-      sc.order[m++] = {(v1 - vd).squaredNorm() * inv_v2 + flips * p_.reversal_cost,
+      sc.order[m++] = {attraction_sq(v1, vd) * inv_v2 + flips * p_.reversal_cost,
                        tie_rank(static_cast<int>(t))};
     }
     std::sort(sc.order.begin(), sc.order.begin() + static_cast<std::ptrdiff_t>(m));

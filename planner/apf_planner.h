@@ -39,7 +39,7 @@ namespace uavsim {
 struct ApfParams {
   double horizon_s = 3.0;             // how long each primitive is held in the prediction
   double sample_dt_s = 0.5;           // spacing of predicted samples (closest approach between)
-  double terrain_lookahead_s = 8.0;   // terrain is also checked this far ahead, flying straight
+  double terrain_lookahead_s = 8.0;   // terrain is also checked this far ahead, along the route
   double slot_gain_per_s = 0.6;       // K: attraction of a wingman to its slot
   double max_correction_mps = 200.0;  // cap on K * error
   double slot_integral_gain_per_s2 = 0.15;  // Ki: integral attraction to the slot
@@ -97,12 +97,17 @@ class ApfPlanner final : public Controller {
     Prediction cand;
     Trend cand_f;  // the trend of `cand` (paper model)
     std::array<std::pair<double, int>, 27> order;  // (attraction, trend index), ascending
+    // the target's own path ahead (the formation frame's prediction), per sample after t; empty
+    // when there is none (the look-ahead then flies straight on)
+    std::vector<Eigen::Vector3d> target_ahead;
   };
   Eigen::Vector3d desired_velocity(const Target& tg, const Eigen::Vector3d& goal_m,
                                    const Eigen::Vector3d& p_m,
                                    const Eigen::Vector3d& slot_integral) const;
-  // end_vel_mps: the terrain look-ahead beyond the primitive flies straight along its final
-  // heading at the UAV's CURRENT speed, so that braking cannot shorten what it looks at
+  // the terrain look-ahead beyond the primitive follows the target's predicted path (the
+  // formation frame's, keeping the candidate's offset from it at the primitive's end); without
+  // one, end_vel_mps: straight along its final heading at the UAV's CURRENT speed, so that
+  // braking cannot shorten what it looks at
   double repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
                    const Eigen::Vector3d& end_vel_mps) const;
   double barrier(double d, double d_contact, double margin) const;

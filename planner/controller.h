@@ -73,6 +73,9 @@ struct Observation {
   // target_time_s and moves on with target.vel_mps.
   Target target;
   double target_time_s = 0;
+  // the formation frame predicted ahead from t_s along the route (null when not in formation):
+  // terrain look-ahead beyond a primitive follows it rather than flying straight on
+  const FrameAhead* frame_ahead = nullptr;
   Phase phase = Phase::kAssemble;
   std::span<const Teammate> teammates;  // every teammate within interaction_radius_m, by index
   const WorldQuery* world = nullptr;    // terrain and obstacles (never null in a simulation)

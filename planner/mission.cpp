@@ -58,6 +58,20 @@ FormationLimits FormationLimits::from(const Mission& m, std::span<const Airframe
   return l;
 }
 
+KinState FrameAhead::at(double tau, double v) const {
+  const double u = std::clamp(tau / dt_s, 0.0, static_cast<double>(n - 1));
+  const int k = std::min(static_cast<int>(u), n - 2 < 0 ? 0 : n - 2);
+  const double w = n > 1 ? u - k : 0.0;
+  const Sample& a = sample[static_cast<std::size_t>(k)];
+  const Sample& b = sample[static_cast<std::size_t>(std::min(k + 1, n - 1))];
+  KinState s;
+  s.pos_m = a.pos_m + w * (b.pos_m - a.pos_m);
+  s.pitch_rad = a.pitch_rad + w * (b.pitch_rad - a.pitch_rad);
+  s.yaw_rad = wrap_angle(a.yaw_rad + w * wrap_angle(b.yaw_rad - a.yaw_rad));
+  s.speed_mps = v;
+  return s;
+}
+
 KinState FormationFrame::as_leader(const Eigen::Vector3d& p, double v, double ahead_s) const {
   KinState k;
   k.pos_m = p;
@@ -80,6 +94,8 @@ void MissionState::reset(const Mission& m, std::span<const KinState> uavs) {
   frame.pitch_rad = uavs[0].pitch_rad;
   frame.yaw_rad = uavs[0].yaw_rad;
   frame_updates = 0;
+  ahead.n = 0;
+  terrain_climb = false;
   phase.assign(n, dispersed ? Phase::kDisperse : Phase::kAssemble);
   arrival_time_s.assign(n, std::nullopt);
 }
@@ -92,6 +108,7 @@ Target slot_target(const FormationFrame& f, const Eigen::Vector3d& leader_pos, d
   t.pos_m = slot_to_world(ref, slot);  // eq. (7)
   t.vel_mps = slot_velocity(ref, slot);
   t.speed_mps = t.vel_mps.norm();
+  t.slot_body_m = slot;
   return t;
 }
 
@@ -138,49 +155,133 @@ double lever_arm(const std::vector<Eigen::Vector3d>& slots, bool pitch_axis) {
   return r;
 }
 
-void turn_frame(const Mission& m, const FormationLimits& lim, const KinState& lead, double dt,
-                MissionState& ms) {
-  FormationFrame& f = ms.frame;
-  // the frame integrates the rates it chose a tick ago
-  if (ms.frame_updates++ > 0) {
+// how fast the frame may turn this tick (slot speeds and accelerations within the wingmen's)
+struct FrameCaps {
+  double rate_yaw = 0, rate_pitch = 0, acc_yaw = 0, acc_pitch = 0;
+};
+
+FrameCaps frame_caps(const Mission& m, const FormationLimits& lim, int formation, double v) {
+  const auto& slots = m.formations[formation].slots_body_m;
+  FrameCaps c;
+  c.rate_yaw = max_formation_turn_rate(slots, v, lim.speed_lo_mps, lim.speed_hi_mps,
+                                       lim.rate_cap_rps, false);
+  c.rate_pitch =
+      max_formation_turn_rate(slots, v, lim.speed_lo_mps, lim.speed_hi_mps, lim.rate_cap_rps, true);
+  const double arm_y = lever_arm(slots, false), arm_p = lever_arm(slots, true);
+  c.acc_yaw = std::min(arm_y > 1.0 ? lim.accel_mps2 / arm_y : 10.0 * lim.rate_cap_rps, 1e3);
+  c.acc_pitch = std::min(arm_p > 1.0 ? lim.accel_mps2 / arm_p : 10.0 * lim.rate_cap_rps, 1e3);
+  return c;
+}
+
+// The orbit the frame flies about the last waypoint: the loiter radius, or wider when the
+// formation cannot turn that tightly (its yaw rate cap), so that the frame's orbit is one the
+// leader can fly exactly. Orbiting the plain loiter radius, the frame lagged behind the
+// leader's tighter turn by up to 15 degrees.
+double frame_orbit_radius(const Mission& m, const FrameCaps& c, double v) {
+  constexpr double kMargin = 0.8;  // of the cap, so the orbit's radial correction has room
+  return c.rate_yaw > 0 ? std::max(m.loiter_radius_m, v / (kMargin * c.rate_yaw))
+                        : m.loiter_radius_m;
+}
+
+// one tick of the frame: integrate the rates chosen a tick ago (when `integrate`), then choose
+// new rates towards the leader's route; the pitch goal is at least `pitch_floor_rad` (terrain).
+// True when that floor, not the route, set the pitch goal.
+bool turn_frame(const Mission& m, const FormationLimits& lim, const FrameCaps& caps,
+                const KinState& lead, int waypoint, double dt, bool integrate,
+                double pitch_floor_rad, FormationFrame& f) {
+  if (integrate) {
     f.yaw_rad = wrap_angle(f.yaw_rad + f.yaw_rate_rps * dt);
     f.pitch_rad =
         std::clamp(f.pitch_rad + f.pitch_rate_rps * dt, -lim.pitch_max_rad, lim.pitch_max_rad);
   }
   // where the leader should head: its waypoint, or an orbit of the last one
   Eigen::Vector3d dir;
-  if (ms.waypoint < static_cast<int>(m.waypoints_m.size())) {
-    dir = m.waypoints_m[ms.waypoint] - lead.pos_m;
+  if (waypoint < static_cast<int>(m.waypoints_m.size())) {
+    dir = m.waypoints_m[waypoint] - lead.pos_m;
   } else {
-    dir = orbit_velocity(m.waypoints_m.back(), m.loiter_radius_m, m.cruise_speed_mps, lead.pos_m,
-                         2.0, 0.3);
+    dir = orbit_velocity(m.waypoints_m.back(), frame_orbit_radius(m, caps, lead.speed_mps),
+                         m.cruise_speed_mps, lead.pos_m, 2.0, 0.3);
   }
   double yaw_goal = std::atan2(dir.y(), dir.x());
-  double pitch_goal = std::clamp(std::atan2(dir.z(), std::hypot(dir.x(), dir.y())),
-                                 -lim.pitch_max_rad, lim.pitch_max_rad);
+  const double route_pitch = std::atan2(dir.z(), std::hypot(dir.x(), dir.y()));
+  const bool terrain = pitch_floor_rad > route_pitch;
+  double pitch_goal =
+      std::clamp(std::max(route_pitch, pitch_floor_rad), -lim.pitch_max_rad, lim.pitch_max_rad);
   // a leader pushed off the frame (terrain, obstacles) takes the frame with it
   if (std::abs(wrap_angle(lead.yaw_rad - f.yaw_rad)) > 0.15) yaw_goal = lead.yaw_rad;
   if (std::abs(lead.pitch_rad - f.pitch_rad) > 0.1) pitch_goal = lead.pitch_rad;
 
-  const auto& slots = m.formations[ms.formation].slots_body_m;
-  const double v = lead.speed_mps;
-  const double cap_y = max_formation_turn_rate(slots, v, lim.speed_lo_mps, lim.speed_hi_mps,
-                                               lim.rate_cap_rps, false);
-  const double cap_p =
-      max_formation_turn_rate(slots, v, lim.speed_lo_mps, lim.speed_hi_mps, lim.rate_cap_rps, true);
-  const double arm_y = lever_arm(slots, false), arm_p = lever_arm(slots, true);
-  const double acc_y = arm_y > 1.0 ? lim.accel_mps2 / arm_y : 10.0 * lim.rate_cap_rps;
-  const double acc_p = arm_p > 1.0 ? lim.accel_mps2 / arm_p : 10.0 * lim.rate_cap_rps;
-  f.yaw_rate_rps =
-      turn_rate(wrap_angle(yaw_goal - f.yaw_rad), f.yaw_rate_rps, cap_y, std::min(acc_y, 1e3), dt);
+  f.yaw_rate_rps = turn_rate(wrap_angle(yaw_goal - f.yaw_rad), f.yaw_rate_rps, caps.rate_yaw,
+                             caps.acc_yaw, dt);
   f.pitch_rate_rps =
-      turn_rate(pitch_goal - f.pitch_rad, f.pitch_rate_rps, cap_p, std::min(acc_p, 1e3), dt);
+      turn_rate(pitch_goal - f.pitch_rad, f.pitch_rate_rps, caps.rate_pitch, caps.acc_pitch, dt);
+  return terrain;
+}
+
+// The frame flown ahead by a leader that follows it exactly at cruise speed, with the route
+// (waypoints reached on the way) and the frame's own turn limits: ms.ahead.
+void predict_frame(const Mission& m, const FormationLimits& lim, const FrameCaps& caps,
+                   const KinState& lead, double dt, double pitch_floor_rad, MissionState& ms) {
+  FrameAhead& a = ms.ahead;
+  const int per = std::max(1, static_cast<int>(std::lround(FrameAhead::kSampleDtS / dt)));
+  a.dt_s = per * dt;
+  FormationFrame f = ms.frame;
+  KinState v = f.as_leader(lead.pos_m, m.cruise_speed_mps);
+  int wp = ms.waypoint;
+  a.sample[0] = {v.pos_m, f.pitch_rad, f.yaw_rad};
+  for (int k = 1; k < FrameAhead::kSamples; ++k) {
+    for (int j = 0; j < per; ++j) {
+      // the rates chosen for this tick, flown at the midpoint attitude
+      const double p1 = std::clamp(f.pitch_rad + f.pitch_rate_rps * dt, -lim.pitch_max_rad,
+                                   lim.pitch_max_rad);
+      const double y1 = f.yaw_rad + f.yaw_rate_rps * dt;
+      v.pos_m += m.cruise_speed_mps * dt * heading_vector(0.5 * (f.pitch_rad + p1), 0.5 * (f.yaw_rad + y1));
+      while (wp < static_cast<int>(m.waypoints_m.size()) && reached(m, v, m.waypoints_m[wp])) ++wp;
+      turn_frame(m, lim, caps, v, wp, dt, true, pitch_floor_rad, f);
+      v.pitch_rad = f.pitch_rad;
+      v.yaw_rad = f.yaw_rad;
+    }
+    a.sample[static_cast<std::size_t>(k)] = {v.pos_m, f.pitch_rad, f.yaw_rad};
+  }
+  a.n = FrameAhead::kSamples;
+}
+
+// The lowest pitch at which the frame, flying its predicted path, keeps the leader and every
+// slot kFrameTerrainClearanceM above the terrain below it: for each sample the climb from here
+// over the distance to it (from 2 s on: the first samples would ask for a vertical climb over
+// a few metres). -infinity when no terrain is near.
+double terrain_pitch_floor(const Mission& m, const KinState& lead, const FrameAhead& a,
+                           int formation, const WorldQuery& world, double pitch_max) {
+  const auto& slots = m.formations[formation].slots_body_m;
+  const double ceiling = world.terrain_max_z() + kFrameTerrainClearanceM;
+  double floor = -std::numeric_limits<double>::infinity();
+  for (int k = 1; k < a.n; ++k) {
+    const double tau = k * a.dt_s;
+    if (tau < 2.0) continue;
+    const auto& smp = a.sample[static_cast<std::size_t>(k)];
+    KinState fk;
+    fk.pos_m = smp.pos_m;
+    fk.pitch_rad = smp.pitch_rad;
+    fk.yaw_rad = smp.yaw_rad;
+    double need = -std::numeric_limits<double>::infinity();  // frame altitude it needs there
+    for (std::size_t j = 0; j <= slots.size(); ++j) {
+      const Eigen::Vector3d p = j == 0 ? fk.pos_m : slot_to_world(fk, slots[j - 1]);
+      if (p.z() > ceiling) continue;
+      const double h = world.terrain_height_below(p, std::numeric_limits<double>::infinity());
+      if (std::isfinite(h)) need = std::max(need, h + kFrameTerrainClearanceM - (p.z() - fk.pos_m.z()));
+    }
+    if (!std::isfinite(need)) continue;
+    const double run = (fk.pos_m - lead.pos_m).head<2>().norm();
+    floor = std::max(floor, std::atan2(need - lead.pos_m.z(), std::max(run, 1.0)));
+  }
+  return std::min(floor, pitch_max);
 }
 
 }  // namespace
 
 void update_mission(const Mission& m, const FormationLimits& lim, std::span<const KinState> uavs,
-                    double t_s, double dt_s, MissionState& ms, std::span<Target> targets) {
+                    double t_s, double dt_s, MissionState& ms, std::span<Target> targets,
+                    const WorldQuery* world) {
   const std::size_t n = uavs.size();
   const KinState& lead = uavs[0];
 
@@ -207,6 +308,8 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   }
 
   if (ms.dispersed) {
+    ms.ahead.n = 0;
+    ms.terrain_climb = false;
     for (std::size_t i = 0; i < n; ++i) {
       Target& tg = targets[i];
       tg.pos_m = *m.targets_m[i];
@@ -226,7 +329,17 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
 
   // formation flight: the leader flies the formation frame along its route, wingmen hold their
   // slots on it (eq. 7)
-  turn_frame(m, lim, lead, dt_s, ms);
+  const FrameCaps caps = frame_caps(m, lim, ms.formation, lead.speed_mps);
+  // the frame ahead as it would fly without terrain, then the climb its terrain asks for (the
+  // prediction is redone with it, so members look ahead along the path the frame will fly)
+  double floor = -std::numeric_limits<double>::infinity();
+  if (world) {
+    predict_frame(m, lim, caps, lead, dt_s, floor, ms);
+    floor = terrain_pitch_floor(m, lead, ms.ahead, ms.formation, *world, lim.pitch_max_rad);
+  }
+  ms.terrain_climb =
+      turn_frame(m, lim, caps, lead, ms.waypoint, dt_s, ms.frame_updates++ > 0, floor, ms.frame);
+  predict_frame(m, lim, caps, lead, dt_s, floor, ms);
   Target& lt = targets[0];
   lt.kind = Target::Kind::kVelocity;
   lt.pos_m = ms.waypoint < static_cast<int>(m.waypoints_m.size()) ? m.waypoints_m[ms.waypoint]

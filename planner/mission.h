@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -25,6 +26,7 @@
 
 #include "models/airframe.h"
 #include "models/kinematics.h"
+#include "planner/world_query.h"
 
 namespace uavsim {
 
@@ -74,6 +76,7 @@ struct Target {
   Eigen::Vector3d vel_mps = Eigen::Vector3d::Zero();  // kSlot: slot velocity; kVelocity: command
   double speed_mps = 0.0;                             // desired speed (kWaypoint, kArea, kLoiter)
   double radius_m = 0.0;                              // orbit radius (kLoiter)
+  Eigen::Vector3d slot_body_m = Eigen::Vector3d::Zero();  // kSlot: the slot (leader body frame)
 };
 
 // Limits of the formation frame, from the wingmen's airframes and the mission's fractions.
@@ -94,9 +97,35 @@ struct FormationFrame {
   KinState as_leader(const Eigen::Vector3d& p_m, double speed_mps, double ahead_s = 0.0) const;
 };
 
+// The formation frame predicted ahead along the leader's route: where the frame (and a leader
+// flying it exactly at cruise speed) will be, sample k at k * dt_s from now. Filled each tick of
+// formation flight; the terrain look-ahead of the frame and of every member follows it, so a
+// formation about to turn along a valley looks along the valley, not into the wall ahead.
+struct FrameAhead {
+  static constexpr int kSamples = 41;             // 0 .. 20 s at 0.5 s
+  static constexpr double kSampleDtS = 0.5;       // nominal spacing (a whole number of ticks)
+  struct Sample {
+    Eigen::Vector3d pos_m = Eigen::Vector3d::Zero();
+    double pitch_rad = 0.0, yaw_rad = 0.0;
+  };
+  std::array<Sample, kSamples> sample{};
+  int n = 0;          // samples filled (0: no prediction, e.g. dispersed)
+  double dt_s = 0.5;  // their actual spacing
+  // the frame at tau s from now (linear between samples, clamped to the last); n > 0
+  KinState at(double tau_s, double speed_mps) const;
+};
+
+// Terrain the formation frame keeps its members clear of: every member's position on the
+// predicted frame is kept at least this high above the terrain below it, climbing early
+// enough to get there at the frame's pitch limit. Chosen above the APF's default terrain
+// barrier (200 m), so that slots clear of terrain leave the wingmen's barrier silent.
+constexpr double kFrameTerrainClearanceM = 260.0;
+
 // Mutable mission progress (part of SimState). Sized by reset(); never reallocates afterwards.
 struct MissionState {
   FormationFrame frame;
+  FrameAhead ahead;
+  bool terrain_climb = false;  // terrain ahead, not the route, sets the frame's pitch this tick
   std::int64_t frame_updates = 0;
   int formation = 0;  // current formation (index into Mission::formations)
   int waypoint = 0;   // the leader's next waypoint; == size() when the route is done
@@ -111,8 +140,10 @@ struct MissionState {
 
 // The formation-manager stage: fires due events, advances the leader's route, turns the
 // formation frame, updates phases and fills targets[i] for every UAV (`uavs`: states at t_s).
+// With `world`, the frame looks ahead at terrain (kFrameTerrainClearanceM).
 void update_mission(const Mission& m, const FormationLimits& lim, std::span<const KinState> uavs,
-                    double t_s, double dt_s, MissionState& ms, std::span<Target> targets);
+                    double t_s, double dt_s, MissionState& ms, std::span<Target> targets,
+                    const WorldQuery* world = nullptr);
 
 // A wingman's target: eq. (7) on the formation frame of a leader at `leader_pos_m`, flying at
 // `leader_speed_mps`, with the frame advanced by ahead_s.

@@ -85,6 +85,11 @@ const MetricDef kDefs[] = {
     {"max_loiter_altitude_error_m", "m", "the same, while orbiting a target area", false,
      [](const Metrics& m) { return num(m.max_loiter_altitude_error_m()); },
      "max_loiter_altitude_error_m", ExpectOp::kAtMost, "altitude", "in orbit", 1, false, nullptr},
+    {"max_above_slot_m", "m",
+     "largest height of a wingman above its slot in formation flight, while the slot is at "
+     "least 200 m above the terrain below it",
+     false, [](const Metrics& m) { return num(m.max_above_slot_m()); }, "max_above_slot_m",
+     ExpectOp::kAtMost, "altitude", "above slot", 1, false, nullptr},
     {"assembly_time_s", "s",
      "first time every wingman was within assembly_tolerance_m of its slot and "
      "assembly_speed_tolerance_mps of its velocity",
@@ -146,6 +151,12 @@ double Metrics::max_altitude_error_m() const {
   return e;
 }
 
+double Metrics::max_above_slot_m() const {
+  double e = 0;
+  for (const auto& u : per_uav) e = std::max(e, u.max_above_slot_m);
+  return e;
+}
+
 double Metrics::max_loiter_altitude_error_m() const {
   double e = 0;
   for (const auto& u : per_uav) e = std::max(e, u.max_loiter_altitude_error_m);
@@ -185,6 +196,8 @@ const UavMetricDef kUavDefs[] = {
      [](const UavMetrics& u) { return nlohmann::json(u.max_altitude_error_m); }},
     {"max_loiter_altitude_error_m", "m", "the same, in orbit",
      [](const UavMetrics& u) { return nlohmann::json(u.max_loiter_altitude_error_m); }},
+    {"max_above_slot_m", "m", "height above its slot in formation flight, the slot clear of terrain",
+     [](const UavMetrics& u) { return nlohmann::json(u.max_above_slot_m); }},
 };
 
 std::string fixed(double v, int prec) {
@@ -298,6 +311,8 @@ void accumulate(Metrics& m, const Scene& scene, const TickFacts& f) {
       m.formation_error_sq_sum += e * e;
       ++m.formation_error_samples;
       m.formation_error_max_m = std::max(m.formation_error_max_m, e);
+      if (i < f.target_agl_m.size() && f.target_agl_m[i] >= kSlotClearOfTerrainM)
+        u.max_above_slot_m = std::max(u.max_above_slot_m, k.pos_m.z() - f.target[i].pos_m.z());
     }
     m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, f.agl_m[i]);
   }

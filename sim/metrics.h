@@ -45,6 +45,9 @@ struct UavMetrics {
   // target altitude, ends holding until it is within 5 m again.
   double max_altitude_error_m = 0.0;
   double max_loiter_altitude_error_m = 0.0;  // the same, in orbit over its target area
+  // a wingman's largest height above its slot in formation flight while the slot is clear of
+  // terrain (kSlotClearOfTerrainM above it): climbing for terrain the slot does not meet
+  double max_above_slot_m = 0.0;
   // measure()'s own state
   bool holding_altitude = false;
   double held_altitude_m = 0.0;
@@ -76,6 +79,7 @@ struct Metrics {
   double formation_error_sq_sum = 0.0;    // over wingman-ticks in formation flight
   std::int64_t formation_error_samples = 0;
   double formation_error_max_m = 0.0;
+  double max_above_slot_m() const;
   std::optional<double> reassembly_time_s;  // the longest reassembly after a UAV was lost
 
   std::vector<UavMetrics> per_uav;
@@ -157,7 +161,12 @@ struct TickFacts {
   std::span<const std::pair<int, int>> pairs;  // watched pairs
   std::span<const double> pair_d_m, pair_when_s;
   std::span<const double> agl_m;    // each UAV's height above terrain at t
+  std::span<const double> target_agl_m;  // each UAV's target's height above terrain at t
 };
+
+// A slot this high above the terrain below it is clear of terrain: a wingman in it has no
+// terrain to climb for (the APF's default terrain barrier acts below 200 m).
+constexpr double kSlotClearOfTerrainM = 200.0;
 
 // Adds one tick to m (every numeric metric; collision episodes are counted by the tick loop,
 // which also reports them as events).

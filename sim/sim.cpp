@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 
 #include "models/demand.h"
@@ -45,6 +46,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   s_.cmd.assign(n, Command{});
   s_.trend.assign(n, Trend{});
   s_.avoiding.assign(n, 0);
+  s_.target_agl_m.assign(n, std::numeric_limits<double>::infinity());
   s_.cmd_pitch_rate_rps.assign(n, 0.0);
   s_.cmd_yaw_rate_rps.assign(n, 0.0);
   s_.target.assign(n, Target{});
@@ -163,7 +165,7 @@ bool Simulator::step() {
       return false;
     }
   }
-  stage_targets(sc, r.limits, s_, r.phase_before, r.events);
+  stage_targets(sc, r.limits, s_, r.phase_before, r.events, world_.get());
   try {
     stage_plan(sc, s_, *controller_, *world_, r.plan, r.integrate, *pool_);
   } catch (...) {
@@ -196,7 +198,7 @@ const Metrics& Simulator::run(const std::atomic<bool>* stop, const ProgressFn& p
   while (step()) {
     if (stop && stop->load(std::memory_order_relaxed)) {
       // record the state reached, so nothing computed is lost
-      stage_targets(sc, r.limits, s_, r.phase_before, r.events);
+      stage_targets(sc, r.limits, s_, r.phase_before, r.events, world_.get());
       stage_plan(sc, s_, *controller_, *world_, r.plan, r.integrate, *pool_);
       stage_measure(sc, s_, r.detect, r.integrate, r.events);
       stage_record(sc, s_, observers_, *pool_);

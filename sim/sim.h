@@ -47,6 +47,7 @@ struct SimState {
   std::vector<Command> cmd;            // command chosen at t
   std::vector<Trend> trend;            // its trend as recorded (zero for the point-mass model)
   std::vector<std::uint8_t> avoiding;  // the controller steered clear of something at t
+  std::vector<double> target_agl_m;    // each target's height above the terrain at t
   std::vector<double> cmd_pitch_rate_rps, cmd_yaw_rate_rps;  // rates applied over [t, t + dt]
   std::vector<Target> target;                                // targets at t (recorded)
   std::vector<Prediction> committed;  // paths committed at t (the controller's, or command held)

@@ -78,14 +78,23 @@ void report_non_finite(const Scene& scene, SimState& s, const EventSink& events,
 }
 
 void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& s,
-                   std::vector<Phase>& phase_before, const EventSink& events) {
+                   std::vector<Phase>& phase_before, const EventSink& events,
+                   const WorldQuery* world) {
   const Mission& m = scene.mission;
   MissionState& ms = s.mission;
   phase_before.assign(ms.phase.begin(), ms.phase.end());
   const int formation_before = ms.formation;
   const bool dispersed_before = ms.dispersed, assembled_before = ms.assembled;
   const int wp_before = ms.waypoint;
-  update_mission(m, limits, s.uav, s.t_s, scene.dt_s, ms, s.target);
+  update_mission(m, limits, s.uav, s.t_s, scene.dt_s, ms, s.target, world);
+  // each target's clearance over the terrain (the above-slot metric asks whether it is clear)
+  for (std::size_t i = 0; i < s.uav.size() && i < s.target_agl_m.size(); ++i) {
+    const double h =
+        world ? world->terrain_height_below(s.target[i].pos_m, std::numeric_limits<double>::infinity())
+              : -std::numeric_limits<double>::infinity();
+    s.target_agl_m[i] = std::isfinite(h) ? s.target[i].pos_m.z() - h
+                                         : std::numeric_limits<double>::infinity();
+  }
 
   if (ms.waypoint != wp_before && s.tick > 0)
     events.emit(s.t_s, "waypoint", {{"uav", scene.uavs[0].id}, {"waypoint", wp_before}});
@@ -125,6 +134,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
   obs.target = s.target[ui];
   obs.target_time_s = s.t_s;
   obs.phase = ms.phase[ui];
+  obs.frame_ahead = ms.ahead.n > 0 ? &ms.ahead : nullptr;
   // a wingman decided after its leader tracks the slot of the leader's committed next state
   if (obs.target.kind == Target::Kind::kSlot && ps.decided[0]) {
     const auto& slot = scene.mission.formations[ms.formation].slots_body_m[ui - 1];
@@ -174,7 +184,10 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     fill_prediction(scene, models, s, i, d.command, ps.grid, s.committed[ui]);
   }
   s.cmd[ui] = d.command;
-  s.avoiding[ui] = d.avoiding ? 1 : 0;
+  // the leader flying a frame that climbs for terrain is avoiding terrain, though its own
+  // controller feels no repulsion (the frame keeps it clear)
+  const bool frame_terrain = ms.terrain_climb && obs.target.kind == Target::Kind::kVelocity;
+  s.avoiding[ui] = d.avoiding || frame_terrain ? 1 : 0;
   command_rates(scene.model, a, k, d.command, scene.dt_s, &s.cmd_pitch_rate_rps[ui],
                 &s.cmd_yaw_rate_rps[ui]);
   // the leader's next state exactly as integrate will produce it
@@ -378,6 +391,7 @@ void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, Integrate
   f.pair_d_m = ds.pair_d;
   f.pair_when_s = ds.pair_when;
   f.agl_m = ds.agl_m;
+  f.target_agl_m = s.target_agl_m;
   f.assembled = s.mission.assembled;
   accumulate(m, scene, f);
   if (!ds.interval) return;

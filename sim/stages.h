@@ -80,7 +80,8 @@ struct IntegrateScratch {
 
 // formation manager: events, phases, targets (eq. 7)
 void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& s,
-                   std::vector<Phase>& phase_before, const EventSink& events);
+                   std::vector<Phase>& phase_before, const EventSink& events,
+                   const WorldQuery* world = nullptr);
 
 // The controller decides every UAV, in levels of independent UAVs (see PlanScratch) on the pool.
 // Throws InputError naming the UAV and the tick on an invalid command or path (the first such

@@ -137,7 +137,7 @@ class PySimulator {
     // previous tick's, one tick behind the positions.
     MissionState ms = s.mission;
     targets_.resize(sc.size());
-    update_mission(sc.mission, limits_, s.uav, s.t_s, sc.dt_s, ms, targets_);
+    update_mission(sc.mission, limits_, s.uav, s.t_s, sc.dt_s, ms, targets_, &sim_->world());
     py::dict d;
     fill_swarm(d, sc, ids_, s.tick, s.t_s, s.uav, targets_, ms.phase);
     const std::size_t n = sc.size();
