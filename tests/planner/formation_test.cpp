@@ -10,10 +10,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 
+#include "planner/guidance.h"
 #include "planner/mission.h"
 
 namespace uavsim {
@@ -146,6 +149,56 @@ TEST(FormationFrame, AdvancesAtItsRates) {
   EXPECT_NEAR(k.yaw_rad, wrap_angle(3.2), 1e-12);
   EXPECT_NEAR(k.pitch_rad, -0.05, 1e-12);
   EXPECT_EQ(k.speed_mps, 150);
+}
+
+// Slots in orbit: a V whose leader flies the formation frame (its nearest trend each tick, as a
+// quantised autopilot would) along a one-waypoint route, then orbits that waypoint. In straight
+// flight every slot is within 20 m of the literal eq. (7) slot of the leader's own attitude; in
+// the orbit the angle at the leader between the slot and the literal slot stays within 3 deg.
+// The frame's orbit is one the formation can fly: about the loiter radius it lagged the
+// leader's tighter turn by up to 15 deg.
+TEST(FormationFrame, SlotsInOrbitStayWithinThreeDegreesOfTheLeader) {
+  Mission m;
+  FormationDef v;
+  v.name = "v";
+  ASSERT_EQ(make_slots("v", 4, 200, 45, v.slots_body_m), "");
+  m.formations = {v};
+  m.waypoints_m = {Eigen::Vector3d(8000, 0, 1000)};
+  m.cruise_speed_mps = 160;
+  m.targets_m.assign(5, std::nullopt);
+  const std::vector<Airframe> af(5);
+  const FormationLimits lim = FormationLimits::from(m, af);
+  std::vector<KinState> u(5, leader(0, 0, {0, 0, 1000}));
+  for (int i = 1; i < 5; ++i) u[i].pos_m = slot_to_world(u[0], v.slots_body_m[i - 1]);
+  MissionState ms;
+  ms.reset(m, u);
+  std::vector<Target> tg(5);
+  const double dt = 0.1;
+  double worst_straight_m = 0, worst_orbit_deg = 0, orbit_s = 0;
+  std::optional<double> arrived;
+  for (int k = 0; k < 4000; ++k) {
+    const double t = k * dt;
+    update_mission(m, lim, u, t, dt, ms, tg);
+    if (ms.waypoint == 1 && !arrived) arrived = t;
+    for (int i = 1; i < 5; ++i) {
+      const Eigen::Vector3d lit = slot_to_world(u[0], v.slots_body_m[i - 1]) - u[0].pos_m;
+      const Eigen::Vector3d got = tg[i].pos_m - u[0].pos_m;
+      if (!arrived && t > 5.0) worst_straight_m = std::max(worst_straight_m, (got - lit).norm());
+      // the orbit once the turn onto it is over (30 s after the waypoint)
+      if (arrived && t > *arrived + 30.0) {
+        const double c = std::clamp(lit.dot(got) / (lit.norm() * got.norm()), -1.0, 1.0);
+        worst_orbit_deg = std::max(worst_orbit_deg, std::acos(c) * 180.0 / kPi);
+      }
+    }
+    if (arrived && t > *arrived + 30.0) orbit_s += dt;
+    const Trend f = GuidanceController::nearest_trend(af[0], u[0], tg[0].vel_mps, dt);
+    u[0] = step(af[0], u[0], f, dt);
+    for (int i = 1; i < 5; ++i) u[i].pos_m = tg[i].pos_m;  // wingmen in their slots
+  }
+  ASSERT_TRUE(arrived.has_value());
+  EXPECT_GT(orbit_s, 200.0);  // several orbits were measured
+  EXPECT_LE(worst_straight_m, 20.0);
+  EXPECT_LE(worst_orbit_deg, 3.0);
 }
 
 }  // namespace
