@@ -5,6 +5,7 @@ add_library(uavsim_scene
   atomic_file.cpp
   expect.cpp
   heightmap.cpp
+  input_file.cpp
   metrics.cpp
   run_format.cpp
   run_format_h5.cpp

@@ -2,13 +2,22 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 namespace uavsim {
 
-// Writes `bytes` to a temporary name beside `file` (unique per process and call, so concurrent
-// writers never share one), then renames it into place. On any failure the temporary is removed
-// and std::runtime_error names the file.
+// Writes `bytes` to a temporary name beside `file` (FILE.tmp-PID-N: unique per process and call,
+// so concurrent writers never share one), then renames it into place. On any failure the
+// temporary is removed and OutputError says the OS's reason and names `file` ("no space left on
+// device writing out/sweep.json"); `file` is then as it was.
 void write_file_atomic(const std::filesystem::path& file, std::string_view bytes);
+
+// Removes FILE.tmp-PID-N beside `file` left by processes that no longer exist (killed with
+// SIGKILL mid-write); a live process's temporaries are left alone.
+void remove_stale_temp_files(const std::filesystem::path& file);
+
+// the PID in `name` when it is `file_name`.tmp-PID-N, else -1
+long temp_file_pid(const std::string& name, const std::string& file_name);
 
 }  // namespace uavsim

@@ -7,6 +7,9 @@
 #include <limits>
 #include <stdexcept>
 
+#include "sim/errors.h"
+#include "sim/input_file.h"
+
 namespace uavsim {
 
 bool Heightmap::contains(double x, double y) const {
@@ -30,43 +33,68 @@ double Heightmap::max_height() const {
   return z_m.empty() ? height_min_m : *std::max_element(z_m.begin(), z_m.end());
 }
 
-Heightmap load_heightmap_png(const std::filesystem::path& file, const Eigen::Vector2d& origin_m,
-                             const Eigen::Vector2d& size_m, double hmin, double hmax,
-                             int max_side) {
-  std::vector<unsigned char> bytes;
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw std::runtime_error(file.string() + ": no such file (a PNG heightmap is expected)");
-  if (unsigned err = lodepng::load_file(bytes, file.string()))
-    throw std::runtime_error(file.string() + ": cannot be read: " + lodepng_error_text(err));
-  unsigned w = 0, h = 0;
-  {
-    // read the header first: refuse huge images before decoding them
-    lodepng::State st;
-    if (unsigned err = lodepng_inspect(&w, &h, &st, bytes.data(), bytes.size()))
-      throw std::runtime_error(file.string() + ": not a valid PNG: " + lodepng_error_text(err));
-  }
+namespace {
+
+// a PNG's signature (8 bytes) and IHDR chunk (4 length + 4 type + 13 data + 4 CRC)
+constexpr std::size_t kPngHeaderBytes = 33;
+
+void check_size(const std::string& name, unsigned w, unsigned h, int max_side) {
   if (w < 2 || h < 2)
-    throw std::runtime_error(file.string() + ": heightmap is " + std::to_string(w) + "x" +
-                             std::to_string(h) + " pixels; at least 2x2 are needed");
-  if (static_cast<int>(w) > max_side || static_cast<int>(h) > max_side)
-    throw std::runtime_error(file.string() + ": heightmap is " + std::to_string(w) + "x" +
-                             std::to_string(h) + " pixels; at most " + std::to_string(max_side) +
-                             " on a side are accepted");
-  // decode to 16-bit RGBA, which lodepng can convert every PNG type to (palette included; its
-  // grey conversion refuses palettes), then require grey pixels
-  std::vector<unsigned char> img;
-  if (unsigned err = lodepng::decode(img, w, h, bytes, LCT_RGBA, 16))
-    throw std::runtime_error(file.string() + ": not a valid PNG: " + lodepng_error_text(err));
-  auto channel = [&](std::size_t px, int c) {
-    const std::size_t o = 8 * px + 2 * c;  // big-endian 16-bit samples
-    return (static_cast<unsigned>(img[o]) << 8) | img[o + 1];
+    throw InputError(name + ": heightmap is " + std::to_string(w) + "x" + std::to_string(h) +
+                     " pixels; at least 2x2 are needed");
+  if (w > static_cast<unsigned>(max_side) || h > static_cast<unsigned>(max_side))
+    throw InputError(name + ": heightmap is " + std::to_string(w) + "x" + std::to_string(h) +
+                     " pixels; at most " + std::to_string(max_side) + " on a side are accepted");
+}
+
+// width and height from the header, or InputError naming `name`
+void inspect(const std::string& name, const unsigned char* data, std::size_t size, unsigned& w,
+             unsigned& h, LodePNGColorType& type, unsigned& bitdepth) {
+  lodepng::State st;
+  if (unsigned err = lodepng_inspect(&w, &h, &st, data, size))
+    throw InputError(name + ": not a valid PNG: " + lodepng_error_text(err));
+  type = st.info_png.color.colortype;
+  bitdepth = st.info_png.color.bitdepth;
+}
+
+}  // namespace
+
+Heightmap decode_heightmap_png(std::string_view bytes, const std::string& name,
+                               const Eigen::Vector2d& origin_m, const Eigen::Vector2d& size_m,
+                               double hmin, double hmax, int max_side) {
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  unsigned w = 0, h = 0;
+  LodePNGColorType type = LCT_GREY;
+  unsigned bitdepth = 8;
+  // the header first: a huge image is refused before it is decoded
+  inspect(name, data, bytes.size(), w, h, type, bitdepth);
+  check_size(name, w, h, max_side);
+  // grey images decode to grey (lodepng converts grey to 8-bit grey, or 16-bit grey to itself),
+  // anything else to 16-bit RGBA, which lodepng can convert every PNG type to (palette included;
+  // its grey conversion refuses palettes), and then every pixel must be grey. Either way a pixel
+  // becomes the same 16-bit value (an 8-bit g is g * 257, as lodepng's RGBA16 gives it).
+  struct Layout {
+    LodePNGColorType type;
+    unsigned bits;
+    int channels;
   };
-  for (std::size_t px = 0; px < static_cast<std::size_t>(w) * h; ++px) {
-    if (channel(px, 0) != channel(px, 1) || channel(px, 0) != channel(px, 2))
-      throw std::runtime_error(file.string() + ": pixel (" + std::to_string(px % w) + ", " +
-                               std::to_string(px / w) +
-                               ") is coloured; a heightmap must be grayscale");
+  const Layout lay = !(type == LCT_GREY || type == LCT_GREY_ALPHA) ? Layout{LCT_RGBA, 16, 4}
+                     : bitdepth == 16 ? Layout{type, 16, type == LCT_GREY ? 1 : 2}
+                                      : Layout{LCT_GREY, 8, 1};
+  std::vector<unsigned char> img;
+  if (unsigned err = lodepng::decode(img, w, h, data, bytes.size(), lay.type, lay.bits))
+    throw InputError(name + ": not a valid PNG: " + lodepng_error_text(err));
+  auto channel = [&](std::size_t px, int c) -> unsigned {
+    const std::size_t i = static_cast<std::size_t>(lay.channels) * px + static_cast<std::size_t>(c);
+    if (lay.bits == 8) return img[i] * 257u;
+    return (static_cast<unsigned>(img[2 * i]) << 8) | img[2 * i + 1];  // big-endian samples
+  };
+  if (lay.type == LCT_RGBA) {
+    for (std::size_t px = 0; px < static_cast<std::size_t>(w) * h; ++px) {
+      if (channel(px, 0) != channel(px, 1) || channel(px, 0) != channel(px, 2))
+        throw InputError(name + ": pixel (" + std::to_string(px % w) + ", " +
+                         std::to_string(px / w) + ") is coloured; a heightmap must be grayscale");
+    }
   }
   Heightmap hm;
   hm.nx = static_cast<int>(w);
@@ -84,6 +112,37 @@ Heightmap load_heightmap_png(const std::filesystem::path& file, const Eigen::Vec
     }
   }
   return hm;
+}
+
+std::uintmax_t max_heightmap_file_bytes(int max_side) {
+  // the largest PNG a max_side x max_side image needs: 16-bit RGBA stored uncompressed (deflate's
+  // stored blocks add 5 bytes in 65535), a filter byte per row, room for ancillary chunks
+  const auto side = static_cast<std::uintmax_t>(max_side);
+  const std::uintmax_t raw = side * (side * 8 + 1);
+  return raw + raw / 8192 + (1u << 20);
+}
+
+Heightmap load_heightmap_png(const std::filesystem::path& file, const Eigen::Vector2d& origin_m,
+                             const Eigen::Vector2d& size_m, double hmin, double hmax,
+                             int max_side) {
+  const std::string name = file.string();
+  // the header before the whole file (streamed: a huge or bogus file costs 33 bytes)
+  {
+    std::uintmax_t size = 0;
+    const std::string head = read_input_prefix(file, kPngHeaderBytes, &size);
+    unsigned w = 0, h = 0;
+    LodePNGColorType type = LCT_GREY;
+    unsigned bitdepth = 8;
+    inspect(name, reinterpret_cast<const unsigned char*>(head.data()), head.size(), w, h, type,
+            bitdepth);
+    check_size(name, w, h, max_side);
+  }
+  const std::string bytes =
+      read_input_file(file, max_heightmap_file_bytes(max_side),
+                      "more than a " + std::to_string(max_side) + "x" + std::to_string(max_side) +
+                          " PNG heightmap needs",
+                      "no such file (a PNG heightmap is expected)");
+  return decode_heightmap_png(bytes, name, origin_m, size_m, hmin, hmax, max_side);
 }
 
 }  // namespace uavsim

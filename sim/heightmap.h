@@ -3,7 +3,9 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace uavsim {
@@ -29,10 +31,19 @@ struct Heightmap {
 };
 
 // Decodes a grayscale PNG (any bit depth; grey, grey+alpha, or palette/RGB whose pixels are grey)
-// into a heightmap. Throws std::runtime_error naming the file and what is wrong (missing, not a
-// PNG, coloured pixels, too small, larger than max_side pixels on a side).
+// into a heightmap. Throws InputError (a std::runtime_error) naming the file and what is wrong:
+// missing, not a regular file (sim/input_file.h), not a PNG, coloured pixels, too small, larger
+// than max_side pixels on a side. The header (signature and IHDR, 33 bytes) is read and checked
+// before the file is read whole, and the file may be at most max_heightmap_file_bytes(max_side).
+// Peak memory is the file plus at most about 40 bytes a pixel (16 for grey images).
 Heightmap load_heightmap_png(const std::filesystem::path& file, const Eigen::Vector2d& origin_m,
                              const Eigen::Vector2d& size_m, double height_min_m,
                              double height_max_m, int max_side = 4096);
+// The same from a PNG in memory; `name` is used in messages (the fuzz target's entry).
+Heightmap decode_heightmap_png(std::string_view png_bytes, const std::string& name,
+                               const Eigen::Vector2d& origin_m, const Eigen::Vector2d& size_m,
+                               double height_min_m, double height_max_m, int max_side = 4096);
+// the largest heightmap file accepted for max_side (a max_side^2 16-bit RGBA PNG, uncompressed)
+std::uintmax_t max_heightmap_file_bytes(int max_side = 4096);
 
 }  // namespace uavsim

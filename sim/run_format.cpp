@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "models/demand.h"
+#include "sim/input_file.h"
 #include "sim/palette.h"
 #include "sim/run_format_h5.h"
 #include "sim/scene.h"
@@ -265,23 +266,14 @@ namespace {
   throw InputError(file.string() + ": " + where + ": " + what);
 }
 
-// a regular file's bytes; anything else (missing, a directory, a FIFO, a device) is refused
-// before it is opened, so a FIFO cannot block the read
-std::string read_regular_file(const fs::path& p) {
-  std::error_code ec;
-  const fs::file_status st = fs::status(p, ec);
-  if (ec || !fs::exists(st)) {
-    if (ec && ec != std::errc::no_such_file_or_directory)
-      throw InputError(p.string() + ": cannot be read: " + ec.message());
-    throw InputError(p.string() + ": file not found");
-  }
-  if (!fs::is_regular_file(st)) throw InputError(p.string() + ": not a regular file");
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InputError(p.string() + ": cannot open file: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(p.string() + ": read error");
-  return std::move(ss).str();
+// the caps on what load_run reads (memory is the user's; these only stop absurd inputs)
+constexpr std::uintmax_t kMaxJsonBytes = 64u << 20;                        // run_scene, metrics
+constexpr std::uintmax_t kMaxEventsBytes = std::uintmax_t{1} << 30;         // events.jsonl
+constexpr std::uintmax_t kMaxTrajectoryBytes = std::uintmax_t{16} << 30;    // trajectory.csv
+
+// a regular file's bytes (sim/input_file.h): a FIFO or a device is refused before it is opened
+std::string read_regular_file(const fs::path& p, std::uintmax_t max_bytes) {
+  return read_input_file(p, max_bytes, "", "file not found");
 }
 
 // json accessors: every one names the key path on failure
@@ -422,8 +414,12 @@ void read_run_scene_json(const fs::path& file, RunData& run) {
       c.bad(p + "role",
             "expected \"leader\", \"wingman\" or \"independent\", got \"" + info.role + "\"");
     info.leader = info.role == "leader";
-    if (u.contains("priority_rank"))
-      info.priority_rank = static_cast<int>(c.num(u, p, "priority_rank"));
+    if (u.contains("priority_rank")) {
+      const double rank = c.num(u, p, "priority_rank");
+      if (rank < 0 || rank >= static_cast<double>(uavs.size()) || rank != std::floor(rank))
+        c.bad(p + "priority_rank", "must be an integer in 0.." + std::to_string(uavs.size() - 1));
+      info.priority_rank = static_cast<int>(rank);
+    }
     info.rgb = parse_hex_color(c, c.str(u, p, "color"), p + "color");
     info.collision_radius_m = c.positive(u, p, "collision_radius_m");
     info.speed_min_mps = c.num(u, p, "speed_min_mps");
@@ -456,10 +452,10 @@ void read_run_scene_json(const fs::path& file, RunData& run) {
   }
 }
 
-void read_run_scene(const fs::path& file, RunData& run) {
+void read_run_scene(const fs::path& file, const std::string& text, RunData& run) {
   try {
-    run.scene_json = json::parse(read_regular_file(file));
-  } catch (const json::parse_error& e) {
+    run.scene_json = json::parse(text);
+  } catch (const json::exception& e) {  // parse_error, out_of_range (1e999)
     fail(file, "invalid JSON", e.what());
   }
   read_run_scene_json(file, run);
@@ -530,8 +526,7 @@ class CsvCursor {
   std::size_t pos_ = 0, line_ = 1, start_line_ = 1;
 };
 
-void read_trajectory_csv(const fs::path& file, RunData& run) {
-  const std::string text = read_regular_file(file);
+void read_trajectory_csv(const fs::path& file, const std::string& text, RunData& run) {
   const std::size_t n = run.uavs.size();
   const std::string& header_nl = trajectory_csv_header();
   const std::string_view header = std::string_view(header_nl).substr(0, header_nl.size() - 1);
@@ -613,8 +608,7 @@ int index_of_id(const RunData& run, const std::string& id) {
   return -1;
 }
 
-void read_events(const fs::path& file, RunData& run) {
-  const std::string text = read_regular_file(file);
+void read_events(const fs::path& file, const std::string& text, RunData& run) {
   std::size_t pos = 0, line_no = 0;
   while (pos < text.size()) {
     std::size_t e = text.find('\n', pos);
@@ -627,7 +621,7 @@ void read_events(const fs::path& file, RunData& run) {
     json j;
     try {
       j = json::parse(line);
-    } catch (const json::parse_error& err) {
+    } catch (const json::exception& err) {
       fail(file, where, std::string("invalid JSON: ") + err.what());
     }
     if (!j.is_object() || !j.contains("t_s") || !j["t_s"].is_number() || !j.contains("type") ||
@@ -653,7 +647,9 @@ void index_collisions(RunData& run) {
     const bool begin = e.type == "collision", end = e.type == "collision_end";
     if (!begin && !end) continue;
     CollisionEpisode c;
-    const std::string kind = e.data.value("kind", "uav");
+    const json* kind_j = e.data.contains("kind") ? &e.data["kind"] : nullptr;
+    if (kind_j && !kind_j->is_string()) continue;  // not a kind this reader knows: not drawn
+    const std::string kind = kind_j ? kind_j->get<std::string>() : "uav";
     const json* idx = e.data.contains("uav_index") ? &e.data["uav_index"] : nullptr;
     const json* ids = e.data.contains("uavs") ? &e.data["uavs"] : nullptr;
     if (kind == "uav" && idx && idx->is_array() && idx->size() == 2 &&
@@ -674,8 +670,12 @@ void index_collisions(RunData& run) {
       c.kind = kind == "terrain" ? CollisionEpisode::Kind::kTerrain
                                  : CollisionEpisode::Kind::kObstacle;
       c.uav_a = index_of_id(run, e.data["uav"].get<std::string>());
-      if (kind == "obstacle" && e.data.contains("obstacle") && e.data["obstacle"].is_number())
-        c.obstacle = e.data["obstacle"].get<int>();
+      if (kind == "obstacle" && e.data.contains("obstacle") &&
+          e.data["obstacle"].is_number_integer()) {
+        const auto k = e.data["obstacle"].get<std::int64_t>();
+        if (k >= 0 && k < static_cast<std::int64_t>(run.obstacles.size()))
+          c.obstacle = static_cast<int>(k);
+      }
     } else {
       continue;  // a kind this reader does not know: not drawn
     }
@@ -728,28 +728,49 @@ double RunTerrain::min_z_m() const {
   return *std::min_element(heightmap->z_m.begin(), heightmap->z_m.end());
 }
 
-RunData load_run(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::exists(dir, ec)) throw InputError(dir.string() + ": no such run directory");
-  if (!fs::is_directory(dir, ec))
-    throw InputError(dir.string() + ": not a directory (a run directory is expected)");
+RunData parse_run(const RunFiles& files) {
   RunData run;
-  run.dir = dir;
-  read_run_scene(dir / "run_scene.json", run);
-  if (fs::exists(dir / "trajectory.csv", ec) || !fs::exists(dir / "trajectory.h5", ec))
-    read_trajectory_csv(dir / "trajectory.csv", run);  // names trajectory.csv when neither is there
+  run.dir = files.dir;
+  read_run_scene(files.dir / "run_scene.json", files.run_scene_json, run);
+  if (files.trajectory_csv)
+    read_trajectory_csv(files.dir / "trajectory.csv", *files.trajectory_csv, run);
   else
-    read_trajectory_h5(dir / "trajectory.h5", run);
-  if (fs::exists(dir / "events.jsonl", ec)) read_events(dir / "events.jsonl", run);
+    read_trajectory_h5(files.dir / "trajectory.h5", run);
+  if (files.events_jsonl) read_events(files.dir / "events.jsonl", *files.events_jsonl, run);
   index_collisions(run);
-  if (fs::exists(dir / "metrics.json", ec)) {
+  if (files.metrics_json) {
     try {
-      run.metrics = json::parse(read_regular_file(dir / "metrics.json"));
-    } catch (const json::parse_error& e) {
-      fail(dir / "metrics.json", "invalid JSON", e.what());
+      run.metrics = json::parse(*files.metrics_json);
+    } catch (const json::exception& e) {
+      fail(files.dir / "metrics.json", "invalid JSON", e.what());
     }
   }
   return run;
+}
+
+RunData load_run(const fs::path& dir) {
+  std::error_code ec;
+  if (const std::string why = input_file_problem(dir); why != "is a directory") {
+    if (why == "no such file") throw InputError(dir.string() + ": no such run directory");
+    if (why.empty()) throw InputError(dir.string() + ": not a directory (a run directory is expected)");
+    throw InputError(dir.string() + ": " + why + " (a run directory is expected)");
+  }
+  // a file is read when it is there in any form (a FIFO named events.jsonl is refused, not
+  // skipped); symlink_status: a dangling or looping symlink is there too
+  auto present = [&](const char* name) { return fs::exists(fs::symlink_status(dir / name, ec)); };
+  RunFiles files;
+  files.dir = dir;
+  files.run_scene_json = read_regular_file(dir / "run_scene.json", kMaxJsonBytes);
+  // trajectory.csv is named when neither it nor trajectory.h5 is there
+  if (present("trajectory.csv") || !present("trajectory.h5"))
+    files.trajectory_csv = read_regular_file(dir / "trajectory.csv", kMaxTrajectoryBytes);
+  else
+    require_regular_file(dir / "trajectory.h5", "file not found");
+  if (present("events.jsonl"))
+    files.events_jsonl = read_regular_file(dir / "events.jsonl", kMaxEventsBytes);
+  if (present("metrics.json"))
+    files.metrics_json = read_regular_file(dir / "metrics.json", kMaxJsonBytes);
+  return parse_run(files);
 }
 
 void sample_at(const RunData& run, double t_s, std::vector<TrajectorySample>& out) {
@@ -888,6 +909,16 @@ struct DirLock {
 RunWriter::RunWriter(const fs::path& dir, const Options& opts, const std::string& flag)
     : opts_(opts), dir_(dir), flag_(flag) {
   UAVSIM_DEMAND(opts.record_every >= 1);
+  try {
+    open();
+  } catch (...) {
+    // nothing of this writer stays: its staging folder, the folders it created
+    discard();
+    throw;
+  }
+}
+
+void RunWriter::open() {
   std::error_code ec;
   const fs::file_status st = fs::status(dir_, ec);
   if (fs::exists(st) && !fs::is_directory(st))
@@ -898,19 +929,22 @@ RunWriter::RunWriter(const fs::path& dir, const Options& opts, const std::string
     while (top.has_parent_path() && top.parent_path() != top &&
            !fs::exists(top.parent_path(), ec))
       top = top.parent_path();
+    created_dir_ = true;
+    created_top_ = top;
     fs::create_directories(dir_, ec);
     // another process creating the same folder at the same moment is success (EEXIST)
     if (!fs::is_directory(dir_)) {
-      const std::string why = ec ? ec.message() : "not created";
-      throw InputError(flag_ + " " + dir_.string() + ": cannot create directory: " + why);
+      const int err = ec ? ec.value() : ENOTDIR;
+      if (err == ENOSPC || err == EDQUOT)
+        throw OutputError(os_reason(err) + " creating " + dir_.string());
+      throw InputError(flag_ + " " + dir_.string() + ": cannot create directory: " +
+                       os_reason(err));
     }
-    created_dir_ = true;
-    created_top_ = top;
   }
   if (::access(dir_.c_str(), W_OK | X_OK) != 0)
     throw InputError(flag_ + " " + dir_.string() + ": directory is not writable: " +
                      os_reason(errno));
-  if (!opts.force) {
+  if (!opts_.force) {
     if (const std::string f = foreign_entry(dir_); !f.empty())
       throw InputError(flag_ + " " + dir_.string() + ": holds files that are not a uavsim run (" +
                        f + "); give an empty or new directory, or add --force");
@@ -919,41 +953,40 @@ RunWriter::RunWriter(const fs::path& dir, const Options& opts, const std::string
   static std::atomic<unsigned> counter{0};
   staging_ = dir_ / (kStagePrefix + std::to_string(::getpid()) + "-" +
                      std::to_string(counter++));
-  fs::create_directory(staging_, ec);
-  if (ec)
-    throw InputError(flag_ + " " + dir_.string() + ": cannot write there: " + ec.message());
+  if (!fs::create_directory(staging_, ec) || ec) {
+    const int err = ec ? ec.value() : EEXIST;
+    if (err == ENOSPC || err == EDQUOT) throw OutputError(os_reason(err) + " writing " + dir_.string());
+    throw InputError(flag_ + " " + dir_.string() + ": cannot write there: " + os_reason(err));
+  }
   events_ = std::fopen((staging_ / "events.jsonl").c_str(), "wb");
   if (events_ && opts_.trajectory == TrajectoryFormat::kCsv) {
     csv_ = std::fopen((staging_ / "trajectory.csv").c_str(), "wb");
     if (csv_) csv_buf_ = trajectory_csv_header();
   }
   if (!events_ || (opts_.trajectory == TrajectoryFormat::kCsv && !csv_)) {
-    const std::string why = os_reason(errno);
-    if (events_) std::fclose(events_);
-    events_ = nullptr;
-    fs::remove_all(staging_, ec);
-    throw InputError(flag_ + " " + dir_.string() + ": directory is not writable: " + why);
+    const int err = errno;
+    if (err == ENOSPC || err == EDQUOT)
+      write_failed(dir_ / (events_ ? "trajectory.csv" : "events.jsonl"), err);
+    throw InputError(flag_ + " " + dir_.string() + ": directory is not writable: " +
+                     os_reason(err));
   }
   if (opts_.trajectory == TrajectoryFormat::kHdf5) {
     try {
       h5_ = std::make_unique<H5TrajectoryWriter>(staging_ / "trajectory.h5",
                                                  dir_ / "trajectory.h5");
     } catch (const OutputError& e) {
-      std::fclose(events_);
-      events_ = nullptr;
-      fs::remove_all(staging_, ec);
       throw InputError(flag_ + " " + dir_.string() + ": " + e.what());
     }
   }
 }
 
-RunWriter::~RunWriter() {
+void RunWriter::discard() {
   h5_.reset();
   if (csv_) std::fclose(csv_);
   if (events_) std::fclose(events_);
-  if (committed_) return;
+  csv_ = events_ = nullptr;
   std::error_code ec;
-  fs::remove_all(staging_, ec);
+  if (!staging_.empty()) fs::remove_all(staging_, ec);
   if (created_dir_) {
     // only folders this writer made, and only when nothing else landed in them
     for (fs::path p = dir_;; p = p.parent_path()) {
@@ -961,6 +994,14 @@ RunWriter::~RunWriter() {
       if (p == created_top_ || !p.has_parent_path()) break;
     }
   }
+}
+
+RunWriter::~RunWriter() {
+  if (committed_) {
+    h5_.reset();
+    return;
+  }
+  discard();
 }
 
 void RunWriter::flush_csv() {
@@ -1020,8 +1061,12 @@ std::vector<std::string> RunWriter::commit(const json& run_scene, const json& me
   write_staged("run_scene.json", run_scene.dump(2) + "\n");
   write_staged("metrics.json", metrics.dump(2) + "\n");
 
-  // then the switch, under a lock so two runs committing at once do not interleave
+  // then the switch, under a lock so two runs committing at once do not interleave. The old
+  // metrics.json goes first: should the process die between two renames (SIGKILL), the folder
+  // holds no metrics.json, which readers take as an incomplete set, never as a complete one.
   DirLock lock(dir_);
+  if (::unlink((dir_ / "metrics.json").c_str()) != 0 && errno != ENOENT)
+    throw OutputError(os_reason(errno) + " replacing " + (dir_ / "metrics.json").string());
   std::vector<std::string> removed;
   std::error_code ec;
   if (holds_a_run(dir_)) {

@@ -189,9 +189,20 @@ struct RunData {
 // trend and target come from the earlier tick.
 void sample_at(const RunData& run, double t_s, std::vector<TrajectorySample>& out);
 
-// Reads DIR/run_scene.json, DIR/trajectory.csv, and DIR/events.jsonl and DIR/metrics.json when
-// present. Throws InputError naming the file and the line or key on any malformed input.
+// Reads DIR/run_scene.json, DIR/trajectory.csv (or trajectory.h5), and DIR/events.jsonl and
+// DIR/metrics.json when present. Throws InputError naming the file and the line or key on any
+// malformed input; a file that is there but not a regular file (a FIFO, a device, a symlink
+// loop) is refused before it is opened (sim/input_file.h).
 RunData load_run(const std::filesystem::path& dir);
+
+// A run directory's files in memory (what load_run reads from disk; the fuzz target's entry).
+// Without trajectory_csv, DIR/trajectory.h5 is read from disk.
+struct RunFiles {
+  std::filesystem::path dir;  // names the files in messages; RunData::dir
+  std::string run_scene_json;
+  std::optional<std::string> trajectory_csv, events_jsonl, metrics_json;
+};
+RunData parse_run(const RunFiles& files);
 
 // The scene part of a RunData for a scene in memory (what its run_scene.json would give), for
 // recording a run straight into memory (the Python bindings, tests).
@@ -241,6 +252,8 @@ class RunWriter {
   std::vector<std::string> commit(const nlohmann::json& run_scene, const nlohmann::json& metrics);
 
  private:
+  void open();     // the constructor's work (it cleans up when this throws)
+  void discard();  // removes the staging folder and the folders this writer created
   void write_staged(const char* name, std::string_view bytes);
   void flush_csv();
   Options opts_;

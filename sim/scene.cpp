@@ -1,8 +1,8 @@
 #include "sim/scene.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "planner/formation.h"
+#include "sim/input_file.h"
 
 namespace uavsim {
 
@@ -31,6 +32,65 @@ namespace {
 
 constexpr int kMaxDepth = 64;
 constexpr std::uintmax_t kMaxFileBytes = 64u << 20;
+
+// the keys of a scene's top level (checked as they arrive, then again by the Reader)
+const std::vector<const char*> kTopLevelKeys = {
+    "name",     "description", "dt_s",      "duration_s",     "seed",
+    "model",    "avoidance",   "controller", "airframe",      "planner",
+    "mission",  "uavs",        "priority_order", "terrain",   "obstacles",
+    "separation_watch_m",      "expect",    "sweep"};
+
+// optimal string alignment distance (Levenshtein plus adjacent transpositions), ignoring case:
+// "yaw_dge" is one edit from "yaw_deg"
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  auto low = [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); };
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::size_t> d((n + 1) * (m + 1));
+  auto at = [&](std::size_t i, std::size_t k) -> std::size_t& { return d[i * (m + 1) + k]; };
+  for (std::size_t i = 0; i <= n; ++i) at(i, 0) = i;
+  for (std::size_t k = 0; k <= m; ++k) at(0, k) = k;
+  for (std::size_t i = 1; i <= n; ++i)
+    for (std::size_t k = 1; k <= m; ++k) {
+      const std::size_t cost = low(a[i - 1]) == low(b[k - 1]) ? 0 : 1;
+      at(i, k) = std::min({at(i - 1, k) + 1, at(i, k - 1) + 1, at(i - 1, k - 1) + cost});
+      if (i > 1 && k > 1 && low(a[i - 1]) == low(b[k - 2]) && low(a[i - 2]) == low(b[k - 1]))
+        at(i, k) = std::min(at(i, k), at(i - 2, k - 2) + 1);
+    }
+  return at(n, m);
+}
+
+// "unknown key; did you mean `yaw_deg`? valid keys here: id, position_m, ..." (the suggestion
+// only when one valid key is close: within a third of the longer name, at least 1, at most 3
+// edits; or the typed key is a prefix of exactly one valid key, like dt for dt_s)
+std::string unknown_key_message(const std::string& key, const std::vector<const char*>& allowed) {
+  std::string list, best;
+  std::size_t best_d = std::string::npos;
+  int prefixed = 0;
+  std::string prefix_of;
+  for (const char* a : allowed) {
+    list += std::string(list.empty() ? "" : ", ") + a;
+    const std::string_view v(a);
+    const std::size_t d = edit_distance(key, v);
+    if (d < best_d) {
+      best_d = d;
+      best = a;
+    }
+    if (key.size() >= 2 && v.size() > key.size() && v.substr(0, key.size()) == key) {
+      ++prefixed;
+      prefix_of = a;
+    }
+  }
+  const std::size_t limit =
+      std::clamp<std::size_t>(std::max(key.size(), best.size()) / 3, 1, 3);
+  std::string hint;
+  if (best_d <= limit)
+    hint = best;
+  else if (prefixed == 1)
+    hint = prefix_of;
+  std::string msg = "unknown key; ";
+  if (!hint.empty()) msg.append("did you mean `").append(hint).append("`? ");
+  return msg.append("valid keys here: ").append(list);
+}
 
 // Reads one scene file, keeping the file name for every message.
 class Reader {
@@ -56,15 +116,14 @@ class Reader {
   void keys(const json& j, const std::string& path, const std::vector<const char*>& allowed) const {
     if (!j.is_object())
       fail(path.empty() ? "(top level)" : path, "must be an object, got " + kind(j));
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      bool ok = false;
-      for (const char* a : allowed) ok = ok || it.key() == a;
-      if (!ok) {
-        std::string list;
-        for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-        fail(join(path, it.key()), "unknown key; valid keys here: " + list);
-      }
-    }
+    for (auto it = j.begin(); it != j.end(); ++it) unknown_key(path, it.key(), allowed);
+  }
+  // refuses `key` at `path` unless it is one of `allowed`, suggesting the closest valid one
+  void unknown_key(const std::string& path, const std::string& key,
+                   const std::vector<const char*>& allowed) const {
+    for (const char* a : allowed)
+      if (key == a) return;
+    fail(join(path, key), unknown_key_message(key, allowed));
   }
 
   static std::string join(const std::string& path, const std::string& key) {
@@ -197,6 +256,149 @@ void check_depth(const Reader& r, const std::string& text) {
       --depth;
     }
   }
+}
+
+// Builds the scene's JSON tree event by event (nlohmann's SAX interface) so that some errors are
+// found as they arrive, before the rest of the file is built into memory:
+//   - an unknown top-level key (`{"zz": [...60 MB...]}` fails at "zz");
+//   - a key given twice in one object (nlohmann's own parser keeps the last one silently);
+//   - more than kMaxUavs UAVs;
+//   - a tree that would take more memory than a scene of this size can need: each value costs
+//     what nlohmann's containers allocate for it (estimated below, on the high side), and the
+//     total may not exceed 2 x the file + 32 MiB. With the file's own bytes that keeps the peak
+//     while reading any scene under 4 x its size + 64 MB.
+class SceneSax : public nlohmann::json_sax<json> {
+ public:
+  SceneSax(const Reader& r, std::size_t text_bytes)
+      : r_(r), budget_(2 * text_bytes + (std::size_t{32} << 20)) {}
+
+  json& root() { return root_; }
+  const std::string& parse_error_text() const { return error_; }
+
+  bool null() override { return put(json(nullptr), kScalar); }
+  bool boolean(bool v) override { return put(json(v), kScalar); }
+  bool number_integer(number_integer_t v) override { return put(json(v), kScalar); }
+  bool number_unsigned(number_unsigned_t v) override { return put(json(v), kScalar); }
+  bool number_float(number_float_t v, const string_t&) override { return put(json(v), kScalar); }
+  bool string(string_t& v) override {
+    const std::size_t heap = v.size() > 15 ? v.size() + 17 : 0;
+    return put(json(std::move(v)), kScalar + heap);
+  }
+  bool binary(binary_t&) override { return put(json(nullptr), kScalar); }  // not in JSON text
+
+  bool start_object(std::size_t) override {
+    json* j = place(json::object(), kObject);
+    stack_.push_back({j, {}, 0});
+    return true;
+  }
+  bool key(string_t& k) override {
+    Frame& f = stack_.back();
+    if (f.j->contains(k)) r_.fail(path_with(k), "duplicate key; a JSON object gives each key once "
+                                                "(the later value would silently replace the earlier)");
+    if (stack_.size() == 1) r_.unknown_key("", k, kTopLevelKeys);
+    charge(kMember + (k.size() > 15 ? k.size() + 17 : 0));
+    f.key = k;
+    slot_ = &(*f.j)[k];
+    return true;
+  }
+  bool end_object() override {
+    stack_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    json* j = place(json::array(), kArray);
+    stack_.push_back({j, {}, 0});
+    return true;
+  }
+  bool end_array() override {
+    stack_.pop_back();
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) override {
+    // parse_error, and out_of_range for numbers beyond double (1e999)
+    error_ = e.what();
+    if (const auto b = error_.find("] "); error_.rfind("[json.exception", 0) == 0 && b != std::string::npos)
+      error_ = error_.substr(b + 2);
+    return false;
+  }
+
+ private:
+  // what nlohmann's tree costs per value (64-bit libstdc++, with malloc's 16 bytes a block): a
+  // json is 16 bytes, held in a vector that may be twice too long; an object is a std::map (48
+  // bytes) whose every member is a 96-byte node; an array a std::vector (24 bytes)
+  static constexpr std::size_t kScalar = 32, kObject = 32 + 64, kMember = 112, kArray = 32 + 40;
+
+  struct Frame {
+    json* j;
+    std::string key;    // objects: the key being read
+    std::size_t n = 0;  // arrays: elements so far
+  };
+
+  void charge(std::size_t bytes) {
+    used_ += bytes;
+    if (used_ > budget_)
+      r_.fail("", "too large for a scene: its values would take more than " +
+                      std::to_string(budget_ >> 20) +
+                      " MiB in memory (a scene file may take 2x its size + 32 MiB); at " +
+                      path_with(""));
+  }
+
+  // where the next value goes; counts array elements (and refuses a UAV too many)
+  json* place(json&& v, std::size_t cost) {
+    charge(cost);
+    if (stack_.empty()) {
+      root_ = std::move(v);
+      return &root_;
+    }
+    Frame& f = stack_.back();
+    if (f.j->is_object()) {
+      *slot_ = std::move(v);
+      return slot_;
+    }
+    ++f.n;
+    if (stack_.size() == 2 && stack_[0].key == "uavs" && f.n > kMaxUavs)
+      r_.fail("uavs", "holds more than " + std::to_string(kMaxUavs) + " UAVs; at most " +
+                          std::to_string(kMaxUavs) + " are supported");
+    f.j->push_back(std::move(v));
+    return &f.j->back();
+  }
+  bool put(json&& v, std::size_t cost) {
+    place(std::move(v), cost);
+    return true;
+  }
+
+  // the key path of the value being read (plus `key` inside the innermost object)
+  std::string path_with(const std::string& key) const {
+    std::string p;
+    for (std::size_t k = 0; k < stack_.size(); ++k) {
+      const Frame& f = stack_[k];
+      const bool last = k + 1 == stack_.size();
+      if (f.j->is_object()) {
+        const std::string& name = last ? key : f.key;
+        if (name.empty()) continue;
+        if (!p.empty()) p += '.';
+        p += name;
+      } else if (f.n > 0) {
+        p += "[" + std::to_string(f.n - 1) + "]";
+      }
+    }
+    return p.empty() ? "(top level)" : p;
+  }
+
+  const Reader& r_;
+  json root_;
+  std::vector<Frame> stack_;
+  json* slot_ = nullptr;
+  std::size_t used_ = 0, budget_;
+  std::string error_;
+};
+
+json parse_scene_json(const Reader& r, const std::string& text) {
+  SceneSax sax(r, text.size());
+  if (!json::sax_parse(text, &sax, json::input_format_t::json, /*strict=*/true,
+                       /*ignore_comments=*/true))
+    r.fail("", "malformed JSON: " + sax.parse_error_text());
+  return std::move(sax.root());
 }
 
 void read_airframe(const Reader& r, const json& j, const std::string& path, Airframe& a) {
@@ -544,19 +746,30 @@ void validate_scene(const Scene& s) {
         r.fail(p + ".position_m", os.str());
       }
     }
-    // the cruise and orbit must be flyable by everyone
+    // the cruise and orbit must be flyable by everyone: the lead plane flies the route at the
+    // cruise speed; a wingman must also be able to fly faster and slower than its slot, which
+    // moves at about that speed (the leader has no slot, so the margin is not asked of it)
     const double margin = m.turn_speed_margin_mps;
-    if (m.has_formation() && (m.cruise_speed_mps < a.speed_min_mps + margin ||
-                              m.cruise_speed_mps > a.speed_max_mps - margin)) {
+    const std::string who = p + " ('" + u.id + "')";
+    if (m.has_formation() && i > 0 &&
+        (m.cruise_speed_mps < a.speed_min_mps + margin ||
+         m.cruise_speed_mps > a.speed_max_mps - margin)) {
       std::ostringstream os;
-      os << "must lie in [" << a.speed_min_mps + margin << ", " << a.speed_max_mps - margin
-         << "] m/s so that " << p << " can fly faster and slower than its slot"
-         << " (speed range minus mission.turn_speed_margin_mps)";
+      os << "is " << m.cruise_speed_mps << " m/s; must lie in [" << a.speed_min_mps + margin
+         << ", " << a.speed_max_mps - margin << "] m/s so that the wingman " << who
+         << " can fly faster and slower than its slot (its speed range [" << a.speed_min_mps
+         << ", " << a.speed_max_mps << "] m/s narrowed by mission.turn_speed_margin_mps = "
+         << margin << " m/s at each end)";
       r.fail("mission.cruise_speed_mps", os.str());
     }
-    if (!m.has_formation() &&
-        (m.cruise_speed_mps < a.speed_min_mps || m.cruise_speed_mps > a.speed_max_mps))
-      r.fail("mission.cruise_speed_mps", "must lie within " + p + "'s speed range");
+    if ((!m.has_formation() || i == 0) &&
+        (m.cruise_speed_mps < a.speed_min_mps || m.cruise_speed_mps > a.speed_max_mps)) {
+      std::ostringstream os;
+      os << "is " << m.cruise_speed_mps << " m/s; must lie within the speed range ["
+         << a.speed_min_mps << ", " << a.speed_max_mps << "] m/s of "
+         << (m.has_formation() ? "the lead plane " : "") << who;
+      r.fail("mission.cruise_speed_mps", os.str());
+    }
     const double turn_r = m.cruise_speed_mps / a.yaw_rate_max_rps;
     if (m.loiter_radius_m < 1.25 * turn_r) {
       std::ostringstream os;
@@ -579,21 +792,8 @@ void validate_scene(const Scene& s) {
 Scene parse_scene(const std::string& text, const fs::path& file, const SceneOverrides& ov) {
   const Reader r(file);
   check_depth(r, text);
-  json root;
-  try {
-    root = json::parse(text, nullptr, /*allow_exceptions=*/true, /*ignore_comments=*/true);
-  } catch (const json::exception& e) {
-    // parse_error, and out_of_range for numbers beyond double (1e999)
-    std::string msg = e.what();
-    if (const auto b = msg.find("] ");
-        msg.rfind("[json.exception", 0) == 0 && b != std::string::npos)
-      msg = msg.substr(b + 2);
-    r.fail("", "malformed JSON: " + msg);
-  }
-  r.keys(root, "",
-         {"name", "description", "dt_s", "duration_s", "seed", "model", "avoidance", "controller",
-          "airframe", "planner", "mission", "uavs", "priority_order", "terrain", "obstacles",
-          "separation_watch_m", "expect", "sweep"});
+  const json root = parse_scene_json(r, text);
+  r.keys(root, "", kTopLevelKeys);
 
   Scene s;
   s.file = file;
@@ -692,20 +892,14 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
 }
 
 Scene load_scene(const fs::path& file, const SceneOverrides& ov) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) throw InputError(file.string() + ": no such scene file");
-  if (fs::is_directory(file, ec))
+  // a regular file only (a FIFO must not block, /dev/zero must not fill memory), size checked
+  // before a byte is read
+  if (const std::string why = input_file_problem(file); why == "is a directory")
     throw InputError(file.string() + ": is a directory, not a scene file");
-  const auto size = fs::file_size(file, ec);
-  if (ec) throw InputError(file.string() + ": cannot be read: " + ec.message());
-  if (size > kMaxFileBytes)
-    throw InputError(file.string() + ": larger than 64 MiB; not a scene file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot be opened for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(file.string() + ": read error");
-  return parse_scene(ss.str(), file, ov);
+  const std::string text =
+      read_input_file(file, kMaxFileBytes, "not a scene file: scenes are far smaller",
+                      "no such scene file");
+  return parse_scene(text, file, ov);
 }
 
 }  // namespace uavsim

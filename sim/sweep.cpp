@@ -102,7 +102,7 @@ int SweepRun::arrivals() const {
 
 SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
                       const std::atomic<bool>* stop, const SweepProgressFn& progress,
-                      int threads) {
+                      int threads, const SweepRunFn& on_run) {
   RunOptions ro;
   ro.stop = stop;
   ro.threads = threads > 0 ? threads : std::max(1, hardware_threads() / std::max(jobs, 1));
@@ -146,9 +146,11 @@ SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int
       r.pass = all_pass(r.rows);
     }
     slots[static_cast<std::size_t>(k)] = std::move(r);
-    if (progress) {
+    if (progress || on_run) {
       std::lock_guard<std::mutex> lock(progress_mu);
-      progress(++finished, runs);
+      ++finished;
+      if (on_run) on_run(*slots[static_cast<std::size_t>(k)]);
+      if (progress) progress(finished, runs);
     }
     return true;
   });

@@ -66,6 +66,8 @@ struct SweepResult {
 };
 
 using SweepProgressFn = std::function<void(int done, int total)>;
+// sees each run as it finishes (from worker threads, serialised with progress, before it)
+using SweepRunFn = std::function<void(const SweepRun& run)>;
 
 // Runs `runs` variants of `base` on `jobs` threads. Deterministic for any jobs: each run
 // depends only on (base, sweep_seed, index). When *stop becomes true, no new run starts, runs in
@@ -74,7 +76,8 @@ using SweepProgressFn = std::function<void(int done, int total)>;
 // threads: each run's tick threads (0: hardware threads / jobs, at least 1).
 SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
                       const std::atomic<bool>* stop = nullptr,
-                      const SweepProgressFn& progress = {}, int threads = 0);
+                      const SweepProgressFn& progress = {}, int threads = 0,
+                      const SweepRunFn& on_run = {});
 
 // nearest-rank percentile of sorted values (p in [0, 100]; p = 0 is the minimum); NaN when empty
 double percentile(const std::vector<double>& sorted, double p);

@@ -3,6 +3,7 @@
 add_library(uavsim_cli STATIC
   cli_common.cpp
   cmd_check.cpp
+  cmd_plot.cpp
   cmd_render.cpp
   cmd_run.cpp
   cmd_sweep.cpp
@@ -11,7 +12,9 @@ add_library(uavsim_cli STATIC
 target_link_libraries(uavsim_cli PUBLIC uavsim_sim CLI11::CLI11 Threads::Threads ${CMAKE_DL_LIBS})
 # uavsim view reads the viewer's bundle from the build (or $UAVSIM_VIEWER_DIR)
 target_compile_definitions(uavsim_cli PRIVATE UAVSIM_VIEWER_BUILD_DIR="${CMAKE_BINARY_DIR}/viewer"
-                                              UAVSIM_VERSION="${PROJECT_VERSION}")
+                                              UAVSIM_VERSION="${PROJECT_VERSION}"
+                                              # uavsim plot runs the source tree's plot tool
+                                              UAVSIM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/tools/plot.py")
 if(UAVSIM_RENDER)
   target_link_libraries(uavsim_cli PUBLIC uavsim_render)
   target_compile_definitions(uavsim_cli PUBLIC UAVSIM_WITH_RENDER=1)

@@ -52,18 +52,25 @@ void add_check_command(CLI::App& app, int& exit_code) {
   auto jobs =
       std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   auto flags = std::make_shared<SceneFlags>();
-  auto quiet = std::make_shared<bool>(false);
+  auto progress = std::make_shared<ProgressFlags>();
   cmd->add_option("scenes", *paths,
                   "scene files or directories (default: scenes/; *.json directly in a directory)");
-  cmd->add_option("--junit", *junit_file, "also write a JUnit XML report to this file");
+  cmd->add_option("--junit", *junit_file,
+                  "also write a JUnit XML report to this file (default: none)");
   cmd->add_option(
       "-j,--jobs", *jobs,
       "scenes run in parallel (default: hardware threads); output does not depend on it");
-  cmd->add_flag("-q,--quiet", *quiet, "no progress output");
+  progress->add_to(*cmd);
   flags->add_to(*cmd);
   cmd->callback([=, &exit_code] {
     if (*jobs < 1 || *jobs > 1024)
       throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(*jobs));
+    // the report's place before any scene runs
+    if (!junit_file->empty()) check_output_file("--junit", *junit_file);
+    if (flags->seed_text)
+      std::fprintf(stderr,
+                   "uavsim: warning: --seed has no effect on check: each scene is flown as "
+                   "written, and the simulation is deterministic\n");
     std::error_code ec;
     if (paths->empty() && !fs::is_directory("scenes", ec))
       throw InputError(
@@ -72,14 +79,6 @@ void add_check_command(CLI::App& app, int& exit_code) {
           "); name scene files or folders: uavsim check path/to/scenes [more.json ...]");
     const std::vector<fs::path> files =
         collect(paths->empty() ? std::vector<std::string>{"scenes"} : *paths);
-    if (!junit_file->empty()) {
-      const fs::path jf(*junit_file);
-      const fs::path parent = jf.has_parent_path() ? jf.parent_path() : fs::path(".");
-      if (fs::is_directory(jf, ec)) throw InputError("--junit " + *junit_file + ": is a directory");
-      if (!fs::is_directory(parent, ec))
-        throw InputError("--junit " + *junit_file + ": folder " + parent.string() +
-                         " does not exist");
-    }
     // a scene that does not load is an error, not a failure: the others still run, the report
     // names it, and the exit code is 2
     const SceneOverrides ov = flags->overrides();
@@ -87,7 +86,7 @@ void add_check_command(CLI::App& app, int& exit_code) {
     std::vector<std::uint8_t> done_flag(files.size(), 0);
     std::mutex mu;
     std::size_t done = 0;
-    Progress bar("check", *quiet);
+    Progress bar("check", progress->show());
     RunOptions ro;
     ro.stop = &interrupted();
     ro.threads = flags->threads > 0 ? flags->threads : std::max(1, hardware_threads() / *jobs);
@@ -157,7 +156,10 @@ void add_check_command(CLI::App& app, int& exit_code) {
       exit_code = 130;
       return;
     }
-    if (!junit_file->empty()) write_file_atomic(*junit_file, junit_xml(cases));
+    if (!junit_file->empty()) {
+      remove_stale_temp_files(*junit_file);
+      write_file_atomic(*junit_file, junit_xml(cases));
+    }
     exit_code = errors ? 2 : (failed ? 1 : 0);
   });
 }

@@ -1,10 +1,12 @@
 // tools/cmd_run.cpp: `uavsim run SCENE --out DIR`: one headless simulation with its outputs.
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <optional>
 
+#include "sim/interrupt.h"
 #include "sim/runner.h"
 #include "sim/sim.h"
 #include "sim/sweep.h"
@@ -14,6 +16,18 @@
 namespace uavsim::cli {
 
 namespace {
+
+// --variant SEED: any 64-bit seed (sweeps print them), as a whole number
+std::uint64_t parse_variant(const std::string& text) {
+  std::uint64_t v = 0;
+  const char* e = text.data() + text.size();
+  const auto r = std::from_chars(text.data(), e, v);
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos ||
+      r.ec != std::errc() || r.ptr != e)
+    throw InputError("--variant: must be a variant seed printed by `uavsim sweep` (a whole "
+                     "number in [0, 18446744073709551615]), got \"" + text + "\"");
+  return v;
+}
 
 std::string fmt(double v, const char* unit, int prec = 1) {
   if (!std::isfinite(v)) return "-";
@@ -62,15 +76,15 @@ void print_summary(const Scene& scene, const Metrics& m, const std::string& out_
   }
 }
 
-Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet,
-                         const RunWriter::Options& writer, int threads) {
-  Progress bar("run " + scene.name, quiet);
+RunDirResult run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool show_progress,
+                              const RunWriter::Options& writer, int threads) {
+  Progress bar("run " + scene.name, show_progress);
   RunOptions o;
   o.threads = threads;
   o.stop = &interrupted();
   o.progress = [&](std::int64_t done, std::int64_t total) {
     char extra[64];
-    std::snprintf(extra, sizeof extra, "t=%.1f s", done * scene.dt_s);
+    std::snprintf(extra, sizeof extra, "t=%.1f s", static_cast<double>(done) * scene.dt_s);
     bar.update(done, total, extra);
   };
   RunDirResult r;
@@ -81,7 +95,35 @@ Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool qu
     throw;
   }
   bar.finish();
-  return r.metrics;
+  return r;
+}
+
+void print_removed(const std::vector<std::string>& removed) {
+  if (removed.empty()) return;
+  std::string list;
+  for (const std::string& r : removed) list += (list.empty() ? "" : ", ") + r;
+  std::printf("removed    the earlier run's %s (made from the run this one replaced)\n",
+              list.c_str());
+}
+
+void warn_unused_seed(const SceneFlags& flags, const Scene& scene, bool variant,
+                      const char* command) {
+  if (!flags.seed_text) return;
+  if (variant) {
+    std::fprintf(stderr,
+                 "uavsim: warning: --seed has no effect with --variant: the variant's seed "
+                 "decides its starts\n");
+  } else if (!scene.sweep) {
+    std::fprintf(stderr,
+                 "uavsim: warning: --seed has no effect on %s of %s: the simulation is "
+                 "deterministic and the scene has no sweep block (the seed is only recorded)\n",
+                 command, scene.file.string().c_str());
+  } else {
+    std::fprintf(stderr,
+                 "uavsim: warning: --seed has no effect on %s: it seeds `uavsim sweep`; to fly "
+                 "one variant, give --variant SEED\n",
+                 command);
+  }
 }
 
 RunWriter::Options writer_options(const std::string& trajectory, int record_every) {
@@ -114,8 +156,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto scene_path = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto flags = std::make_shared<SceneFlags>();
-  auto quiet = std::make_shared<bool>(false);
-  auto variant = std::make_shared<std::optional<std::uint64_t>>();
+  auto progress = std::make_shared<ProgressFlags>();
+  auto force = std::make_shared<bool>(false);
+  auto variant = std::make_shared<std::optional<std::string>>();
   auto view = std::make_shared<bool>(false);
   auto traj = std::make_shared<std::string>("csv");
   auto every = std::make_shared<int>(1);
@@ -123,36 +166,56 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("scene", *scene_path, "scene file (JSON)")->required();
   cmd->add_option("--variant", *variant,
                   "run the sweep variant with this seed (as printed by `uavsim sweep`) instead of "
-                  "the scene itself");
-  cmd->add_option("--out", *out, "output directory (created if missing)")->required();
-  cmd->add_flag("-q,--quiet", *quiet, "no progress output");
+                  "the scene itself (default: the scene itself)");
+  cmd->add_option("--out", *out,
+                  "output directory (created if missing); an earlier run there is replaced, with "
+                  "what was made from it (frames/, plots/, video.*, view.html)")
+      ->required();
+  cmd->add_flag("--force", *force,
+                "write into a non-empty directory that holds no uavsim run (default: refuse)");
+  progress->add_to(*cmd);
   cmd->add_option("--trajectory", *traj,
                   "trajectory file: csv (trajectory.csv) | hdf5 (trajectory.h5) | none")
       ->capture_default_str();
   cmd->add_option("--record-every", *every,
                   "record every k-th tick (and the last); the hash still covers every tick")
       ->capture_default_str();
-  cmd->add_flag("--view", *view, "also write DIR/view.html, the 3-D replay (uavsim view)");
+  cmd->add_flag("--view", *view,
+                "also write DIR/view.html, the 3-D replay (uavsim view) (default: off)");
   add_view_options(*cmd, *view_opts);
   flags->add_to(*cmd);
   cmd->callback([=, &exit_code] {
+    // every flag, and the place to write, before the scene is read
     if (*view) validate_view_options(*view_opts);
-    const RunWriter::Options writer = writer_options(*traj, *every);
+    RunWriter::Options writer = writer_options(*traj, *every);
+    writer.force = *force;
     if (*view && writer.trajectory == TrajectoryFormat::kNone)
       throw InputError("--view: needs a trajectory file; drop --trajectory none");
-    Scene scene = load_scene(*scene_path, flags->overrides());
-    if (*variant) {
+    const bool has_variant = variant->has_value();
+    const std::uint64_t variant_seed = has_variant ? parse_variant(**variant) : 0;
+    const SceneOverrides ov = flags->overrides();
+    check_output_dir("--out", *out);
+    std::optional<Scene> loaded;
+    {
+      const AbortablePhase loading;  // nothing written yet: a signal may end the process here
+      loaded.emplace(load_scene(*scene_path, ov));
+    }
+    Scene& scene = *loaded;
+    warn_unused_seed(*flags, scene, has_variant, "run");
+    if (has_variant) {
       // the same jitter the sweep applied (sim/sweep.h), then the scene's own checks
-      scene = make_variant(scene, **variant);
+      scene = make_variant(scene, variant_seed);
       if (const std::string why = infeasibility(scene, *scene.sweep); !why.empty())
         std::fprintf(stderr, "uavsim: note: variant %llu is infeasible (a sweep skips it): %s\n",
-                     static_cast<unsigned long long>(**variant), why.c_str());
+                     static_cast<unsigned long long>(variant_seed), why.c_str());
       validate_scene(scene);
     }
-    const Metrics m = run_scene_to_dir(scene, *out, *quiet, writer, flags->threads);
-    print_summary(scene, m, *out);
-    if (*view) std::printf("view       %s\n", write_view(*out, *view_opts, {}, *quiet).c_str());
-    exit_code = m.completed ? 0 : (m.numerical_faults ? 1 : 130);
+    const RunDirResult r = run_scene_to_dir(scene, *out, progress->show(), writer, flags->threads);
+    print_summary(scene, r.metrics, *out);
+    print_removed(r.removed);
+    if (*view)
+      std::printf("view       %s\n", write_view(*out, *view_opts, {}, !progress->show()).c_str());
+    exit_code = r.metrics.completed ? 0 : (r.metrics.numerical_faults ? 1 : 130);
   });
 }
 

@@ -3,13 +3,17 @@
 #include <unistd.h>
 
 #include <charconv>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "sim/atomic_file.h"
+#include "sim/interrupt.h"
 #include "sim/recorder.h"
 #include "sim/sweep.h"
 #include "tools/commands.h"
@@ -67,7 +71,7 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   auto jobs =
       std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   auto flags = std::make_shared<SceneFlags>();
-  auto quiet = std::make_shared<bool>(false);
+  auto progress = std::make_shared<ProgressFlags>();
   cmd->add_option("scene", *scene_path, "scene file (JSON) with a \"sweep\" block")->required();
   cmd->add_option("--runs", *runs,
                   "number of variants (default: the sweep block's runs; valid 1..1000000)");
@@ -76,10 +80,17 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       ->required();
   cmd->add_option("-j,--jobs", *jobs,
                   "worker threads (default: hardware threads); results do not depend on it");
-  cmd->add_flag("-q,--quiet", *quiet, "no progress output");
+  progress->add_to(*cmd);
   flags->add_to(*cmd);  // --seed is the sweep seed S: run k's variant seed is splitmix64(S, k)
   cmd->callback([=, &exit_code] {
-    const Scene scene = load_scene(*scene_path, flags->overrides());
+    const SceneOverrides ov = flags->overrides();
+    check_output_dir("--out", *out);  // before the scene is read, let alone run
+    std::optional<Scene> loaded;
+    {
+      const AbortablePhase loading;  // nothing written yet: a signal may end the process here
+      loaded.emplace(load_scene(*scene_path, ov));
+    }
+    const Scene& scene = *loaded;
     const SweepSpec& spec = sweep_spec(scene);
     const int n = runs->value_or(spec.runs);
     if (n < 1 || n > 1000000)
@@ -87,11 +98,23 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
     if (*jobs < 1 || *jobs > 1024)
       throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(*jobs));
     prepare_out_dir("--out", *out);
+    for (const char* f : {"sweep.json", "sweep.csv"}) remove_stale_temp_files(fs::path(*out) / f);
 
-    Progress bar("sweep " + scene.name, *quiet);
-    const SweepResult res = run_sweep(scene, n, scene.seed, *jobs, &interrupted(),
-                                      [&](int done, int total) { bar.update(done, total); },
-                                      flags->threads);
+    Progress bar("sweep " + scene.name, progress->show());
+    int failed_so_far = 0, skipped_so_far = 0;
+    const SweepResult res = run_sweep(
+        scene, n, scene.seed, *jobs, &interrupted(),
+        [&](int done, int total) {
+          const std::string extra = "run " + std::to_string(done) + "/" + std::to_string(total) +
+                                    ", " + std::to_string(failed_so_far) + " failed, " +
+                                    std::to_string(skipped_so_far) + " skipped";
+          bar.update(done, total, extra);
+        },
+        flags->threads,
+        [&](const SweepRun& r) {
+          failed_so_far += r.feasible && r.done && !r.pass;
+          skipped_so_far += !r.feasible;
+        });
     bar.finish();
 
     // files first, so an interrupted sweep still keeps what finished
@@ -145,6 +168,21 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       std::printf("INTERRUPTED: kept the %zu runs that finished; runs in flight were dropped\n",
                   res.runs.size());
       exit_code = 130;
+    } else if (feasible == 0) {
+      // nothing was checked: that is not a pass
+      std::map<std::string, int> why;
+      for (const SweepRun& r : res.runs) ++why[r.skip_reason];
+      const auto top = std::max_element(why.begin(), why.end(), [](const auto& a, const auto& b) {
+        return a.second < b.second;
+      });
+      std::printf(
+          "NOTHING CHECKED: all %zu variants were infeasible, so no run was flown; most often "
+          "(%d of %zu): %s\n  loosen the scene's sweep block (smaller jitter, smaller "
+          "min_start_separation_m or min_time_to_conflict_s) or spread its starts\n",
+          res.runs.size(), top->second, res.runs.size(), top->first.c_str());
+      std::fprintf(stderr, "uavsim: error: sweep %s: every variant was infeasible; nothing was "
+                           "checked\n", scene.name.c_str());
+      exit_code = 1;
     } else {
       exit_code = failed ? 1 : 0;
     }

@@ -4,8 +4,10 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "sim/atomic_file.h"
+#include "sim/interrupt.h"
 #include "sim/run_format.h"
 #include "tools/commands.h"
 #include "tools/view_pack.h"
@@ -14,27 +16,23 @@ namespace uavsim::cli {
 
 namespace fs = std::filesystem;
 
-void check_output_file(const std::string& flag, const fs::path& file) {
-  std::error_code ec;
-  if (fs::is_directory(file, ec)) throw InputError(flag + " " + file.string() + ": is a directory");
-  const fs::path parent = file.has_parent_path() ? file.parent_path() : fs::path(".");
-  if (!fs::is_directory(parent, ec))
-    throw InputError(flag + " " + file.string() + ": folder " + parent.string() + " does not exist");
-  if (::access(parent.c_str(), W_OK | X_OK) != 0)
-    throw InputError(flag + " " + file.string() + ": folder " + parent.string() +
-                     " is not writable");
-}
-
 fs::path write_view(const fs::path& run_dir, const ViewOptions& opts, const fs::path& out,
                     bool quiet) {
-  const RunData run = load_run(run_dir);
-  const ViewPage page = pack_view(run, opts);
+  std::optional<RunData> run;
+  std::optional<ViewPage> page;
+  {
+    const AbortablePhase packing;  // reading and packing write nothing: a signal may end it
+    run.emplace(load_run(run_dir));
+    page.emplace(pack_view(*run, opts));
+  }
   const fs::path file = out.empty() ? run_dir / "view.html" : out;
-  write_file_atomic(file, page.html);
+  remove_stale_temp_files(file);
+  write_file_atomic(file, page->html);
   if (!quiet)
     std::fprintf(stderr, "view: %s (%.1f MB, %zu of %zu ticks, %s)\n", file.c_str(),
-                 static_cast<double>(page.html.size()) / 1e6, page.samples, run.tick_count(),
-                 page.every == 1 ? "every tick" : ("every " + std::to_string(page.every) + " ticks").c_str());
+                 static_cast<double>(page->html.size()) / 1e6, page->samples, run->tick_count(),
+                 page->every == 1 ? "every tick"
+                                  : ("every " + std::to_string(page->every) + " ticks").c_str());
   return file;
 }
 
@@ -54,11 +52,15 @@ void add_view_command(CLI::App& app, int& exit_code) {
   cmd->add_option("run", *run, "run directory (uavsim run --out DIR)")->required();
   cmd->add_option("--out", *out, "HTML file to write (default: RUN/view.html)");
   add_view_options(*cmd, *opts);
-  cmd->add_flag("-q,--quiet", *quiet, "no summary line");
+  cmd->add_flag("-q,--quiet", *quiet, "no summary line (default: off)");
   cmd->callback([=, &exit_code] {
     validate_view_options(*opts);
     const fs::path file = out->empty() ? fs::path(*run) / "view.html" : fs::path(*out);
-    if (!out->empty()) check_output_file("--out", file);
+    // the place to write before the run is read (without --out: the run directory's view.html)
+    if (!out->empty())
+      check_output_file("--out", file);
+    else if (fs::is_directory(*run))
+      check_output_file("view", file);
     const fs::path written = write_view(*run, *opts, file, *quiet);
     std::printf("view       %s\n", written.c_str());
     exit_code = 0;

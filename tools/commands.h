@@ -7,6 +7,7 @@
 
 #include "sim/metrics.h"
 #include "sim/run_format.h"
+#include "sim/runner.h"
 #include "sim/scene.h"
 #include "tools/cli_common.h"
 
@@ -14,6 +15,7 @@ namespace uavsim::cli {
 
 // each registers a subcommand; its callback sets exit_code (0 ok, 1 failed, 2 bad input, 130
 // interrupted)
+void add_plot_command(CLI::App& app, int& exit_code);  // tools/cmd_plot.cpp
 void add_run_command(CLI::App& app, int& exit_code);
 void add_render_command(CLI::App& app, int& exit_code);  // tools/cmd_render.cpp
 void add_check_command(CLI::App& app, int& exit_code);   // tools/cmd_check.cpp
@@ -26,13 +28,15 @@ struct ViewOptions;
 void add_view_options(CLI::App& cmd, ViewOptions& o);
 std::filesystem::path write_view(const std::filesystem::path& run_dir, const ViewOptions& opts,
                                  const std::filesystem::path& out, bool quiet);
-// refuses (InputError naming the flag) an output file that cannot be written: a directory, a
-// missing or unwritable folder
-void check_output_file(const std::string& flag, const std::filesystem::path& file);
-
-// shared by run and render
-Metrics run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool quiet,
-                         const RunWriter::Options& writer = {}, int threads = 0);
+// shared by run and render: the run, with progress on stderr when show_progress
+RunDirResult run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool show_progress,
+                              const RunWriter::Options& writer = {}, int threads = 0);
+// "removed    the earlier run's plots/, frames/ (...)" when a run replaced one that had them
+void print_removed(const std::vector<std::string>& removed);
+// a warning on stderr when --seed was given but cannot change what `command` does with `scene`
+// (the simulation is deterministic; the seed feeds sweeps and variants only)
+void warn_unused_seed(const SceneFlags& flags, const Scene& scene, bool variant,
+                      const char* command);
 // --trajectory and --record-every as writer options (InputError naming the flag)
 RunWriter::Options writer_options(const std::string& trajectory, int record_every);
 void print_summary(const Scene& scene, const Metrics& m, const std::string& out_dir);

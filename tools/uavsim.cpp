@@ -1,6 +1,12 @@
 // tools/uavsim.cpp: the uavsim command line.
+//
+// Exit codes: 0 done (and, for check and sweep, everything passed); 1 a check or sweep failed, a
+// run hit a numerical fault, or an output could not be written (a full disk: OutputError); 2 bad
+// input (a scene, a flag, a heightmap, a run directory, an output place: InputError, and
+// CLI11's own usage errors); 130 interrupted (SIGINT, SIGTERM).
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "tools/commands.h"
 
@@ -17,13 +23,18 @@ int main(int argc, char** argv) {
   cli::add_sweep_command(app, exit_code);
   cli::add_controllers_command(app, exit_code);
   cli::add_view_command(app, exit_code);
+  cli::add_plot_command(app, exit_code);
   cli::install_signal_handlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // CLI11 prints usage errors itself; bad flags are bad input: exit 2 (help: 0)
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    // --help and --version: CLI11 prints them, exit 0
+    if (e.get_exit_code() == 0) return app.exit(e);
+    // usage errors are bad input like any other: one line, our prefix, exit 2
+    std::string where = "uavsim";
+    for (const CLI::App* sub : app.get_subcommands()) where += " " + sub->get_name();
+    std::fprintf(stderr, "uavsim: error: %s (see `%s --help`)\n", e.what(), where.c_str());
+    return 2;
   } catch (const InputError& e) {
     std::fprintf(stderr, "uavsim: error: %s\n", e.what());
     return 2;
@@ -34,5 +45,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "uavsim: internal error: %s\n", e.what());
     return 1;
   }
+  // a signal that came while the last steps ran (the commit, a summary): still an interruption
+  if (cli::interrupted().load()) return 130;
   return exit_code;
 }

@@ -1,5 +1,7 @@
 #include "tools/view_pack.h"
 
+#include "sim/input_file.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -56,15 +58,12 @@ std::string b64(const std::vector<T>& v) {
 
 std::string read_asset(const fs::path& dir, const char* name) {
   const fs::path p = dir / name;
-  std::ifstream in(p, std::ios::binary);
-  if (!in)
+  if (input_file_problem(p) == "no such file")
     throw InputError("view: the viewer's " + p.string() +
                      " is missing; it is built with the rest of uavsim (tools/setup-deps "
                      "installs node and the viewer's packages, tools/build bundles them) or set "
                      "UAVSIM_VIEWER_DIR to a folder holding viewer.js, viewer.css, template.html");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return read_input_file(p, 64u << 20, "not one of the viewer's files");
 }
 
 // each UAV's nearest teammate at one tick: a uniform grid over the tick's bounding box,

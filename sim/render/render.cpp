@@ -9,8 +9,12 @@
 #include <deque>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <thread>
 
+#include "sim/atomic_file.h"
+#include "sim/input_file.h"
+#include "sim/interrupt.h"
 #include "sim/render/frame_renderer.h"
 #include "sim/render/image.h"
 
@@ -78,8 +82,11 @@ void validate_options(const RenderOptions& o) {
 }
 
 std::vector<double> frame_times(const RunData& run, const RenderOptions& o) {
+  return frame_times(run.t_begin_s(), run.t_end_s(), o);
+}
+
+std::vector<double> frame_times(double t0, double t1, const RenderOptions& o) {
   validate_options(o);
-  const double t0 = run.t_begin_s(), t1 = run.t_end_s();
   // a run of a single tick has one frame, unless a range was asked for
   if (t0 == t1 && !o.from_s && !o.to_s) return {t0};
   const double from = o.from_s.value_or(t0), to = o.to_s.value_or(t1);
@@ -99,30 +106,109 @@ std::vector<double> frame_times(const RunData& run, const RenderOptions& o) {
   return ts;
 }
 
+fs::path frames_dir(const fs::path& run_dir, const RenderOptions& o) {
+  return o.out_dir.empty() ? run_dir / "frames" : o.out_dir;
+}
+
+namespace {
+
+bool is_frame_file(const std::string& name) {
+  // frame_00012.png, and the temporaries of frame writes (frame_00012.png.tmp-PID-N)
+  return name.rfind("frame_", 0) == 0 && name.find(".png") != std::string::npos;
+}
+
+// the run a frames folder's marker names ("" when it has none or it does not read)
+std::string marker_run(const fs::path& dir) {
+  std::error_code ec;
+  const fs::path m = dir / kFramesMarker;
+  if (!fs::is_regular_file(m, ec)) return "";
+  try {
+    const nlohmann::json j = nlohmann::json::parse(read_input_file(m, 1u << 20));
+    return j.value("run", std::string());
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+std::string run_identity(const fs::path& run_dir) {
+  std::error_code ec;
+  const fs::path c = fs::weakly_canonical(fs::absolute(run_dir, ec), ec);
+  return (ec ? run_dir : c).string();
+}
+
+}  // namespace
+
+void check_frames_dir(const fs::path& run_dir, const RenderOptions& o) {
+  const fs::path out = frames_dir(run_dir, o);
+  std::error_code ec;
+  const fs::file_status st = fs::status(out, ec);
+  if (fs::exists(st) && !fs::is_directory(st))
+    throw InputError("--out " + out.string() + ": exists and is not a directory");
+  if (o.force || !fs::exists(st)) return;
+  // the run's own frames folder is always its to replace
+  if (run_identity(out) == run_identity(run_dir / "frames")) return;
+  const std::string mine = run_identity(run_dir);
+  const std::string owner = marker_run(out);
+  bool frames = false;
+  for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name == kFramesMarker) continue;
+    if (!is_frame_file(name))
+      throw InputError("--out " + out.string() + ": holds files that are not frames (" + name +
+                       "); give an empty or new folder, or add --force");
+    frames = true;
+  }
+  if (!frames || owner == mine) return;
+  throw InputError("--out " + out.string() + ": holds the frames of " +
+                   (owner.empty() ? std::string("another render (no ") + kFramesMarker + ")"
+                                  : "another run (" + owner + ")") +
+                   "; give another --out, or add --force to replace them");
+}
+
 RenderStats render_run(const fs::path& run_dir, const RenderOptions& opts, ProgressFn progress) {
   validate_options(opts);
-  const RunData run = load_run(run_dir);
-  return render_run(run, opts, std::move(progress));
+  check_frames_dir(run_dir, opts);
+  std::optional<RunData> run;
+  {
+    const AbortablePhase reading;  // nothing written yet: a signal may end the process here
+    run.emplace(load_run(run_dir));
+  }
+  return render_run(*run, opts, std::move(progress));
 }
 
 RenderStats render_run(const RunData& run, const RenderOptions& opts, ProgressFn progress) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   const std::vector<double> times = frame_times(run, opts);
-  FrameRenderer renderer(run, opts);
+  std::optional<FrameRenderer> renderer_slot;
+  {
+    const AbortablePhase building;  // terrain meshes, fonts: nothing written yet
+    renderer_slot.emplace(run, opts);
+  }
+  FrameRenderer& renderer = *renderer_slot;
 
   // output directory, cleared of an earlier render's frames (and temp files) so a shorter render
   // never leaves stale frames for make-video to pick up
-  const fs::path out = opts.out_dir.empty() ? run.dir / "frames" : opts.out_dir;
+  const fs::path out = frames_dir(run.dir, opts);
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec || !fs::is_directory(out))
-    throw InputError(out.string() + ": cannot create directory");
-  for (const auto& e : fs::directory_iterator(out)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("frame_", 0) == 0 && name.find(".png") != std::string::npos)
-      fs::remove(e.path(), ec);
+    throw OutputError("cannot create " + out.string() + ": " +
+                      (ec ? ec.message() : std::string("not a directory")));
+  for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (is_frame_file(name) || name == kFramesMarker) fs::remove(it->path(), ec);
   }
+  // which run these frames show (check_frames_dir reads it before another render replaces them)
+  uavsim::write_file_atomic(out / kFramesMarker,
+                    nlohmann::json{{"run", run_identity(run.dir)},
+                                   {"scene", run.scene_name},
+                                   {"width", opts.width},
+                                   {"height", opts.height},
+                                   {"fps", opts.fps},
+                                   {"camera", opts.camera}}
+                            .dump(2) +
+                        "\n");
   auto frame_path = [&](std::size_t k) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "frame_%05zu.png", k);

@@ -37,7 +37,10 @@ struct RenderOptions {
   // polled once per frame; when it becomes true, rendering stops after the frames in flight are
   // written (complete PNGs only) and stats.interrupted is set. may be null.
   std::atomic<bool>* stop = nullptr;
-  std::filesystem::path out_dir;  // default: RUN_DIR/frames
+  std::filesystem::path out_dir;  // default: RUN_DIR/frames (--out with --replay)
+  // replace frames in out_dir that another run's render left, or render into a folder holding
+  // other files (--force); without it check_frames_dir refuses both
+  bool force = false;
   std::filesystem::path font_path = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 };
 
@@ -61,10 +64,23 @@ void validate_options(const RenderOptions& opts);
 // fps gives D*F+1); a one-tick run gives one frame. throws InputError if from/to fall
 // outside the run or from >= to.
 std::vector<double> frame_times(const RunData& run, const RenderOptions& opts);
+// the same for a run spanning [t_begin_s, t_end_s] (a scene not yet simulated: [0, duration])
+std::vector<double> frame_times(double t_begin_s, double t_end_s, const RenderOptions& opts);
 
-// renders every frame time to OUT/frame_%05d.png (OUT = opts.out_dir or RUN_DIR/frames, created if
-// needed; stale frame_*.png there are removed first). drawing happens on the calling thread, PNG
-// encoding on opts.encoder_threads threads; each PNG is written to a temp name and renamed.
+// where the frames of run_dir go: opts.out_dir, or RUN_DIR/frames
+std::filesystem::path frames_dir(const std::filesystem::path& run_dir, const RenderOptions& opts);
+// the file in a frames folder that names the run its frames show
+inline constexpr const char* kFramesMarker = ".uavsim-frames.json";
+// Refuses (InputError naming --out) a frames folder that is a file, holds files other than
+// frames, or holds the frames of another run (its marker names another run directory, or there
+// is none), unless opts.force. RUN_DIR/frames is always the run's own to replace.
+void check_frames_dir(const std::filesystem::path& run_dir, const RenderOptions& opts);
+
+// renders every frame time to OUT/frame_%05d.png (OUT = frames_dir(), created if needed and
+// checked by check_frames_dir; stale frame_*.png there are removed first, and OUT/.uavsim-frames.json
+// records which run they show). drawing happens on the calling thread, PNG encoding on
+// opts.encoder_threads threads; each PNG is written to a temp name and renamed. A full disk
+// throws OutputError naming the frame.
 RenderStats render_run(const std::filesystem::path& run_dir, const RenderOptions& opts,
                        ProgressFn progress = {});
 // the same for a run already in memory

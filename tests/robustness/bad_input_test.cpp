@@ -228,7 +228,7 @@ const BadCase kCases[] = {
           j.erase("mission");
           j.erase("expect");
         },
-        "uavs: holds 10001 UAVs; at most 10000"),
+        "uavs: holds more than 10000 UAVs; at most 10000"),
     edit(
         "DuplicateIds", [](json& j) { j["uavs"][3]["id"] = "wing1"; },
         "uavs[3].id: duplicate id 'wing1' (also uavs[1])"),
@@ -243,7 +243,8 @@ const BadCase kCases[] = {
         "uavs[1].position_m: starts 30 m from uavs[0]"),
     // unknown keys
     edit(
-        "UnknownTopLevelKey", [](json& j) { j["dt"] = 0.1; }, "dt: unknown key; valid keys here:"),
+        "UnknownTopLevelKey", [](json& j) { j["dt"] = 0.1; },
+        "dt: unknown key; did you mean `dt_s`? valid keys here:"),
     edit(
         "UnknownNestedKey", [](json& j) { j["uavs"][1]["yaw"] = 10; }, "uavs[1].yaw: unknown key"),
     edit(

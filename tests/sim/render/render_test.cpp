@@ -232,7 +232,8 @@ std::vector<unsigned char> file_bytes(const fs::path& p) {
 
 std::vector<fs::path> listing(const fs::path& dir) {
   std::vector<fs::path> out;
-  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path());
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename() != kFramesMarker) out.push_back(e.path());  // which run they show
   std::sort(out.begin(), out.end());
   return out;
 }
