@@ -265,12 +265,13 @@ void check_depth(const Reader& r, const std::string& text) {
 //   - more than kMaxUavs UAVs;
 //   - a tree that would take more memory than a scene of this size can need: each value costs
 //     what nlohmann's containers allocate for it (estimated below, on the high side), and the
-//     total may not exceed 2 x the file + 32 MiB. With the file's own bytes that keeps the peak
-//     while reading any scene under 4 x its size + 64 MB.
+//     total may not exceed 1.5 x the file + 32 MiB. With the file's own bytes, and what the
+//     estimate misses (vector growth, malloc's slack), that keeps the peak while reading any
+//     scene under 4 x its size + 64 MB (tests/faults: Item5_Memory).
 class SceneSax : public nlohmann::json_sax<json> {
  public:
   SceneSax(const Reader& r, std::size_t text_bytes)
-      : r_(r), budget_(2 * text_bytes + (std::size_t{32} << 20)) {}
+      : r_(r), budget_(text_bytes + text_bytes / 2 + (std::size_t{32} << 20)) {}
 
   json& root() { return root_; }
   const std::string& parse_error_text() const { return error_; }
@@ -339,7 +340,7 @@ class SceneSax : public nlohmann::json_sax<json> {
     if (used_ > budget_)
       r_.fail("", "too large for a scene: its values would take more than " +
                       std::to_string(budget_ >> 20) +
-                      " MiB in memory (a scene file may take 2x its size + 32 MiB); at " +
+                      " MiB in memory (a scene file may take 1.5x its size + 32 MiB); at " +
                       path_with(""));
   }
 

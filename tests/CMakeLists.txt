@@ -31,6 +31,7 @@ if(UAVSIM_RENDER)
   add_subdirectory(sim/render)
 endif()
 add_subdirectory(robustness)
+add_subdirectory(faults)
 
 # the replay viewer in headless Chromium (tools/viewer/test): a real run and its page first
 if(UAVSIM_VIEWER)
