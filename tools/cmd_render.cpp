@@ -37,7 +37,9 @@ void add_render_command(CLI::App& app, int& exit_code) {
   auto progress = std::make_shared<ProgressFlags>();
   auto* scene_opt = cmd->add_option("scene", *scene_path, "scene file (JSON) to simulate first");
   auto* replay_opt =
-      cmd->add_option("--replay", *replay, "render an existing run directory instead");
+      cmd->add_option("--replay", *replay,
+                      "render an existing run directory instead (default: none; simulate the "
+                      "scene)");
   scene_opt->excludes(replay_opt);
   cmd->add_option("--out", *out,
                   "with a scene: the run directory, frames in DIR/frames (required); with "
