@@ -471,6 +471,8 @@ FormationDef read_formation(const Reader& r, const json& j, const std::string& p
     for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
     r.fail(Reader::join(path, "shape"), "unknown shape '" + f.name + "'; valid: " + list);
   }
+  f.spacing_m = spacing;
+  f.angle_deg = angle;
   const std::string err = make_slots(f.name, n_wingmen, spacing, angle, f.slots_body_m);
   if (!err.empty()) r.fail(Reader::join(path, "shape"), err);
   return f;
@@ -655,7 +657,7 @@ void read_mission(const Reader& r, const json& j, const std::string& path, Scene
     for (std::size_t k = 0; k < ev.size(); ++k) {
       const std::string p = Reader::idx(ep, k);
       const json& e = ev[k];
-      r.keys(e, p, {"at_time_s", "at_waypoint", "action", "formation"});
+      r.keys(e, p, {"at_time_s", "at_waypoint", "action", "formation", "uav", "mode"});
       MissionEvent me;
       if (e.contains("at_time_s") == e.contains("at_waypoint"))
         r.fail(p, "needs exactly one trigger: at_time_s or at_waypoint");
@@ -667,7 +669,33 @@ void read_mission(const Reader& r, const json& j, const std::string& path, Scene
             e, p, "at_waypoint", 0, 0, static_cast<std::int64_t>(m.waypoints_m.size()) - 1));
       }
       const std::string action = r.str(e, p, "action", "");
-      if (action == "disperse") {
+      if (action != "lose")
+        for (const char* key : {"uav", "mode"})
+          if (e.contains(key))
+            r.fail(Reader::join(p, key), "only applies to action \"lose\"");
+      if (action == "lose") {
+        if (e.contains("formation"))
+          r.fail(Reader::join(p, "formation"), "does not apply to action \"lose\"");
+        if (!e.contains("uav"))
+          r.fail(Reader::join(p, "uav"), "is required for action \"lose\" (the id of the UAV lost)");
+        const std::string id = r.str(e, p, "uav", "");
+        std::string ids;
+        for (std::size_t i = 0; i < s.uavs.size(); ++i) {
+          if (s.uavs[i].id == id) me.uav = static_cast<int>(i);
+          if (i < 12) ids += (ids.empty() ? "" : ", ") + s.uavs[i].id;
+        }
+        if (s.uavs.size() > 12) ids += ", ...";
+        if (me.uav < 0)
+          r.fail(Reader::join(p, "uav"), "names no UAV: '" + id + "' (the scene's ids: " + ids + ")");
+        for (const MissionEvent& o : m.events)
+          if (o.action == MissionEvent::Action::kLose && o.uav == me.uav)
+            r.fail(Reader::join(p, "uav"), "'" + id + "' is already lost by an earlier event");
+        const std::string mode = r.str(e, p, "mode", "fly_on");
+        if (mode != "fly_on" && mode != "remove")
+          r.fail(Reader::join(p, "mode"), "must be \"fly_on\" (straight and level, the default) or \"remove\" (leaves the world), got \"" + mode + "\"");
+        me.remove = mode == "remove";
+        me.action = MissionEvent::Action::kLose;
+      } else if (action == "disperse") {
         me.action = MissionEvent::Action::kDisperse;
         if (e.contains("formation"))
           r.fail(Reader::join(p, "formation"), "does not apply to action \"disperse\"");
@@ -682,7 +710,7 @@ void read_mission(const Reader& r, const json& j, const std::string& path, Scene
         me.action = MissionEvent::Action::kFormation;
         me.formation = static_cast<int>(m.formations.size()) - 1;
       } else {
-        r.fail(Reader::join(p, "action"), "must be \"disperse\" or \"formation\"");
+        r.fail(Reader::join(p, "action"), "must be \"disperse\", \"formation\" or \"lose\"");
       }
       m.events.push_back(me);
     }
