@@ -103,13 +103,15 @@ int SweepRun::arrivals() const {
 
 SweepResult run_sweep(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
                       const std::atomic<bool>* stop, const SweepProgressFn& progress,
-                      int threads) {
-  return run_sweep_share(base, runs, sweep_seed, jobs, SweepShare{}, stop, progress, threads);
+                      int threads, const SweepRunFn& on_run) {
+  return run_sweep_share(base, runs, sweep_seed, jobs, SweepShare{}, stop, progress, threads,
+                         on_run);
 }
 
 SweepResult run_sweep_share(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
                             SweepShare share, const std::atomic<bool>* stop,
-                            const SweepProgressFn& progress, int threads) {
+                            const SweepProgressFn& progress, int threads,
+                            const SweepRunFn& on_run) {
   if (share.first < 0 || share.stride < 1)
     throw std::invalid_argument("run_sweep_share: first >= 0 and stride >= 1 are required");
   RunOptions ro;
@@ -157,9 +159,11 @@ SweepResult run_sweep_share(const Scene& base, int runs, std::uint64_t sweep_see
       r.pass = all_pass(r.rows);
     }
     slots[idx] = std::move(r);
-    if (progress) {
+    if (progress || on_run) {
       std::lock_guard<std::mutex> lock(progress_mu);
-      progress(++finished, mine);
+      ++finished;
+      if (on_run) on_run(*slots[idx]);
+      if (progress) progress(finished, mine);
     }
     return true;
   });

@@ -3,6 +3,7 @@
 add_library(uavsim_cli STATIC
   cli_common.cpp
   cmd_check.cpp
+  cmd_plot.cpp
   cmd_render.cpp
   cmd_run.cpp
   cmd_study.cpp
@@ -16,7 +17,9 @@ target_link_libraries(uavsim_cli PUBLIC uavsim_sim CLI11::CLI11 Threads::Threads
 target_compile_definitions(uavsim_cli PRIVATE UAVSIM_VIEWER_BUILD_DIR="${CMAKE_BINARY_DIR}/viewer"
                                               UAVSIM_VERSION="${PROJECT_VERSION}"
                                               # uavsim study draws study.png with plot_study.py
-                                              UAVSIM_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+                                              UAVSIM_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                                              # uavsim plot runs the source tree's plot tool
+                                              UAVSIM_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/tools/plot.py")
 if(UAVSIM_RENDER)
   target_link_libraries(uavsim_cli PUBLIC uavsim_render)
   target_compile_definitions(uavsim_cli PUBLIC UAVSIM_WITH_RENDER=1)

@@ -1,12 +1,19 @@
 // tools/cmd_sweep.cpp: `uavsim sweep SCENE --runs N --out DIR`: randomized start variants of a
 // scene (sim/sweep.h), each run headless and checked against the scene's expect block.
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "sim/atomic_file.h"
+#include "sim/interrupt.h"
 #include "sim/number_text.h"
 #include "sim/recorder.h"
 #include "sim/sweep.h"
@@ -48,7 +55,7 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
   auto jobs =
       std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   auto flags = std::make_shared<SceneFlags>();
-  auto quiet = std::make_shared<bool>(false);
+  auto progress = std::make_shared<ProgressFlags>();
   cmd->add_option("scene", *scene_path, "scene file (JSON) with a \"sweep\" block")->required();
   cmd->add_option("--runs", *runs,
                   "number of variants (default: the sweep block's runs; valid 1..1000000)");
@@ -59,33 +66,53 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       "-j,--jobs", *jobs,
       "worker threads (default: hardware threads; under mpirun or srun per rank, the machine's "
       "threads shared by its ranks); results do not depend on it");
-  cmd->add_flag("-q,--quiet", *quiet, "no progress output");
+  progress->add_to(*cmd);
   flags->add_to(*cmd);  // --seed is the sweep seed S: run k's variant seed is splitmix64(S, k)
   cmd->callback([=, &exit_code] {
     // this process alone, or one rank of an MPI job (mpirun, srun): tools/sweep_ranks.h
     const std::unique_ptr<SweepRanks> ranks = make_sweep_ranks();
-    Scene scene;
+    std::optional<Scene> loaded;
     int n = 0;
     const int n_jobs = jobs_opt->count() ? *jobs : ranks->default_jobs();
     const bool ok = ranks->agree([&] {
-      scene = load_scene(*scene_path, flags->overrides());
-      const SweepSpec& spec = sweep_spec(scene);
+      if (ranks->root()) check_output_dir("--out", *out);  // before the scene is read
+      {
+        const AbortablePhase loading;  // nothing written yet: a signal may end the process here
+        loaded.emplace(load_scene(*scene_path, flags->overrides()));
+      }
+      const SweepSpec& spec = sweep_spec(*loaded);
       n = runs->value_or(spec.runs);
       if (n < 1 || n > 1000000)
         throw InputError("--runs: must lie in [1, 1000000], got " + std::to_string(n));
       if (n_jobs < 1 || n_jobs > 1024)
         throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(n_jobs));
-      if (ranks->root()) prepare_out_dir("--out", *out);
+      if (ranks->root()) {
+        prepare_out_dir("--out", *out);
+        for (const char* f : {"sweep.json", "sweep.csv"})
+          remove_stale_temp_files(fs::path(*out) / f);
+      }
     });
     if (!ok) {
       exit_code = 2;  // another rank reported the bad input
       return;
     }
+    const Scene& scene = *loaded;
 
-    Progress bar("sweep " + scene.name, *quiet || !ranks->root());
-    const SweepResult res = ranks->run(scene, n, scene.seed, n_jobs, &interrupted(),
-                                       [&](int done, int total) { bar.update(done, total); },
-                                       flags->threads);
+    Progress bar("sweep " + scene.name, progress->show() && ranks->root());
+    int failed_so_far = 0, skipped_so_far = 0;
+    const SweepResult res = ranks->run(
+        scene, n, scene.seed, n_jobs, &interrupted(),
+        [&](int done, int total) {
+          const std::string extra = "run " + std::to_string(done) + "/" + std::to_string(total) +
+                                    ", " + std::to_string(failed_so_far) + " failed, " +
+                                    std::to_string(skipped_so_far) + " skipped";
+          bar.update(done, total, extra);
+        },
+        flags->threads,
+        [&](const SweepRun& r) {
+          failed_so_far += r.feasible && r.done && !r.pass;
+          skipped_so_far += !r.feasible;
+        });
     bar.finish();
     // rank 0 writes and reports; every rank exits with its code
     exit_code = ranks->root_only([&] {
@@ -146,6 +173,21 @@ void add_sweep_command(CLI::App& app, int& exit_code) {
       std::printf("INTERRUPTED: kept the %zu runs that finished; runs in flight were dropped\n",
                   res.runs.size());
       return 130;
+    } else if (feasible == 0) {
+      // nothing was checked: that is not a pass
+      std::map<std::string, int> why;
+      for (const SweepRun& r : res.runs) ++why[r.skip_reason];
+      const auto top = std::max_element(why.begin(), why.end(), [](const auto& a, const auto& b) {
+        return a.second < b.second;
+      });
+      std::printf(
+          "NOTHING CHECKED: all %zu variants were infeasible, so no run was flown; most often "
+          "(%d of %zu): %s\n  loosen the scene's sweep block (smaller jitter, smaller "
+          "min_start_separation_m or min_time_to_conflict_s) or spread its starts\n",
+          res.runs.size(), top->second, res.runs.size(), top->first.c_str());
+      std::fprintf(stderr, "uavsim: error: sweep %s: every variant was infeasible; nothing was "
+                           "checked\n", scene.name.c_str());
+      return 1;
     }
     return failed ? 1 : 0;
     });

@@ -117,9 +117,9 @@ class MpiSweepRanks final : public SweepRanks {
 
   SweepResult run(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
                   const std::atomic<bool>* stop, const SweepProgressFn& progress,
-                  int threads) override {
+                  int threads, const SweepRunFn& on_run) override {
     SweepResult mine = run_sweep_share(base, runs, sweep_seed, jobs, SweepShare{rank_, size_},
-                                       stop, progress, threads);
+                                       stop, progress, threads, on_run);
     if (allreduce_max(mine.interrupted || (stop && stop->load()) ? 1 : 0)) {
       SweepResult none;  // all or nothing
       none.scene_name = mine.scene_name;

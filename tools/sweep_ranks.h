@@ -42,10 +42,11 @@ class SweepRanks {
   // The sweep, each rank taking its share (run k on rank k mod P). On the root the whole result
   // (every rank's runs, by index); elsewhere this rank's share. Interrupted on every rank when it
   // was on any; then the runs are dropped everywhere (nothing is gathered).
+  // on_run sees each of this rank's runs as it finishes.
   virtual SweepResult run(const Scene& base, int runs, std::uint64_t sweep_seed, int jobs,
                           const std::atomic<bool>* stop, const SweepProgressFn& progress,
-                          int threads) {
-    return run_sweep(base, runs, sweep_seed, jobs, stop, progress, threads);
+                          int threads, const SweepRunFn& on_run = {}) {
+    return run_sweep(base, runs, sweep_seed, jobs, stop, progress, threads, on_run);
   }
 
   // fn (writing files, printing) on the root alone; its exit code on every rank. An exception on
