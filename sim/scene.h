@@ -91,7 +91,7 @@ struct SceneOverrides {
   std::optional<std::uint64_t> seed = {};
 };
 
-inline constexpr std::size_t kMaxUavs = 10000;
+inline constexpr std::size_t kMaxUavs = 100000;
 
 // Loads, resolves defaults and validates. Throws InputError on any problem.
 Scene load_scene(const std::filesystem::path& file, const SceneOverrides& ov = {});

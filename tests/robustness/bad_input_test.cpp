@@ -250,11 +250,11 @@ const BadCase kCases[] = {
         "OversizedUavs",
         [](json& j) {
           j["uavs"] = json::array();
-          for (int i = 0; i < 10001; ++i) j["uavs"].push_back(uav(i));
+          for (int i = 0; i < 100001; ++i) j["uavs"].push_back(uav(i));
           j.erase("mission");
           j.erase("expect");
         },
-        "uavs: holds more than 10000 UAVs; at most 10000"),
+        "uavs: holds more than 100000 UAVs; at most 100000"),
     edit(
         "DuplicateIds", [](json& j) { j["uavs"][3]["id"] = "wing1"; },
         "uavs[3].id: duplicate id 'wing1' (also uavs[1])"),
