@@ -27,27 +27,41 @@ namespace {
 
 using namespace uavsim;
 
+// The scene is built here, not parsed: a 100 000-UAV scene file is larger than the scene
+// reader's memory budget allows (docs/reliability.md), and parsing is not what is measured.
 Scene swarm_scene(int n) {
+  Scene s = parse_scene(
+      "{\"name\": \"swarm\", \"duration_s\": 600, \"separation_watch_m\": 500,"
+      " \"mission\": {\"cruise_speed_mps\": 160, \"arrival_radius_m\": 300,"
+      " \"loiter_radius_m\": 600},"
+      " \"uavs\": [{\"id\": \"u0\", \"position_m\": [0, 0, 1000], \"speed_mps\": 160,"
+      " \"target_m\": [0, 0, 1000]}]}",
+      "swarm.json");
+  char name[32];
+  std::snprintf(name, sizeof name, "swarm%d", n);
+  s.name = name;
   std::mt19937_64 rng(12345);
   const int per_row = static_cast<int>(std::ceil(std::sqrt(n)));
   const double side = per_row * 600.0;
   std::uniform_real_distribution<double> jitter(0, 300), xy(0.0, side), z(800.0, 1200.0),
-      yaw(-180.0, 180.0);
-  std::ostringstream os;
-  os.precision(17);
-  os << "{\"name\": \"swarm" << n << "\", \"duration_s\": 600, \"separation_watch_m\": 500,"
-     << " \"mission\": {\"cruise_speed_mps\": 160, \"arrival_radius_m\": 300,"
-     << " \"loiter_radius_m\": 600}, \"uavs\": [";
+      yaw(-3.141592653589793, 3.141592653589793);
+  const UavSpec proto = s.uavs[0];
+  s.uavs.clear();
+  s.mission.targets_m.clear();
   for (int i = 0; i < n; ++i) {
-    const double x = (i % per_row) * 600.0 + jitter(rng);
-    const double y = (i / per_row) * 600.0 + jitter(rng);
-    const double zz = z(rng), h = yaw(rng), tx = xy(rng), ty = xy(rng);
-    os << (i ? "," : "") << "{\"id\": \"u" << i << "\", \"position_m\": [" << x << ", " << y
-       << ", " << zz << "], \"yaw_deg\": " << h << ", \"speed_mps\": 160, \"target_m\": [" << tx
-       << ", " << ty << ", 1000]}";
+    UavSpec u = proto;
+    char id[16];
+    std::snprintf(id, sizeof id, "u%d", i);
+    u.id = id;
+    u.initial.pos_m = {(i % per_row) * 600.0 + jitter(rng), (i / per_row) * 600.0 + jitter(rng),
+                       z(rng)};
+    u.initial.yaw_rad = yaw(rng);
+    s.uavs.push_back(u);
+    const double tx = xy(rng), ty = xy(rng);
+    s.mission.targets_m.emplace_back(Eigen::Vector3d(tx, ty, 1000.0));
   }
-  os << "]}";
-  return parse_scene(os.str(), "swarm.json");
+  s.priority = Priority::by_index(n);
+  return s;
 }
 
 // resident memory of this process, MB
