@@ -87,7 +87,7 @@ struct Target {
   Kind kind = Kind::kVelocity;
   Eigen::Vector3d pos_m = Eigen::Vector3d::Zero();  // waypoint, slot (world), area or orbit centre
   Eigen::Vector3d vel_mps = Eigen::Vector3d::Zero();  // kSlot: slot velocity; kVelocity: command
-  double speed_mps = 0.0;                             // desired speed (kWaypoint, kArea, kLoiter)
+  double speed_mps = 0.0;                             // desired speed (kVelocity: the leader, kArea, kLoiter)
   double radius_m = 0.0;                              // orbit radius (kLoiter)
   Eigen::Vector3d slot_body_m = Eigen::Vector3d::Zero();  // kSlot: the slot (leader body frame)
 };

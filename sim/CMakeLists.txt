@@ -9,7 +9,8 @@ add_library(uavsim_scene
   metrics.cpp
   run_format.cpp
   run_format_h5.cpp
-  scene.cpp)
+  scene.cpp
+  scene_json.cpp)
 target_include_directories(uavsim_scene PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uavsim_scene PUBLIC uavsim_planner nlohmann_json::nlohmann_json
                                    PRIVATE lodepng::lodepng hdf5::hdf5)

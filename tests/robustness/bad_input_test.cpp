@@ -254,7 +254,9 @@ const BadCase kCases[] = {
           j.erase("mission");
           j.erase("expect");
         },
-        "uavs: holds more than 100000 UAVs; at most 100000"),
+        // more than kMaxUavs (100 000) UAVs: a file that large is refused by the reader's memory
+        // budget before the count (docs/reliability.md), with the key path where it stopped
+        "too large for a scene: its values would take more than"),
     edit(
         "DuplicateIds", [](json& j) { j["uavs"][3]["id"] = "wing1"; },
         "uavs[3].id: duplicate id 'wing1' (also uavs[1])"),
