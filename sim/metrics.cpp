@@ -224,17 +224,16 @@ std::string closest_pair_text(const Metrics& m, const Scene& s) {
          "-" + s.uavs[static_cast<std::size_t>(m.min_separation_pair.second)].id;
 }
 
+nlohmann::json metric_json(const MetricDef& d, const Metrics& m) {
+  const MetricValue v = d.value(m);
+  if (!v.has || !std::isfinite(v.v)) return nullptr;
+  if (d.integral) return static_cast<long long>(std::llround(v.v));
+  return v.v;
+}
+
 nlohmann::json Metrics::to_json_summary() const {
   nlohmann::json j;
-  for (const MetricDef& d : kDefs) {
-    const MetricValue v = d.value(*this);
-    if (!v.has || !std::isfinite(v.v))
-      j[d.key] = nullptr;
-    else if (d.integral)
-      j[d.key] = static_cast<long long>(std::llround(v.v));
-    else
-      j[d.key] = v.v;
-  }
+  for (const MetricDef& d : kDefs) j[d.key] = metric_json(d, *this);
   j["completed"] = completed;
   j["all_arrived"] = all_arrived();
   j["trajectory_hash"] = trajectory_hash;

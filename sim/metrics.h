@@ -125,6 +125,8 @@ struct MetricDef {
 
 // every run-level metric, in the order metrics.json, check rows and the summary list them
 std::span<const MetricDef> metric_defs();
+// row d of metric_defs() for m as JSON: null when unmeasured or not finite, integral rows whole
+nlohmann::json metric_json(const MetricDef& d, const Metrics& m);
 // the row whose expect key is `key`, or null
 const MetricDef* find_expect(const std::string& key);
 

@@ -231,16 +231,8 @@ nlohmann::json sweep_json(const SweepResult& r) {
     } else {
       const Metrics& m = x.metrics;
       // the metrics table's sweep columns (sim/metrics.h)
-      for (const MetricDef& d : metric_defs()) {
-        if (!d.in_sweep) continue;
-        const MetricValue v = d.value(m);
-        if (!v.has || !std::isfinite(v.v))
-          j[d.key] = nullptr;
-        else if (d.integral)
-          j[d.key] = static_cast<long long>(std::llround(v.v));
-        else
-          j[d.key] = v.v;
-      }
+      for (const MetricDef& d : metric_defs())
+        if (d.in_sweep) j[d.key] = metric_json(d, m);
       j["completed"] = m.completed;
       j["pass"] = x.pass;
       j["failed"] = failing_figures(x.rows);
