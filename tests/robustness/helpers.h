@@ -19,6 +19,13 @@ namespace uavsim::test {
 namespace fs = std::filesystem;
 
 inline const fs::path kSourceDir = UAVSIM_SOURCE_DIR;
+
+// scene overrides that change only the duration
+inline SceneOverrides duration(double s) {
+  SceneOverrides o;
+  o.duration_s = s;
+  return o;
+}
 inline const std::string kUavsim = std::string(UAVSIM_BINARY_DIR) + "/uavsim";
 
 // a fresh directory under /tmp, removed with everything in it

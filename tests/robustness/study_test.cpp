@@ -15,12 +15,6 @@
 namespace uavsim::test {
 namespace {
 
-SceneOverrides duration(double s) {
-  SceneOverrides o;
-  o.duration_s = s;
-  return o;
-}
-
 const fs::path kFig7 = kSourceDir / "scenes/paper_fig7.json";
 
 // n strangers on a line, far apart, flying east: a scene with no formation

@@ -12,12 +12,6 @@
 namespace uavsim::test {
 namespace {
 
-SceneOverrides duration(double s) {
-  SceneOverrides o;
-  o.duration_s = s;
-  return o;
-}
-
 const fs::path kFig7 = kSourceDir / "scenes/paper_fig7.json";
 
 TEST(SweepWire, RunsRoundTripExactly) {
