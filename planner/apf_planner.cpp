@@ -294,21 +294,14 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
   return c;
 }
 
-Decision ApfPlanner::decide(const Observation& obs) {
+// The teammate barrier widens with the pair's relative speed: a teammate closing fast is given
+// room early, one flying alongside (formation flight) only the fixed margin. A teammate whose
+// primitive cannot come inside the barrier within the horizon, however the two fly, adds exactly
+// nothing: dropped. Each moves at most (v + a_up * H) * H from where it is now.
+void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   const Airframe& a = *obs.airframe;
   const KinState& s = *obs.state;
-  const Target& tg = obs.target;
-  Scratch& sc = scratch_[static_cast<std::size_t>(obs.worker)];
-  Eigen::Vector3d& integral = slot_integral_[static_cast<std::size_t>(obs.uav)];
   const int n = p_.samples();
-  const double dt = obs.dt_s;
-  const Eigen::Vector3d goal = tg.pos_m + tg.vel_mps * (obs.t_s + dt - obs.target_time_s);
-
-  // The teammate barrier widens with the pair's relative speed: a teammate closing fast is
-  // given room early, one flying alongside (formation flight) only the fixed margin.
-  // A teammate whose primitive cannot come inside the barrier within the horizon, however the
-  // two fly, adds exactly nothing: drop it. Each moves at most (v + a_up * H) * H from where it
-  // is now.
   sc.neighbours.clear();
   sc.neighbour_margin.clear();
   sc.lb.clear();
@@ -356,25 +349,72 @@ Decision ApfPlanner::decide(const Observation& obs) {
     sc.neighbours.push_back(static_cast<int>(k));
     sc.neighbour_margin.push_back(margin);
   }
-  // the target's path ahead, for the terrain look-ahead: a slot or the leader's frame
-  sc.target_ahead.clear();
-  if (obs.world && obs.frame_ahead && obs.frame_ahead->n > 0 && p_.terrain_samples() > 0 &&
-      (tg.kind == Target::Kind::kSlot || tg.kind == Target::Kind::kVelocity)) {
-    const int total = n + p_.terrain_samples();
-    for (int k = 0; k <= total; ++k) {
-      const KinState f = obs.frame_ahead->at(k * p_.sample_dt_s, s.speed_mps);
-      sc.target_ahead.push_back(tg.kind == Target::Kind::kSlot ? slot_to_world(f, tg.slot_body_m)
-                                                               : f.pos_m);
-    }
-  }
-  sc.obstacles.clear();
-  if (obs.world && !obs.obstacles.empty()) {
-    const double reach = interaction_radius_m(s, a);
-    const Eigen::Vector3d lo = s.pos_m.array() - reach, hi = s.pos_m.array() + reach;
-    obs.world->obstacles_in_box(lo, hi, sc.obstacles);
-    std::sort(sc.obstacles.begin(), sc.obstacles.end());
-  }
+}
 
+// the target's path ahead, for the terrain look-ahead: a slot or the leader's frame
+void ApfPlanner::fill_target_ahead(const Observation& obs, Scratch& sc) const {
+  const Target& tg = obs.target;
+  sc.target_ahead.clear();
+  if (!obs.world || !obs.frame_ahead || obs.frame_ahead->n <= 0 || p_.terrain_samples() <= 0 ||
+      (tg.kind != Target::Kind::kSlot && tg.kind != Target::Kind::kVelocity))
+    return;
+  const int total = p_.samples() + p_.terrain_samples();
+  for (int k = 0; k <= total; ++k) {
+    const KinState f = obs.frame_ahead->at(k * p_.sample_dt_s, obs.state->speed_mps);
+    sc.target_ahead.push_back(tg.kind == Target::Kind::kSlot ? slot_to_world(f, tg.slot_body_m)
+                                                             : f.pos_m);
+  }
+}
+
+// static obstacles within reach this horizon, in index order
+void ApfPlanner::find_obstacles(const Observation& obs, Scratch& sc) const {
+  sc.obstacles.clear();
+  if (!obs.world || obs.obstacles.empty()) return;
+  const KinState& s = *obs.state;
+  const double reach = interaction_radius_m(s, *obs.airframe);
+  const Eigen::Vector3d lo = s.pos_m.array() - reach, hi = s.pos_m.array() + reach;
+  obs.world->obstacles_in_box(lo, hi, sc.obstacles);
+  std::sort(sc.obstacles.begin(), sc.obstacles.end());
+}
+
+// the integral of a wingman's slot error at t (reset away from the slot: no wind-up)
+void ApfPlanner::update_integral(const Observation& obs, Eigen::Vector3d& integral) const {
+  const Target& tg = obs.target;
+  const Eigen::Vector3d err_now =
+      tg.pos_m + tg.vel_mps * (obs.t_s - obs.target_time_s) - obs.state->pos_m;
+  if (tg.kind == Target::Kind::kSlot && err_now.norm() < p_.slot_integral_zone_m) {
+    integral += err_now * obs.dt_s;
+    const double cap = p_.slot_integral_max_mps / p_.slot_integral_gain_per_s2;
+    const double nI = integral.norm();
+    if (nI > cap) integral *= cap / nI;
+  } else {
+    integral.setZero();
+  }
+}
+
+Decision ApfPlanner::decide(const Observation& obs) {
+  Scratch& sc = scratch_[static_cast<std::size_t>(obs.worker)];
+  Eigen::Vector3d& integral = slot_integral_[static_cast<std::size_t>(obs.uav)];
+  const Target& tg = obs.target;
+  const Eigen::Vector3d goal = tg.pos_m + tg.vel_mps * (obs.t_s + obs.dt_s - obs.target_time_s);
+  find_neighbours(obs, sc);
+  fill_target_ahead(obs, sc);
+  find_obstacles(obs, sc);
+  update_integral(obs, integral);
+  return obs.model == ModelKind::kPaper ? decide_trend(obs, sc, goal, integral)
+                                        : decide_velocity(obs, sc, goal, integral);
+}
+
+// The paper's model: every admissible trend's attraction needs only the state one tick ahead
+// (cheap, from the shared phasors); repulsion only adds, so primitives are predicted in order of
+// attraction and the search stops once the attraction alone exceeds the best total. The winner
+// is the lowest total, ties to the first trend in all_trends() order, as an exhaustive search.
+Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eigen::Vector3d& goal,
+                                  const Eigen::Vector3d& integral) {
+  const Airframe& a = *obs.airframe;
+  const KinState& s = *obs.state;
+  const Target& tg = obs.target;
+  const int n = p_.samples();
   Decision best;
   best.cost = std::numeric_limits<double>::infinity();
   best.has_path = true;
@@ -382,72 +422,69 @@ Decision ApfPlanner::decide(const Observation& obs) {
   cand.n = n;
   cand.pos_m[0] = s.pos_m;
   const double inv_v2 = 1.0 / (a.speed_max_mps * a.speed_max_mps);
-
-  // the integral of a wingman's slot error at t (reset away from the slot: no wind-up)
-  const Eigen::Vector3d err_now = tg.pos_m + tg.vel_mps * (obs.t_s - obs.target_time_s) - s.pos_m;
-  if (tg.kind == Target::Kind::kSlot && err_now.norm() < p_.slot_integral_zone_m) {
-    integral += err_now * dt;
-    const double cap = p_.slot_integral_max_mps / p_.slot_integral_gain_per_s2;
-    const double nI = integral.norm();
-    if (nI > cap) integral *= cap / nI;
-  } else {
-    integral.setZero();
+  const PrimitiveTable& table = tables_[static_cast<std::size_t>(table_of_[static_cast<std::size_t>(obs.uav)])];
+  const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
+  const auto& trends = all_trends();
+  Trend& last = last_[static_cast<std::size_t>(obs.uav)];
+  // Ties go to the first trend in all_trends() order, read with yaw turned towards the side
+  // the UAV wants to go: a mirror image of the situation then breaks its ties the mirror way,
+  // so a mirror-symmetric scene stays symmetric (Figure 4 under mutual avoidance).
+  const Eigen::Vector3d v_now = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
+  const Eigen::Vector3d want = desired_velocity(tg, goal, s.pos_m, integral);
+  const double side_z = v_now.x() * want.y() - v_now.y() * want.x();
+  const bool right = side_z < 0;
+  auto tie_rank = [&](int t) { return right ? yaw_mirror(t) : t; };
+  std::size_t m = 0;
+  for (std::size_t t = 0; t < trends.size(); ++t) {
+    if (trend_is_redundant(a, s, trends[t])) continue;
+    Eigen::Vector3d v1;
+    const KinState s1 = table.tick(s, ph, trends[t], &v1);
+    const Eigen::Vector3d vd = desired_velocity(tg, goal, s1.pos_m, integral);
+    // the command-change cost belongs to the part known before the primitive (a lower bound)
+    const Trend& f = trends[t];
+    const int flips = (f.f_l * last.f_l < 0) + (f.f_pitch * last.f_pitch < 0) + (f.f_yaw * last.f_yaw < 0);
+    sc.order[m++] = {attraction_sq(v1, vd) * inv_v2 + flips * p_.reversal_cost,
+                     tie_rank(static_cast<int>(t))};
   }
-
-  if (obs.model == ModelKind::kPaper) {
-    // Every admissible trend's attraction needs only the state one tick ahead (cheap, from the
-    // shared phasors); repulsion only adds, so primitives are predicted in order of attraction
-    // and the search stops once the attraction alone exceeds the best total. The winner is the
-    // lowest total, ties to the first trend in all_trends() order, as an exhaustive search.
-    const PrimitiveTable& table = tables_[static_cast<std::size_t>(table_of_[static_cast<std::size_t>(obs.uav)])];
-    const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
-    const auto& trends = all_trends();
-    Trend& last = last_[static_cast<std::size_t>(obs.uav)];
-    // Ties go to the first trend in all_trends() order, read with yaw turned towards the side
-    // the UAV wants to go: a mirror image of the situation then breaks its ties the mirror way,
-    // so a mirror-symmetric scene stays symmetric (Figure 4 under mutual avoidance).
-    const Eigen::Vector3d want = desired_velocity(tg, goal, s.pos_m, integral);
-    const double side_z = v_now.x() * want.y() - v_now.y() * want.x();
-    const bool right = side_z < 0;
-    auto tie_rank = [&](int t) { return right ? yaw_mirror(t) : t; };
-    std::size_t m = 0;
-    for (std::size_t t = 0; t < trends.size(); ++t) {
-      if (trend_is_redundant(a, s, trends[t])) continue;
-      Eigen::Vector3d v1;
-      const KinState s1 = table.tick(s, ph, trends[t], &v1);
-      const Eigen::Vector3d vd = desired_velocity(tg, goal, s1.pos_m, integral);
-      // the command-change cost belongs to the part known before the primitive (a lower bound)
-      const Trend& f = trends[t];
-      const int flips = (f.f_l * last.f_l < 0) + (f.f_pitch * last.f_pitch < 0) + (f.f_yaw * last.f_yaw < 0);
-      sc.order[m++] = {attraction_sq(v1, vd) * inv_v2 + flips * p_.reversal_cost,
-                       tie_rank(static_cast<int>(t))};
+  std::sort(sc.order.begin(), sc.order.begin() + static_cast<std::ptrdiff_t>(m));
+  int best_r = -1;
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto [attraction, r] = sc.order[k];
+    if (attraction > best.cost) break;
+    if (attraction == best.cost && r > best_r) continue;
+    const int t = tie_rank(r);  // the mirror is its own inverse
+    double end_pitch = 0, end_yaw = 0;
+    sc.cand_f = trends[static_cast<std::size_t>(t)];
+    table.samples(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
+    const double rep = repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw));
+    const double c = attraction + rep;
+    if (c < best.cost || (c == best.cost && r < best_r)) {
+      best.cost = c;
+      best.avoiding = rep > 0;
+      best_r = r;
+      best.command.f = trends[static_cast<std::size_t>(t)];
+      best.path = cand;
     }
-    std::sort(sc.order.begin(), sc.order.begin() + static_cast<std::ptrdiff_t>(m));
-    int best_r = -1;
-    for (std::size_t k = 0; k < m; ++k) {
-      const auto [attraction, r] = sc.order[k];
-      if (attraction > best.cost) break;
-      if (attraction == best.cost && r > best_r) continue;
-      const int t = tie_rank(r);  // the mirror is its own inverse
-      double end_pitch = 0, end_yaw = 0;
-      sc.cand_f = trends[static_cast<std::size_t>(t)];
-      table.samples(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
-      const double rep = repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw));
-      const double c = attraction + rep;
-      if (c < best.cost || (c == best.cost && r < best_r)) {
-        best.cost = c;
-        best.avoiding = rep > 0;
-        best_r = r;
-        best.command.f = trends[static_cast<std::size_t>(t)];
-        best.path = cand;
-      }
-    }
-    last = best.command.f;
-    return best;
   }
+  last = best.command.f;
+  return best;
+}
 
-  // point-mass model: velocity commands around the desired one, all at its (clamped) speed
-  const Eigen::Vector3d vd = desired_velocity(tg, goal, s.pos_m, integral);
+// the point-mass model: velocity commands around the desired one, all at its (clamped) speed
+Decision ApfPlanner::decide_velocity(const Observation& obs, Scratch& sc,
+                                     const Eigen::Vector3d& goal,
+                                     const Eigen::Vector3d& integral) const {
+  const Airframe& a = *obs.airframe;
+  const KinState& s = *obs.state;
+  const int n = p_.samples();
+  Decision best;
+  best.cost = std::numeric_limits<double>::infinity();
+  best.has_path = true;
+  Prediction& cand = sc.cand;
+  cand.n = n;
+  cand.pos_m[0] = s.pos_m;
+  const double inv_v2 = 1.0 / (a.speed_max_mps * a.speed_max_mps);
+  const Eigen::Vector3d vd = desired_velocity(obs.target, goal, s.pos_m, integral);
   const Eigen::Vector3d vd_c = clamp_velocity(a, s, vd);
   const double speed = vd_c.norm();
   for (const Trend& f : all_trends()) {

@@ -112,6 +112,16 @@ class ApfPlanner final : public Controller {
   double repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
                    const Eigen::Vector3d& end_vel_mps) const;
   double barrier(double d, double d_contact, double margin) const;
+  // decide() as named steps: what is near, the target's path ahead, the slot integral, then the
+  // search over the model's commands
+  void find_neighbours(const Observation& obs, Scratch& sc) const;
+  void fill_target_ahead(const Observation& obs, Scratch& sc) const;
+  void find_obstacles(const Observation& obs, Scratch& sc) const;
+  void update_integral(const Observation& obs, Eigen::Vector3d& integral) const;
+  Decision decide_trend(const Observation& obs, Scratch& sc, const Eigen::Vector3d& goal_m,
+                        const Eigen::Vector3d& integral);
+  Decision decide_velocity(const Observation& obs, Scratch& sc, const Eigen::Vector3d& goal_m,
+                           const Eigen::Vector3d& integral) const;
 
   ApfParams p_;
   ControllerSetup setup_;

@@ -449,33 +449,56 @@ void validate_scene(const Scene& s) {
   }
 }
 
-Scene parse_scene(const std::string& text, const fs::path& file, const SceneOverrides& ov) {
-  const Reader r(file);
-  check_depth(r, text);
-  const json root = parse_scene_json(r, text);
-  r.keys(root, "", kTopLevelKeys);
+namespace {
 
-  Scene s;
-  s.file = file;
-  s.name = r.str(root, "", "name", file.stem().string());
+// the top-level scalars: name, timing, seed, model, avoidance, the controller
+void read_top_level(const Reader& r, const json& root, Scene& s) {
+  s.name = r.str(root, "", "name", s.file.stem().string());
   s.description = r.str(root, "", "description", "");
   s.dt_s = r.num(root, "", "dt_s", s.dt_s, 0, 1.0, true);
   s.duration_s = r.num(root, "", "duration_s", s.duration_s, 0, 1e6, true);
   s.seed = static_cast<std::uint64_t>(r.integer(root, "", "seed", 1, 0, INT64_MAX));
-  {
-    const std::string model = r.str(root, "", "model", "paper");
-    if (!parse_model(model, &s.model)) r.fail("model", "must be one of " + model_names());
-    const std::string av = r.str(root, "", "avoidance", "priority");
-    if (!parse_avoidance(av, &s.avoidance))
-      r.fail("avoidance", std::string("must be one of ") + avoidance_names());
-  }
+  const std::string model = r.str(root, "", "model", "paper");
+  if (!parse_model(model, &s.model)) r.fail("model", "must be one of " + model_names());
+  const std::string av = r.str(root, "", "avoidance", "priority");
+  if (!parse_avoidance(av, &s.avoidance))
+    r.fail("avoidance", std::string("must be one of ") + avoidance_names());
   s.separation_watch_m = r.num(root, "", "separation_watch_m", s.separation_watch_m, 0, 1e7, true);
   read_controller(r, root, s.controller);
+}
 
-  Airframe base;
-  if (root.contains("airframe")) read_airframe(r, root.at("airframe"), "airframe", base);
+// uavs[i]: its spec (on the scene's base airframe) and its target area into s.mission; its id
+// joins `ids` (id -> index), a duplicate refused
+UavSpec read_uav(const Reader& r, const json& u, const std::string& p, std::size_t i,
+                 const Airframe& base, std::map<std::string, int>& ids, Scene& s) {
+  r.keys(u, p, {"id", "position_m", "yaw_deg", "pitch_deg", "speed_mps", "target_m", "airframe"});
+  UavSpec spec;
+  spec.id = r.str(u, p, "id", "uav" + std::to_string(i));
+  if (spec.id.empty()) r.fail(p + ".id", "must not be empty");
+  if (auto [it, fresh] = ids.emplace(spec.id, static_cast<int>(i)); !fresh)
+    r.fail(p + ".id",
+           "duplicate id '" + spec.id + "' (also uavs[" + std::to_string(it->second) + "])");
+  spec.airframe = base;
+  if (u.contains("airframe")) read_airframe(r, u.at("airframe"), p + ".airframe", spec.airframe);
+  if (!u.contains("position_m")) r.fail(p + ".position_m", "is required");
+  spec.initial.pos_m = r.vec<3>(u.at("position_m"), p + ".position_m");
+  if (spec.initial.pos_m.cwiseAbs().maxCoeff() > 1e8)
+    r.fail(p + ".position_m", "must lie within 1e8 m of the origin");
+  spec.initial.yaw_rad =
+      wrap_angle(r.num(u, p, "yaw_deg", 0.0, -360, 360) * std::numbers::pi / 180);
+  spec.initial.pitch_rad = r.num(u, p, "pitch_deg", 0.0, -89, 89) * std::numbers::pi / 180;
+  spec.initial.speed_mps = r.num(u, p, "speed_mps", spec.airframe.speed_init_mps, 0, 1e7, true);
+  s.mission.targets_m.push_back(u.contains("target_m") ? std::optional<Eigen::Vector3d>(r.vec<3>(
+                                                             u.at("target_m"), p + ".target_m"))
+                                                       : std::nullopt);
+  if (s.mission.targets_m.back() && s.mission.targets_m.back()->cwiseAbs().maxCoeff() > 1e8)
+    r.fail(p + ".target_m", "must lie within 1e8 m of the origin");
+  return spec;
+}
 
-  // uavs, in priority order by default
+// the uavs array, in priority order by default; returns id -> index
+std::map<std::string, int> read_uavs(const Reader& r, const json& root, const Airframe& base,
+                                     Scene& s) {
   if (!root.contains("uavs")) r.fail("uavs", "is required: an array of UAVs, the lead plane first");
   const json& ua = r.array(root, "", "uavs");
   if (ua.empty()) r.fail("uavs", "must hold at least one UAV");
@@ -483,54 +506,34 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
     r.fail("uavs", "holds " + std::to_string(ua.size()) + " UAVs; at most " +
                        std::to_string(kMaxUavs) + " are supported");
   std::map<std::string, int> ids;
-  for (std::size_t i = 0; i < ua.size(); ++i) {
-    const std::string p = Reader::idx("uavs", i);
-    const json& u = ua[i];
-    r.keys(u, p, {"id", "position_m", "yaw_deg", "pitch_deg", "speed_mps", "target_m", "airframe"});
-    UavSpec spec;
-    spec.id = r.str(u, p, "id", "uav" + std::to_string(i));
-    if (spec.id.empty()) r.fail(p + ".id", "must not be empty");
-    if (auto [it, fresh] = ids.emplace(spec.id, static_cast<int>(i)); !fresh)
-      r.fail(p + ".id",
-             "duplicate id '" + spec.id + "' (also uavs[" + std::to_string(it->second) + "])");
-    spec.airframe = base;
-    if (u.contains("airframe")) read_airframe(r, u.at("airframe"), p + ".airframe", spec.airframe);
-    if (!u.contains("position_m")) r.fail(p + ".position_m", "is required");
-    spec.initial.pos_m = r.vec<3>(u.at("position_m"), p + ".position_m");
-    if (spec.initial.pos_m.cwiseAbs().maxCoeff() > 1e8)
-      r.fail(p + ".position_m", "must lie within 1e8 m of the origin");
-    spec.initial.yaw_rad =
-        wrap_angle(r.num(u, p, "yaw_deg", 0.0, -360, 360) * std::numbers::pi / 180);
-    spec.initial.pitch_rad = r.num(u, p, "pitch_deg", 0.0, -89, 89) * std::numbers::pi / 180;
-    spec.initial.speed_mps = r.num(u, p, "speed_mps", spec.airframe.speed_init_mps, 0, 1e7, true);
-    s.mission.targets_m.push_back(u.contains("target_m") ? std::optional<Eigen::Vector3d>(r.vec<3>(
-                                                               u.at("target_m"), p + ".target_m"))
-                                                         : std::nullopt);
-    if (s.mission.targets_m.back() && s.mission.targets_m.back()->cwiseAbs().maxCoeff() > 1e8)
-      r.fail(p + ".target_m", "must lie within 1e8 m of the origin");
-    s.uavs.push_back(spec);
-  }
+  for (std::size_t i = 0; i < ua.size(); ++i)
+    s.uavs.push_back(read_uav(r, ua[i], Reader::idx("uavs", i), i, base, ids, s));
+  return ids;
+}
 
-  // explicit priority order
-  s.priority = Priority::by_index(static_cast<int>(s.uavs.size()));
-  if (root.contains("priority_order")) {
-    const json& po = r.array(root, "", "priority_order");
-    if (po.size() != s.uavs.size())
-      r.fail("priority_order",
-             "must list every UAV id exactly once (" + std::to_string(s.uavs.size()) + " ids)");
-    std::vector<int> order;
-    std::set<int> seen;
-    for (std::size_t k = 0; k < po.size(); ++k) {
-      const std::string p = Reader::idx("priority_order", k);
-      if (!po[k].is_string()) r.fail(p, "must be a UAV id string");
-      const auto it = ids.find(po[k].get<std::string>());
-      if (it == ids.end()) r.fail(p, "unknown UAV id '" + po[k].get<std::string>() + "'");
-      if (!seen.insert(it->second).second) r.fail(p, "id '" + it->first + "' is listed twice");
-      order.push_back(it->second);
-    }
-    s.priority = Priority::from_order(order);
+// priority_order: every UAV id exactly once (default: the uavs array's order)
+Priority read_priority_order(const Reader& r, const json& root,
+                             const std::map<std::string, int>& ids, std::size_t n_uavs) {
+  if (!root.contains("priority_order")) return Priority::by_index(static_cast<int>(n_uavs));
+  const json& po = r.array(root, "", "priority_order");
+  if (po.size() != n_uavs)
+    r.fail("priority_order",
+           "must list every UAV id exactly once (" + std::to_string(n_uavs) + " ids)");
+  std::vector<int> order;
+  std::set<int> seen;
+  for (std::size_t k = 0; k < po.size(); ++k) {
+    const std::string p = Reader::idx("priority_order", k);
+    if (!po[k].is_string()) r.fail(p, "must be a UAV id string");
+    const auto it = ids.find(po[k].get<std::string>());
+    if (it == ids.end()) r.fail(p, "unknown UAV id '" + po[k].get<std::string>() + "'");
+    if (!seen.insert(it->second).second) r.fail(p, "id '" + it->first + "' is listed twice");
+    order.push_back(it->second);
   }
+  return Priority::from_order(order);
+}
 
+// the world and what the scene asks of itself: mission, terrain, obstacles, expect, sweep
+void read_blocks(const Reader& r, const json& root, Scene& s) {
   if (root.contains("mission")) read_mission(r, root.at("mission"), "mission", s);
   if (root.contains("terrain"))
     s.terrain = read_terrain(r, root.at("terrain"), "terrain", s.heightmap);
@@ -541,6 +544,24 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
   }
   if (root.contains("expect")) read_expect(r, root.at("expect"), "expect", s.expect);
   if (root.contains("sweep")) s.sweep = read_sweep(r, root.at("sweep"), "sweep");
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const fs::path& file, const SceneOverrides& ov) {
+  const Reader r(file);
+  check_depth(r, text);
+  const json root = parse_scene_json(r, text);
+  r.keys(root, "", kTopLevelKeys);
+
+  Scene s;
+  s.file = file;
+  read_top_level(r, root, s);
+  Airframe base;
+  if (root.contains("airframe")) read_airframe(r, root.at("airframe"), "airframe", base);
+  const std::map<std::string, int> ids = read_uavs(r, root, base, s);
+  s.priority = read_priority_order(r, root, ids, s.uavs.size());
+  read_blocks(r, root, s);
 
   validate_scene(s);
   // the tick count, named by the file's keys (apply_overrides names the flags)

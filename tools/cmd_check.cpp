@@ -42,6 +42,113 @@ std::vector<fs::path> collect(const std::vector<std::string>& args) {
   return out;
 }
 
+// runs every file (in parallel, `jobs` at a time); a case not reached (interrupted) stays
+// default-constructed and its done flag 0
+struct CheckRun {
+  std::vector<CheckCase> cases;
+  std::vector<std::uint8_t> done;
+};
+
+CheckRun run_all(const std::vector<fs::path>& files, const SceneOverrides& ov, int jobs,
+                 int threads, bool show_progress) {
+  CheckRun out;
+  out.cases.resize(files.size());
+  out.done.assign(files.size(), 0);
+  std::mutex mu;
+  std::size_t done = 0;
+  Progress bar("check", show_progress);
+  RunOptions ro;
+  ro.stop = &interrupted();
+  ro.threads = threads > 0 ? threads : std::max(1, hardware_threads() / jobs);
+  parallel_for(files.size(), jobs, [&](std::size_t k) {
+    if (interrupted().load()) return false;
+    CheckCase c = check_scene(files[k], ov, ro);
+    if (c.loaded && !c.ran) return false;  // interrupted
+    std::lock_guard<std::mutex> lock(mu);
+    out.cases[k] = std::move(c);
+    out.done[k] = 1;
+    bar.update(static_cast<std::int64_t>(++done), static_cast<std::int64_t>(files.size()),
+               out.cases[k].name);
+    return true;
+  });
+  bar.finish();
+  // cases not reached are named after their file: loaded or not, they were skipped
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (out.done[i]) continue;
+    out.cases[i].name = files[i].stem().string();
+    out.cases[i].file = files[i];
+    out.cases[i].loaded = true;
+  }
+  return out;
+}
+
+struct Tally {
+  int passed = 0, failed = 0, missing = 0, errors = 0;
+};
+
+// one line per scene, in input order, whatever finished first
+Tally print_table(const std::vector<CheckCase>& cases) {
+  std::size_t width = 5;
+  for (const CheckCase& c : cases) width = std::max(width, c.name.size());
+  const int w = static_cast<int>(width);
+  Tally t;
+  for (const CheckCase& c : cases) {
+    if (!c.loaded) {
+      ++t.errors;
+      std::printf("%-*s  ERROR %s\n", w, c.name.c_str(), c.error.c_str());
+      continue;
+    }
+    if (!c.ran) {
+      ++t.missing;
+      std::printf("%-*s  ----  not run (interrupted)\n", w, c.name.c_str());
+      continue;
+    }
+    (c.pass ? t.passed : t.failed)++;
+    std::string figures;
+    if (c.no_expectations) figures = "no expectations";
+    for (const auto& r : c.rows)
+      figures +=
+          (figures.empty() ? "" : ", ") + r.figure + " " + r.measured + " " + with_op(r.expected);
+    std::printf("%-*s  %s  %s\n", w, c.name.c_str(), c.pass ? "PASS" : "FAIL", figures.c_str());
+  }
+  return t;
+}
+
+// every failed expectation, with its scene file
+void print_failures(const std::vector<CheckCase>& cases) {
+  bool header = false;
+  for (const CheckCase& c : cases) {
+    if (!c.ran || c.pass) continue;
+    if (!header) std::printf("\nfailures:\n");
+    header = true;
+    if (c.no_expectations)
+      std::printf("  %s (%s): no expectations (add an \"expect\" block)\n", c.name.c_str(),
+                  c.file.string().c_str());
+    for (const auto& r : c.rows)
+      if (!r.pass)
+        std::printf("  %s (%s): %s\n", c.name.c_str(), c.file.string().c_str(),
+                    row_text(r).c_str());
+  }
+}
+
+void print_totals(const Tally& t) {
+  std::printf("\n%d passed, %d failed", t.passed, t.failed);
+  if (t.errors) std::printf(", %d errors (scene files that did not load)", t.errors);
+  if (t.missing) std::printf(", %d not run (interrupted)", t.missing);
+  std::printf("\n");
+}
+
+// the scene files to check: those named, or scenes/ here (an error naming where it looked)
+std::vector<fs::path> scene_files(const std::vector<std::string>& paths) {
+  std::error_code ec;
+  if (paths.empty() && !fs::is_directory("scenes", ec))
+    throw InputError(
+        "check: no scene files given, and there is no scenes/ folder here to take them from ("
+        "looked for " + (fs::current_path(ec) / "scenes" / "*.json").string() +
+        "); name scene files or folders: uavsim check path/to/scenes [more.json ...]");
+  return collect(paths.empty() ? std::vector<std::string>{"scenes"} : paths);
+}
+
 }  // namespace
 
 void add_check_command(CLI::App& app, int& exit_code) {
@@ -71,96 +178,24 @@ void add_check_command(CLI::App& app, int& exit_code) {
       std::fprintf(stderr,
                    "uavsim: warning: --seed has no effect on check: each scene is flown as "
                    "written, and the simulation is deterministic\n");
-    std::error_code ec;
-    if (paths->empty() && !fs::is_directory("scenes", ec))
-      throw InputError(
-          "check: no scene files given, and there is no scenes/ folder here to take them from ("
-          "looked for " + (fs::current_path(ec) / "scenes" / "*.json").string() +
-          "); name scene files or folders: uavsim check path/to/scenes [more.json ...]");
-    const std::vector<fs::path> files =
-        collect(paths->empty() ? std::vector<std::string>{"scenes"} : *paths);
+    const std::vector<fs::path> files = scene_files(*paths);
     // a scene that does not load is an error, not a failure: the others still run, the report
     // names it, and the exit code is 2
-    const SceneOverrides ov = flags->overrides();
-    std::vector<CheckCase> cases(files.size());
-    std::vector<std::uint8_t> done_flag(files.size(), 0);
-    std::mutex mu;
-    std::size_t done = 0;
-    Progress bar("check", progress->show());
-    RunOptions ro;
-    ro.stop = &interrupted();
-    ro.threads = flags->threads > 0 ? flags->threads : std::max(1, hardware_threads() / *jobs);
-    parallel_for(files.size(), *jobs, [&](std::size_t k) {
-      if (interrupted().load()) return false;
-      CheckCase c = check_scene(files[k], ov, ro);
-      if (c.loaded && !c.ran) return false;  // interrupted
-      std::lock_guard<std::mutex> lock(mu);
-      cases[k] = std::move(c);
-      done_flag[k] = 1;
-      bar.update(static_cast<std::int64_t>(++done), static_cast<std::int64_t>(files.size()),
-                 cases[k].name);
-      return true;
-    });
-    bar.finish();
-
-    // in input order, whatever finished first
-    std::size_t width = 5;
-    for (std::size_t i = 0; i < files.size(); ++i) {
-      if (!done_flag[i]) {
-        cases[i].name = files[i].stem().string();
-        cases[i].file = files[i];
-        cases[i].loaded = true;  // loaded or not, it was not reached: skipped
-      }
-      width = std::max(width, cases[i].name.size());
-    }
-    int passed = 0, failed = 0, missing = 0, errors = 0;
-    for (const CheckCase& c : cases) {
-      if (!c.loaded) {
-        ++errors;
-        std::printf("%-*s  ERROR %s\n", static_cast<int>(width), c.name.c_str(), c.error.c_str());
-        continue;
-      }
-      if (!c.ran) {
-        ++missing;
-        std::printf("%-*s  ----  not run (interrupted)\n", static_cast<int>(width), c.name.c_str());
-        continue;
-      }
-      (c.pass ? passed : failed)++;
-      std::string figures;
-      if (c.no_expectations) figures = "no expectations";
-      for (const auto& r : c.rows)
-        figures +=
-            (figures.empty() ? "" : ", ") + r.figure + " " + r.measured + " " + with_op(r.expected);
-      std::printf("%-*s  %s  %s\n", static_cast<int>(width), c.name.c_str(),
-                  c.pass ? "PASS" : "FAIL", figures.c_str());
-    }
-    bool header = false;
-    for (const CheckCase& c : cases) {
-      if (!c.ran || c.pass) continue;
-      if (!header) std::printf("\nfailures:\n");
-      header = true;
-      if (c.no_expectations)
-        std::printf("  %s (%s): no expectations (add an \"expect\" block)\n", c.name.c_str(),
-                    c.file.string().c_str());
-      for (const auto& r : c.rows)
-        if (!r.pass)
-          std::printf("  %s (%s): %s\n", c.name.c_str(), c.file.string().c_str(),
-                      row_text(r).c_str());
-    }
-    std::printf("\n%d passed, %d failed", passed, failed);
-    if (errors) std::printf(", %d errors (scene files that did not load)", errors);
-    if (missing) std::printf(", %d not run (interrupted)", missing);
-    std::printf("\n");
-    if (missing) {
+    const CheckRun run =
+        run_all(files, flags->overrides(), *jobs, flags->threads, progress->show());
+    const Tally t = print_table(run.cases);
+    print_failures(run.cases);
+    print_totals(t);
+    if (t.missing) {
       std::printf("INTERRUPTED: no JUnit report written\n");
       exit_code = 130;
       return;
     }
     if (!junit_file->empty()) {
       remove_stale_temp_files(*junit_file);
-      write_file_atomic(*junit_file, junit_xml(cases));
+      write_file_atomic(*junit_file, junit_xml(run.cases));
     }
-    exit_code = errors ? 2 : (failed ? 1 : 0);
+    exit_code = t.errors ? 2 : (t.failed ? 1 : 0);
   });
 }
 
