@@ -277,7 +277,7 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
     const double ceiling = obs.world->terrain_max_z() + p_.terrain_clearance_m + ri;
     const double margin = std::max(p_.terrain_clearance_m - ri, 1.0);
     double agl_min = std::numeric_limits<double>::infinity();
-    const int extra = p_.terrain_samples();
+    const int extra = sc.terrain_ahead_clear ? 0 : p_.terrain_samples();
     const bool along = !sc.target_ahead.empty();
     for (int k = 1; k <= cand.n + extra; ++k) {
       const Eigen::Vector3d q =
@@ -351,16 +351,46 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   }
 }
 
-// the target's path ahead, for the terrain look-ahead: a slot or the leader's frame
+// the target's path ahead, for the terrain look-ahead: a slot or the leader's frame. Not filled
+// when no look-ahead sample can come below the terrain barrier's ceiling (the samples beyond the
+// primitive are then skipped, exactly as repulsion() would skip each): the candidate's end lies
+// at most reach_i below the UAV, and the target's path drops at most by its frame's altitude
+// range plus the slot's lever arm times the frame's pitch range over the look-ahead.
 void ApfPlanner::fill_target_ahead(const Observation& obs, Scratch& sc) const {
   const Target& tg = obs.target;
   sc.target_ahead.clear();
+  sc.terrain_ahead_clear = false;
   if (!obs.world || !obs.frame_ahead || obs.frame_ahead->n <= 0 || p_.terrain_samples() <= 0 ||
       (tg.kind != Target::Kind::kSlot && tg.kind != Target::Kind::kVelocity))
     return;
+  const FrameAhead& fa = *obs.frame_ahead;
+  const KinState& s = *obs.state;
   const int total = p_.samples() + p_.terrain_samples();
+  {
+    const int last =
+        std::min(fa.n - 1, static_cast<int>(std::ceil(total * p_.sample_dt_s / fa.dt_s)) + 1);
+    double zlo = kBig, zhi = -kBig, plo = kBig, phi = -kBig;
+    for (int k = 0; k <= last; ++k) {
+      const FrameAhead::Sample& f = fa.sample[static_cast<std::size_t>(k)];
+      zlo = std::min(zlo, f.pos_m.z());
+      zhi = std::max(zhi, f.pos_m.z());
+      plo = std::min(plo, f.pitch_rad);
+      phi = std::max(phi, f.pitch_rad);
+    }
+    const double arm = tg.kind == Target::Kind::kSlot
+                           ? std::hypot(tg.slot_body_m.x(), tg.slot_body_m.z())
+                           : 0.0;
+    const double H = p_.horizon_s;
+    const double reach_i = (s.speed_mps + obs.airframe->accel_up_mps2 * H) * H;
+    const double ceiling =
+        obs.world->terrain_max_z() + p_.terrain_clearance_m + obs.airframe->collision_radius_m;
+    if (s.pos_m.z() - reach_i - (zhi - zlo) - arm * (phi - plo) > ceiling + 1.0) {
+      sc.terrain_ahead_clear = true;
+      return;
+    }
+  }
   for (int k = 0; k <= total; ++k) {
-    const KinState f = obs.frame_ahead->at(k * p_.sample_dt_s, obs.state->speed_mps);
+    const KinState f = fa.at(k * p_.sample_dt_s, s.speed_mps);
     sc.target_ahead.push_back(tg.kind == Target::Kind::kSlot ? slot_to_world(f, tg.slot_body_m)
                                                              : f.pos_m);
   }

@@ -101,6 +101,7 @@ class ApfPlanner final : public Controller {
     // the target's own path ahead (the formation frame's prediction), per sample after t; empty
     // when there is none (the look-ahead then flies straight on)
     std::vector<Eigen::Vector3d> target_ahead;
+    bool terrain_ahead_clear = false;  // no look-ahead sample beyond the primitive can matter
   };
   Eigen::Vector3d desired_velocity(const Target& tg, const Eigen::Vector3d& goal_m,
                                    const Eigen::Vector3d& p_m,

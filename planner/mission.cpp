@@ -250,31 +250,52 @@ bool turn_frame(const Mission& m, const FormationLimits& lim, const FrameCaps& c
 }
 
 // The frame flown ahead by a leader that follows it exactly at cruise speed, with the route
-// (waypoints reached on the way) and the frame's own turn limits: ms.ahead.
+// (waypoints reached on the way) and the frame's own turn limits: ms.ahead. It is integrated at
+// the sample spacing (one step of ~0.5 s per sample, the rates chosen at each sample flown at the
+// midpoint attitude), not tick by tick: the prediction is a look-ahead for terrain, whose
+// consumers interpolate between samples anyway, and stepping it per tick cost 2 x 200 frame
+// updates a tick, more than everything else in a 5-UAV formation's tick. The frame's turn law
+// is stable at that step (its gain times the step is 0.25).
+// `stop_above_z`: the prediction ends (a.n < kSamples) once no later sample can come down to
+// that altitude (less `drop_m`, the most a member sits below the frame), flying at most
+// lim.pitch_max_rad nose-down; +infinity: never.
 void predict_frame(const Mission& m, const FormationLimits& lim, const FrameCaps& caps,
-                   const KinState& lead, double dt, double pitch_floor_rad, MissionState& ms) {
+                   const KinState& lead, double dt, double pitch_floor_rad, MissionState& ms,
+                   double stop_above_z = std::numeric_limits<double>::infinity(),
+                   double drop_m = 0.0) {
   FrameAhead& a = ms.ahead;
   const int per = std::max(1, static_cast<int>(std::lround(FrameAhead::kSampleDtS / dt)));
-  a.dt_s = per * dt;
+  const double h = a.dt_s = per * dt;
   FormationFrame f = ms.frame;
   KinState v = f.as_leader(lead.pos_m, m.cruise_speed_mps);
   int wp = ms.waypoint;
   a.sample[0] = {v.pos_m, f.pitch_rad, f.yaw_rad};
   for (int k = 1; k < FrameAhead::kSamples; ++k) {
-    for (int j = 0; j < per; ++j) {
-      // the rates chosen for this tick, flown at the midpoint attitude
-      const double p1 = std::clamp(f.pitch_rad + f.pitch_rate_rps * dt, -lim.pitch_max_rad,
-                                   lim.pitch_max_rad);
-      const double y1 = f.yaw_rad + f.yaw_rate_rps * dt;
-      v.pos_m += m.cruise_speed_mps * dt * heading_vector(0.5 * (f.pitch_rad + p1), 0.5 * (f.yaw_rad + y1));
-      while (wp < static_cast<int>(m.waypoints_m.size()) && reached(m, v, m.waypoints_m[wp])) ++wp;
-      turn_frame(m, lim, caps, v, wp, dt, true, pitch_floor_rad, f);
-      v.pitch_rad = f.pitch_rad;
-      v.yaw_rad = f.yaw_rad;
-    }
+    const double p1 =
+        std::clamp(f.pitch_rad + f.pitch_rate_rps * h, -lim.pitch_max_rad, lim.pitch_max_rad);
+    const double y1 = f.yaw_rad + f.yaw_rate_rps * h;
+    v.pos_m += m.cruise_speed_mps * h * heading_vector(0.5 * (f.pitch_rad + p1), 0.5 * (f.yaw_rad + y1));
+    while (wp < static_cast<int>(m.waypoints_m.size()) && reached(m, v, m.waypoints_m[wp])) ++wp;
+    turn_frame(m, lim, caps, v, wp, h, true, pitch_floor_rad, f);
+    v.pitch_rad = f.pitch_rad;
+    v.yaw_rad = f.yaw_rad;
     a.sample[static_cast<std::size_t>(k)] = {v.pos_m, f.pitch_rad, f.yaw_rad};
+    const double left_s = (FrameAhead::kSamples - 1 - k) * h;
+    if (v.pos_m.z() - drop_m - m.cruise_speed_mps * left_s * std::sin(lim.pitch_max_rad) >
+        stop_above_z) {
+      a.n = k + 1;
+      return;
+    }
   }
   a.n = FrameAhead::kSamples;
+}
+
+// the most a member's position on the frame lies below the frame's origin at frame pitch
+// |p| <= pitch: the slot's world z offset is x sin p + z cos p (body_to_world)
+double slot_drop_m(const std::vector<Eigen::Vector3d>& slots, double pitch) {
+  double d = 0;
+  for (const auto& sl : slots) d = std::max(d, std::abs(sl.x()) * std::sin(std::abs(pitch)) + std::abs(sl.z()));
+  return d;
 }
 
 // The lowest pitch at which the frame, flying its predicted path, keeps the leader and every
@@ -284,11 +305,18 @@ void predict_frame(const Mission& m, const FormationLimits& lim, const FrameCaps
 double terrain_pitch_floor(const std::vector<Eigen::Vector3d>& slots, const KinState& lead,
                            const FrameAhead& a, const WorldQuery& world, double pitch_max) {
   const double ceiling = world.terrain_max_z() + kFrameTerrainClearanceM;
+  double drop_per_rad = 0, drop_z = 0;  // a slot's z offset is at most |x| |p| + |z| below
+  for (const auto& sl : slots) {
+    drop_per_rad = std::max(drop_per_rad, std::abs(sl.x()));
+    drop_z = std::max(drop_z, std::abs(sl.z()));
+  }
   double floor = -std::numeric_limits<double>::infinity();
   for (int k = 1; k < a.n; ++k) {
     const double tau = k * a.dt_s;
     if (tau < 2.0) continue;
     const auto& smp = a.sample[static_cast<std::size_t>(k)];
+    // every member above the ceiling (|sin p| <= |p|): nothing to rotate
+    if (smp.pos_m.z() - drop_per_rad * std::abs(smp.pitch_rad) - drop_z > ceiling + 1.0) continue;
     KinState fk;
     fk.pos_m = smp.pos_m;
     fk.pitch_rad = smp.pitch_rad;
@@ -451,7 +479,11 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   // prediction is redone with it, so members look ahead along the path the frame will fly)
   double floor = -std::numeric_limits<double>::infinity();
   if (world) {
-    predict_frame(m, lim, caps, lead, dt_s, floor, ms);
+    // (only as far as terrain could still matter: the floor counts samples with a member below
+    // terrain_max_z + kFrameTerrainClearanceM)
+    predict_frame(m, lim, caps, lead, dt_s, floor, ms,
+                  world->terrain_max_z() + kFrameTerrainClearanceM + 1.0,
+                  slot_drop_m(ms.slots_body_m, lim.pitch_max_rad));
     floor = terrain_pitch_floor(ms.slots_body_m, lead, ms.ahead, *world, lim.pitch_max_rad);
   }
   ms.terrain_climb =
