@@ -157,96 +157,103 @@ json terrain_json(const RunData& run) {
           {"heights_m", b64(h)}};
 }
 
-}  // namespace
-
-void validate_view_options(const ViewOptions& o) {
-  if (o.every < 0 || o.every > 1000000)
-    throw InputError("--every: must be a whole number in [1, 1000000] (0 or absent: from --max-mb), got " +
-                     std::to_string(o.every));
-  if (!std::isfinite(o.max_mb) || o.max_mb < 1 || o.max_mb > 4096)
-    throw InputError("--max-mb: must be a number in [1, 4096], got " + ParamSpec::number_text(o.max_mb));
-}
-
-ViewPage pack_view(const RunData& run, const ViewOptions& opts, const fs::path& assets) {
-  validate_view_options(opts);
-  const std::string tmpl = read_asset(assets, "template.html");
-  const std::string js = read_asset(assets, "viewer.js");
-  const std::string css = read_asset(assets, "viewer.css");
-  const std::size_t n = run.uav_count(), T = run.tick_count();
-
-  // decimation: every k-th tick, and always the last, so the time range is the run's
-  ViewPage page;
+// decimation: every k-th tick, from --every or from what fits in --max-mb beside the bundle
+void choose_decimation(const ViewOptions& opts, std::size_t n, std::size_t T,
+                       std::size_t bundle_bytes, ViewPage& page) {
   if (opts.every > 0) {
     page.every = opts.every;
     page.reason = "--every " + std::to_string(opts.every);
   } else {
-    const double budget = opts.max_mb * 1e6 - static_cast<double>(js.size() + css.size()) - 2e6;
+    const double budget = opts.max_mb * 1e6 - static_cast<double>(bundle_bytes) - 2e6;
     const double need = bytes_per_sample(n) * static_cast<double>(T);
     page.every = std::max(1, static_cast<int>(std::ceil(need / std::max(budget, 1e5))));
     page.reason = "--max-mb " + ParamSpec::number_text(opts.max_mb);
   }
-  std::vector<std::size_t> keep;
-  for (std::size_t k = 0; k < T; k += static_cast<std::size_t>(page.every)) keep.push_back(k);
-  if (keep.back() != T - 1) keep.push_back(T - 1);
-  page.samples = keep.size();
-  const std::size_t M = keep.size();
+}
 
-  // positions relative to the middle of everything, so float32 keeps them to the millimetre
+// the ticks kept: every k-th, and always the last, so the time range is the run's
+std::vector<std::size_t> kept_ticks(std::size_t T, int every) {
+  std::vector<std::size_t> keep;
+  for (std::size_t k = 0; k < T; k += static_cast<std::size_t>(every)) keep.push_back(k);
+  if (keep.back() != T - 1) keep.push_back(T - 1);
+  return keep;
+}
+
+// the middle of every position in the run, rounded to the metre: positions are stored
+// relative to it, so float32 keeps them to the millimetre
+Eigen::Vector3d middle_of(const RunData& run) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
   for (const TrajectorySample& s : run.samples) {
     lo = lo.cwiseMin(s.pos_m);
     hi = hi.cwiseMax(s.pos_m);
   }
-  const Eigen::Vector3d origin = ((lo + hi) / 2).array().round();
+  return ((lo + hi) / 2).array().round();
+}
 
-  std::vector<double> t(M);
-  std::vector<float> pos(M * n * 3), tgt(M * n * 3), pitch(M * n), yaw(M * n), speed(M * n),
-      near_d(M * n);
-  std::vector<std::int8_t> trend(M * n * 3);
-  std::vector<std::uint8_t> phase(M * n);
-  std::vector<std::int32_t> near_i(M * n);
+// the per-sample arrays of the page, [kept tick][uav] (x3 for vectors)
+struct ViewArrays {
+  std::vector<double> t;
+  std::vector<float> pos, tgt, pitch, yaw, speed, near_d;
+  std::vector<std::int8_t> trend;
+  std::vector<std::uint8_t> phase;
+  std::vector<std::int32_t> near_i;
+};
+
+// fills the arrays from the kept ticks, positions relative to origin, with each UAV's nearest
+// teammate at each kept tick
+ViewArrays sample_arrays(const RunData& run, const std::vector<std::size_t>& keep,
+                         const Eigen::Vector3d& origin) {
+  const std::size_t n = run.uav_count(), M = keep.size();
+  ViewArrays a;
+  a.t.resize(M);
+  for (auto* v : {&a.pos, &a.tgt}) v->resize(M * n * 3);
+  for (auto* v : {&a.pitch, &a.yaw, &a.speed, &a.near_d}) v->resize(M * n);
+  a.trend.resize(M * n * 3);
+  a.phase.resize(M * n);
+  a.near_i.resize(M * n);
   Nearest nearest;
   std::vector<Eigen::Vector3d> p(n);
   std::vector<float> nd;
   std::vector<std::int32_t> ni;
   for (std::size_t m = 0; m < M; ++m) {
     const std::size_t k = keep[m];
-    t[m] = run.t_s[k];
+    a.t[m] = run.t_s[k];
     for (std::size_t i = 0; i < n; ++i) {
       const TrajectorySample& s = run.at(k, i);
       const std::size_t o = m * n + i;
       p[i] = s.pos_m;
-      for (int a = 0; a < 3; ++a) {
-        pos[3 * o + a] = static_cast<float>(s.pos_m[a] - origin[a]);
-        tgt[3 * o + a] = static_cast<float>(s.target_m[a] - origin[a]);
+      for (int c = 0; c < 3; ++c) {
+        a.pos[3 * o + c] = static_cast<float>(s.pos_m[c] - origin[c]);
+        a.tgt[3 * o + c] = static_cast<float>(s.target_m[c] - origin[c]);
       }
-      pitch[o] = static_cast<float>(s.pitch_rad);
-      yaw[o] = static_cast<float>(s.yaw_rad);
-      speed[o] = static_cast<float>(s.speed_mps);
-      trend[3 * o] = s.f.f_l;
-      trend[3 * o + 1] = s.f.f_pitch;
-      trend[3 * o + 2] = s.f.f_yaw;
-      phase[o] = static_cast<std::uint8_t>(s.phase);
+      a.pitch[o] = static_cast<float>(s.pitch_rad);
+      a.yaw[o] = static_cast<float>(s.yaw_rad);
+      a.speed[o] = static_cast<float>(s.speed_mps);
+      a.trend[3 * o] = s.f.f_l;
+      a.trend[3 * o + 1] = s.f.f_pitch;
+      a.trend[3 * o + 2] = s.f.f_yaw;
+      a.phase[o] = static_cast<std::uint8_t>(s.phase);
     }
     nearest.tick(p, nd, ni);
-    std::copy(nd.begin(), nd.end(), near_d.begin() + static_cast<std::ptrdiff_t>(m * n));
-    std::copy(ni.begin(), ni.end(), near_i.begin() + static_cast<std::ptrdiff_t>(m * n));
+    std::copy(nd.begin(), nd.end(), a.near_d.begin() + static_cast<std::ptrdiff_t>(m * n));
+    std::copy(ni.begin(), ni.end(), a.near_i.begin() + static_cast<std::ptrdiff_t>(m * n));
   }
+  return a;
+}
 
-  json d;
-  d["format"] = "uavsim-view/1";
-  d["generator"] = "uavsim " UAVSIM_VERSION;
-  d["run_dir"] = run.dir.string();
-  d["scene"] = run.scene_json;
-  d["metrics"] = run.metrics;
+// the run's events, each an object with its time, type and data
+json events_json(const RunData& run) {
   json events = json::array();
   for (const Event& e : run.events) {
     json j = {{"t_s", e.t_s}, {"type", e.type}};
     for (auto it = e.data.begin(); it != e.data.end(); ++it) j[it.key()] = it.value();
     events.push_back(std::move(j));
   }
-  d["events"] = events;
-  d["n"] = n;
+  return events;
+}
+
+// the UAVs' ids, colours, roles, collision radii and airframe limits, as arrays in d
+void add_uavs(const RunData& run, json& d) {
   json ids = json::array(), colors = json::array(), roles = json::array(), radii = json::array(),
        air = json::array();
   for (const RunUav& u : run.uavs) {
@@ -267,27 +274,44 @@ ViewPage pack_view(const RunData& run, const ViewOptions& opts, const fs::path& 
   d["roles"] = roles;
   d["collision_radius_m"] = radii;
   d["airframe"] = air;
-  d["decimation"] = {{"every", page.every}, {"ticks_in_run", T}, {"samples", M}, {"reason", page.reason}};
+}
+
+// the page's data: the run's scene, metrics, events and UAVs, and the kept samples as base64
+json view_data(const RunData& run, const ViewPage& page, const ViewArrays& a,
+               const Eigen::Vector3d& origin) {
+  json d;
+  d["format"] = "uavsim-view/1";
+  d["generator"] = "uavsim " UAVSIM_VERSION;
+  d["run_dir"] = run.dir.string();
+  d["scene"] = run.scene_json;
+  d["metrics"] = run.metrics;
+  d["events"] = events_json(run);
+  d["n"] = run.uav_count();
+  add_uavs(run, d);
+  d["decimation"] = {{"every", page.every}, {"ticks_in_run", run.tick_count()},
+                     {"samples", page.samples}, {"reason", page.reason}};
   d["origin_m"] = {origin.x(), origin.y(), origin.z()};
-  d["t_s"] = b64(t);
-  d["pos_m"] = b64(pos);
-  d["pitch_rad"] = b64(pitch);
-  d["yaw_rad"] = b64(yaw);
-  d["speed_mps"] = b64(speed);
-  d["target_m"] = b64(tgt);
-  d["trend"] = b64(trend);
-  d["phase"] = b64(phase);
+  d["t_s"] = b64(a.t);
+  d["pos_m"] = b64(a.pos);
+  d["pitch_rad"] = b64(a.pitch);
+  d["yaw_rad"] = b64(a.yaw);
+  d["speed_mps"] = b64(a.speed);
+  d["target_m"] = b64(a.tgt);
+  d["trend"] = b64(a.trend);
+  d["phase"] = b64(a.phase);
   json names = json::array();
   for (Phase ph : kAllPhases)
     names.push_back(phase_name(ph));
   d["phase_names"] = names;
-  d["nearest_m"] = b64(near_d);
-  d["nearest_idx"] = b64(near_i);
+  d["nearest_m"] = b64(a.near_d);
+  d["nearest_idx"] = b64(a.near_i);
   d["terrain"] = terrain_json(run);
   d["obstacles"] = run.scene_json.value("obstacles", json::array());
+  return d;
+}
 
-  // inside <script>: no "<" at all, so no "</script>" can end it early
-  std::string data = d.dump();
+// JSON text safe inside <script>: no "<" at all, so no "</script>" can end it early
+std::string script_safe(const std::string& data) {
   std::string safe;
   safe.reserve(data.size());
   for (char c : data) {
@@ -296,9 +320,13 @@ ViewPage pack_view(const RunData& run, const ViewOptions& opts, const fs::path& 
     else
       safe += c;
   }
+  return safe;
+}
 
-  // the template's three placeholder lines, in whatever order it has them
-  std::string& html = page.html;
+// the page: the template with its three placeholder lines, in whatever order it has them,
+// replaced by the CSS, the data and the JS
+void fill_template(const std::string& tmpl, const std::string& css, const std::string& js,
+                   const std::string& safe, const fs::path& assets, std::string& html) {
   html.reserve(tmpl.size() + js.size() + css.size() + safe.size() + 256);
   std::istringstream lines(tmpl);
   int found = 0;
@@ -320,6 +348,31 @@ ViewPage pack_view(const RunData& run, const ViewOptions& opts, const fs::path& 
   if (found != 3)
     throw InputError("view: " + (assets / "template.html").string() +
                      " lacks a placeholder line (<!--UAVSIM_CSS-->, <!--UAVSIM_DATA-->, <!--UAVSIM_JS-->)");
+}
+
+}  // namespace
+
+void validate_view_options(const ViewOptions& o) {
+  if (o.every < 0 || o.every > 1000000)
+    throw InputError("--every: must be a whole number in [1, 1000000] (0 or absent: from --max-mb), got " +
+                     std::to_string(o.every));
+  if (!std::isfinite(o.max_mb) || o.max_mb < 1 || o.max_mb > 4096)
+    throw InputError("--max-mb: must be a number in [1, 4096], got " + ParamSpec::number_text(o.max_mb));
+}
+
+ViewPage pack_view(const RunData& run, const ViewOptions& opts, const fs::path& assets) {
+  validate_view_options(opts);
+  const std::string tmpl = read_asset(assets, "template.html");
+  const std::string js = read_asset(assets, "viewer.js");
+  const std::string css = read_asset(assets, "viewer.css");
+  ViewPage page;
+  choose_decimation(opts, run.uav_count(), run.tick_count(), js.size() + css.size(), page);
+  const std::vector<std::size_t> keep = kept_ticks(run.tick_count(), page.every);
+  page.samples = keep.size();
+  const Eigen::Vector3d origin = middle_of(run);
+  const ViewArrays arrays = sample_arrays(run, keep, origin);
+  const std::string safe = script_safe(view_data(run, page, arrays, origin).dump());
+  fill_template(tmpl, css, js, safe, assets, page.html);
   return page;
 }
 
