@@ -193,6 +193,129 @@ void print_summary(const json& j, const std::string& out) {
   std::printf("wrote %s/study.json, %s/study.csv\n", out.c_str(), out.c_str());
 }
 
+// ---- the command
+
+// the command line of `uavsim study priority`, shared by its options and its callback
+struct StudyArgs {
+  std::string scene_path, out, orders_arg = "all";
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  SceneFlags flags;
+  bool quiet = false, no_plot = false;
+};
+
+// declares the study's arguments and flags, bound to *a
+void add_study_options(CLI::App& cmd, StudyArgs& a) {
+  cmd.add_option("scene", a.scene_path, "scene file (JSON)")->required();
+  cmd.add_option("--out", a.out,
+                 "output directory for study.json, study.csv and study.png (created if missing)")
+      ->required();
+  cmd.add_option("--orders", a.orders_arg,
+                 "all: every order of the wingmen (or of every UAV without a formation; at most "
+                 "8 permuted UAVs); N: N distinct random orders drawn from --seed")
+      ->capture_default_str();
+  cmd.add_option("-j,--jobs", a.jobs,
+                 "runs in parallel (default: hardware threads); results do not depend on it");
+  cmd.add_flag("-q,--quiet", a.quiet, "no progress output");
+  cmd.add_flag("--no-plot", a.no_plot, "write study.json and study.csv only (no python needed)");
+  // --seed is the study seed (random orders) and the runs' scene seed; --avoidance the rule the
+  // orders are flown under (priority or priority_all; mutual and none are always flown)
+  a.flags.add_to(cmd);
+}
+
+// --avoidance, when given: the rule the orders fly under (priority or priority_all only)
+Avoidance ordered_avoidance_flag(const SceneFlags& flags) {
+  Avoidance ordered = Avoidance::kPriority;
+  if (flags.avoidance &&
+      (!parse_avoidance(*flags.avoidance, &ordered) ||
+       (ordered != Avoidance::kPriority && ordered != Avoidance::kPriorityAll)))
+    throw InputError("--avoidance: the orders fly under priority or priority_all (mutual and "
+                     "none are always flown as baselines), got '" + *flags.avoidance + "'");
+  return ordered;
+}
+
+// --orders: "all" orders of the scene, or that many random ones drawn from the scene's seed
+StudyOrders parse_orders(const std::string& arg, const Scene& scene) {
+  if (arg == "all") return all_orders(scene);
+  int n = 0;
+  const char* b = arg.c_str();
+  const auto [p, ec] = std::from_chars(b, b + arg.size(), n);
+  if (ec != std::errc() || p != b + arg.size())
+    throw InputError("--orders: must be \"all\" or a number of random orders, got '" + arg + "'");
+  return random_orders(scene, n, scene.seed);
+}
+
+// the plotter is there and runs (numpy and matplotlib), or the study stops before any run
+void check_plotter(const Plotter& plotter) {
+  std::error_code ec;
+  if (!fs::is_regular_file(plotter.script, ec))
+    throw InputError("study.png: the plotter " + plotter.script +
+                     " is missing (set UAVSIM_PLOT_STUDY), or pass --no-plot");
+  if (run_plotter(plotter, {"--check"}, true) != 0)
+    throw InputError("study.png: " + plotter.script + " cannot run on " + plotter.python +
+                     " (it needs numpy and matplotlib: apt-get install python3-matplotlib; "
+                     "or set UAVSIM_PYTHON), or pass --no-plot");
+}
+
+// what a checked input gives the runs and the files
+struct StudyInput {
+  Scene scene;
+  Avoidance ordered = Avoidance::kPriority;
+  StudyOrders orders;
+  Plotter plotter;
+  bool made_dir = false;  // --out did not exist before
+};
+
+// everything that can be wrong with the input, in this order, before any run: --avoidance,
+// --jobs, the scene, --orders, the plotter, --out and the files in it
+StudyInput check_study_input(const StudyArgs& a) {
+  StudyInput in;
+  in.ordered = ordered_avoidance_flag(a.flags);
+  if (a.jobs < 1 || a.jobs > 1024)
+    throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(a.jobs));
+  in.scene = load_scene(a.scene_path, a.flags.overrides());
+  if (!a.flags.avoidance)
+    in.ordered = in.scene.mission.has_formation() && in.scene.avoidance != Avoidance::kPriorityAll
+                     ? Avoidance::kPriority
+                     : Avoidance::kPriorityAll;
+  in.orders = parse_orders(a.orders_arg, in.scene);
+  in.plotter = find_plotter();
+  if (!a.no_plot) check_plotter(in.plotter);
+  in.made_dir = prepare_out_dir("--out", a.out);
+  for (const char* name : {"study.json", "study.csv", "study.png"})
+    check_output_file("--out", fs::path(a.out) / name);
+  return in;
+}
+
+// the files, each atomically, once everything is known: study.png drawn first (an interrupt
+// while drawing writes nothing), then the set written; the exit code
+int write_study(const StudyArgs& a, const StudyInput& in, const StudyResult& res) {
+  const json j = study_json(res);
+  const std::string text = j.dump(2) + "\n";
+  std::string png, plot_error;
+  if (!a.no_plot) {
+    png = draw_plot(in.plotter, text, &plot_error);
+    if (interrupted().load()) {
+      std::printf("INTERRUPTED while drawing study.png; nothing written\n");
+      remove_if_made_and_empty(in.made_dir, a.out);
+      return 130;
+    }
+  }
+  // as a set: every file is written before any is moved into place
+  const std::string csv = study_csv(res);
+  std::vector<std::pair<fs::path, std::string_view>> files = {
+      {fs::path(a.out) / "study.csv", csv}};
+  if (!png.empty()) files.emplace_back(fs::path(a.out) / "study.png", png);
+  files.emplace_back(fs::path(a.out) / "study.json", text);  // last: its presence means done
+  write_files_atomic(files);
+  print_summary(j, a.out);
+  if (!png.empty()) std::printf("wrote %s/study.png\n", a.out.c_str());
+  if (!a.no_plot && png.empty()) {
+    std::fprintf(stderr, "uavsim: error: study.png: %s\n", plot_error.c_str());
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 void add_study_command(CLI::App& app, int& exit_code) {
@@ -203,115 +326,24 @@ void add_study_command(CLI::App& app, int& exit_code) {
       "priority",
       "fly a scene under every (or N random) avoidance priority orders, and under mutual and "
       "none; compare collisions, separation, assembly, formation error, paths, arrivals");
-  auto scene_path = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>();
-  auto orders_arg = std::make_shared<std::string>("all");
-  auto jobs =
-      std::make_shared<int>(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-  auto flags = std::make_shared<SceneFlags>();
-  auto quiet = std::make_shared<bool>(false);
-  auto no_plot = std::make_shared<bool>(false);
-  cmd->add_option("scene", *scene_path, "scene file (JSON)")->required();
-  cmd->add_option("--out", *out,
-                  "output directory for study.json, study.csv and study.png (created if missing)")
-      ->required();
-  cmd->add_option("--orders", *orders_arg,
-                  "all: every order of the wingmen (or of every UAV without a formation; at most "
-                  "8 permuted UAVs); N: N distinct random orders drawn from --seed")
-      ->capture_default_str();
-  cmd->add_option("-j,--jobs", *jobs,
-                  "runs in parallel (default: hardware threads); results do not depend on it");
-  cmd->add_flag("-q,--quiet", *quiet, "no progress output");
-  cmd->add_flag("--no-plot", *no_plot, "write study.json and study.csv only (no python needed)");
-  // --seed is the study seed (random orders) and the runs' scene seed; --avoidance the rule the
-  // orders are flown under (priority or priority_all; mutual and none are always flown)
-  flags->add_to(*cmd);
-  cmd->callback([=, &exit_code] {
-    // ---- everything that can be wrong with the input, before any run
-    Avoidance ordered = Avoidance::kPriority;
-    if (flags->avoidance &&
-        (!parse_avoidance(*flags->avoidance, &ordered) ||
-         (ordered != Avoidance::kPriority && ordered != Avoidance::kPriorityAll)))
-      throw InputError("--avoidance: the orders fly under priority or priority_all (mutual and "
-                       "none are always flown as baselines), got '" + *flags->avoidance + "'");
-    if (*jobs < 1 || *jobs > 1024)
-      throw InputError("--jobs: must lie in [1, 1024], got " + std::to_string(*jobs));
-    const Scene scene = load_scene(*scene_path, flags->overrides());
-    if (!flags->avoidance)
-      ordered = scene.mission.has_formation() && scene.avoidance != Avoidance::kPriorityAll
-                    ? Avoidance::kPriority
-                    : Avoidance::kPriorityAll;
-    StudyOrders orders;
-    if (*orders_arg == "all") {
-      orders = all_orders(scene);
-    } else {
-      int n = 0;
-      const char* b = orders_arg->c_str();
-      const auto [p, ec] = std::from_chars(b, b + orders_arg->size(), n);
-      if (ec != std::errc() || p != b + orders_arg->size())
-        throw InputError("--orders: must be \"all\" or a number of random orders, got '" +
-                         *orders_arg + "'");
-      orders = random_orders(scene, n, scene.seed);
-    }
-    const Plotter plotter = find_plotter();
-    if (!*no_plot) {
-      std::error_code ec;
-      if (!fs::is_regular_file(plotter.script, ec))
-        throw InputError("study.png: the plotter " + plotter.script +
-                         " is missing (set UAVSIM_PLOT_STUDY), or pass --no-plot");
-      if (run_plotter(plotter, {"--check"}, true) != 0)
-        throw InputError("study.png: " + plotter.script + " cannot run on " + plotter.python +
-                         " (it needs numpy and matplotlib: apt-get install python3-matplotlib; "
-                         "or set UAVSIM_PYTHON), or pass --no-plot");
-    }
-
-    const bool made_dir = prepare_out_dir("--out", *out);
-    for (const char* name : {"study.json", "study.csv", "study.png"})
-      check_output_file("--out", fs::path(*out) / name);
-
-    // ---- the runs
-    Progress bar("study " + scene.name, *quiet || ::isatty(2) == 0);
+  auto a = std::make_shared<StudyArgs>();
+  add_study_options(*cmd, *a);
+  cmd->callback([a, &exit_code] {
+    const StudyInput in = check_study_input(*a);
+    Progress bar("study " + in.scene.name, a->quiet || ::isatty(2) == 0);
     const StudyResult res =
-        run_priority_study(scene, orders, ordered, *jobs, flags->threads, &interrupted(),
-                           [&](int done, int total) { bar.update(done, total); });
+        run_priority_study(in.scene, in.orders, in.ordered, a->jobs, a->flags.threads,
+                           &interrupted(), [&](int done, int total) { bar.update(done, total); });
     bar.finish();
     if (res.interrupted || interrupted().load()) {
       std::printf("INTERRUPTED: %zu of %zu runs finished; nothing written\n",
                   res.runs.size() + res.mutual.has_value() + res.none.has_value(),
-                  orders.orders.size() + 2);
-      remove_if_made_and_empty(made_dir, *out);
+                  in.orders.orders.size() + 2);
+      remove_if_made_and_empty(in.made_dir, a->out);
       exit_code = 130;
       return;
     }
-
-    // ---- the files, each atomically, once everything is known
-    const json j = study_json(res);
-    const std::string text = j.dump(2) + "\n";
-    std::string png, plot_error;
-    if (!*no_plot) {
-      png = draw_plot(plotter, text, &plot_error);
-      if (interrupted().load()) {
-        std::printf("INTERRUPTED while drawing study.png; nothing written\n");
-        remove_if_made_and_empty(made_dir, *out);
-        exit_code = 130;
-        return;
-      }
-    }
-    // as a set: every file is written before any is moved into place
-    const std::string csv = study_csv(res);
-    std::vector<std::pair<fs::path, std::string_view>> files = {
-        {fs::path(*out) / "study.csv", csv}};
-    if (!png.empty()) files.emplace_back(fs::path(*out) / "study.png", png);
-    files.emplace_back(fs::path(*out) / "study.json", text);  // last: its presence means done
-    write_files_atomic(files);
-    print_summary(j, *out);
-    if (!png.empty()) std::printf("wrote %s/study.png\n", out->c_str());
-    if (!*no_plot && png.empty()) {
-      std::fprintf(stderr, "uavsim: error: study.png: %s\n", plot_error.c_str());
-      exit_code = 1;
-      return;
-    }
-    exit_code = 0;
+    exit_code = write_study(*a, in, res);
   });
 }
 
