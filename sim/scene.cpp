@@ -249,6 +249,108 @@ SweepSpec read_sweep(const Reader& r, const json& j, const std::string& path) {
   return s;
 }
 
+// mission.waypoints_m: the lead plane's route, each within 1e8 m of the origin
+void read_waypoints(const Reader& r, const json& j, const std::string& path, Mission& m) {
+  const json& w = r.array(j, path, "waypoints_m");
+  const std::string wp = Reader::join(path, "waypoints_m");
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    m.waypoints_m.push_back(r.vec<3>(w[k], Reader::idx(wp, k)));
+    if (m.waypoints_m.back().cwiseAbs().maxCoeff() > 1e8)
+      r.fail(Reader::idx(wp, k), "must lie within 1e8 m of the origin");
+  }
+}
+
+// the mission's radii, speeds, tolerances and turn fractions (each keeps its default if absent)
+void read_mission_numbers(const Reader& r, const json& j, const std::string& path, Mission& m) {
+  m.waypoint_radius_m = r.num(j, path, "waypoint_radius_m", m.waypoint_radius_m, 0, 1e6, true);
+  m.cruise_speed_mps = r.num(j, path, "cruise_speed_mps", m.cruise_speed_mps, 0, 1e7, true);
+  m.assembly_tolerance_m =
+      r.num(j, path, "assembly_tolerance_m", m.assembly_tolerance_m, 0, 1e6, true);
+  m.assembly_speed_tolerance_mps =
+      r.num(j, path, "assembly_speed_tolerance_mps", m.assembly_speed_tolerance_mps, 0, 1e6, true);
+  m.arrival_radius_m = r.num(j, path, "arrival_radius_m", m.arrival_radius_m, 0, 1e7, true);
+  m.loiter_radius_m = r.num(j, path, "loiter_radius_m", m.loiter_radius_m, 0, 1e7, true);
+  m.turn_speed_margin_mps =
+      r.num(j, path, "turn_speed_margin_mps", m.turn_speed_margin_mps, 0, 1e6);
+  m.turn_rate_fraction = r.num(j, path, "turn_rate_fraction", m.turn_rate_fraction, 0, 1, true);
+  m.turn_accel_fraction = r.num(j, path, "turn_accel_fraction", m.turn_accel_fraction, 0, 1, true);
+}
+
+// an event's trigger: exactly one of at_time_s and at_waypoint (an index into waypoints_m)
+void read_event_trigger(const Reader& r, const json& e, const std::string& p, const Mission& m,
+                        MissionEvent& me) {
+  if (e.contains("at_time_s") == e.contains("at_waypoint"))
+    r.fail(p, "needs exactly one trigger: at_time_s or at_waypoint");
+  if (e.contains("at_time_s")) me.at_time_s = r.num(e, p, "at_time_s", 0, 0, 1e9);
+  if (e.contains("at_waypoint")) {
+    if (m.waypoints_m.empty())
+      r.fail(Reader::join(p, "at_waypoint"), "the mission has no waypoints_m");
+    me.at_waypoint = static_cast<int>(r.integer(
+        e, p, "at_waypoint", 0, 0, static_cast<std::int64_t>(m.waypoints_m.size()) - 1));
+  }
+}
+
+// action "lose": the UAV lost (by id, not lost before) and its mode (fly_on or remove)
+void read_lose_event(const Reader& r, const json& e, const std::string& p, const Scene& s,
+                     MissionEvent& me) {
+  if (e.contains("formation"))
+    r.fail(Reader::join(p, "formation"), "does not apply to action \"lose\"");
+  if (!e.contains("uav"))
+    r.fail(Reader::join(p, "uav"), "is required for action \"lose\" (the id of the UAV lost)");
+  const std::string id = r.str(e, p, "uav", "");
+  std::string ids;
+  for (std::size_t i = 0; i < s.uavs.size(); ++i) {
+    if (s.uavs[i].id == id) me.uav = static_cast<int>(i);
+    if (i < 12) ids += (ids.empty() ? "" : ", ") + s.uavs[i].id;
+  }
+  if (s.uavs.size() > 12) ids += ", ...";
+  if (me.uav < 0)
+    r.fail(Reader::join(p, "uav"), "names no UAV: '" + id + "' (the scene's ids: " + ids + ")");
+  for (const MissionEvent& o : s.mission.events)
+    if (o.action == MissionEvent::Action::kLose && o.uav == me.uav)
+      r.fail(Reader::join(p, "uav"), "'" + id + "' is already lost by an earlier event");
+  const std::string mode = r.str(e, p, "mode", "fly_on");
+  if (mode != "fly_on" && mode != "remove")
+    r.fail(Reader::join(p, "mode"), "must be \"fly_on\" (straight and level, the default) or \"remove\" (leaves the world), got \"" + mode + "\"");
+  me.remove = mode == "remove";
+  me.action = MissionEvent::Action::kLose;
+}
+
+// one of mission.events: its trigger and its action (disperse, formation: a new formation
+// appended to the mission's, or lose)
+MissionEvent read_event(const Reader& r, const json& e, const std::string& p, Scene& s,
+                        int n_wing) {
+  Mission& m = s.mission;
+  r.keys(e, p, {"at_time_s", "at_waypoint", "action", "formation", "uav", "mode"});
+  MissionEvent me;
+  read_event_trigger(r, e, p, m, me);
+  const std::string action = r.str(e, p, "action", "");
+  if (action != "lose")
+    for (const char* key : {"uav", "mode"})
+      if (e.contains(key))
+        r.fail(Reader::join(p, key), "only applies to action \"lose\"");
+  if (action == "lose") {
+    read_lose_event(r, e, p, s, me);
+  } else if (action == "disperse") {
+    me.action = MissionEvent::Action::kDisperse;
+    if (e.contains("formation"))
+      r.fail(Reader::join(p, "formation"), "does not apply to action \"disperse\"");
+  } else if (action == "formation") {
+    if (!m.has_formation())
+      r.fail(Reader::join(p, "action"), "a formation change needs mission.formation first");
+    if (!e.contains("formation"))
+      r.fail(Reader::join(p, "formation"), "is required for action \"formation\"");
+    const std::string fp = Reader::join(p, "formation");
+    m.formations.push_back(read_formation(r, e.at("formation"), fp, n_wing));
+    check_formation(r, s, m.formations.back(), fp);
+    me.action = MissionEvent::Action::kFormation;
+    me.formation = static_cast<int>(m.formations.size()) - 1;
+  } else {
+    r.fail(Reader::join(p, "action"), "must be \"disperse\", \"formation\" or \"lose\"");
+  }
+  return me;
+}
+
 void read_mission(const Reader& r, const json& j, const std::string& path, Scene& s) {
   r.keys(
       j, path,
@@ -262,27 +364,8 @@ void read_mission(const Reader& r, const json& j, const std::string& path, Scene
     m.formations.push_back(read_formation(r, j.at("formation"), fp, n_wing));
     check_formation(r, s, m.formations.back(), fp);
   }
-  if (j.contains("waypoints_m")) {
-    const json& w = r.array(j, path, "waypoints_m");
-    const std::string wp = Reader::join(path, "waypoints_m");
-    for (std::size_t k = 0; k < w.size(); ++k) {
-      m.waypoints_m.push_back(r.vec<3>(w[k], Reader::idx(wp, k)));
-      if (m.waypoints_m.back().cwiseAbs().maxCoeff() > 1e8)
-        r.fail(Reader::idx(wp, k), "must lie within 1e8 m of the origin");
-    }
-  }
-  m.waypoint_radius_m = r.num(j, path, "waypoint_radius_m", m.waypoint_radius_m, 0, 1e6, true);
-  m.cruise_speed_mps = r.num(j, path, "cruise_speed_mps", m.cruise_speed_mps, 0, 1e7, true);
-  m.assembly_tolerance_m =
-      r.num(j, path, "assembly_tolerance_m", m.assembly_tolerance_m, 0, 1e6, true);
-  m.assembly_speed_tolerance_mps =
-      r.num(j, path, "assembly_speed_tolerance_mps", m.assembly_speed_tolerance_mps, 0, 1e6, true);
-  m.arrival_radius_m = r.num(j, path, "arrival_radius_m", m.arrival_radius_m, 0, 1e7, true);
-  m.loiter_radius_m = r.num(j, path, "loiter_radius_m", m.loiter_radius_m, 0, 1e7, true);
-  m.turn_speed_margin_mps =
-      r.num(j, path, "turn_speed_margin_mps", m.turn_speed_margin_mps, 0, 1e6);
-  m.turn_rate_fraction = r.num(j, path, "turn_rate_fraction", m.turn_rate_fraction, 0, 1, true);
-  m.turn_accel_fraction = r.num(j, path, "turn_accel_fraction", m.turn_accel_fraction, 0, 1, true);
+  if (j.contains("waypoints_m")) read_waypoints(r, j, path, m);
+  read_mission_numbers(r, j, path, m);
   if (m.has_formation() && m.waypoints_m.empty())
     r.fail(Reader::join(path, "waypoints_m"),
            "a formation needs at least one waypoint for the lead plane");
@@ -290,66 +373,8 @@ void read_mission(const Reader& r, const json& j, const std::string& path, Scene
   if (j.contains("events")) {
     const json& ev = r.array(j, path, "events");
     const std::string ep = Reader::join(path, "events");
-    for (std::size_t k = 0; k < ev.size(); ++k) {
-      const std::string p = Reader::idx(ep, k);
-      const json& e = ev[k];
-      r.keys(e, p, {"at_time_s", "at_waypoint", "action", "formation", "uav", "mode"});
-      MissionEvent me;
-      if (e.contains("at_time_s") == e.contains("at_waypoint"))
-        r.fail(p, "needs exactly one trigger: at_time_s or at_waypoint");
-      if (e.contains("at_time_s")) me.at_time_s = r.num(e, p, "at_time_s", 0, 0, 1e9);
-      if (e.contains("at_waypoint")) {
-        if (m.waypoints_m.empty())
-          r.fail(Reader::join(p, "at_waypoint"), "the mission has no waypoints_m");
-        me.at_waypoint = static_cast<int>(r.integer(
-            e, p, "at_waypoint", 0, 0, static_cast<std::int64_t>(m.waypoints_m.size()) - 1));
-      }
-      const std::string action = r.str(e, p, "action", "");
-      if (action != "lose")
-        for (const char* key : {"uav", "mode"})
-          if (e.contains(key))
-            r.fail(Reader::join(p, key), "only applies to action \"lose\"");
-      if (action == "lose") {
-        if (e.contains("formation"))
-          r.fail(Reader::join(p, "formation"), "does not apply to action \"lose\"");
-        if (!e.contains("uav"))
-          r.fail(Reader::join(p, "uav"), "is required for action \"lose\" (the id of the UAV lost)");
-        const std::string id = r.str(e, p, "uav", "");
-        std::string ids;
-        for (std::size_t i = 0; i < s.uavs.size(); ++i) {
-          if (s.uavs[i].id == id) me.uav = static_cast<int>(i);
-          if (i < 12) ids += (ids.empty() ? "" : ", ") + s.uavs[i].id;
-        }
-        if (s.uavs.size() > 12) ids += ", ...";
-        if (me.uav < 0)
-          r.fail(Reader::join(p, "uav"), "names no UAV: '" + id + "' (the scene's ids: " + ids + ")");
-        for (const MissionEvent& o : m.events)
-          if (o.action == MissionEvent::Action::kLose && o.uav == me.uav)
-            r.fail(Reader::join(p, "uav"), "'" + id + "' is already lost by an earlier event");
-        const std::string mode = r.str(e, p, "mode", "fly_on");
-        if (mode != "fly_on" && mode != "remove")
-          r.fail(Reader::join(p, "mode"), "must be \"fly_on\" (straight and level, the default) or \"remove\" (leaves the world), got \"" + mode + "\"");
-        me.remove = mode == "remove";
-        me.action = MissionEvent::Action::kLose;
-      } else if (action == "disperse") {
-        me.action = MissionEvent::Action::kDisperse;
-        if (e.contains("formation"))
-          r.fail(Reader::join(p, "formation"), "does not apply to action \"disperse\"");
-      } else if (action == "formation") {
-        if (!m.has_formation())
-          r.fail(Reader::join(p, "action"), "a formation change needs mission.formation first");
-        if (!e.contains("formation"))
-          r.fail(Reader::join(p, "formation"), "is required for action \"formation\"");
-        const std::string fp = Reader::join(p, "formation");
-        m.formations.push_back(read_formation(r, e.at("formation"), fp, n_wing));
-        check_formation(r, s, m.formations.back(), fp);
-        me.action = MissionEvent::Action::kFormation;
-        me.formation = static_cast<int>(m.formations.size()) - 1;
-      } else {
-        r.fail(Reader::join(p, "action"), "must be \"disperse\", \"formation\" or \"lose\"");
-      }
-      m.events.push_back(me);
-    }
+    for (std::size_t k = 0; k < ev.size(); ++k)
+      m.events.push_back(read_event(r, ev[k], Reader::idx(ep, k), s, n_wing));
   }
 }
 
