@@ -204,105 +204,144 @@ void H5TrajectoryWriter::close(std::span<const std::string> ids, int record_ever
 
 // ---- reading ----
 
-void read_trajectory_h5(const fs::path& file, RunData& run) {
-  QuietHdf5 quiet;
-  auto bad = [&](const std::string& what) -> void { throw InputError(file.string() + ": " + what); };
-  if (H5Fis_hdf5(file.c_str()) <= 0) bad("not an HDF5 file");
-  Id f(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!f.ok()) bad("cannot be opened as HDF5");
+namespace {
+
+// trajectory.h5 is not what run_scene.json describes: "FILE: what"
+[[noreturn]] void bad_h5(const fs::path& file, const std::string& what) {
+  throw InputError(file.string() + ": " + what);
+}
+
+// /uav_ids must hold run_scene.json's ids, in its order
+void check_uav_ids(hid_t f, const fs::path& file, const RunData& run) {
   const std::size_t n = run.uavs.size();
-  // the ids must be run_scene.json's
-  {
-    Id ds(H5Dopen2(f, "uav_ids", H5P_DEFAULT), H5Dclose);
-    if (!ds.ok()) bad("dataset /uav_ids: missing");
-    Id space(H5Dget_space(ds), H5Sclose);
-    hsize_t len = 0;
-    H5Sget_simple_extent_dims(space, &len, nullptr);
-    if (len != n) bad("dataset /uav_ids: holds " + std::to_string(len) + " ids, run_scene.json " + std::to_string(n));
-    Id type = vlen_string_type();
-    std::vector<char*> p(n, nullptr);
-    if (H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()) < 0) bad("dataset /uav_ids: unreadable");
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::string id = p[i] ? p[i] : "";
-      if (id != run.uavs[i].id)
-        bad("dataset /uav_ids: entry " + std::to_string(i) + " is \"" + id + "\", run_scene.json says \"" +
-            run.uavs[i].id + "\"");
-    }
-    H5Dvlen_reclaim(type, space, H5P_DEFAULT, p.data());
+  Id ds(H5Dopen2(f, "uav_ids", H5P_DEFAULT), H5Dclose);
+  if (!ds.ok()) bad_h5(file, "dataset /uav_ids: missing");
+  Id space(H5Dget_space(ds), H5Sclose);
+  hsize_t len = 0;
+  H5Sget_simple_extent_dims(space, &len, nullptr);
+  if (len != n)
+    bad_h5(file, "dataset /uav_ids: holds " + std::to_string(len) + " ids, run_scene.json " +
+                     std::to_string(n));
+  Id type = vlen_string_type();
+  std::vector<char*> p(n, nullptr);
+  if (H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()) < 0)
+    bad_h5(file, "dataset /uav_ids: unreadable");
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string id = p[i] ? p[i] : "";
+    if (id != run.uavs[i].id)
+      bad_h5(file, "dataset /uav_ids: entry " + std::to_string(i) + " is \"" + id +
+                       "\", run_scene.json says \"" + run.uavs[i].id + "\"");
   }
-  auto column = [&](const char* name, hid_t mem_type, std::size_t size, std::vector<unsigned char>& out) {
-    Id ds(H5Dopen2(f, (std::string("trajectory/") + name).c_str(), H5P_DEFAULT), H5Dclose);
-    if (!ds.ok()) bad(std::string("dataset /trajectory/") + name + ": missing");
-    Id space(H5Dget_space(ds), H5Sclose);
-    hsize_t len = 0;
-    if (H5Sget_simple_extent_ndims(space) != 1) bad(std::string("dataset /trajectory/") + name + ": must be 1-D");
-    H5Sget_simple_extent_dims(space, &len, nullptr);
-    out.resize(len * size);
-    if (len && H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
-      bad(std::string("dataset /trajectory/") + name + ": unreadable");
-    return static_cast<std::size_t>(len);
-  };
-  std::vector<std::vector<unsigned char>> data(kTrajectoryColumnCount);
+  H5Dvlen_reclaim(type, space, H5P_DEFAULT, p.data());
+}
+
+// the 1-D dataset /trajectory/NAME as raw bytes of mem_type (size bytes each); its length
+std::size_t read_column(hid_t f, const fs::path& file, const char* name, hid_t mem_type,
+                        std::size_t size, std::vector<unsigned char>& out) {
+  Id ds(H5Dopen2(f, (std::string("trajectory/") + name).c_str(), H5P_DEFAULT), H5Dclose);
+  if (!ds.ok()) bad_h5(file, std::string("dataset /trajectory/") + name + ": missing");
+  Id space(H5Dget_space(ds), H5Sclose);
+  hsize_t len = 0;
+  if (H5Sget_simple_extent_ndims(space) != 1)
+    bad_h5(file, std::string("dataset /trajectory/") + name + ": must be 1-D");
+  H5Sget_simple_extent_dims(space, &len, nullptr);
+  out.resize(len * size);
+  if (len && H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    bad_h5(file, std::string("dataset /trajectory/") + name + ": unreadable");
+  return static_cast<std::size_t>(len);
+}
+
+// every trajectory column, in trajectory_columns() order, each as long as t_s; the row count
+std::size_t read_columns(hid_t f, const fs::path& file,
+                         std::vector<std::vector<unsigned char>>& data) {
+  data.assign(kTrajectoryColumnCount, {});
   std::size_t rows = 0;
   std::size_t c = 0;
   for (const TrajectoryColumn& col : trajectory_columns()) {
     const std::string name = col.name;
     std::size_t len;
     if (name == "uav")
-      len = column("uav_index", H5T_NATIVE_INT32, 4, data[c]);
+      len = read_column(f, file, "uav_index", H5T_NATIVE_INT32, 4, data[c]);
     else if (name == "f_l" || name == "f_pitch" || name == "f_yaw")
-      len = column(col.name, H5T_NATIVE_INT8, 1, data[c]);
+      len = read_column(f, file, col.name, H5T_NATIVE_INT8, 1, data[c]);
     else if (name == "phase")
-      len = column("phase", H5T_NATIVE_UINT8, 1, data[c]);
+      len = read_column(f, file, "phase", H5T_NATIVE_UINT8, 1, data[c]);
     else
-      len = column(col.name, H5T_NATIVE_DOUBLE, 8, data[c]);
+      len = read_column(f, file, col.name, H5T_NATIVE_DOUBLE, 8, data[c]);
     if (c == 0) rows = len;
-    if (len != rows) bad("dataset /trajectory/" + name + ": " + std::to_string(len) + " rows, t_s has " + std::to_string(rows));
+    if (len != rows)
+      bad_h5(file, "dataset /trajectory/" + name + ": " + std::to_string(len) + " rows, t_s has " +
+                       std::to_string(rows));
     ++c;
   }
-  if (rows == 0) bad("no rows");
-  if (rows % n != 0) bad("last tick is incomplete (" + std::to_string(rows % n) + " of " + std::to_string(n) + " uavs)");
+  return rows;
+}
+
+// row r of the columns as a sample, checked: its uav_index, finite values, t_s against the
+// tick's (a new tick's t_s is appended to run.t_s), trends in -1..1, a known phase
+TrajectorySample decode_row(const std::vector<std::vector<unsigned char>>& data, std::size_t r,
+                            std::size_t n, const fs::path& file, RunData& run) {
   auto d = [&](std::size_t col, std::size_t row) {
     double v;
     std::memcpy(&v, data[col].data() + row * 8, 8);
     return v;
   };
-  run.samples.reserve(rows);
-  for (std::size_t r = 0; r < rows; ++r) {
-    const std::string where = "row " + std::to_string(r);
-    std::int32_t uav;
-    std::memcpy(&uav, data[1].data() + r * 4, 4);
-    if (static_cast<std::size_t>(uav) != r % n || uav < 0)
-      bad(where + ": uav_index is " + std::to_string(uav) + ", expected " + std::to_string(r % n) +
-          " (rows ordered by tick, then by scene index)");
-    const double t = d(0, r);
-    for (std::size_t k : {0, 2, 3, 4, 5, 6, 7, 8, 9, 13, 14, 15})
-      if (!std::isfinite(d(k, r))) bad(where + ": " + trajectory_columns()[k].name + " is not finite");
-    if (r % n == 0) {
-      if (!run.t_s.empty() && !(t > run.t_s.back())) bad(where + ": t_s must increase from tick to tick");
-      run.t_s.push_back(t);
-    } else if (t != run.t_s.back()) {
-      bad(where + ": t_s differs from the other rows of the same tick");
-    }
-    TrajectorySample s;
-    s.pos_m = {d(2, r), d(3, r), d(4, r)};
-    s.pitch_rad = d(5, r);
-    s.yaw_rad = d(6, r);
-    s.speed_mps = d(7, r);
-    s.pitch_rate_rps = d(8, r);
-    s.yaw_rate_rps = d(9, r);
-    std::int8_t fv[3];
-    for (int k = 0; k < 3; ++k) {
-      fv[k] = static_cast<std::int8_t>(data[10 + k][r]);
-      if (fv[k] < -1 || fv[k] > 1) bad(where + ": " + trajectory_columns()[10 + k].name + " must be -1, 0 or 1");
-    }
-    s.f = Trend{fv[0], fv[1], fv[2]};
-    s.target_m = {d(13, r), d(14, r), d(15, r)};
-    const unsigned ph = data[16][r];
-    if (ph >= kAllPhases.size()) bad(where + ": phase " + std::to_string(ph) + " is not one of phase_names");
-    s.phase = static_cast<Phase>(ph);
-    run.samples.push_back(s);
+  const std::string where = "row " + std::to_string(r);
+  std::int32_t uav;
+  std::memcpy(&uav, data[1].data() + r * 4, 4);
+  if (static_cast<std::size_t>(uav) != r % n || uav < 0)
+    bad_h5(file, where + ": uav_index is " + std::to_string(uav) + ", expected " +
+                     std::to_string(r % n) + " (rows ordered by tick, then by scene index)");
+  const double t = d(0, r);
+  for (std::size_t k : {0, 2, 3, 4, 5, 6, 7, 8, 9, 13, 14, 15})
+    if (!std::isfinite(d(k, r)))
+      bad_h5(file, where + ": " + trajectory_columns()[k].name + " is not finite");
+  if (r % n == 0) {
+    if (!run.t_s.empty() && !(t > run.t_s.back()))
+      bad_h5(file, where + ": t_s must increase from tick to tick");
+    run.t_s.push_back(t);
+  } else if (t != run.t_s.back()) {
+    bad_h5(file, where + ": t_s differs from the other rows of the same tick");
   }
+  TrajectorySample s;
+  s.pos_m = {d(2, r), d(3, r), d(4, r)};
+  s.pitch_rad = d(5, r);
+  s.yaw_rad = d(6, r);
+  s.speed_mps = d(7, r);
+  s.pitch_rate_rps = d(8, r);
+  s.yaw_rate_rps = d(9, r);
+  std::int8_t fv[3];
+  for (int k = 0; k < 3; ++k) {
+    fv[k] = static_cast<std::int8_t>(data[10 + k][r]);
+    if (fv[k] < -1 || fv[k] > 1)
+      bad_h5(file, where + ": " + trajectory_columns()[10 + k].name + " must be -1, 0 or 1");
+  }
+  s.f = Trend{fv[0], fv[1], fv[2]};
+  s.target_m = {d(13, r), d(14, r), d(15, r)};
+  const unsigned ph = data[16][r];
+  if (ph >= kAllPhases.size())
+    bad_h5(file, where + ": phase " + std::to_string(ph) + " is not one of phase_names");
+  s.phase = static_cast<Phase>(ph);
+  return s;
+}
+
+}  // namespace
+
+void read_trajectory_h5(const fs::path& file, RunData& run) {
+  QuietHdf5 quiet;
+  if (H5Fis_hdf5(file.c_str()) <= 0) bad_h5(file, "not an HDF5 file");
+  Id f(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!f.ok()) bad_h5(file, "cannot be opened as HDF5");
+  const std::size_t n = run.uavs.size();
+  check_uav_ids(f, file, run);
+  std::vector<std::vector<unsigned char>> data;
+  const std::size_t rows = read_columns(f, file, data);
+  if (rows == 0) bad_h5(file, "no rows");
+  if (rows % n != 0)
+    bad_h5(file, "last tick is incomplete (" + std::to_string(rows % n) + " of " +
+                     std::to_string(n) + " uavs)");
+  run.samples.reserve(rows);
+  for (std::size_t r = 0; r < rows; ++r) run.samples.push_back(decode_row(data, r, n, file, run));
 }
 
 }  // namespace uavsim
