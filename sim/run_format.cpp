@@ -168,24 +168,22 @@ std::string event_line(const Event& e) {
 
 // ---- run_scene.json ----
 
-json run_scene_json(const Scene& scene) {
-  auto v3 = [](const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); };
-  json j;
-  j["scene"] = scene.name;
-  j["scene_file"] = scene.file.string();
-  j["description"] = scene.description;
-  j["dt_s"] = scene.dt_s;
-  j["duration_s"] = scene.duration_s;
-  j["model"] = model_name(scene.model);
-  j["avoidance"] = avoidance_name(scene.avoidance);
-  j["seed"] = scene.seed;
-  {
-    json c = {{"type", scene.controller.type}};
-    const ControllerInfo* info = find_controller(scene.controller.type);
-    const std::vector<double> values = scene.controller.resolved();
-    for (std::size_t k = 0; info && k < info->params.size(); ++k) c[info->params[k].key] = values[k];
-    j["controller"] = c;
-  }
+namespace {
+
+// [x, y, z]
+json v3(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+// the controller's type and every parameter's resolved value
+json controller_json(const Scene& scene) {
+  json c = {{"type", scene.controller.type}};
+  const ControllerInfo* info = find_controller(scene.controller.type);
+  const std::vector<double> values = scene.controller.resolved();
+  for (std::size_t k = 0; info && k < info->params.size(); ++k) c[info->params[k].key] = values[k];
+  return c;
+}
+
+// one object per UAV: id, index, priority rank, role, colour, airframe limits, start, target
+json uavs_json(const Scene& scene) {
   json uavs = json::array();
   for (std::size_t i = 0; i < scene.uavs.size(); ++i) {
     const UavSpec& u = scene.uavs[i];
@@ -209,31 +207,32 @@ json run_scene_json(const Scene& scene) {
                     {"start_m", v3(u.initial.pos_m)},
                     {"target_m", tg ? v3(*tg) : json()}});
   }
-  j["uavs"] = uavs;
-  json wps = json::array();
-  for (const auto& w : scene.mission.waypoints_m) wps.push_back(v3(w));
-  j["waypoints_m"] = wps;
-  // where the group disperses: the waypoint of a waypoint-triggered disperse event
+  return uavs;
+}
+
+// where the group disperses: the waypoint of a waypoint-triggered disperse event (else null)
+json disperse_point_json(const Scene& scene) {
   json disperse;
   for (const auto& e : scene.mission.events)
     if (e.action == MissionEvent::Action::kDisperse && e.at_waypoint)
       disperse = v3(scene.mission.waypoints_m[*e.at_waypoint]);
-  j["disperse_point_m"] = disperse;
-  j["mission"] = {{"cruise_speed_mps", scene.mission.cruise_speed_mps},
-                  {"waypoint_radius_m", scene.mission.waypoint_radius_m},
-                  {"arrival_radius_m", scene.mission.arrival_radius_m},
-                  {"loiter_radius_m", scene.mission.loiter_radius_m}};
-  if (scene.heightmap) {
-    const Heightmap& h = *scene.heightmap;
-    j["terrain"] = {{"kind", "heightmap"},
-                    {"heightmap", fs::absolute(scene.terrain.heightmap).string()},
-                    {"origin_m", {h.origin_m.x(), h.origin_m.y()}},
-                    {"size_m", {h.size_m.x(), h.size_m.y()}},
-                    {"height_min_m", h.height_min_m},
-                    {"height_max_m", h.height_max_m}};
-  } else {
-    j["terrain"] = {{"kind", "flat"}, {"ground_z_m", scene.terrain.ground_z_m}};
-  }
+  return disperse;
+}
+
+// flat ground, or the heightmap (its absolute path, extent and height range)
+json scene_terrain_json(const Scene& scene) {
+  if (!scene.heightmap) return {{"kind", "flat"}, {"ground_z_m", scene.terrain.ground_z_m}};
+  const Heightmap& h = *scene.heightmap;
+  return {{"kind", "heightmap"},
+          {"heightmap", fs::absolute(scene.terrain.heightmap).string()},
+          {"origin_m", {h.origin_m.x(), h.origin_m.y()}},
+          {"size_m", {h.size_m.x(), h.size_m.y()}},
+          {"height_min_m", h.height_min_m},
+          {"height_max_m", h.height_max_m}};
+}
+
+// one object per obstacle, with the keys of its type
+json obstacles_json(const Scene& scene) {
   json obs = json::array();
   for (const auto& o : scene.obstacles) {
     switch (o.type) {
@@ -254,7 +253,33 @@ json run_scene_json(const Scene& scene) {
         break;
     }
   }
-  j["obstacles"] = obs;
+  return obs;
+}
+
+}  // namespace
+
+json run_scene_json(const Scene& scene) {
+  json j;
+  j["scene"] = scene.name;
+  j["scene_file"] = scene.file.string();
+  j["description"] = scene.description;
+  j["dt_s"] = scene.dt_s;
+  j["duration_s"] = scene.duration_s;
+  j["model"] = model_name(scene.model);
+  j["avoidance"] = avoidance_name(scene.avoidance);
+  j["seed"] = scene.seed;
+  j["controller"] = controller_json(scene);
+  j["uavs"] = uavs_json(scene);
+  json wps = json::array();
+  for (const auto& w : scene.mission.waypoints_m) wps.push_back(v3(w));
+  j["waypoints_m"] = wps;
+  j["disperse_point_m"] = disperse_point_json(scene);
+  j["mission"] = {{"cruise_speed_mps", scene.mission.cruise_speed_mps},
+                  {"waypoint_radius_m", scene.mission.waypoint_radius_m},
+                  {"arrival_radius_m", scene.mission.arrival_radius_m},
+                  {"loiter_radius_m", scene.mission.loiter_radius_m}};
+  j["terrain"] = scene_terrain_json(scene);
+  j["obstacles"] = obstacles_json(scene);
   return j;
 }
 
