@@ -5,10 +5,12 @@
 // while the calling thread waits with the GIL released and polls for Ctrl-C, which only the main
 // thread can see. An exception from a scene (the callable's own, an invalid command) stops the
 // others and is raised once they are done.
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "bindings.h"
@@ -59,9 +61,9 @@ py::dict case_dict(const CheckCase& c) {
   return d;
 }
 
-// (rows, junit xml text)
-py::tuple check(const std::vector<std::string>& files, py::handle overrides, py::object controller,
-                py::object agents, int jobs) {
+// the arguments' checks, in order (jobs, then the controller and agents); true: a Python
+// controller flies the scenes
+bool check_args(int jobs, const py::object& controller, const py::object& agents) {
   if (jobs < 1 || jobs > 1024)
     throw py::value_error("jobs: must lie in [1, 1024], got " + std::to_string(jobs));
   const bool python = !controller.is_none();
@@ -71,76 +73,105 @@ py::tuple check(const std::vector<std::string>& files, py::handle overrides, py:
     throw py::value_error("agents: needs a controller callable to fly them");
   if (python && !PyCallable_Check(controller.ptr()))
     throw py::type_error("controller: must be a callable obs -> commands, or None");
-  const SceneOverrides ov = overrides_from(overrides);
+  return python;
+}
 
-  std::vector<CheckCase> cases(files.size());
+// one scene flown by the Python controller (a scene that does not load gives its error row)
+CheckCase check_with_python(const std::string& file, const SceneOverrides& ov,
+                            const RunOptions& ro, const py::object& controller,
+                            const py::object& agents) {
+  std::shared_ptr<const Scene> sc;
+  try {
+    sc = std::make_shared<const Scene>(load_scene(file, ov));
+  } catch (const InputError&) {
+    return check_scene(file, ov, ro);  // fails to load the same way: the error row
+  }
+  HeldController held;
+  {
+    py::gil_scoped_acquire gil;
+    held.ctl = make_py_controller(sc, controller, agents);
+  }
+  RunOptions with = ro;  // destroyed before `held`, which drops the last reference
+  with.controller = held.ctl;
+  return check_scene(*sc, with);
+}
+
+// what check()'s worker threads share with the thread that waits for them
+struct CheckJob {
+  CheckJob(const std::vector<std::string>& f, const SceneOverrides& o, const py::object& c,
+           const py::object& a, bool py)
+      : files(f), ov(o), controller(c), agents(a), python(py), cases(f.size()) {}
+  const std::vector<std::string>& files;
+  const SceneOverrides& ov;
+  const py::object& controller;  // None: the built-in controllers
+  const py::object& agents;
+  const bool python;  // a Python controller flies the scenes
+  std::vector<CheckCase> cases;
   std::atomic<bool> stop{false};
-  std::exception_ptr error;
+  std::exception_ptr error;  // the first exception from a scene
   std::mutex mu;
   std::condition_variable cv;
-  bool done = false;
+  bool done = false;  // every scene finished or skipped
+  std::optional<py::error_already_set> interrupt;  // Ctrl-C seen while waiting: raised after
+};
 
-  auto one = [&](std::size_t k) -> bool {
-    if (stop.load()) return false;
-    RunOptions ro;
-    ro.stop = &stop;
-    try {
-      if (!python) {
-        cases[k] = check_scene(files[k], ov, ro);
-      } else {
-        std::shared_ptr<const Scene> sc;
-        try {
-          sc = std::make_shared<const Scene>(load_scene(files[k], ov));
-        } catch (const InputError&) {
-          cases[k] = check_scene(files[k], ov, ro);  // fails to load the same way: the error row
-          return true;
-        }
-        HeldController held;
-        {
-          py::gil_scoped_acquire gil;
-          held.ctl = make_py_controller(sc, controller, agents);
-        }
-        RunOptions with = ro;  // destroyed before `held`, which drops the last reference
-        with.controller = held.ctl;
-        cases[k] = check_scene(*sc, with);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!error) error = std::current_exception();
-      stop = true;
-      return false;
-    }
-    return !(cases[k].loaded && !cases[k].ran);  // interrupted
-  };
-
-  std::optional<py::error_already_set> interrupt;
-  {
-    py::gil_scoped_release nogil;
-    std::thread runner([&] {
-      parallel_for(files.size(), jobs, one);
-      std::lock_guard<std::mutex> lock(mu);
-      done = true;
-      cv.notify_all();
-    });
-    for (;;) {
-      {
-        std::unique_lock<std::mutex> lock(mu);
-        if (cv.wait_for(lock, std::chrono::milliseconds(20), [&] { return done; })) break;
-      }
-      py::gil_scoped_acquire gil;
-      if (!interrupt && PyErr_CheckSignals() != 0) {
-        interrupt.emplace();
-        stop = true;
-      }
-    }
-    runner.join();
+// scene k into job.cases[k]; false when it was not run to the end (stopped, or it raised:
+// then the exception is kept and the others stop)
+bool check_one(CheckJob& job, std::size_t k) {
+  if (job.stop.load()) return false;
+  RunOptions ro;
+  ro.stop = &job.stop;
+  try {
+    if (!job.python)
+      job.cases[k] = check_scene(job.files[k], job.ov, ro);
+    else
+      job.cases[k] = check_with_python(job.files[k], job.ov, ro, job.controller, job.agents);
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(job.mu);
+    if (!job.error) job.error = std::current_exception();
+    job.stop = true;
+    return false;
   }
-  if (error) std::rethrow_exception(error);
-  if (interrupt) throw std::move(*interrupt);
+  return !(job.cases[k].loaded && !job.cases[k].ran);  // interrupted
+}
+
+// runs every scene on `jobs` worker threads with the GIL released, polling for Ctrl-C every
+// 20 ms (which stops the scenes and is kept in job.interrupt)
+void run_polling_for_interrupt(CheckJob& job, int jobs) {
+  py::gil_scoped_release nogil;
+  std::thread runner([&] {
+    parallel_for(job.files.size(), jobs, [&](std::size_t k) { return check_one(job, k); });
+    std::lock_guard<std::mutex> lock(job.mu);
+    job.done = true;
+    job.cv.notify_all();
+  });
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(job.mu);
+      if (job.cv.wait_for(lock, std::chrono::milliseconds(20), [&] { return job.done; })) break;
+    }
+    py::gil_scoped_acquire gil;
+    if (!job.interrupt && PyErr_CheckSignals() != 0) {
+      job.interrupt.emplace();
+      job.stop = true;
+    }
+  }
+  runner.join();
+}
+
+// (rows, junit xml text)
+py::tuple check(const std::vector<std::string>& files, py::handle overrides, py::object controller,
+                py::object agents, int jobs) {
+  const bool python = check_args(jobs, controller, agents);
+  const SceneOverrides ov = overrides_from(overrides);
+  CheckJob job(files, ov, controller, agents, python);
+  run_polling_for_interrupt(job, jobs);
+  if (job.error) std::rethrow_exception(job.error);
+  if (job.interrupt) throw std::move(*job.interrupt);
 
   py::list rows;
-  for (const CheckCase& c : cases) rows.append(case_dict(c));
-  return py::make_tuple(rows, junit_xml(cases));
+  for (const CheckCase& c : job.cases) rows.append(case_dict(c));
+  return py::make_tuple(rows, junit_xml(job.cases));
 }
 
 }  // namespace
