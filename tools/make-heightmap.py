@@ -7,11 +7,11 @@ Deterministic (fixed seed): re-running it reproduces the committed file byte for
 The ridge crosses the map at x ~ 55 % of its width, with a saddle, spurs and fractal hills.
 Grey 0..65535 maps to the scene's height_min_m..height_max_m.
 """
-import struct
 import sys
-import zlib
 
 import numpy as np
+
+from heightmap_png import write_png16  # tools/heightmap_png.py, beside this script
 
 
 def fractal(n, rng, octaves=6):
@@ -32,19 +32,6 @@ def fractal(n, rng, octaves=6):
         out += amp * (a * (1 - fy) * (1 - fx) + b * fy * (1 - fx) + c * (1 - fy) * fx + d * fy * fx)
         amp *= 0.5
     return out
-
-
-def write_png16(path, img):
-    h, w = img.shape
-    raw = b"".join(b"\x00" + img[r].astype(">u2").tobytes() for r in range(h))
-    def chunk(tag, data):
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
-    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0))
-    png += chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
-    with open(path + ".tmp", "wb") as f:
-        f.write(png)
-    import os
-    os.replace(path + ".tmp", path)
 
 
 def main():

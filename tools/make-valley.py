@@ -9,12 +9,11 @@ centre line and rising over the next 800 m to walls 1400 m high, above the scene
 flight altitude. Grey 0..65535 maps to the scene's height_min_m..height_max_m (0..1400).
 Deterministic (fixed seed): re-running it reproduces the committed file byte for byte.
 """
-import os
-import struct
 import sys
-import zlib
 
 import numpy as np
+
+from heightmap_png import write_png16  # tools/heightmap_png.py, beside this script
 
 SIZE_X, SIZE_Y, H_MAX = 24000.0, 12000.0, 1400.0
 NX, NY = 385, 193
@@ -23,20 +22,6 @@ FLOOR_HALF, WALL_RISE = 600.0, 800.0
 
 def centre_y(x):
     return 6000.0 + 1500.0 * np.sin(2 * np.pi * x / 12000.0)
-
-
-def write_png16(path, img):
-    h, w = img.shape
-    raw = b"".join(b"\x00" + img[r].astype(">u2").tobytes() for r in range(h))
-
-    def chunk(tag, data):
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
-
-    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 0, 0, 0, 0))
-    png += chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
-    with open(path + ".tmp", "wb") as f:
-        f.write(png)
-    os.replace(path + ".tmp", path)
 
 
 def main():
