@@ -32,7 +32,7 @@ try:
     import numpy as np
     import importlib.util as _ilu
 
-    if _ilu.find_spec("matplotlib") is None:  # imported only to draw (see _figure): a bad flag
+    if _ilu.find_spec("matplotlib") is None:  # imported only to draw (see figure_png): a bad flag
         raise ImportError("No module named 'matplotlib'")  # is reported without the 1 s import
 except ImportError as _e:  # pragma: no cover - depends on the interpreter that launched us
     # `uavsim plot` runs `python3 plot.py`; a python3 on PATH without numpy/matplotlib (a venv,
@@ -42,6 +42,13 @@ except ImportError as _e:  # pragma: no cover - depends on the interpreter that 
         os.execv("/usr/bin/python3", ["/usr/bin/python3", os.path.abspath(__file__)] + sys.argv[1:])
     print(f"plot: error: python: {_e}; install python3-numpy and python3-matplotlib", file=sys.stderr)
     sys.exit(2)
+
+# tools/figure_png.py, beside this file (a script's folder is on sys.path; a test loading this
+# file by its path needs it added)
+_TOOLS_DIR = os.path.dirname(os.path.realpath(__file__))
+if _TOOLS_DIR not in sys.path:
+    sys.path.insert(0, _TOOLS_DIR)
+import figure_png  # noqa: E402
 
 HEADER = ("t_s,uav,x_m,y_m,z_m,pitch_rad,yaw_rad,speed_mps,pitch_rate_rps,yaw_rate_rps,f_l,f_pitch,"
           "f_yaw,target_x_m,target_y_m,target_z_m,phase")
@@ -57,14 +64,6 @@ PATH_VERTICES = 400000  # all paths of one panel together; more UAVs -> coarser 
 MANY_UAVS = 16  # above this, time series are drawn as swarm bands instead of one line per UAV
 FIRST_WINDOW_S = 60.0  # the zoom window when the run never assembles
 DPI = 110
-
-
-def _figure(**kw):
-    """a matplotlib Figure on the Agg backend (matplotlib is imported on first use)"""
-    import matplotlib
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
-    return Figure(**kw)
 
 
 class InputError(Exception):
@@ -922,23 +921,10 @@ def legend_row(fig, gs_cell, handles, ncol):
     return ax
 
 
-def render_png(fig):
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
-    return buf.getvalue()
-
-
 def write_atomic(path, data):
-    tmp = f"{path}.tmp{os.getpid()}"
     try:
-        with open(tmp, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
+        figure_png.write_atomic(path, data, f"{path}.tmp{os.getpid()}")
     except OSError as e:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
         raise InputError(f"{path}: cannot be written: {e.strerror or e}")
 
 
@@ -1007,8 +993,8 @@ def fig_plan(run, tr, zoom, zoom_box, explicit_window):
         scene, _assembled_handle() if zb is not None and run_t_asm(run) is not None else ())
     ncol = min(len(handles), 6)
     legend_h = 0.28 * (-(-len(handles) // ncol)) + 0.25
-    fig = _figure(figsize=(sum(widths) * scale + 1.3, height * scale + legend_h + 0.6),
-                 layout="constrained")
+    fig = figure_png.new_figure(
+        figsize=(sum(widths) * scale + 1.3, height * scale + legend_h + 0.6), layout="constrained")
     gs = fig.add_gridspec(2, len(panels), width_ratios=[w for w in widths],
                           height_ratios=[height * scale, legend_h])
     mappable = None
@@ -1074,7 +1060,7 @@ def fig_3d(run, tr, explicit_window):
     small = n > MANY_UAVS
     colors = [u["color"] for u in uavs]
     x, y, z = tr.cols["x_m"], tr.cols["y_m"], tr.cols["z_m"]
-    fig = _figure(figsize=(9, 7.2), layout="constrained")
+    fig = figure_png.new_figure(figsize=(9, 7.2), layout="constrained")
     # mplot3d sorts artists by depth, which puts a terrain surface over the paths: draw in a
     # fixed order instead (terrain, obstacles, paths, markers)
     ax = fig.add_subplot(projection="3d", computed_zorder=False)
@@ -1184,7 +1170,7 @@ def fig_slot_distance(run, tr):
     on a linear and a log scale (the log one shows the few-metre tracking error after assembly)"""
     uavs = run.uavs
     wing = [u["index"] for u in uavs if u["role"] == "wingman"]
-    fig = _figure(figsize=(9, 6.6), layout="constrained")
+    fig = figure_png.new_figure(figsize=(9, 6.6), layout="constrained")
     axes = fig.subplots(2, 1, sharex=True)
     t = tr.t_s
     if not wing:
@@ -1228,7 +1214,7 @@ def fig_min_separation(run, tr, nearest):
     crossed; for many UAVs the swarm minimum and percentile bands instead of one line each"""
     uavs = run.uavs
     n = len(uavs)
-    fig = _figure(figsize=(9, 4.8), layout="constrained")
+    fig = figure_png.new_figure(figsize=(9, 4.8), layout="constrained")
     ax = fig.add_subplot()
     t = tr.t_s
     if n < 2:
@@ -1300,7 +1286,7 @@ def fig_kinematics(run, tr):
     n = len(uavs)
     t = tr.t_s
     T = len(t)
-    fig = _figure(figsize=(9, 9.6), layout="constrained")
+    fig = figure_png.new_figure(figsize=(9, 9.6), layout="constrained")
     strip_h = min(2.6, max(1.3, 0.25 * n))
     axes = fig.subplots(4, 1, sharex=True, height_ratios=[2.4, strip_h, strip_h, 2.0])
     # speed against its range
@@ -1440,7 +1426,7 @@ def fig_compare(runs, labels, window, explicit_window):
     side_h = min(max(col_w * sh / pw, 1.4), 3.5)
     n_handles = min(len(runs[0].uavs), MANY_UAVS) + 4
     legend_h = 0.3 * -(-n_handles // max(2, int((col_w * k + 0.8) / 1.7))) + 0.2
-    fig = _figure(figsize=(col_w * k + 0.8, plan_h + side_h + legend_h + 1.2), layout="constrained")
+    fig = figure_png.new_figure(figsize=(col_w * k + 0.8, plan_h + side_h + legend_h + 1.2), layout="constrained")
     gs = fig.add_gridspec(3, k, height_ratios=[plan_h, side_h, legend_h])
     if frame == "leader":
         xl, yl, zl = "right of lead plane (m)", "forward of lead plane (m)", "up from lead plane (m)"
@@ -1623,7 +1609,7 @@ def plan_single(opts):
             ("fig8_slot_distance.png", lambda: fig_slot_distance(run, tr)),
             ("fig9_min_separation.png", lambda: fig_min_separation(run, tr, nearest)),
             ("fig5_kinematics.png", lambda: fig_kinematics(run, tr))]
-    blobs = [(os.path.join(out, name), render_png(make())) for name, make in figs]
+    blobs = [(os.path.join(out, name), figure_png.png_bytes(make(), DPI)) for name, make in figs]
     summary = (f"plot: wrote {len(blobs)} figures to {out} ({', '.join(n for n, _ in figs)}): "
                f"{run.name()}, {len(run.uavs)} UAVs, {tr.ticks} ticks, {window_text(t0, t1)}"
                + (f", assembly zoom {window_text(*zoom)}" if zoom else f", {why}"))
@@ -1651,7 +1637,7 @@ def plan_compare(opts):
     if os.path.exists(parent) and not os.path.isdir(parent):
         raise InputError(f"--out: {parent}: is not a directory")
     fig = fig_compare(runs, labels, window, explicit)
-    blobs = [(out, render_png(fig))]
+    blobs = [(out, figure_png.png_bytes(fig, DPI))]
     summary = (f"plot: wrote {out}: {len(runs)} runs side by side ({', '.join(labels)}), "
                f"{window_text(*window)}, {compare_frame(runs)} frame")
     return parent, blobs, summary

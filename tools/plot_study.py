@@ -14,7 +14,6 @@ as lines, the scene's own order circled. Readable for the 24 orders of a five-UA
 Bad input prints `plot_study: error: <file or flag>: <what>` and exits 2 before anything is
 written; the PNG is written under a temporary name and renamed.
 """
-import io
 import json
 import math
 import os
@@ -33,6 +32,13 @@ except ImportError as _e:  # pragma: no cover - depends on the interpreter that 
     print(f"plot_study: error: python: {_e}; install python3-numpy and python3-matplotlib",
           file=sys.stderr)
     sys.exit(2)
+
+# tools/figure_png.py, beside this file (a script's folder is on sys.path; a test loading this
+# file by its path needs it added)
+_TOOLS_DIR = os.path.dirname(os.path.realpath(__file__))
+if _TOOLS_DIR not in sys.path:
+    sys.path.insert(0, _TOOLS_DIR)
+import figure_png  # noqa: E402
 
 DPI = 110
 LABEL_ALL_UP_TO = 30  # orders: above this only the best and worst are numbered in the scatter
@@ -110,9 +116,6 @@ def _off_scale(ax, lim, value, text, color):
 
 def draw(study):
     """the study's figure, as PNG bytes"""
-    import matplotlib
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.ticker import MaxNLocator
 
@@ -124,7 +127,7 @@ def draw(study):
     colors = [COLLIDED_COLOR if c else ORDER_COLOR for c in collided]
     scene_k = [k for k, r in enumerate(runs) if r.get("scene_order")]
 
-    fig = Figure(figsize=(13, 11.5), layout="constrained")
+    fig = figure_png.new_figure(figsize=(13, 11.5), layout="constrained")
     gs = fig.add_gridspec(3, 3, height_ratios=[2.3, 1, 1])
     ax = fig.add_subplot(gs[0, :])
 
@@ -269,22 +272,13 @@ def draw(study):
             a2.set_yticks([])
         if p == 0:
             a2.legend(fontsize=7, loc="best")
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
-    return buf.getvalue()
+    return figure_png.png_bytes(fig, DPI)
 
 
 def write_atomic(path, data):
-    tmp = f"{path}.tmp-{os.getpid()}"
     try:
-        with open(tmp, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
+        figure_png.write_atomic(path, data, f"{path}.tmp-{os.getpid()}")
     except OSError as e:
-        try:
-            os.remove(tmp)
-        except OSError:
-            pass
         raise InputError(f"{path}: cannot be written: {e}")
 
 
