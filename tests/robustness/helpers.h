@@ -61,9 +61,8 @@ struct CmdResult {
   std::string out;  // stdout (and stderr when merged)
 };
 
-// runs `uavsim ARGS`; stderr is merged into out unless stderr_to is given
-inline CmdResult run_uavsim(const std::string& args, const std::string& stderr_to = "") {
-  const std::string cmd = kUavsim + " " + args + (stderr_to.empty() ? " 2>&1" : " 2>" + stderr_to);
+// runs a shell command line; out is its stdout, rc its exit status (-1: did not start or exit)
+inline CmdResult run_shell(const std::string& cmd) {
   CmdResult r;
   std::FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -73,6 +72,11 @@ inline CmdResult run_uavsim(const std::string& args, const std::string& stderr_t
   const int st = ::pclose(p);
   r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
+}
+
+// runs `uavsim ARGS`; stderr is merged into out unless stderr_to is given
+inline CmdResult run_uavsim(const std::string& args, const std::string& stderr_to = "") {
+  return run_shell(kUavsim + " " + args + (stderr_to.empty() ? " 2>&1" : " 2>" + stderr_to));
 }
 
 // single-quoted for the shell (test paths hold no quotes)

@@ -19,18 +19,6 @@ std::string mpirun(int ranks) {
   return "mpirun --allow-run-as-root --oversubscribe -n " + std::to_string(ranks) + " ";
 }
 
-CmdResult shell(const std::string& cmd) {
-  CmdResult r;
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = ::pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
 TEST(MpiSweep, RanksGiveTheOneProcessSweepByteForByte) {
   if (!have_mpirun()) GTEST_SKIP() << "mpirun not installed";
   TempDir tmp;
@@ -41,7 +29,7 @@ TEST(MpiSweep, RanksGiveTheOneProcessSweepByteForByte) {
   const fs::path file = tmp / "fig7_20s.json";
   write_text(file, scene.dump(1));
   const std::string args = " sweep -q " + quote(file) + " --runs 6 --duration 20 --seed 4 --out ";
-  const CmdResult one = shell(kUavsim + args + quote(tmp / "one") + " --jobs 1 2>/dev/null");
+  const CmdResult one = run_shell(kUavsim + args + quote(tmp / "one") + " --jobs 1 2>/dev/null");
   ASSERT_EQ(one.rc, 0) << one.out;
   const std::string json = read_text(tmp / "one/sweep.json"), csv = read_text(tmp / "one/sweep.csv");
   ASSERT_FALSE(json.empty());
@@ -51,7 +39,7 @@ TEST(MpiSweep, RanksGiveTheOneProcessSweepByteForByte) {
     const fs::path dir = tmp / ("mpi" + std::to_string(p));
     // stdout of every rank, stderr apart: the other ranks must print nothing
     const CmdResult r =
-        shell(mpirun(p) + kUavsim + args + quote(dir) + " 2>" + quote(tmp / "err.txt"));
+        run_shell(mpirun(p) + kUavsim + args + quote(dir) + " 2>" + quote(tmp / "err.txt"));
     EXPECT_EQ(r.rc, 0) << r.out << read_text(tmp / "err.txt");
     EXPECT_EQ(read_text(dir / "sweep.json"), json);
     EXPECT_EQ(read_text(dir / "sweep.csv"), csv);
@@ -73,8 +61,8 @@ TEST(MpiSweep, AFailedVariantGivesExitCodeOneOnEveryRank) {
   TempDir tmp;
   // 10 s of Figure 7: nobody assembles or arrives, so every variant fails its expect block
   const std::string args = " sweep -q " + quote(kFig7) + " --runs 3 --duration 10 --out ";
-  const CmdResult one = shell(kUavsim + args + quote(tmp / "one") + " 2>/dev/null");
-  const CmdResult two = shell(mpirun(2) + kUavsim + args + quote(tmp / "two") + " 2>/dev/null");
+  const CmdResult one = run_shell(kUavsim + args + quote(tmp / "one") + " 2>/dev/null");
+  const CmdResult two = run_shell(mpirun(2) + kUavsim + args + quote(tmp / "two") + " 2>/dev/null");
   EXPECT_EQ(one.rc, 1) << one.out;
   EXPECT_EQ(two.rc, 1) << two.out;
   EXPECT_EQ(read_text(tmp / "one/sweep.json"), read_text(tmp / "two/sweep.json"));
@@ -84,7 +72,7 @@ TEST(MpiSweep, AFailedVariantGivesExitCodeOneOnEveryRank) {
 TEST(MpiSweep, BadInputStopsEveryRankWithOneMessage) {
   if (!have_mpirun()) GTEST_SKIP() << "mpirun not installed";
   TempDir tmp;
-  const CmdResult r = shell(mpirun(2) + kUavsim + " sweep " + quote(tmp / "missing.json") +
+  const CmdResult r = run_shell(mpirun(2) + kUavsim + " sweep " + quote(tmp / "missing.json") +
                             " --out " + quote(tmp / "o") + " 2>&1");
   EXPECT_EQ(r.rc, 2) << r.out;
   const std::string what = "missing.json";
@@ -103,7 +91,7 @@ TEST(MpiSweep, InterruptWritesNothing) {
   const std::string cmd = "sh -c '" + mpirun(2) + kUavsim + " sweep -q " + kFig7.string() +
                           " --runs 4 --duration 100000 --jobs 1 --out " + (tmp / "o").string() +
                           " >/dev/null 2>&1 & p=$!; sleep 4; kill -INT $p; wait $p; echo rc=$?'";
-  const CmdResult r = shell(cmd);
+  const CmdResult r = run_shell(cmd);
   EXPECT_NE(r.out, "rc=0\n") << r.out;
   EXPECT_FALSE(fs::exists(tmp / "o/sweep.json"));
   EXPECT_FALSE(fs::exists(tmp / "o/sweep.csv"));
@@ -114,8 +102,8 @@ TEST(MpiSweep, OnlyUavsimMpiLinksMpi) {
   if (std::system("command -v ldd > /dev/null 2>&1") != 0) GTEST_SKIP() << "no ldd";
   const fs::path sibling = fs::path(kUavsim).parent_path() / "uavsim-mpi";
   ASSERT_TRUE(fs::exists(sibling)) << sibling;
-  const CmdResult plain = shell("ldd " + quote(kUavsim) + " 2>&1");
-  const CmdResult mpi = shell("ldd " + quote(sibling) + " 2>&1");
+  const CmdResult plain = run_shell("ldd " + quote(kUavsim) + " 2>&1");
+  const CmdResult mpi = run_shell("ldd " + quote(sibling) + " 2>&1");
   ASSERT_EQ(plain.rc, 0) << plain.out;
   ASSERT_EQ(mpi.rc, 0) << mpi.out;
   EXPECT_EQ(plain.out.find("libmpi"), std::string::npos) << plain.out;
@@ -129,13 +117,13 @@ TEST(MpiSweep, APlainRunNeverStartsMpi) {
   TempDir tmp;
   const std::string args = " sweep -q " + quote(kFig7) + " --runs 1 --duration 2 --out ";
   const std::string env = "env -u OMPI_COMM_WORLD_SIZE -u PMI_SIZE -u PMIX_RANK LD_PRELOAD=" + trap;
-  const CmdResult plain = shell(env + " " + kUavsim + args + quote(tmp / "plain") + " 2>&1");
+  const CmdResult plain = run_shell(env + " " + kUavsim + args + quote(tmp / "plain") + " 2>&1");
   EXPECT_LE(plain.rc, 1) << plain.out;  // 1: the 2 s variant fails its expect block
   EXPECT_TRUE(fs::exists(tmp / "plain/sweep.json"));
   // the trap works: under a launcher's variables the same command does start MPI
   for (const char* launcher : {"OMPI_COMM_WORLD_SIZE=1", "PMI_SIZE=1", "PMIX_RANK=0"}) {
     const CmdResult mpi =
-        shell(env + " " + launcher + " " + kUavsim + args + quote(tmp / "mpi") + " 2>&1");
+        run_shell(env + " " + launcher + " " + kUavsim + args + quote(tmp / "mpi") + " 2>&1");
     EXPECT_EQ(mpi.rc, 42) << launcher << ": " << mpi.out;
   }
   EXPECT_FALSE(fs::exists(tmp / "mpi"));
