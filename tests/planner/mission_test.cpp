@@ -31,27 +31,30 @@ Mission v_mission() {
   return m;
 }
 
-// a leader at the origin heading east with two wingmen in their V slots, Table 1 airframes
+// n UAVs with Table 1 airframes: a leader at the origin heading east and n - 1 wingmen in the
+// slots of the mission's first formation, all at 160 m/s; rank: the priority order (default:
+// by index)
 struct Rig {
   Mission m;
-  std::vector<Airframe> af = std::vector<Airframe>(3);
+  std::vector<Airframe> af;
   FormationLimits lim;
-  std::vector<KinState> u = std::vector<KinState>(3);
+  std::vector<KinState> u;
   MissionState ms;
-  std::vector<Target> t = std::vector<Target>(3);
+  std::vector<Target> t;
 
-  explicit Rig(Mission mission) : m(std::move(mission)), lim(FormationLimits::from(m, af)) {
+  Rig(Mission mission, std::size_t n, std::vector<int> rank = {})
+      : m(std::move(mission)), af(n), lim(FormationLimits::from(m, af)), u(n), t(n) {
     for (auto& k : u) k.speed_mps = 160;
     u[0].pos_m = {0, 0, 1000};
-    for (int i = 1; i < 3; ++i)
+    for (std::size_t i = 1; i < n; ++i)
       u[i].pos_m = slot_to_world(u[0], m.formations[0].slots_body_m[i - 1]);
-    ms.reset(m, u);
+    ms.reset(m, u, rank);
   }
   void update(double t_s, double dt_s = 0.1) { update_mission(m, lim, u, t_s, dt_s, ms, t); }
 };
 
 TEST(Mission, SlotsFollowEq7AndAssemblyIsDetected) {
-  Rig r(v_mission());
+  Rig r(v_mission(), 3);
   auto [t, u, ms] = std::tie(r.t, r.u, r.ms);
   r.update(0.0);
   EXPECT_EQ(t[0].kind, Target::Kind::kVelocity);
@@ -71,7 +74,7 @@ TEST(Mission, EventsFireByTimeAndByWaypointThenDispersalAndOrbit) {
   disperse.at_waypoint = 0;
   disperse.action = MissionEvent::Action::kDisperse;
   m.events = {change, disperse};
-  Rig r(m);
+  Rig r(m, 3);
   auto [t, u, ms] = std::tie(r.t, r.u, r.ms);
   r.update(9.9);
   EXPECT_EQ(ms.formation, 0);
@@ -109,7 +112,7 @@ TEST(Mission, WithoutFormationEveryoneDispersesAtOnce) {
 TEST(FormationFrame, TurnsWithinTheSlotSpeedBandAndAccelerationLimit) {
   Mission m = v_mission();
   m.waypoints_m = {{0, 20000, 1000}};  // due north of a leader heading east
-  Rig r(m);
+  Rig r(m, 3);
   auto [t, u, ms, lim] = std::tie(r.t, r.u, r.ms, r.lim);
   const double dt = 0.1;
   std::vector<double> prev_speed(3, -1);
@@ -166,32 +169,20 @@ TEST(Phase, NamesRoundTripAndOthersAreRefused) {
   EXPECT_EQ(x, Phase::kFormation);  // untouched on failure
 }
 
-// Emergency handling: a leader and three wingmen in a V of three, heading east.
-struct LoseRig {
+// Emergency handling: a leader and three wingmen in a V of three, heading east (a Rig of 4),
+// with one event.
+Mission lose_mission(MissionEvent e) {
   Mission m;
-  std::vector<Airframe> af = std::vector<Airframe>(4);
-  FormationLimits lim;
-  std::vector<KinState> u = std::vector<KinState>(4);
-  MissionState ms;
-  std::vector<Target> t = std::vector<Target>(4);
-
-  LoseRig(std::vector<int> rank, MissionEvent e) {
-    FormationDef v;
-    v.name = "v";
-    v.spacing_m = 200;
-    v.angle_deg = 45;
-    make_slots("v", 3, 200, 45, v.slots_body_m);
-    m.formations.push_back(v);
-    m.waypoints_m = {{20000, 0, 1000}};
-    m.events.push_back(e);
-    lim = FormationLimits::from(m, af);
-    for (auto& k : u) k.speed_mps = 160;
-    u[0].pos_m = {0, 0, 1000};
-    for (int i = 1; i < 4; ++i) u[i].pos_m = slot_to_world(u[0], v.slots_body_m[i - 1]);
-    ms.reset(m, u, rank);
-  }
-  void update(double t_s) { update_mission(m, lim, u, t_s, 0.1, ms, t); }
-};
+  FormationDef v;
+  v.name = "v";
+  v.spacing_m = 200;
+  v.angle_deg = 45;
+  make_slots("v", 3, 200, 45, v.slots_body_m);
+  m.formations.push_back(v);
+  m.waypoints_m = {{20000, 0, 1000}};
+  m.events.push_back(e);
+  return m;
+}
 
 MissionEvent lose_at(double t_s, int uav, bool remove = false) {
   MissionEvent e;
@@ -203,7 +194,7 @@ MissionEvent lose_at(double t_s, int uav, bool remove = false) {
 }
 
 TEST(MissionLose, AWingmanLostFliesOnAndTheOthersTakeTheSmallerShapeByLeastDistance) {
-  LoseRig r({0, 1, 2, 3}, lose_at(1.0, 2));
+  Rig r(lose_mission(lose_at(1.0, 2)), 4, {0, 1, 2, 3});
   r.update(0.0);
   EXPECT_TRUE(r.ms.assembled);
   r.u[2].yaw_rad = 0.3;  // it was turning and climbing when it lost its link
@@ -237,7 +228,7 @@ TEST(MissionLose, AWingmanLostFliesOnAndTheOthersTakeTheSmallerShapeByLeastDista
 
 TEST(MissionLose, ALostLeaderIsReplacedByTheWingmanOfHighestPriority) {
   // UAV 3 ranks above UAVs 1 and 2
-  LoseRig r({0, 2, 3, 1}, lose_at(2.0, 0));
+  Rig r(lose_mission(lose_at(2.0, 0)), 4, {0, 2, 3, 1});
   r.update(0.0);
   r.update(2.0);
   EXPECT_EQ(r.ms.leader, 3);
@@ -251,7 +242,7 @@ TEST(MissionLose, ALostLeaderIsReplacedByTheWingmanOfHighestPriority) {
 }
 
 TEST(MissionLose, ReassemblyTimeRunsFromTheLossToTheNewSlots) {
-  LoseRig r({0, 1, 2, 3}, lose_at(1.0, 1, /*remove=*/true));
+  Rig r(lose_mission(lose_at(1.0, 1, /*remove=*/true)), 4, {0, 1, 2, 3});
   r.update(0.0);
   r.update(1.0);
   EXPECT_EQ(r.ms.phase[1], Phase::kRemoved);
