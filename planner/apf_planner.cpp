@@ -260,7 +260,10 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
     if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
     c += barrier(std::sqrt(d2), contact, margin);
     if (tm.stranger && p_.stranger_sense_cost > 0 && obs.model == ModelKind::kPaper) {
-      const int pitch_sense = obs.uav < tm.index ? 1 : -1;  // the lower index climbs
+      // the one above climbs, the one below descends (both see the same sign of dz, so the
+      // senses are complementary); level pairs by index, the lower climbing
+      const double dz = obs.state->pos_m.z() - tm.state->pos_m.z();
+      const int pitch_sense = dz > 0 ? 1 : (dz < 0 ? -1 : (obs.uav < tm.index ? 1 : -1));
       const double dp = (sc.cand_f.f_pitch - pitch_sense) / 2.0, dy = (sc.cand_f.f_yaw + 1) / 2.0;
       c += p_.stranger_sense_cost * (dp * dp + dy * dy);
     }
