@@ -42,9 +42,13 @@ def swarm(n, duration_s, seed, name=None):
         "uavs": uavs,
         "expect": {"collisions": 0, "constraint_violations": 0, "min_separation_m": 100},
         # variants: starts moved up to 100 m, turned up to 20 degrees; one is run unless two UAVs
-        # start within 200 m or, flying straight on, would touch within half a second
+        # start within 200 m or, flying straight on, would touch within 1 s: the escape time of
+        # two Table 1 airframes meeting head-on at 160 m/s (each turning and pitching at its full
+        # 30 deg/s moves 0.5 v w t^2 off the line in both axes, so the pair opens sqrt(2) v w t^2,
+        # r_i + r_j = 100 m after 0.92 s) plus the tick before either can react. Starts closer in
+        # time than that collide whatever both do (tests/python/test_swarm_scenes.py)
         "sweep": {"position_jitter_m": [100, 100, 30], "yaw_jitter_deg": 20, "speed_jitter_mps": 10,
-                  "min_start_separation_m": 200, "min_time_to_conflict_s": 0.5, "runs": 100},
+                  "min_start_separation_m": 200, "min_time_to_conflict_s": 1.0, "runs": 100},
     }
 
 
