@@ -72,7 +72,7 @@ const Field<ApfParams> kFields[] = {
      &ApfParams::reversal_cost},
     {{"stranger_sense_cost", "", kDefaults.stranger_sense_cost, 0, 1e9, false, false,
       "strangers in conflict: cost of a candidate's yaw and pitch away from turn-right and "
-      "lower-index-climbs; 0: none"},
+      "upper-climbs (the one above climbs, the one below descends); 0: none"},
      &ApfParams::stranger_sense_cost},
 };
 

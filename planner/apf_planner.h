@@ -58,8 +58,8 @@ struct ApfParams {
   // controller does not flip a rate command at 10 Hz; 0 on the way between costs nothing
   double reversal_cost = 0.02;
   // Two strangers closing on each other resolve as aircraft do, without talking: each turns
-  // right, and the one with the lower index climbs while the other descends (TCAS's
-  // complementary senses). Added, for each stranger whose barrier a candidate enters, in
+  // right, and the one above climbs while the one below descends (level: the lower index
+  // climbs); both see the same geometry, so the senses are complementary, as TCAS's are. Added, for each stranger whose barrier a candidate enters, in
   // proportion to how far the candidate's yaw and pitch trends are from those senses.
   double stranger_sense_cost = 1.0;
 
