@@ -350,12 +350,7 @@ TEST(StudyCommand, CtrlCStopsWithCode130AndWritesNothing) {
                           " --orders 2 --duration 100000 --jobs 2 --out " +
                           (tmp / "s").string() +
                           " >/dev/null 2>&1 & p=$!; sleep 1.5; kill -INT $p; wait $p; echo rc=$?'";
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  char buf[256] = {};
-  const std::size_t n = std::fread(buf, 1, sizeof buf - 1, p);
-  ::pclose(p);
-  EXPECT_EQ(std::string(buf, n), "rc=130\n");
+  EXPECT_EQ(run_shell(cmd).out, "rc=130\n");
   EXPECT_FALSE(fs::exists(tmp / "s")) << "nothing partial: the study removes the folder it made";
 }
 
@@ -400,15 +395,9 @@ TEST(StudyCommand, BadInputCatalogue) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
     // through sh, for the environment variables
-    const std::string cmd = c.env + kUavsim + " " + c.args + " 2>&1";
-    std::FILE* p = ::popen(cmd.c_str(), "r");
-    ASSERT_NE(p, nullptr);
-    std::string text;
-    char buf[4096];
-    std::size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) text.append(buf, n);
-    const int st = ::pclose(p);
-    EXPECT_EQ(WIFEXITED(st) ? WEXITSTATUS(st) : -1, 2) << text;
+    const CmdResult r = run_shell(c.env + kUavsim + " " + c.args + " 2>&1");
+    const std::string& text = r.out;
+    EXPECT_EQ(r.rc, 2) << text;
     EXPECT_NE(text.find(c.says), std::string::npos) << text;
     EXPECT_EQ(text.find("study priority paper_fig7:"), std::string::npos) << "no run: " << text;
     EXPECT_FALSE(fs::exists(tmp / "o/study.json"));
