@@ -1,6 +1,7 @@
 """The shipped swarm scenes are what tools/make-swarm.py makes, and their sweep blocks admit only
 starts the default planner can resolve: a head-on pair whose straight-line time to contact is the
 block's min_time_to_conflict_s ends at least min_separation_m apart."""
+import csv
 import json
 import os
 import subprocess
@@ -53,3 +54,12 @@ def test_head_on_at_the_sweep_threshold_is_resolved(uavsim_bin, tmp_path, dz):
     assert metrics["collisions"] == 0
     assert metrics["min_separation_m"] >= want, (
         f"a head-on pair {ttc} s from contact ends {metrics['min_separation_m']:.1f} m apart")
+    if dz > 0:
+        # complementary vertical senses from the geometry, held without dithering: until they
+        # have passed, the upper one (b) climbs on every tick and a descends on every tick
+        pitch = {"a": set(), "b": set()}
+        with open(out / "trajectory.csv", encoding="utf-8") as f:
+            for row in csv.DictReader(f):
+                if float(row["t_s"]) < 1.5:
+                    pitch[row["uav"]].add(int(row["f_pitch"]))
+        assert pitch == {"a": {-1}, "b": {1}}, pitch
