@@ -23,6 +23,9 @@ foreach(dir models planner sim tools)
     uavsim_add_test(${dir}_test SOURCES ${suite_sources} LIBS ${libs})
     if(dir STREQUAL "tools")
       add_dependencies(tools_test uavsim uavsim_pursuit_plugin uavsim_bad_plugin)  # the real binary
+      # the page tests need the viewer's bundle, which a build without UAVSIM_VIEWER (the
+      # sanitizer build) does not make: they skip there, saying so
+      target_compile_definitions(tools_test PRIVATE UAVSIM_VIEWER_BUILT=$<BOOL:${UAVSIM_VIEWER}>)
     endif()
   endif()
 endforeach()

@@ -520,7 +520,18 @@ TEST(Item4_OutputsCheckedFirst, UnwritablePlacesExitTwoBeforeAnyWork) {
 
 // ---- item 5: memory and time before a rejection ----
 
+// Peak memory is a promise of the release build: under AddressSanitizer the shadow memory and
+// the quarantine of freed blocks add hundreds of MB, so these bounds are not measured there
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+constexpr const char* kNoMemoryUnderSanitizers =
+    "peak memory is measured in the release build only (ASan's shadow memory and quarantine)";
+
 TEST(Item5_Memory, HugeSparseHeightmapRejectedFromItsHeader) {
+  if (kSanitized) GTEST_SKIP() << kNoMemoryUnderSanitizers;
   TempDir tmp;
   const fs::path png = tmp / "huge.png";
   {
@@ -536,6 +547,7 @@ TEST(Item5_Memory, HugeSparseHeightmapRejectedFromItsHeader) {
 }
 
 TEST(Item5_Memory, HeaderDeclaringAHugeImageIsRejectedBeforeDecoding) {
+  if (kSanitized) GTEST_SKIP() << kNoMemoryUnderSanitizers;
   TempDir tmp;
   // a real 64x64 PNG whose IHDR is edited to claim 60000x60000 (CRC fixed up)
   const fs::path png = tmp / "liar.png";
@@ -583,6 +595,7 @@ TEST(Item5_Memory, UnknownKeyAtTheStartOfAHugeSceneFailsFast) {
 }
 
 TEST(Item5_Memory, HugeSceneUnderAKnownKeyStaysUnderFourTimesItsSize) {
+  if (kSanitized) GTEST_SKIP() << kNoMemoryUnderSanitizers;
   TempDir tmp;
   for (const char* key : {"obstacles", "description", "expect"}) {
     const fs::path scene = empty_objects_scene(tmp, key);

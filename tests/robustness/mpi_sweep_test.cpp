@@ -15,8 +15,13 @@ const fs::path kFig7 = kSourceDir / "scenes/paper_fig7.json";
 bool have_mpirun() { return std::system("command -v mpirun > /dev/null 2>&1") == 0; }
 
 // mpirun as root needs --allow-run-as-root; --oversubscribe lets P exceed the cores
+// In the sanitizer build the ranks run without LeakSanitizer: Open MPI does not free its own
+// allocations at MPI_Finalize (ompi_op_base_op_select and friends, ~20 KB); ASan and UBSan stay
+// on, and the sweep code the ranks share with `uavsim sweep` is leak-checked there. Outside that
+// build ASAN_OPTIONS is read by nothing.
 std::string mpirun(int ranks) {
-  return "mpirun --allow-run-as-root --oversubscribe -n " + std::to_string(ranks) + " ";
+  return "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
+         "mpirun --allow-run-as-root --oversubscribe -n " + std::to_string(ranks) + " ";
 }
 
 TEST(MpiSweep, RanksGiveTheOneProcessSweepByteForByte) {
@@ -116,7 +121,11 @@ TEST(MpiSweep, APlainRunNeverStartsMpi) {
   ASSERT_TRUE(fs::exists(trap)) << trap;
   TempDir tmp;
   const std::string args = " sweep -q " + quote(kFig7) + " --runs 1 --duration 2 --out ";
-  const std::string env = "env -u OMPI_COMM_WORLD_SIZE -u PMI_SIZE -u PMIX_RANK LD_PRELOAD=" + trap;
+  // (the sanitizer build's ASan runtime must otherwise come first among the preloads)
+  const std::string env =
+      "env -u OMPI_COMM_WORLD_SIZE -u PMI_SIZE -u PMIX_RANK "
+      "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0\" LD_PRELOAD=" +
+      trap;
   const CmdResult plain = run_shell(env + " " + kUavsim + args + quote(tmp / "plain") + " 2>&1");
   EXPECT_LE(plain.rc, 1) << plain.out;  // 1: the 2 s variant fails its expect block
   EXPECT_TRUE(fs::exists(tmp / "plain/sweep.json"));

@@ -99,6 +99,7 @@ TEST(ViewPack, Base64MatchesRfc4648) {
 }
 
 TEST(ViewCli, ThePageHoldsTheRunAndDecimationKeepsTheLastTick) {
+  if (!UAVSIM_VIEWER_BUILT) GTEST_SKIP() << "this build has no viewer bundle (UAVSIM_VIEWER=OFF)";
   const fs::path run = tmp("run");
   ASSERT_EQ(sh(kBin + "/uavsim run " + kSrc + "/scenes/paper_fig7.json -q --duration 30 --out " +
                run.string() + " --view").rc,
