@@ -438,6 +438,17 @@ Decision ApfPlanner::decide(const Observation& obs) {
                                         : decide_velocity(obs, sc, goal, integral);
 }
 
+// the start of either search: no command chosen yet (cost +infinity) and the candidate path
+// starting where the UAV is, one sample per p_.samples()
+Decision ApfPlanner::no_decision(Scratch& sc, const KinState& s) const {
+  Decision best;
+  best.cost = std::numeric_limits<double>::infinity();
+  best.has_path = true;
+  sc.cand.n = p_.samples();
+  sc.cand.pos_m[0] = s.pos_m;
+  return best;
+}
+
 // The paper's model: every admissible trend's attraction needs only the state one tick ahead
 // (cheap, from the shared phasors); repulsion only adds, so primitives are predicted in order of
 // attraction and the search stops once the attraction alone exceeds the best total. The winner
@@ -448,12 +459,8 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   const KinState& s = *obs.state;
   const Target& tg = obs.target;
   const int n = p_.samples();
-  Decision best;
-  best.cost = std::numeric_limits<double>::infinity();
-  best.has_path = true;
+  Decision best = no_decision(sc, s);
   Prediction& cand = sc.cand;
-  cand.n = n;
-  cand.pos_m[0] = s.pos_m;
   const double inv_v2 = 1.0 / (a.speed_max_mps * a.speed_max_mps);
   const PrimitiveTable& table = tables_[static_cast<std::size_t>(table_of_[static_cast<std::size_t>(obs.uav)])];
   const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
@@ -510,12 +517,8 @@ Decision ApfPlanner::decide_velocity(const Observation& obs, Scratch& sc,
   const Airframe& a = *obs.airframe;
   const KinState& s = *obs.state;
   const int n = p_.samples();
-  Decision best;
-  best.cost = std::numeric_limits<double>::infinity();
-  best.has_path = true;
+  Decision best = no_decision(sc, s);
   Prediction& cand = sc.cand;
-  cand.n = n;
-  cand.pos_m[0] = s.pos_m;
   const double inv_v2 = 1.0 / (a.speed_max_mps * a.speed_max_mps);
   const Eigen::Vector3d vd = desired_velocity(obs.target, goal, s.pos_m, integral);
   const Eigen::Vector3d vd_c = clamp_velocity(a, s, vd);

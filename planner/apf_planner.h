@@ -119,6 +119,7 @@ class ApfPlanner final : public Controller {
   void fill_target_ahead(const Observation& obs, Scratch& sc) const;
   void find_obstacles(const Observation& obs, Scratch& sc) const;
   void update_integral(const Observation& obs, Eigen::Vector3d& integral) const;
+  Decision no_decision(Scratch& sc, const KinState& s) const;
   Decision decide_trend(const Observation& obs, Scratch& sc, const Eigen::Vector3d& goal_m,
                         const Eigen::Vector3d& integral);
   Decision decide_velocity(const Observation& obs, Scratch& sc, const Eigen::Vector3d& goal_m,
