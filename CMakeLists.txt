@@ -29,8 +29,15 @@ if(UAVSIM_WERROR)
   add_compile_options(-Werror)
 endif()
 if(UAVSIM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # UBSan without its per-dereference checks: null and object-size are what ASan already reports
+  # (as SEGV or heap-buffer-overflow), alignment cannot fault on x86-64, and vptr needs RTTI
+  # lookups on every member call. With them, an optimised TU takes ~5x longer to compile (127 s
+  # against 28 s for sim/run_format.cpp): most of CI's time. Overflow, shift, bounds, float-cast,
+  # bool/enum loads and unreachable stay on. -O1 (tools/test --sanitize) for the same reason.
+  set(UAVSIM_SANITIZERS -fsanitize=address,undefined
+      -fno-sanitize=alignment,null,vptr,object-size)
+  add_compile_options(${UAVSIM_SANITIZERS} -fno-omit-frame-pointer)
+  add_link_options(${UAVSIM_SANITIZERS})
 endif()
 
 find_package(PkgConfig REQUIRED)
