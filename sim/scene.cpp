@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <array>
+#include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -410,9 +412,65 @@ void apply_overrides(Scene& s, const SceneOverrides& ov) {
     throw InputError("--duration: more than 1e8 ticks; raise --dt or shorten it");
 }
 
+namespace {
+
+// Which earlier UAV's collision sphere a UAV's starting sphere overlaps: cells 2 x the largest
+// radius wide (an overlapping pair lies in neighbouring cells), every UAV's cell in one sorted
+// array, so a 100 000-UAV scene is checked in about linear time, in 16 bytes a UAV, with the
+// answer of the all-pairs loop (the lowest such index).
+class StartOverlaps {
+ public:
+  explicit StartOverlaps(const std::vector<UavSpec>& uavs) : uavs_(uavs) {
+    for (const UavSpec& u : uavs) cell_m_ = std::max(cell_m_, 2 * u.airframe.collision_radius_m);
+    if (!(cell_m_ > 0)) return;  // radii 0: spheres never overlap (d < 0 is impossible)
+    cell_m_ = std::max(cell_m_, 1.0);  // positions lie within 1e8 m: indices fit an int64
+    by_cell_.reserve(uavs.size());
+    for (std::size_t i = 0; i < uavs.size(); ++i)
+      by_cell_.push_back({key(uavs[i].initial.pos_m, 0, 0, 0), static_cast<int>(i)});
+    std::sort(by_cell_.begin(), by_cell_.end());
+  }
+  // the lowest j < i whose sphere overlaps uavs[i]'s, or -1
+  int first_overlap(std::size_t i) const {
+    if (by_cell_.empty()) return -1;
+    const UavSpec& u = uavs_[i];
+    int first = -1;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const std::uint64_t c = key(u.initial.pos_m, dx, dy, dz);
+          for (auto it = std::lower_bound(by_cell_.begin(), by_cell_.end(), std::pair{c, -1});
+               it != by_cell_.end() && it->first == c && it->second < static_cast<int>(i); ++it) {
+            const UavSpec& o = uavs_[static_cast<std::size_t>(it->second)];
+            if ((first < 0 || it->second < first) &&
+                (u.initial.pos_m - o.initial.pos_m).norm() <
+                    u.airframe.collision_radius_m + o.airframe.collision_radius_m)
+              first = it->second;
+          }
+        }
+    return first;
+  }
+
+ private:
+  // the cell of p, offset by (dx, dy, dz) cells, each index modulo 2^21, packed in 63 bits
+  // (cells that share a key only add candidates: the distance test decides)
+  std::uint64_t key(const Eigen::Vector3d& p, int dx, int dy, int dz) const {
+    auto part = [&](double x, int d) {
+      const auto c = static_cast<std::int64_t>(std::floor(x / cell_m_)) + d;
+      return static_cast<std::uint64_t>(c) & ((std::uint64_t{1} << 21) - 1);
+    };
+    return part(p.x(), dx) << 42 | part(p.y(), dy) << 21 | part(p.z(), dz);
+  }
+  const std::vector<UavSpec>& uavs_;
+  double cell_m_ = 0;
+  std::vector<std::pair<std::uint64_t, int>> by_cell_;  // (cell, index), sorted
+};
+
+}  // namespace
+
 void validate_scene(const Scene& s) {
   const Reader r(s.file);
   const Mission& m = s.mission;
+  StartOverlaps overlaps(s.uavs);
   for (std::size_t i = 0; i < s.uavs.size(); ++i) {
     const UavSpec& u = s.uavs[i];
     const std::string p = Reader::idx("uavs", i);
@@ -421,15 +479,14 @@ void validate_scene(const Scene& s) {
       r.fail(p + ".speed_mps", "must lie within the airframe's [speed_min_mps, speed_max_mps]");
     if (std::abs(u.initial.pitch_rad) > a.pitch_limit_rad)
       r.fail(p + ".pitch_deg", "must lie within the airframe's pitch_limit_rad");
-    for (std::size_t j = 0; j < i; ++j) {
-      const double d = (u.initial.pos_m - s.uavs[j].initial.pos_m).norm();
-      const double need = a.collision_radius_m + s.uavs[j].airframe.collision_radius_m;
-      if (d < need) {
-        std::ostringstream os;
-        os << "starts " << d << " m from uavs[" << j << "] ('" << s.uavs[j].id
-           << "'): their collision spheres overlap (need >= " << need << " m)";
-        r.fail(p + ".position_m", os.str());
-      }
+    if (const int j = overlaps.first_overlap(i); j >= 0) {
+      const auto uj = static_cast<std::size_t>(j);
+      const double d = (u.initial.pos_m - s.uavs[uj].initial.pos_m).norm();
+      const double need = a.collision_radius_m + s.uavs[uj].airframe.collision_radius_m;
+      std::ostringstream os;
+      os << "starts " << d << " m from uavs[" << j << "] ('" << s.uavs[uj].id
+         << "'): their collision spheres overlap (need >= " << need << " m)";
+      r.fail(p + ".position_m", os.str());
     }
     // the cruise and orbit must be flyable by everyone: the lead plane flies the route at the
     // cruise speed; a wingman must also be able to fly faster and slower than its slot, which
@@ -522,17 +579,23 @@ UavSpec read_uav(const Reader& r, const json& u, const std::string& p, std::size
 }
 
 // the uavs array, in priority order by default; returns id -> index
-std::map<std::string, int> read_uavs(const Reader& r, const json& root, const Airframe& base,
+// Each entry is released from the tree once read, so the tree shrinks as the scene grows.
+std::map<std::string, int> read_uavs(const Reader& r, json& root, const Airframe& base,
                                      Scene& s) {
   if (!root.contains("uavs")) r.fail("uavs", "is required: an array of UAVs, the lead plane first");
-  const json& ua = r.array(root, "", "uavs");
+  r.array(root, "", "uavs");
+  json& ua = root["uavs"];
   if (ua.empty()) r.fail("uavs", "must hold at least one UAV");
   if (ua.size() > kMaxUavs)
     r.fail("uavs", "holds " + std::to_string(ua.size()) + " UAVs; at most " +
                        std::to_string(kMaxUavs) + " are supported");
   std::map<std::string, int> ids;
-  for (std::size_t i = 0; i < ua.size(); ++i)
-    s.uavs.push_back(read_uav(r, ua[i], Reader::idx("uavs", i), i, base, ids, s));
+  s.uavs.reserve(ua.size());
+  s.mission.targets_m.reserve(ua.size());
+  for (std::size_t i = 0; i < ua.size(); ++i) {
+    s.uavs.push_back(read_uav(r, scene_json::element(ua[i]), Reader::idx("uavs", i), i, base, ids, s));
+    ua[i] = nullptr;
+  }
   return ids;
 }
 
@@ -571,12 +634,9 @@ void read_blocks(const Reader& r, const json& root, Scene& s) {
   if (root.contains("sweep")) s.sweep = read_sweep(r, root.at("sweep"), "sweep");
 }
 
-}  // namespace
-
-Scene parse_scene(const std::string& text, const fs::path& file, const SceneOverrides& ov) {
+// the scene from its parsed tree (which it consumes)
+Scene scene_from_tree(json root, const fs::path& file, const SceneOverrides& ov) {
   const Reader r(file);
-  check_depth(r, text);
-  const json root = parse_scene_json(r, text);
   r.keys(root, "", kTopLevelKeys);
 
   Scene s;
@@ -597,15 +657,29 @@ Scene parse_scene(const std::string& text, const fs::path& file, const SceneOver
   return s;
 }
 
+json parse_tree(const fs::path& file, const std::string& text) {
+  const Reader r(file);
+  check_depth(r, text);
+  return parse_scene_json(r, text);
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const fs::path& file, const SceneOverrides& ov) {
+  return scene_from_tree(parse_tree(file, text), file, ov);
+}
+
 Scene load_scene(const fs::path& file, const SceneOverrides& ov) {
   // a regular file only (a FIFO must not block, /dev/zero must not fill memory), size checked
   // before a byte is read
   if (const std::string why = input_file_problem(file); why == "is a directory")
     throw InputError(file.string() + ": is a directory, not a scene file");
-  const std::string text =
+  std::string text =
       read_input_file(file, kMaxFileBytes, "not a scene file: scenes are far smaller",
                       "no such scene file");
-  return parse_scene(text, file, ov);
+  json root = parse_tree(file, text);
+  std::string().swap(text);  // the text is done with before the tree is read
+  return scene_from_tree(std::move(root), file, ov);
 }
 
 }  // namespace uavsim

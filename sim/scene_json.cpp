@@ -116,6 +116,10 @@ namespace {
 //     total may not exceed 1.5 x the file + 32 MiB. With the file's own bytes, and what the
 //     estimate misses (vector growth, malloc's slack), that keeps the peak while reading any
 //     scene under 4 x its size + 64 MB (tests/faults: Item5_Memory).
+// Each element of the top-level `uavs` array that is an object is kept packed (MessagePack, in
+// a binary value: about the bytes of its text) once it is complete, not as a tree (about 5x its
+// text): a 100 000-UAV scene is then a 20 MB file whose tree fits the budget. element() unpacks
+// one for reading; the values are the same (MessagePack keeps every JSON number type exactly).
 class SceneSax : public nlohmann::json_sax<json> {
  public:
   SceneSax(const Reader& r, std::size_t text_bytes)
@@ -136,8 +140,9 @@ class SceneSax : public nlohmann::json_sax<json> {
   bool binary(binary_t&) override { return put(json(nullptr), kScalar); }  // not in JSON text
 
   bool start_object(std::size_t) override {
+    const std::size_t before = used_;
     json* j = place(json::object(), kObject);
-    stack_.push_back({j, {}, 0});
+    stack_.push_back({j, {}, 0, before});
     return true;
   }
   bool key(string_t& k) override {
@@ -151,12 +156,20 @@ class SceneSax : public nlohmann::json_sax<json> {
     return true;
   }
   bool end_object() override {
+    const Frame done = std::move(stack_.back());
     stack_.pop_back();
+    if (stack_.size() == 2 && stack_[0].key == "uavs" && stack_[1].j->is_array()) {
+      // a complete uavs[i]: packed, and charged for its packed bytes instead of its tree
+      std::vector<std::uint8_t> bytes = json::to_msgpack(*done.j);
+      used_ = done.used_before;
+      charge(kScalar + kBinary + bytes.size());
+      *done.j = json::binary(std::move(bytes));
+    }
     return true;
   }
   bool start_array(std::size_t) override {
     json* j = place(json::array(), kArray);
-    stack_.push_back({j, {}, 0});
+    stack_.push_back({j, {}, 0, used_});
     return true;
   }
   bool end_array() override {
@@ -176,11 +189,14 @@ class SceneSax : public nlohmann::json_sax<json> {
   // json is 16 bytes, held in a vector that may be twice too long; an object is a std::map (48
   // bytes) whose every member is a 96-byte node; an array a std::vector (24 bytes)
   static constexpr std::size_t kScalar = 32, kObject = 32 + 64, kMember = 112, kArray = 32 + 40;
+  // a binary value: its byte container (a vector and a subtype) and malloc's block header
+  static constexpr std::size_t kBinary = 48;
 
   struct Frame {
     json* j;
     std::string key;    // objects: the key being read
     std::size_t n = 0;  // arrays: elements so far
+    std::size_t used_before = 0;  // the budget used before this value began
   };
 
   void charge(std::size_t bytes) {
@@ -245,6 +261,11 @@ class SceneSax : public nlohmann::json_sax<json> {
 };
 
 }  // namespace
+
+json element(const json& j) {
+  if (!j.is_binary()) return j;
+  return json::from_msgpack(j.get_binary());
+}
 
 json parse_scene_json(const Reader& r, const std::string& text) {
   SceneSax sax(r, text.size());

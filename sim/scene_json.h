@@ -174,4 +174,7 @@ void check_depth(const Reader& r, const std::string& text);
 // the scene file's JSON tree, parsed as a stream (sim/scene_json.cpp says what it refuses early)
 json parse_scene_json(const Reader& r, const std::string& text);
 
+// an element of the parsed tree's `uavs` array as JSON (parse_scene_json keeps them packed)
+json element(const json& j);
+
 }  // namespace uavsim::scene_json

@@ -23,10 +23,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
+#include <tuple>
 #include <thread>
 #include <vector>
 
 #include "../robustness/helpers.h"
+#include "sim/scene.h"
 
 namespace uavsim::test {
 namespace {
@@ -606,6 +609,38 @@ TEST(Item5_Memory, HugeSceneUnderAKnownKeyStaysUnderFourTimesItsSize) {
         << key << ": peak " << e.maxrss_kb << " KB for a " << size << "-byte scene";
     EXPECT_FALSE(fs::exists(tmp / "out"));
   }
+}
+
+// A 100 000-UAV scene (20 MB, kMaxUavs) is read within the same bound: each uavs[i] is kept
+// packed once complete, and the start-overlap check is linear. The last UAV starts inside
+// uavs[54321]'s sphere, so the run stops right after reading, at validation, naming the pair.
+TEST(Item5_Memory, HundredThousandUavSceneIsReadUnderFourTimesItsSize) {
+  if (kSanitized) GTEST_SKIP() << kNoMemoryUnderSanitizers;
+  TempDir tmp;
+  const fs::path scene = tmp / "swarm_100k.json";
+  {
+    std::ofstream f(scene, std::ios::binary);
+    f << "{\"name\": \"swarm_100k\", \"duration_s\": 1, \"mission\": {\"cruise_speed_mps\": 160,"
+         " \"loiter_radius_m\": 600}, \"uavs\": [\n";
+    const int n = static_cast<int>(kMaxUavs), row = 317;
+    auto pos = [&](int i) { return std::pair<int, int>{(i % row) * 600, (i / row) * 600}; };
+    for (int i = 0; i < n; ++i) {
+      auto [x, y] = pos(i);
+      if (i == n - 1) std::tie(x, y) = pos(54321), x += 30;
+      f << "{\"id\": \"u" << i << "\", \"position_m\": [" << x << ", " << y
+        << ", 1000], \"yaw_deg\": " << (i * 37) % 360 - 180 << ", \"speed_mps\": 160, \"target_m\": ["
+        << y << ", " << x << ", 1000]}" << (i + 1 < n ? ",\n" : "\n");
+    }
+    f << "]}\n";
+  }
+  const std::uintmax_t size = fs::file_size(scene);
+  ASSERT_GT(size, 10'000'000u);
+  const Exit e = run(tmp, {"run", scene.string(), "-q", "--out", (tmp / "out").string()});
+  EXPECT_EQ(e.rc, 2) << describe(e);
+  EXPECT_TRUE(has(e.out, "uavs[99999].position_m: starts 30 m from uavs[54321] ('u54321')")) << e.out;
+  EXPECT_LT(static_cast<double>(e.maxrss_kb) * 1024, 4.0 * size + 64e6)
+      << "peak " << e.maxrss_kb << " KB for a " << size << "-byte scene";
+  EXPECT_FALSE(fs::exists(tmp / "out"));
 }
 
 // ---- item 6: two runs creating one new --out ----

@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <random>
+#include <sstream>
 
 #include "test_util.h"
 
@@ -69,6 +73,67 @@ TEST(Scene, ErrorsNameFileKeyAndWhatIsValid) {
       {"terrain.heightmap", "nope.png"}));
   EXPECT_TRUE(has(error_of(std::string(200, '[')), {"bad.json", "nesting deeper"}));
   EXPECT_TRUE(has(error_of("{\"uavs\": [" + uav), {"bad.json", "malformed JSON"}));
+}
+
+// The start-overlap check (a hash grid) names the pair the all-pairs loop would: the first UAV
+// in index order whose sphere overlaps an earlier one's, and the lowest such earlier index.
+TEST(Scene, StartOverlapNamesTheFirstPairInIndexOrder) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> xyz(0, 1000), radius(5, 80);
+  int overlapping = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 10;
+    std::vector<Eigen::Vector3d> p(n);
+    std::vector<double> r(n);
+    std::string uavs;
+    for (int i = 0; i < n; ++i) {
+      p[i] = {xyz(rng), xyz(rng), 1000 + xyz(rng) / 4};
+      r[i] = radius(rng);
+      char b[200];
+      std::snprintf(b, sizeof b,
+                    R"(%s{"id": "u%d", "position_m": [%.17g, %.17g, %.17g], "airframe": {"collision_radius_m": %.17g}})",
+                    i ? ", " : "", i, p[i].x(), p[i].y(), p[i].z(), r[i]);
+      uavs += b;
+    }
+    std::string expect;
+    for (int i = 0; i < n && expect.empty(); ++i)
+      for (int j = 0; j < i && expect.empty(); ++j)
+        if ((p[i] - p[j]).norm() < r[i] + r[j])
+          expect = "uavs[" + std::to_string(i) + "].position_m: starts " +
+                   [&] { std::ostringstream o; o << (p[i] - p[j]).norm(); return o.str(); }() +
+                   " m from uavs[" + std::to_string(j) + "] ('u" + std::to_string(j) + "')";
+    const std::string err = error_of(R"({"uavs": [)" + uavs + "]}");
+    if (expect.empty()) {
+      EXPECT_EQ(err.find("overlap"), std::string::npos) << err;
+    } else {
+      ++overlapping;
+      EXPECT_NE(err.find(expect), std::string::npos) << "expected '" << expect << "' in: " << err;
+    }
+  }
+  EXPECT_GT(overlapping, 40);  // the draw exercises both outcomes
+  EXPECT_LT(overlapping, 160);
+}
+
+// uavs[i] are kept packed (MessagePack) while the file is read: every JSON number type comes
+// back as written (an integer stays an integer, -0.0 and 1e-300 stay doubles)
+TEST(Scene, PackedUavEntriesReadAsWritten) {
+  const Scene s = test::scene_from(R"({"uavs": [
+    {"id": "a", "position_m": [-0.0, 1e-300, 500], "yaw_deg": -90, "speed_mps": 150,
+     "target_m": [1.5, -2, 3e5], "airframe": {"collision_radius_m": 12.25}},
+    {"id": "b", "position_m": [65536123, -7, 600.5], "pitch_deg": 0.1, "target_m": [0, 0, 0]}]})");
+  EXPECT_TRUE(std::signbit(s.uavs[0].initial.pos_m.x()));
+  EXPECT_EQ(s.uavs[0].initial.pos_m.y(), 1e-300);
+  EXPECT_EQ(s.uavs[0].initial.yaw_rad, -std::numbers::pi / 2);
+  EXPECT_EQ(s.uavs[0].initial.speed_mps, 150);
+  EXPECT_EQ(*s.mission.targets_m[0], Eigen::Vector3d(1.5, -2, 3e5));
+  EXPECT_EQ(s.uavs[0].airframe.collision_radius_m, 12.25);
+  EXPECT_EQ(s.uavs[1].initial.pos_m, Eigen::Vector3d(65536123, -7, 600.5));
+  EXPECT_EQ(s.uavs[1].initial.pitch_rad, 0.1 * std::numbers::pi / 180);
+  // an error inside a packed entry still names its key path
+  EXPECT_NE(error_of(R"({"uavs": [{"id": "a", "position_m": [0, 0, 5]},
+                                  {"id": "b", "position_m": [0, 900, 5], "yaw_deg": 400}]})")
+                .find("uavs[1].yaw_deg"),
+            std::string::npos);
 }
 
 TEST(Scene, CommentsAreAllowed) {

@@ -27,8 +27,8 @@ namespace {
 
 using namespace uavsim;
 
-// The scene is built here, not parsed: a 100 000-UAV scene file is larger than the scene
-// reader's memory budget allows (docs/reliability.md), and parsing is not what is measured.
+// The scene is built here, not parsed: parsing is not what is measured (a 100 000-UAV scene
+// file, about 12 MB, reads in about 1.5 s: tests/faults, Item5_Memory).
 Scene swarm_scene(int n) {
   Scene s = parse_scene(
       "{\"name\": \"swarm\", \"duration_s\": 600, \"separation_watch_m\": 500,"
