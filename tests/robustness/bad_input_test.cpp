@@ -254,9 +254,9 @@ const BadCase kCases[] = {
           j.erase("mission");
           j.erase("expect");
         },
-        // more than kMaxUavs (100 000) UAVs: a file that large is refused by the reader's memory
-        // budget before the count (docs/reliability.md), with the key path where it stopped
-        "too large for a scene: its values would take more than"),
+        // more than kMaxUavs (100 000) UAVs: refused at the 100 001st, by the count (the packed
+        // entries keep a scene of that size inside the reader's memory budget)
+        "uavs: holds more than 100000 UAVs; at most 100000 are supported"),
     edit(
         "DuplicateIds", [](json& j) { j["uavs"][3]["id"] = "wing1"; },
         "uavs[3].id: duplicate id 'wing1' (also uavs[1])"),
