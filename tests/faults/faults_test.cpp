@@ -605,6 +605,7 @@ TEST(Item5_Memory, HugeSceneUnderAKnownKeyStaysUnderFourTimesItsSize) {
     const std::uintmax_t size = fs::file_size(scene);
     const Exit e = run(tmp, {"run", scene.string(), "-q", "--out", (tmp / "out").string()});
     EXPECT_EQ(e.rc, 2) << key << ": " << describe(e);
+    EXPECT_TRUE(has(e.out, "too large for a scene: its values would take more than")) << e.out;
     EXPECT_LT(static_cast<double>(e.maxrss_kb) * 1024, 4.0 * size + 64e6)
         << key << ": peak " << e.maxrss_kb << " KB for a " << size << "-byte scene";
     EXPECT_FALSE(fs::exists(tmp / "out"));
