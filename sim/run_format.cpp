@@ -834,10 +834,11 @@ namespace {
 
 constexpr const char* kStagePrefix = ".uavsim-stage-";
 constexpr const char* kLockName = ".uavsim.lock";
-// the files a run owns, in the order they are moved into place (metrics.json last: its presence
-// marks a complete set)
-constexpr const char* kRunFiles[] = {"trajectory.csv", "trajectory.h5", "events.jsonl",
-                                     "run_scene.json", "metrics.json"};
+// the files a run owns, in the order they are moved into place: run_scene.json first (any of a
+// run's files in a folder then means run_scene.json is there: foreign_entry relies on it) and
+// metrics.json last (its presence marks a complete set)
+constexpr const char* kRunFiles[] = {"run_scene.json", "trajectory.csv", "trajectory.h5",
+                                     "events.jsonl", "metrics.json"};
 constexpr std::size_t kCsvFlushBytes = 1 << 20;
 // what later steps derive from a run's data; stale once a new run replaces it
 constexpr const char* kDerived[] = {"frames", "plots", "video.mp4", "video.gif", "view.html"};
@@ -886,6 +887,9 @@ std::string foreign_entry(const fs::path& dir) {
     const std::string name = e.path().filename().string();
     if (name.rfind(kStagePrefix, 0) == 0 || name == kLockName) continue;
     if (run_dir) return "";  // a run directory: its other files are the user's business
+    // another run may have committed here while this looked (two runs creating one new --out):
+    // what it moved in arrives run_scene.json first, so a second look tells its files apart
+    if (holds_a_run(dir)) return "";
     return name;
   }
   return "";
