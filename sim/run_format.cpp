@@ -881,16 +881,14 @@ bool holds_a_run(const fs::path& dir) {
 
 // the first entry that is neither part of a run nor ours, or "" when there is none
 std::string foreign_entry(const fs::path& dir) {
+  if (holds_a_run(dir)) return "";  // a run directory: its other files are the user's business
   std::error_code ec;
-  const bool run_dir = holds_a_run(dir);
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
     if (name.rfind(kStagePrefix, 0) == 0 || name == kLockName) continue;
-    if (run_dir) return "";  // a run directory: its other files are the user's business
     // another run may have committed here while this looked (two runs creating one new --out):
     // what it moved in arrives run_scene.json first, so a second look tells its files apart
-    if (holds_a_run(dir)) return "";
-    return name;
+    return holds_a_run(dir) ? "" : name;
   }
   return "";
 }

@@ -169,7 +169,7 @@ class SceneSax : public nlohmann::json_sax<json> {
   }
   bool start_array(std::size_t) override {
     json* j = place(json::array(), kArray);
-    stack_.push_back({j, {}, 0, used_});
+    stack_.push_back({j, {}, 0});
     return true;
   }
   bool end_array() override {
@@ -196,7 +196,7 @@ class SceneSax : public nlohmann::json_sax<json> {
     json* j;
     std::string key;    // objects: the key being read
     std::size_t n = 0;  // arrays: elements so far
-    std::size_t used_before = 0;  // the budget used before this value began
+    std::size_t used_before = 0;  // objects: the budget used before this one began
   };
 
   void charge(std::size_t bytes) {
