@@ -612,7 +612,7 @@ TEST(Item5_Memory, HugeSceneUnderAKnownKeyStaysUnderFourTimesItsSize) {
   }
 }
 
-// A 100 000-UAV scene (20 MB, kMaxUavs) is read within the same bound: each uavs[i] is kept
+// A 100 000-UAV scene (12 MB, kMaxUavs) is read within the same bound: each uavs[i] is kept
 // packed once complete, and the start-overlap check is linear. The last UAV starts inside
 // uavs[54321]'s sphere, so the run stops right after reading, at validation, naming the pair.
 TEST(Item5_Memory, HundredThousandUavSceneIsReadUnderFourTimesItsSize) {

@@ -75,7 +75,7 @@ TEST(Scene, ErrorsNameFileKeyAndWhatIsValid) {
   EXPECT_TRUE(has(error_of("{\"uavs\": [" + uav), {"bad.json", "malformed JSON"}));
 }
 
-// The start-overlap check (a hash grid) names the pair the all-pairs loop would: the first UAV
+// The start-overlap check (a sorted cell array) names the pair the all-pairs loop would: the first UAV
 // in index order whose sphere overlaps an earlier one's, and the lowest such earlier index.
 TEST(Scene, StartOverlapNamesTheFirstPairInIndexOrder) {
   std::mt19937_64 rng(7);
