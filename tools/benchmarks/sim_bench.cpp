@@ -1,20 +1,27 @@
 // tools/benchmarks/sim_bench.cpp: simulation speed, in ticks per second (Google Benchmark).
-//   5 UAVs:  scenes/paper_fig7.json (assembly, formation flight, dispersal)
+//   5 UAVs:  scenes/paper_fig7.json (assembly, formation flight, dispersal), whole missions
 //   swarms:  the recipe of tools/make-swarm.py and scenes/swarm_*.json (a jittered 600 m grid,
-//            random headings, 160 m/s, each UAV to its own target area over the grid's square,
-//            overlapping 600 m orbits, no formation: every pair kept apart as strangers), for
-//            10 .. 100 000 UAVs and 1 or 2 threads. The draws use std::mt19937_64, not Python's
-//            generator, so the layouts differ from the shipped files but not their density.
+//            random headings redrawn where a pair would touch within 2 s flying straight on,
+//            160 m/s, each UAV to its own target area over the grid's square, overlapping 600 m
+//            orbits, no formation: every pair kept apart as strangers), for 10 .. 100 000 UAVs
+//            and 1 or 2 threads. The draws use std::mt19937_64, not Python's generator, so the
+//            layouts differ from the shipped files but not their density.
+// A swarm is timed over a fixed window: ticks 1 .. kWindow of its flight (tick 0 sizes what grows
+// on first use), repeated from a fresh simulator until the run is long enough. Every size and
+// thread count so does the same simulated work, and a before/after comparison compares like
+// with like (an open-ended run would time later, denser ticks the faster the code is).
 // Counters: ticks_per_s, uav_ticks_per_s, and state_mb: the resident memory the simulator of
 // that size added (its scene, state, Bullet world and scratch), from /proc/self/statm.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <random>
 #include <sstream>
+#include <vector>
 
 #include "sim/scene.h"
 #include "sim/sim.h"
@@ -26,6 +33,48 @@
 namespace {
 
 using namespace uavsim;
+
+// make-swarm.py's no-conflict-at-start rule: a UAV that, flying straight on at 160 m/s, would
+// come within 100 m of an earlier one within 2 s has its heading drawn again
+constexpr double kSpeed = 160.0, kContact = 100.0, kClear = 2.0;
+constexpr double kCell = 2 * kSpeed * kClear + kContact;
+
+bool touches(const Eigen::Vector3d& pa, double ya, const Eigen::Vector3d& pb, double yb) {
+  const Eigen::Vector3d p = pb - pa;
+  const Eigen::Vector3d w = kSpeed * Eigen::Vector3d(std::cos(yb) - std::cos(ya),
+                                                     std::sin(yb) - std::sin(ya), 0);
+  const double w2 = w.squaredNorm();
+  const double t = w2 > 0 ? std::clamp(-p.dot(w) / w2, 0.0, kClear) : 0.0;
+  return (p + t * w).norm() < kContact;
+}
+
+void clear_starts(std::vector<UavSpec>& uavs, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> yaw(-3.141592653589793, 3.141592653589793);
+  std::vector<std::pair<std::pair<long, long>, int>> cells;  // (cell, index), sorted
+  auto cell = [](const Eigen::Vector3d& p) {
+    return std::pair<long, long>(static_cast<long>(std::floor(p.x() / kCell)),
+                                 static_cast<long>(std::floor(p.y() / kCell)));
+  };
+  for (std::size_t i = 0; i < uavs.size(); ++i) {
+    KinState& u = uavs[i].initial;
+    const auto [cx, cy] = cell(u.pos_m);
+    auto conflict = [&] {
+      for (long gx = cx - 1; gx <= cx + 1; ++gx)
+        for (long gy = cy - 1; gy <= cy + 1; ++gy)
+          for (auto it = std::lower_bound(cells.begin(), cells.end(),
+                                          std::pair(std::pair(gx, gy), -1));
+               it != cells.end() && it->first == std::pair(gx, gy); ++it) {
+            const KinState& o = uavs[static_cast<std::size_t>(it->second)].initial;
+            if (touches(o.pos_m, o.yaw_rad, u.pos_m, u.yaw_rad)) return true;
+          }
+      return false;
+    };
+    while (conflict()) u.yaw_rad = yaw(rng);
+    cells.insert(std::upper_bound(cells.begin(), cells.end(),
+                                  std::pair(std::pair(cx, cy), static_cast<int>(i))),
+                 {{cx, cy}, static_cast<int>(i)});
+  }
+}
 
 // The scene is built here, not parsed: parsing is not what is measured (a 100 000-UAV scene
 // file, about 12 MB, reads in about 1.5 s: tests/faults, Item5_Memory).
@@ -60,6 +109,8 @@ Scene swarm_scene(int n) {
     const double tx = xy(rng), ty = xy(rng);
     s.mission.targets_m.emplace_back(Eigen::Vector3d(tx, ty, 1000.0));
   }
+  std::mt19937_64 redraw(12346);
+  clear_starts(s.uavs, redraw);
   s.priority = Priority::by_index(n);
   return s;
 }
@@ -74,20 +125,31 @@ double resident_mb() {
   return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) / 1048576.0;
 }
 
-void run_ticks(benchmark::State& state, const Scene& scene, int threads = 1) {
+// times every step; the simulator is built afresh (untimed) after `window` ticks, or when the
+// scene ends. Tick 0 is stepped untimed: it sizes what grows on first use.
+void run_ticks(benchmark::State& state, const Scene& scene, int threads, std::int64_t window) {
   const double before_mb = resident_mb();
   auto shared = std::make_shared<const Scene>(scene);
   SimOptions opts;
   opts.threads = threads;
-  auto sim = std::make_unique<Simulator>(shared, opts);
-  sim->step();  // the first tick sizes what grows on first use
+  auto fresh = [&] {
+    auto sim = std::make_unique<Simulator>(shared, opts);
+    sim->step();
+    return sim;
+  };
+  auto sim = fresh();
   state.counters["state_mb"] = resident_mb() - before_mb;
+  std::int64_t in_window = 0;
   for (auto _ : state) {
-    if (!sim->step()) {
+    if (in_window == window || !sim->step()) {
       state.PauseTiming();
-      sim = std::make_unique<Simulator>(shared, opts);
+      sim.reset();
+      sim = fresh();
+      in_window = 0;
       state.ResumeTiming();
+      sim->step();
     }
+    ++in_window;
   }
   state.counters["ticks_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -97,19 +159,31 @@ void run_ticks(benchmark::State& state, const Scene& scene, int threads = 1) {
 
 void BM_Tick_PaperFig7_5uavs(benchmark::State& state) {
   static const Scene scene = load_scene(UAVSIM_SOURCE_DIR "/scenes/paper_fig7.json");
-  run_ticks(state, scene);
+  run_ticks(state, scene, 1, -1);  // whole missions, restarted at the end
 }
 BENCHMARK(BM_Tick_PaperFig7_5uavs)->Unit(benchmark::kMicrosecond);
 
+// the swarm window: 5 s of flight at dt 0.1 s, from the start (the same phase at every size:
+// crossing traffic on the grid, before the UAVs reach their orbits)
+constexpr std::int64_t kWindow = 50;
+
 void BM_Tick_Swarm(benchmark::State& state) {
   const Scene scene = swarm_scene(static_cast<int>(state.range(0)));
-  run_ticks(state, scene, static_cast<int>(state.range(1)));
+  run_ticks(state, scene, static_cast<int>(state.range(1)), kWindow);
 }
-// Args: UAVs, threads
-BENCHMARK(BM_Tick_Swarm)
-    ->ArgsProduct({{10, 100, 1000, 10000, 100000}, {1, 2}})
-    ->ArgNames({"uavs", "threads"})
-    ->Unit(benchmark::kMillisecond);
+// Args: UAVs, threads. Iterations are whole windows: 20 of them for 10 UAVs, down to one for
+// 10 000 and 100 000 UAVs
+const bool kSwarmsRegistered = [] {
+  for (const auto& [uavs, windows] :
+       std::vector<std::pair<int, int>>{{10, 20}, {100, 8}, {1000, 2}, {10000, 1}, {100000, 1}})
+    for (int threads : {1, 2})
+      benchmark::RegisterBenchmark("BM_Tick_Swarm", BM_Tick_Swarm)
+          ->Args({uavs, threads})
+          ->ArgNames({"uavs", "threads"})
+          ->Iterations(windows * kWindow)
+          ->Unit(benchmark::kMillisecond);
+  return true;
+}();
 
 // one model step: the planner runs 27 candidates x (1 + samples) of these per UAV per tick
 void BM_ModelStep(benchmark::State& state) {
