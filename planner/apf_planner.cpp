@@ -222,7 +222,8 @@ double ApfPlanner::barrier(double d, double d_contact, double margin) const {
 }
 
 double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
-                             const Eigen::Vector3d& end_vel) const {
+                             const Eigen::Vector3d& end_vel, double attraction,
+                             double beat) const {
   const double ri = obs.airframe->collision_radius_m;
   double c = 0.0;
   // teammates it must avoid: closest approach of the two primitives, segment by segment (in
@@ -267,6 +268,7 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
       const double dp = (sc.cand_f.f_pitch - pitch_sense) / 2.0, dy = (sc.cand_f.f_yaw + 1) / 2.0;
       c += p_.stranger_sense_cost * (dp * dp + dy * dy);
     }
+    if (attraction + c > beat) return c;
   }
   // static obstacles
   for (int o : sc.obstacles) {
@@ -274,6 +276,7 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
     for (int k = 1; k <= cand.n; ++k)
       dmin = std::min(dmin, signed_distance(obs.obstacles[static_cast<std::size_t>(o)], cand.pos_m[k]));
     c += barrier(dmin, ri, p_.obstacle_margin_m);
+    if (attraction + c > beat) return c;
   }
   // terrain below the primitive, then straight on for the terrain look-ahead
   if (obs.world) {
@@ -334,6 +337,20 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     if (tm.path) {
       const Prediction& pj = *tm.path;
       const int m = std::min(n, pj.n);
+      // first the box around the teammate's samples (it holds every segment): beyond reach
+      // plus the barrier, with a millimetre to spare for rounding, no bound below can fall
+      // inside it, and the teammate is dropped without them (the same decision, cheaper)
+      {
+        Eigen::Vector3d lo = pj.pos_m[0], hi = pj.pos_m[0];
+        for (int j = 1; j <= m; ++j) {
+          lo = lo.cwiseMin(pj.pos_m[j]);
+          hi = hi.cwiseMax(pj.pos_m[j]);
+        }
+        const Eigen::Vector3d out = (lo - s.pos_m).cwiseMax(s.pos_m - hi).cwiseMax(0.0);
+        const double t = m * p_.sample_dt_s;
+        const double reach = s.speed_mps * t + 0.5 * a.accel_up_mps2 * t * t;
+        if (out.norm() - reach > safe + 1e-3) continue;
+      }
       bool near = (s.pos_m - pj.pos_m[0]).norm() < safe;
       for (int j = 1; j <= m; ++j) {
         const double t = j * p_.sample_dt_s;
@@ -496,7 +513,8 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
     double end_pitch = 0, end_yaw = 0;
     sc.cand_f = trends[static_cast<std::size_t>(t)];
     table.samples(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
-    const double rep = repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw));
+    const double rep = repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw),
+                                 attraction, best.cost);
     const double c = attraction + rep;
     if (c < best.cost || (c == best.cost && r < best_r)) {
       best.cost = c;
@@ -532,7 +550,7 @@ Decision ApfPlanner::decide_velocity(const Observation& obs, Scratch& sc,
     for (int k = 1; k <= n; ++k) cand.pos_m[k] = s.pos_m + v * (k * p_.sample_dt_s);
     double c = (v - vd).squaredNorm() * inv_v2;
     if (c >= best.cost) continue;
-    const double rep = repulsion(obs, sc, cand, s.speed_mps * v.normalized());
+    const double rep = repulsion(obs, sc, cand, s.speed_mps * v.normalized(), c, best.cost);
     c += rep;
     if (c < best.cost) {
       best.cost = c;

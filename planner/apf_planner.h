@@ -110,8 +110,11 @@ class ApfPlanner final : public Controller {
   // formation frame's, keeping the candidate's offset from it at the primitive's end); without
   // one, end_vel_mps: straight along its final heading at the UAV's CURRENT speed, so that
   // braking cannot shorten what it looks at
+  // Stops early, returning what it has summed, once attraction + that sum exceeds `beat` (the
+  // best total so far): the terms are >= 0 and floating-point addition is monotone, so the full
+  // sum would exceed it too, and the candidate loses either way (ties are not cut: only >)
   double repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
-                   const Eigen::Vector3d& end_vel_mps) const;
+                   const Eigen::Vector3d& end_vel_mps, double attraction, double beat) const;
   double barrier(double d, double d_contact, double margin) const;
   // decide() as named steps: what is near, the target's path ahead, the slot integral, then the
   // search over the model's commands
