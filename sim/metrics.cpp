@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "models/model.h"
+#include "sim/run_format.h"
 #include "sim/scene.h"
 
 namespace uavsim {
@@ -240,7 +241,18 @@ nlohmann::json Metrics::to_json_summary() const {
   return j;
 }
 
-nlohmann::json Metrics::to_json(const Scene& scene) const {
+namespace {
+
+// one entry of per_uav, into u (whose keys, when it held the last entry, are reused)
+void uav_metrics_json(const Scene& scene, const UavMetrics& m, std::size_t i, nlohmann::json& u) {
+  u["id"] = scene.uavs[i].id;
+  for (const UavMetricDef& d : kUavDefs) u[d.key] = d.value(m);
+}
+
+}  // namespace
+
+// metrics.json but its per_uav list (null in its place)
+nlohmann::json Metrics::to_json_head(const Scene& scene) const {
   using nlohmann::json;
   json j = to_json_summary();
   j["scene"] = scene.name;
@@ -258,14 +270,28 @@ nlohmann::json Metrics::to_json(const Scene& scene) const {
                                                 scene.uavs[min_separation_pair.second].id});
   j["min_separation_time_s"] = min_separation_pair.first < 0 ? json() : json(min_separation_time_s);
   j["separation_watch_m"] = scene.separation_watch_m;
-  json per = json::array();
+  j["per_uav"] = nullptr;
+  return j;
+}
+
+nlohmann::json Metrics::to_json(const Scene& scene) const {
+  nlohmann::json j = to_json_head(scene);
+  nlohmann::json per = nlohmann::json::array();
   for (std::size_t i = 0; i < per_uav.size(); ++i) {
-    json u = {{"id", scene.uavs[i].id}};
-    for (const UavMetricDef& d : kUavDefs) u[d.key] = d.value(per_uav[i]);
+    nlohmann::json u;
+    uav_metrics_json(scene, per_uav[i], i, u);
     per.push_back(std::move(u));
   }
-  j["per_uav"] = per;
+  j["per_uav"] = std::move(per);
   return j;
+}
+
+std::string Metrics::to_json_text(const Scene& scene) const {
+  return dump_with_array(to_json_head(scene), "per_uav", per_uav.size(),
+                         [&](std::size_t i, nlohmann::json& u) {
+                           uav_metrics_json(scene, per_uav[i], i, u);
+                         }) +
+         "\n";
 }
 
 void accumulate(Metrics& m, const Scene& scene, const TickFacts& f) {

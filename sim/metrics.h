@@ -95,6 +95,10 @@ struct Metrics {
 
   // metrics.json: the scene's identity, every metric_defs() row, per_uav (uav_metric_defs())
   nlohmann::json to_json(const Scene& scene) const;
+  // to_json(scene).dump(2) + "\n", byte for byte, without the whole tree (per_uav is printed
+  // one UAV at a time: sim/run_format.h, dump_with_array)
+  std::string to_json_text(const Scene& scene) const;
+  nlohmann::json to_json_head(const Scene& scene) const;  // to_json without per_uav (null)
   // the run-level rows alone (no names, no per-UAV list): JUnit properties
   nlohmann::json to_json_summary() const;
 };

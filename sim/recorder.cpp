@@ -45,7 +45,7 @@ void RunRecorder::on_event(const Event& e) { writer_.append_event(e); }
 std::vector<std::string> RunRecorder::commit(const Scene& scene, Metrics& m) {
   // the run's last state is always in the file, whatever --record-every
   if (pending_) writer_.append_tick(pending_t_s_, ids_, rows_);
-  return writer_.commit(run_scene_json(scene), m.to_json(scene));
+  return writer_.commit(run_scene_json_text(scene), m.to_json_text(scene));
 }
 
 MemoryRecorder::MemoryRecorder(const Scene& scene, int every)

@@ -182,32 +182,29 @@ json controller_json(const Scene& scene) {
   return c;
 }
 
-// one object per UAV: id, index, priority rank, role, colour, airframe limits, start, target
-json uavs_json(const Scene& scene) {
-  json uavs = json::array();
-  for (std::size_t i = 0; i < scene.uavs.size(); ++i) {
-    const UavSpec& u = scene.uavs[i];
-    const Airframe& a = u.airframe;
-    const auto& tg = scene.mission.targets_m[i];
-    uavs.push_back({{"id", u.id},
-                    {"index", i},
-                    {"priority_rank", scene.priority.rank[i]},
-                    {"role", i == 0 && scene.mission.has_formation()
-                                 ? "leader"
-                                 : (scene.mission.has_formation() ? "wingman" : "independent")},
-                    {"color", to_hex(uav_color(i))},
-                    {"collision_radius_m", a.collision_radius_m},
-                    {"speed_min_mps", a.speed_min_mps},
-                    {"speed_max_mps", a.speed_max_mps},
-                    {"accel_up_mps2", a.accel_up_mps2},
-                    {"accel_down_mps2", a.accel_down_mps2},
-                    {"pitch_rate_max_rps", a.pitch_rate_max_rps},
-                    {"yaw_rate_max_rps", a.yaw_rate_max_rps},
-                    {"pitch_limit_rad", a.pitch_limit_rad},
-                    {"start_m", v3(u.initial.pos_m)},
-                    {"target_m", tg ? v3(*tg) : json()}});
-  }
-  return uavs;
+// one object per UAV: id, index, priority rank, role, colour, airframe limits, start, target;
+// into e (whose keys, when it held the last UAV's, are reused)
+void uav_json(const Scene& scene, std::size_t i, json& e) {
+  const UavSpec& u = scene.uavs[i];
+  const Airframe& a = u.airframe;
+  const auto& tg = scene.mission.targets_m[i];
+  e["id"] = u.id;
+  e["index"] = i;
+  e["priority_rank"] = scene.priority.rank[i];
+  e["role"] = i == 0 && scene.mission.has_formation()
+                  ? "leader"
+                  : (scene.mission.has_formation() ? "wingman" : "independent");
+  e["color"] = to_hex(uav_color(i));
+  e["collision_radius_m"] = a.collision_radius_m;
+  e["speed_min_mps"] = a.speed_min_mps;
+  e["speed_max_mps"] = a.speed_max_mps;
+  e["accel_up_mps2"] = a.accel_up_mps2;
+  e["accel_down_mps2"] = a.accel_down_mps2;
+  e["pitch_rate_max_rps"] = a.pitch_rate_max_rps;
+  e["yaw_rate_max_rps"] = a.yaw_rate_max_rps;
+  e["pitch_limit_rad"] = a.pitch_limit_rad;
+  e["start_m"] = v3(u.initial.pos_m);
+  e["target_m"] = tg ? v3(*tg) : json();
 }
 
 // where the group disperses: the waypoint of a waypoint-triggered disperse event (else null)
@@ -256,9 +253,8 @@ json obstacles_json(const Scene& scene) {
   return obs;
 }
 
-}  // namespace
-
-json run_scene_json(const Scene& scene) {
+// run_scene.json but its uavs array (null in its place)
+json run_scene_head(const Scene& scene) {
   json j;
   j["scene"] = scene.name;
   j["scene_file"] = scene.file.string();
@@ -269,7 +265,7 @@ json run_scene_json(const Scene& scene) {
   j["avoidance"] = avoidance_name(scene.avoidance);
   j["seed"] = scene.seed;
   j["controller"] = controller_json(scene);
-  j["uavs"] = uavs_json(scene);
+  j["uavs"] = nullptr;
   json wps = json::array();
   for (const auto& w : scene.mission.waypoints_m) wps.push_back(v3(w));
   j["waypoints_m"] = wps;
@@ -281,6 +277,58 @@ json run_scene_json(const Scene& scene) {
   j["terrain"] = scene_terrain_json(scene);
   j["obstacles"] = obstacles_json(scene);
   return j;
+}
+
+}  // namespace
+
+json run_scene_json(const Scene& scene) {
+  json j = run_scene_head(scene);
+  json uavs = json::array();
+  for (std::size_t i = 0; i < scene.uavs.size(); ++i) {
+    json e;
+    uav_json(scene, i, e);
+    uavs.push_back(std::move(e));
+  }
+  j["uavs"] = std::move(uavs);
+  return j;
+}
+
+std::string run_scene_json_text(const Scene& scene) {
+  return dump_with_array(run_scene_head(scene), "uavs", scene.uavs.size(),
+                         [&](std::size_t i, json& e) { uav_json(scene, i, e); }) +
+         "\n";
+}
+
+std::string dump_with_array(const json& top, const std::string& key, std::size_t n,
+                            const std::function<void(std::size_t, json&)>& element) {
+  UAVSIM_DEMAND(top.is_object() && top.contains(key));
+  json head = top;
+  head[key] = nullptr;
+  std::string text = head.dump(2);
+  // a top-level key starts its own line, two spaces in (strings hold no raw line breaks, so
+  // this cannot match inside one)
+  const std::string mark = "\n  " + json(key).dump() + ": null";
+  const std::size_t at = text.find(mark);
+  UAVSIM_DEMAND(at != std::string::npos);
+  std::string array;
+  if (n == 0) {
+    array = "[]";
+  } else {
+    // what basic_json::dump(2) does for an array two spaces in, element by element, with its
+    // own serializer (so the bytes are its bytes): each element four spaces in
+    nlohmann::detail::serializer<json> out(nlohmann::detail::output_adapter<char>(array), ' ');
+    json e;  // reused: an element's keys are allocated once, not once per UAV
+    array = "[\n";
+    for (std::size_t i = 0; i < n; ++i) {
+      element(i, e);
+      array += "    ";
+      out.dump(e, true, false, 2, 4);
+      array += i + 1 < n ? ",\n" : "\n";
+    }
+    array += "  ]";
+  }
+  text.replace(at + mark.size() - 4, 4, array);
+  return text;
 }
 
 // ---- reading ----
@@ -1069,7 +1117,7 @@ void RunWriter::write_staged(const char* name, std::string_view bytes) {
   if (!close_synced(f) || !ok) write_failed(dir_ / name, ok ? errno : err);
 }
 
-std::vector<std::string> RunWriter::commit(const json& run_scene, const json& metrics) {
+std::vector<std::string> RunWriter::commit(std::string_view run_scene, std::string_view metrics) {
   UAVSIM_DEMAND(!committed_ && events_);
   // everything complete on disk first: a full disk fails here, with the old set untouched
   if (csv_) {
@@ -1085,8 +1133,8 @@ std::vector<std::string> RunWriter::commit(const json& run_scene, const json& me
   std::FILE* events = events_;
   events_ = nullptr;
   if (!close_synced(events)) write_failed(dir_ / "events.jsonl", errno);
-  write_staged("run_scene.json", run_scene.dump(2) + "\n");
-  write_staged("metrics.json", metrics.dump(2) + "\n");
+  write_staged("run_scene.json", run_scene);
+  write_staged("metrics.json", metrics);
 
   // then the switch, under a lock so two runs committing at once do not interleave. The old
   // metrics.json goes first: should the process die between two renames (SIGKILL), the folder

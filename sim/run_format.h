@@ -27,6 +27,7 @@
 #include <memory>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
@@ -121,6 +122,16 @@ std::string event_line(const Event& e);
 // ---- run_scene.json ----
 
 nlohmann::json run_scene_json(const Scene& scene);
+// run_scene_json(scene).dump(2) + "\n", byte for byte, without the whole tree (dump_with_array)
+std::string run_scene_json_text(const Scene& scene);
+
+// The text `top` would dump(2) to with top[key] = [e_0, ..., e_{n-1}], byte for byte, made one
+// element at a time: element(i, e) sets e to e_i (e is reused: assigning into its keys spares
+// their allocation). A per-UAV array of 100 000 entries never exists as a tree (as one,
+// metrics.json and run_scene.json took about 4 s to build, print and free at 100 000 UAVs, and
+// 300 MB at the peak). `key` must be a key of `top` (its value is replaced).
+std::string dump_with_array(const nlohmann::json& top, const std::string& key, std::size_t n,
+                            const std::function<void(std::size_t, nlohmann::json&)>& element);
 
 // ---- reading a run directory ----
 
@@ -220,7 +231,7 @@ std::uint64_t trajectory_hash(const RunData& run);
 //   RunWriter w(dir);              // checks DIR, creates it if needed, opens the staging folder
 //   w.append_trajectory(bytes);    // while the run goes
 //   w.append_event(e);
-//   w.commit(run_scene, metrics);  // writes the rest, then moves the set into place
+//   w.commit(run_scene, metrics);  // their JSON texts: writes them, then moves the set in place
 // Destroyed without commit(): the staging folder is removed, DIR is left as it was (and removed
 // if this writer created it and it is empty).
 class RunWriter {
@@ -249,7 +260,8 @@ class RunWriter {
   // data (frames/, plots/, video.mp4, video.gif, view.html), returning their names. Throws
   // std::runtime_error naming DIR/<file> and the OS's reason (e.g. no space left on device);
   // DIR then still holds the previous set.
-  std::vector<std::string> commit(const nlohmann::json& run_scene, const nlohmann::json& metrics);
+  // The two are the files' texts (run_scene_json_text, Metrics::to_json_text).
+  std::vector<std::string> commit(std::string_view run_scene, std::string_view metrics);
 
  private:
   void open();     // the constructor's work (it cleans up when this throws)

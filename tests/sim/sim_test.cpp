@@ -245,3 +245,46 @@ TEST(Sim, Hdf5RecordEveryAndNoTrajectoryAgreeWithTheCsv) {
 
 }  // namespace
 }  // namespace uavsim
+
+namespace uavsim {
+namespace {
+
+// the per-UAV arrays of run_scene.json and metrics.json are printed one element at a time;
+// the bytes must be the tree's own dump(2), whatever sits around the array
+TEST(JsonText, DumpWithArrayIsTheTreesDump) {
+  using nlohmann::json;
+  auto element = [](std::size_t i) {
+    return json{{"id", "u\"" + std::to_string(i) + "\n"},
+                {"nested", {{"a", json::array({1.5, nullptr, "x"})}, {"b", json::object()}}},
+                {"empty", json::array()},
+                {"value", 0.1 * static_cast<double>(i)}};
+  };
+  // the array's key first, in the middle and last in key order; empty, one and several elements
+  for (const char* key : {"aaa", "mmm", "zzz"}) {
+    for (std::size_t n : {0u, 1u, 3u}) {
+      json top = {{"b", 1}, {"c", {{"nested", {{"aaa", 2}}}}}, {"y", "text with\nlines"}};
+      top[key] = nullptr;
+      json whole = top;
+      json arr = json::array();
+      for (std::size_t i = 0; i < n; ++i) arr.push_back(element(i));
+      whole[key] = arr;
+      EXPECT_EQ(dump_with_array(top, key, n, [&](std::size_t i, json& e) { e = element(i); }),
+                whole.dump(2))
+          << key << " " << n;
+    }
+  }
+}
+
+TEST(JsonText, RunSceneAndMetricsTextsAreTheTreesDumps) {
+  for (const char* name : {"paper_fig7.json", "ridge_crossing.json", "swarm_100.json"}) {
+    Scene s = load_scene(test::source_dir() + "/scenes/" + name);
+    apply_overrides(s, SceneOverrides{.duration_s = 2.0});
+    const Metrics m = run_headless(s);
+    EXPECT_EQ(run_scene_json_text(s), run_scene_json(s).dump(2) + "\n") << name;
+    EXPECT_EQ(m.to_json_text(s), m.to_json(s).dump(2) + "\n") << name;
+    EXPECT_GT(m.to_json(s).at("per_uav").size(), 1u) << name;
+  }
+}
+
+}  // namespace
+}  // namespace uavsim
