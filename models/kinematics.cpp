@@ -82,11 +82,14 @@ namespace {
 //   z = Im(e^{i th0} F(wt))
 Eigen::Vector3d integrate_piece(double v0, double acc, double theta0, double wt, double psi0,
                                 double wp, double T) {
-  const std::complex<double> sum =
-      std::polar(1.0, theta0 + psi0) * speed_weight(v0, acc, wt + wp, T);
-  const std::complex<double> diff =
-      std::polar(1.0, theta0 - psi0) * speed_weight(v0, acc, wt - wp, T);
-  const std::complex<double> vert = std::polar(1.0, theta0) * speed_weight(v0, acc, wt, T);
+  // flying straight on (wp = 0) the three weights are one: computed once (the same inputs give
+  // the same bits)
+  const std::complex<double> f_sum = speed_weight(v0, acc, wt + wp, T);
+  const std::complex<double> f_diff = wp == 0 ? f_sum : speed_weight(v0, acc, wt - wp, T);
+  const std::complex<double> f_vert = wp == 0 ? f_sum : speed_weight(v0, acc, wt, T);
+  const std::complex<double> sum = std::polar(1.0, theta0 + psi0) * f_sum;
+  const std::complex<double> diff = std::polar(1.0, theta0 - psi0) * f_diff;
+  const std::complex<double> vert = std::polar(1.0, theta0) * f_vert;
   return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()), vert.imag()};
 }
 

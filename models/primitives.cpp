@@ -7,23 +7,6 @@
 
 namespace uavsim {
 
-namespace {
-
-double acceleration(const Airframe& a, Trend f) {
-  return f.f_l > 0 ? a.accel_up_mps2 : (f.f_l < 0 ? -a.accel_down_mps2 : 0.0);
-}
-
-// does the interval [0, T] from (v, theta) with trend f reach a speed or pitch bound before its
-// end (an exact hit at the end is no cut: step() would split there at T, a piece of length 0)?
-bool crosses_bound(const Airframe& a, double v, double theta, double acc, double w_pitch, double T) {
-  if (acc > 0 && v + acc * T > a.speed_max_mps) return true;
-  if (acc < 0 && v + acc * T < a.speed_min_mps) return true;
-  if (w_pitch > 0 && theta + w_pitch * T > a.pitch_limit_rad) return true;
-  if (w_pitch < 0 && theta + w_pitch * T < -a.pitch_limit_rad) return true;
-  return false;
-}
-
-}  // namespace
 
 PrimitiveTable::Table PrimitiveTable::make(const Airframe& a, double T) {
   Table t{};
@@ -53,46 +36,36 @@ PrimitiveTable::Phasors PrimitiveTable::phasors(double pitch, double yaw) {
   return {std::polar(1.0, pitch + yaw), std::polar(1.0, pitch - yaw), std::polar(1.0, pitch)};
 }
 
-// eq. (6) over one interval, as in models/kinematics.cpp's integrate_piece
-Eigen::Vector3d PrimitiveTable::displacement(const Interval& iv, const Phasors& ph, double v,
-                                             double acc) const {
-  const std::complex<double> sum = ph.plus * (v * iv.f0[0] + acc * iv.f1[0]);
-  const std::complex<double> diff = ph.minus * (v * iv.f0[1] + acc * iv.f1[1]);
-  const std::complex<double> vert = ph.pitch * (v * iv.f0[2] + acc * iv.f1[2]);
-  return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()), vert.imag()};
+Eigen::Vector3d PrimitiveTable::tick_by_step(const KinState& s, Trend f, Eigen::Vector3d* vel) const {
+  const KinState out = step(a_, s, f, tick_dt_s_);
+  if (vel) *vel = out.speed_mps * heading_vector(out.pitch_rad, out.yaw_rad);
+  return out.pos_m;
 }
 
 KinState PrimitiveTable::tick(const KinState& s, const Phasors& ph, Trend f,
                               Eigen::Vector3d* vel) const {
-  const double acc = acceleration(a_, f);
+  const double acc = acceleration(f);
   const double wt = pitch_rate_of(a_, f), wy = yaw_rate_of(a_, f);
   const double theta = std::clamp(s.pitch_rad, -a_.pitch_limit_rad, a_.pitch_limit_rad);
   KinState out;
-  if (crosses_bound(a_, s.speed_mps, theta, acc, wt, tick_dt_s_) || theta != s.pitch_rad) {
+  if (crosses_bound(s.speed_mps, theta, acc, wt, tick_dt_s_) || theta != s.pitch_rad) {
     out = step(a_, s, f, tick_dt_s_);
     if (vel) *vel = out.speed_mps * heading_vector(out.pitch_rad, out.yaw_rad);
     return out;
   }
-  const Interval& iv = tick_[f.f_pitch + 1][f.f_yaw + 1];
-  out.pos_m = s.pos_m + displacement(iv, ph, s.speed_mps, acc);
+  out.pos_m = tick_position(s, ph, f, vel);
   out.speed_mps = std::clamp(s.speed_mps + acc * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
   out.pitch_rad = std::clamp(theta + wt * tick_dt_s_, -a_.pitch_limit_rad, a_.pitch_limit_rad);
   out.yaw_rad = wrap_angle(s.yaw_rad + wy * tick_dt_s_);
   out.pitch_rate_rps = wt;
   out.yaw_rate_rps = wy;
-  if (vel) {
-    // the heading at the interval's end from the rotated phasors: no more trigonometry
-    const std::complex<double> p = ph.plus * iv.rot[0], m = ph.minus * iv.rot[1];
-    const std::complex<double> z = ph.pitch * iv.rot[2];
-    *vel = out.speed_mps * Eigen::Vector3d(0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag());
-  }
   return out;
 }
 
 void PrimitiveTable::samples(const KinState& s, const Phasors& ph0, Trend f, int n,
                              Eigen::Vector3d* out, double* end_pitch, double* end_yaw) const {
   const double T = sample_dt_s_;
-  double acc = acceleration(a_, f);
+  double acc = acceleration(f);
   double wt = pitch_rate_of(a_, f);
   const double wy = yaw_rate_of(a_, f);
   int fp = f.f_pitch;
@@ -102,7 +75,7 @@ void PrimitiveTable::samples(const KinState& s, const Phasors& ph0, Trend f, int
   Phasors ph = theta == s.pitch_rad ? ph0 : phasors(theta, psi);
   Eigen::Vector3d p = s.pos_m;
   for (int k = 1; k <= n; ++k) {
-    if (crosses_bound(a_, v, theta, acc, wt, T)) {
+    if (crosses_bound(v, theta, acc, wt, T)) {
       // the model's own step over this interval; after it the bound holds
       KinState sk;
       sk.pos_m = p;

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <complex>
 
@@ -40,6 +41,10 @@ class PrimitiveTable {
   // the state one tick ahead with f held: position, speed, pitch and yaw as step(a, s, f, dt)
   // gives them (to rounding), and the velocity vector at that state
   KinState tick(const KinState& s, const Phasors& ph, Trend f, Eigen::Vector3d* vel_mps) const;
+  // tick()'s position and velocity alone, bit for bit: all the planner's attraction needs of
+  // each of the 27 trends, so it is inline (a bound met inside the tick goes through step())
+  Eigen::Vector3d tick_position(const KinState& s, const Phasors& ph, Trend f,
+                                Eigen::Vector3d* vel_mps) const;
 
   // positions at s + k * sample_dt_s, k = 1 .. n, into out[1 .. n] (out[0] is not touched), and
   // the pitch and yaw at the last sample
@@ -54,11 +59,52 @@ class PrimitiveTable {
   // [f_pitch + 1][f_yaw + 1]
   using Table = std::array<std::array<Interval, 3>, 3>;
   static Table make(const Airframe& a, double T);
-  Eigen::Vector3d displacement(const Interval& iv, const Phasors& ph, double v, double acc) const;
+  static Eigen::Vector3d displacement(const Interval& iv, const Phasors& ph, double v, double acc);
+  double acceleration(Trend f) const {
+    return f.f_l > 0 ? a_.accel_up_mps2 : (f.f_l < 0 ? -a_.accel_down_mps2 : 0.0);
+  }
+  // does [0, T] from (v, theta) reach a speed or pitch bound before its end (an exact hit at the
+  // end is no cut: step() would split there at T, a piece of length 0)?
+  bool crosses_bound(double v, double theta, double acc, double w_pitch, double T) const {
+    if (acc > 0 && v + acc * T > a_.speed_max_mps) return true;
+    if (acc < 0 && v + acc * T < a_.speed_min_mps) return true;
+    if (w_pitch > 0 && theta + w_pitch * T > a_.pitch_limit_rad) return true;
+    if (w_pitch < 0 && theta + w_pitch * T < -a_.pitch_limit_rad) return true;
+    return false;
+  }
+  Eigen::Vector3d tick_by_step(const KinState& s, Trend f, Eigen::Vector3d* vel_mps) const;
 
   Airframe a_;
   double sample_dt_s_, tick_dt_s_;
   Table sample_, tick_;
 };
+
+// eq. (6) over one interval, as in models/kinematics.cpp's integrate_piece
+inline Eigen::Vector3d PrimitiveTable::displacement(const Interval& iv, const Phasors& ph,
+                                                    double v, double acc) {
+  const std::complex<double> sum = ph.plus * (v * iv.f0[0] + acc * iv.f1[0]);
+  const std::complex<double> diff = ph.minus * (v * iv.f0[1] + acc * iv.f1[1]);
+  const std::complex<double> vert = ph.pitch * (v * iv.f0[2] + acc * iv.f1[2]);
+  return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()), vert.imag()};
+}
+
+inline Eigen::Vector3d PrimitiveTable::tick_position(const KinState& s, const Phasors& ph,
+                                                     Trend f, Eigen::Vector3d* vel) const {
+  const double acc = acceleration(f);
+  const double wt = pitch_rate_of(a_, f);
+  // (a pitch beyond its limit, or not a number, is step()'s to clamp)
+  if (!(s.pitch_rad >= -a_.pitch_limit_rad && s.pitch_rad <= a_.pitch_limit_rad) ||
+      crosses_bound(s.speed_mps, s.pitch_rad, acc, wt, tick_dt_s_))
+    return tick_by_step(s, f, vel);
+  const Interval& iv = tick_[f.f_pitch + 1][f.f_yaw + 1];
+  if (vel) {
+    // the heading at the interval's end from the rotated phasors: no more trigonometry
+    const double speed = std::clamp(s.speed_mps + acc * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
+    const std::complex<double> p = ph.plus * iv.rot[0], m = ph.minus * iv.rot[1];
+    const std::complex<double> z = ph.pitch * iv.rot[2];
+    *vel = speed * Eigen::Vector3d(0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag());
+  }
+  return s.pos_m + displacement(iv, ph, s.speed_mps, acc);
+}
 
 }  // namespace uavsim

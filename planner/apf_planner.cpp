@@ -495,8 +495,8 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   for (std::size_t t = 0; t < trends.size(); ++t) {
     if (trend_is_redundant(a, s, trends[t])) continue;
     Eigen::Vector3d v1;
-    const KinState s1 = table.tick(s, ph, trends[t], &v1);
-    const Eigen::Vector3d vd = desired_velocity(tg, goal, s1.pos_m, integral);
+    const Eigen::Vector3d p1 = table.tick_position(s, ph, trends[t], &v1);
+    const Eigen::Vector3d vd = desired_velocity(tg, goal, p1, integral);
     // the command-change cost belongs to the part known before the primitive (a lower bound)
     const Trend& f = trends[t];
     const int flips = (f.f_l * last.f_l < 0) + (f.f_pitch * last.f_pitch < 0) + (f.f_yaw * last.f_yaw < 0);

@@ -51,6 +51,11 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
       EXPECT_NEAR(t.speed_mps, want.speed_mps, 1e-9);
       EXPECT_NEAR(t.pitch_rad, want.pitch_rad, 1e-12);
       EXPECT_NEAR(wrap_angle(t.yaw_rad - want.yaw_rad), 0, 1e-12);
+      // the planner's lean form is tick()'s own position and velocity, bit for bit
+      Eigen::Vector3d vel_lean;
+      const Eigen::Vector3d lean = table.tick_position(s, ph, f, &vel_lean);
+      EXPECT_EQ(lean, t.pos_m) << "trial " << trial;
+      EXPECT_EQ(vel_lean, vel) << "trial " << trial;
       EXPECT_LT((vel - want.speed_mps * heading_vector(want.pitch_rad, want.yaw_rad)).norm(), 1e-9);
     }
   }
