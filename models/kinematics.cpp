@@ -146,12 +146,4 @@ KinState step(const Airframe& a, const KinState& s, Trend f, double dt_s) {
   return out;
 }
 
-bool trend_is_redundant(const Airframe& a, const KinState& s, Trend f) {
-  if (f.f_l > 0 && s.speed_mps >= a.speed_max_mps) return true;
-  if (f.f_l < 0 && s.speed_mps <= a.speed_min_mps) return true;
-  if (f.f_pitch > 0 && s.pitch_rad >= a.pitch_limit_rad) return true;
-  if (f.f_pitch < 0 && s.pitch_rad <= -a.pitch_limit_rad) return true;
-  return false;
-}
-
 }  // namespace uavsim

@@ -68,6 +68,12 @@ inline double yaw_rate_of(const Airframe& a, Trend f) { return f.f_yaw * a.yaw_r
 
 // true when trend f would act the same as a trend with fewer non-zero entries from state s
 // (accelerating at v_max, braking at v_min, pitching further at the pitch limit).
-bool trend_is_redundant(const Airframe& a, const KinState& s, Trend f);
+inline bool trend_is_redundant(const Airframe& a, const KinState& s, Trend f) {
+  if (f.f_l > 0 && s.speed_mps >= a.speed_max_mps) return true;
+  if (f.f_l < 0 && s.speed_mps <= a.speed_min_mps) return true;
+  if (f.f_pitch > 0 && s.pitch_rad >= a.pitch_limit_rad) return true;
+  if (f.f_pitch < 0 && s.pitch_rad <= -a.pitch_limit_rad) return true;
+  return false;
+}
 
 }  // namespace uavsim
