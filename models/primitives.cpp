@@ -7,7 +7,6 @@
 
 namespace uavsim {
 
-
 PrimitiveTable::Table PrimitiveTable::make(const Airframe& a, double T) {
   Table t{};
   for (int fp = -1; fp <= 1; ++fp) {
@@ -36,26 +35,21 @@ PrimitiveTable::Phasors PrimitiveTable::phasors(double pitch, double yaw) {
   return {std::polar(1.0, pitch + yaw), std::polar(1.0, pitch - yaw), std::polar(1.0, pitch)};
 }
 
-Eigen::Vector3d PrimitiveTable::tick_by_step(const KinState& s, Trend f, Eigen::Vector3d* vel) const {
+KinState PrimitiveTable::tick_by_step(const KinState& s, Trend f, Eigen::Vector3d* vel) const {
   const KinState out = step(a_, s, f, tick_dt_s_);
   if (vel) *vel = out.speed_mps * heading_vector(out.pitch_rad, out.yaw_rad);
-  return out.pos_m;
+  return out;
 }
 
 KinState PrimitiveTable::tick(const KinState& s, const Phasors& ph, Trend f,
                               Eigen::Vector3d* vel) const {
   const double acc = acceleration(f);
   const double wt = pitch_rate_of(a_, f), wy = yaw_rate_of(a_, f);
-  const double theta = std::clamp(s.pitch_rad, -a_.pitch_limit_rad, a_.pitch_limit_rad);
+  if (tick_needs_step(s, acc, wt)) return tick_by_step(s, f, vel);
   KinState out;
-  if (crosses_bound(s.speed_mps, theta, acc, wt, tick_dt_s_) || theta != s.pitch_rad) {
-    out = step(a_, s, f, tick_dt_s_);
-    if (vel) *vel = out.speed_mps * heading_vector(out.pitch_rad, out.yaw_rad);
-    return out;
-  }
-  out.pos_m = tick_position(s, ph, f, vel);
+  out.pos_m = tick_closed(s, ph, f, acc, vel);
   out.speed_mps = std::clamp(s.speed_mps + acc * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
-  out.pitch_rad = std::clamp(theta + wt * tick_dt_s_, -a_.pitch_limit_rad, a_.pitch_limit_rad);
+  out.pitch_rad = std::clamp(s.pitch_rad + wt * tick_dt_s_, -a_.pitch_limit_rad, a_.pitch_limit_rad);
   out.yaw_rad = wrap_angle(s.yaw_rad + wy * tick_dt_s_);
   out.pitch_rate_rps = wt;
   out.yaw_rate_rps = wy;

@@ -72,7 +72,17 @@ class PrimitiveTable {
     if (w_pitch < 0 && theta + w_pitch * T < -a_.pitch_limit_rad) return true;
     return false;
   }
-  Eigen::Vector3d tick_by_step(const KinState& s, Trend f, Eigen::Vector3d* vel_mps) const;
+  // one tick goes through step() when a bound is met inside it, or pitch starts beyond its
+  // limit (or is not a number): step() clamps it
+  bool tick_needs_step(const KinState& s, double acc, double w_pitch) const {
+    return !(s.pitch_rad >= -a_.pitch_limit_rad && s.pitch_rad <= a_.pitch_limit_rad) ||
+           crosses_bound(s.speed_mps, s.pitch_rad, acc, w_pitch, tick_dt_s_);
+  }
+  // step() over one tick, and the velocity vector at its end
+  KinState tick_by_step(const KinState& s, Trend f, Eigen::Vector3d* vel_mps) const;
+  // the closed form over one tick (no bound met): position, and velocity at its end
+  Eigen::Vector3d tick_closed(const KinState& s, const Phasors& ph, Trend f, double acc,
+                              Eigen::Vector3d* vel_mps) const;
 
   Airframe a_;
   double sample_dt_s_, tick_dt_s_;
@@ -88,14 +98,8 @@ inline Eigen::Vector3d PrimitiveTable::displacement(const Interval& iv, const Ph
   return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()), vert.imag()};
 }
 
-inline Eigen::Vector3d PrimitiveTable::tick_position(const KinState& s, const Phasors& ph,
-                                                     Trend f, Eigen::Vector3d* vel) const {
-  const double acc = acceleration(f);
-  const double wt = pitch_rate_of(a_, f);
-  // (a pitch beyond its limit, or not a number, is step()'s to clamp)
-  if (!(s.pitch_rad >= -a_.pitch_limit_rad && s.pitch_rad <= a_.pitch_limit_rad) ||
-      crosses_bound(s.speed_mps, s.pitch_rad, acc, wt, tick_dt_s_))
-    return tick_by_step(s, f, vel);
+inline Eigen::Vector3d PrimitiveTable::tick_closed(const KinState& s, const Phasors& ph, Trend f,
+                                                   double acc, Eigen::Vector3d* vel) const {
   const Interval& iv = tick_[f.f_pitch + 1][f.f_yaw + 1];
   if (vel) {
     // the heading at the interval's end from the rotated phasors: no more trigonometry
@@ -105,6 +109,13 @@ inline Eigen::Vector3d PrimitiveTable::tick_position(const KinState& s, const Ph
     *vel = speed * Eigen::Vector3d(0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag());
   }
   return s.pos_m + displacement(iv, ph, s.speed_mps, acc);
+}
+
+inline Eigen::Vector3d PrimitiveTable::tick_position(const KinState& s, const Phasors& ph,
+                                                     Trend f, Eigen::Vector3d* vel) const {
+  const double acc = acceleration(f);
+  if (tick_needs_step(s, acc, pitch_rate_of(a_, f))) return tick_by_step(s, f, vel).pos_m;
+  return tick_closed(s, ph, f, acc, vel);
 }
 
 }  // namespace uavsim

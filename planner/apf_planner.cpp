@@ -322,15 +322,14 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     const Airframe& aj = *tm.airframe;
     const double gap =
         (s.pos_m - sj.pos_m).norm() - reach_i - (sj.speed_mps + aj.accel_up_mps2 * H) * H;
+    const double contact = a.collision_radius_m + aj.collision_radius_m;
+    const double fixed_margin = tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m;
     // the closing speed is at most the sum of the speeds: beyond the widest barrier that allows
     // (1 mm spare for rounding), the teammate is dropped before its relative velocity is taken
-    const double base = (tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m) +
-                        a.collision_radius_m + aj.collision_radius_m;
-    if (gap > base + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3) continue;
-    const double closing = (v_now - tm.vel_mps).norm();
-    const double margin = (tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m) +
-                          p_.closing_margin_s * closing;
-    const double safe = a.collision_radius_m + aj.collision_radius_m + margin;
+    if (gap > contact + fixed_margin + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3)
+      continue;
+    const double margin = fixed_margin + p_.closing_margin_s * (v_now - tm.vel_mps).norm();
+    const double safe = contact + margin;
     if (gap > safe) continue;
     // the teammate's path is known: drop it when no candidate could come inside the barrier.
     // Every candidate sample (and the segments between them) lies within the path length

@@ -301,10 +301,8 @@ std::string run_scene_json_text(const Scene& scene) {
 
 std::string dump_with_array(const json& top, const std::string& key, std::size_t n,
                             const std::function<void(std::size_t, json&)>& element) {
-  UAVSIM_DEMAND(top.is_object() && top.contains(key));
-  json head = top;
-  head[key] = nullptr;
-  std::string text = head.dump(2);
+  UAVSIM_DEMAND(top.is_object() && top.contains(key) && top.at(key).is_null());
+  std::string text = top.dump(2);
   // a top-level key starts its own line, two spaces in (strings hold no raw line breaks, so
   // this cannot match inside one)
   const std::string mark = "\n  " + json(key).dump() + ": null";

@@ -129,7 +129,7 @@ std::string run_scene_json_text(const Scene& scene);
 // element at a time: element(i, e) sets e to e_i (e is reused: assigning into its keys spares
 // their allocation). A per-UAV array of 100 000 entries never exists as a tree (as one,
 // metrics.json and run_scene.json took about 4 s to build, print and free at 100 000 UAVs, and
-// 300 MB at the peak). `key` must be a key of `top` (its value is replaced).
+// 300 MB at the peak). top[key] must be null: the array is printed in its place.
 std::string dump_with_array(const nlohmann::json& top, const std::string& key, std::size_t n,
                             const std::function<void(std::size_t, nlohmann::json&)>& element);
 

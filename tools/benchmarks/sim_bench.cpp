@@ -25,6 +25,7 @@
 
 #include "sim/scene.h"
 #include "sim/sim.h"
+#include "sim/spatial_grid.h"
 
 #ifndef UAVSIM_SOURCE_DIR
 #define UAVSIM_SOURCE_DIR "."
@@ -50,29 +51,27 @@ bool touches(const Eigen::Vector3d& pa, double ya, const Eigen::Vector3d& pb, do
 
 void clear_starts(std::vector<UavSpec>& uavs, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> yaw(-3.141592653589793, 3.141592653589793);
-  std::vector<std::pair<std::pair<long, long>, int>> cells;  // (cell, index), sorted
-  auto cell = [](const Eigen::Vector3d& p) {
-    return std::pair<long, long>(static_cast<long>(std::floor(p.x() / kCell)),
-                                 static_cast<long>(std::floor(p.y() / kCell)));
-  };
+  // the starts do not move, only headings are drawn again: one grid over them serves every UAV
+  // (a pair farther apart than kCell cannot touch within kClear)
+  std::vector<Eigen::Vector3d> at;
+  for (const UavSpec& u : uavs) at.push_back(u.initial.pos_m);
+  SpatialGrid grid;
+  grid.build(at, at, kCell);
+  const Eigen::Vector3d reach(kCell, kCell, 1e9);
+  std::vector<int> near;
   for (std::size_t i = 0; i < uavs.size(); ++i) {
     KinState& u = uavs[i].initial;
-    const auto [cx, cy] = cell(u.pos_m);
+    near.clear();
+    grid.query(u.pos_m - reach, u.pos_m + reach, near);
     auto conflict = [&] {
-      for (long gx = cx - 1; gx <= cx + 1; ++gx)
-        for (long gy = cy - 1; gy <= cy + 1; ++gy)
-          for (auto it = std::lower_bound(cells.begin(), cells.end(),
-                                          std::pair(std::pair(gx, gy), -1));
-               it != cells.end() && it->first == std::pair(gx, gy); ++it) {
-            const KinState& o = uavs[static_cast<std::size_t>(it->second)].initial;
-            if (touches(o.pos_m, o.yaw_rad, u.pos_m, u.yaw_rad)) return true;
-          }
+      for (int j : near)
+        if (j < static_cast<int>(i)) {
+          const KinState& o = uavs[static_cast<std::size_t>(j)].initial;
+          if (touches(o.pos_m, o.yaw_rad, u.pos_m, u.yaw_rad)) return true;
+        }
       return false;
     };
     while (conflict()) u.yaw_rad = yaw(rng);
-    cells.insert(std::upper_bound(cells.begin(), cells.end(),
-                                  std::pair(std::pair(cx, cy), static_cast<int>(i))),
-                 {{cx, cy}, static_cast<int>(i)});
   }
 }
 
