@@ -7,19 +7,24 @@
 // F0(w, T), F1(w, T) of the three angular frequencies w = w_pitch + w_yaw, w_pitch - w_yaw,
 // w_pitch (see speed_weight), and the rotations e^{i w T}. A sample interval is then a few
 // complex products on the UAV's current attitude phasors e^{i(theta +- psi)}, e^{i theta}, which
-// are computed once per UAV and shared by all 27 trends. Where speed or pitch meets its bound
-// inside an interval, that interval is integrated by the model's own step() and the phasors are
-// recomputed.
+// are computed once per UAV and shared by all 27 trends; the 27 one-tick predictions share more
+// (TickFan: one displacement pair and one end direction per (f_pitch, f_yaw), the three speed
+// trends scaling them). Where speed or pitch meets its bound inside an interval, samples()
+// integrates that interval by the model's own step() and recomputes the phasors;
+// samples_snapped(), the planner's, applies the bound at the nearest 1/kSnap of the interval
+// from a table instead (a stated error of about a millimetre, below).
 //
-// The result is the model's exact prediction up to rounding: tests/models/primitives_test.cpp
-// checks it against step() sample by sample (within 1e-6 m over 48 samples, for every trend
-// from random states, bounds included), well below any barrier margin (metres).
+// samples() and tick() are the model's exact prediction up to rounding (the simulator's
+// integration uses them): tests/models/primitives_test.cpp checks them against step() sample by
+// sample (within 1e-6 m over 48 samples, for every trend from random states, bounds included),
+// and samples_snapped() within its bound, well below any barrier margin (metres).
 #pragma once
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <complex>
+#include <vector>
 
 #include "models/airframe.h"
 #include "models/kinematics.h"
@@ -28,8 +33,11 @@ namespace uavsim {
 
 class PrimitiveTable {
  public:
-  // tables for intervals of sample_dt_s (primitives) and tick_dt_s (one tick ahead)
-  PrimitiveTable(const Airframe& a, double sample_dt_s, double tick_dt_s);
+  // tables for intervals of sample_dt_s (primitives) and tick_dt_s (one tick ahead); with
+  // `snapped`, also the kSnap sub-interval tables samples_snapped() needs (about 80 KB)
+  enum class Snapped { kNo, kYes };
+  PrimitiveTable(const Airframe& a, double sample_dt_s, double tick_dt_s,
+                 Snapped snapped = Snapped::kNo);
   const Airframe& airframe() const { return a_; }
 
   // the attitude phasors of a state, shared by every trend from it
@@ -41,15 +49,45 @@ class PrimitiveTable {
   // the state one tick ahead with f held: position, speed, pitch and yaw as step(a, s, f, dt)
   // gives them (to rounding), and the velocity vector at that state
   KinState tick(const KinState& s, const Phasors& ph, Trend f, Eigen::Vector3d* vel_mps) const;
-  // tick()'s position and velocity alone, bit for bit: all the planner's attraction needs of
-  // each of the 27 trends, so it is inline (a bound met inside the tick goes through step())
-  Eigen::Vector3d tick_position(const KinState& s, const Phasors& ph, Trend f,
-                                Eigen::Vector3d* vel_mps) const;
+  // What the 27 one-tick predictions from one state share (the planner's attraction pass): per
+  // (f_pitch, f_yaw), the tick's displacement is speed * per_speed + acceleration * per_accel,
+  // and the velocity at its end is the end speed along dir (a unit vector). Index
+  // (f_pitch + 1) * 3 + f_yaw + 1. Within rounding of tick() (tests/models/primitives_test.cpp).
+  struct TickFan {
+    std::array<Eigen::Vector3d, 9> per_speed, per_accel, dir;
+  };
+  static int fan_index(Trend f) { return (f.f_pitch + 1) * 3 + f.f_yaw + 1; }
+  void tick_fan(const Phasors& ph, TickFan& fan) const;
+  // tick()'s position and end speed from the fan (its velocity: *speed_mps along
+  // fan.dir[fan_index(f)]); false, writing nothing, when a bound is met inside the tick or pitch
+  // starts beyond its limit: tick() (the model's own step()) is then the answer
+  bool fan_tick(const KinState& s, const TickFan& fan, Trend f, Eigen::Vector3d* pos_m,
+                double* speed_mps) const {
+    const double acc = acceleration(f);
+    if (tick_needs_step(s, acc, pitch_rate_of(a_, f))) return false;
+    const int k = fan_index(f);
+    *pos_m = s.pos_m + s.speed_mps * fan.per_speed[static_cast<std::size_t>(k)] +
+             acc * fan.per_accel[static_cast<std::size_t>(k)];
+    *speed_mps = std::clamp(s.speed_mps + acc * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
+    return true;
+  }
 
   // positions at s + k * sample_dt_s, k = 1 .. n, into out[1 .. n] (out[0] is not touched), and
   // the pitch and yaw at the last sample
   void samples(const KinState& s, const Phasors& ph, Trend f, int n, Eigen::Vector3d* out,
                double* end_pitch_rad, double* end_yaw_rad) const;
+  // samples() for the planner's candidates: a speed or pitch bound met inside a sample interval
+  // is applied at the nearest 1/kSnap of the interval, from a table, instead of by step(). Only
+  // the window between the true and the snapped time (at most sample_dt_s / (2 kSnap)) differs,
+  // and after it speed, pitch and yaw are exact again, so each bound met moves every later sample
+  // by at most 0.5 a_l h^2 (speed) or 0.5 v_max a_theta h^2 (pitch), h = sample_dt_s / (2 kSnap):
+  // at Table 1's limits and sample_dt_s 0.5 s, 0.3 mm and 1.2 mm, against barrier margins of
+  // tens of metres (tested against step() in tests/models/primitives_test.cpp).
+  static constexpr int kSnap = 64;
+  void samples_snapped(const KinState& s, const Phasors& ph, Trend f, int n, Eigen::Vector3d* out,
+                       double* end_pitch_rad, double* end_yaw_rad) const;
+  // snapped_error_bound_m(): the bound above for this table's airframe and interval, per bound met
+  double snapped_error_bound_m() const;
 
  private:
   struct Interval {
@@ -84,18 +122,34 @@ class PrimitiveTable {
   Eigen::Vector3d tick_closed(const KinState& s, const Phasors& ph, Trend f, double acc,
                               Eigen::Vector3d* vel_mps) const;
 
+  template <bool kSnapped>
+  void samples_impl(const KinState& s, const Phasors& ph, Trend f, int n, Eigen::Vector3d* out,
+                    double* end_pitch_rad, double* end_yaw_rad) const;
+
   Airframe a_;
   double sample_dt_s_, tick_dt_s_;
   Table sample_, tick_;
+  // snap_[j - 1]: intervals of j * sample_dt_s / kSnap, j = 1 .. kSnap (empty unless Snapped::kYes)
+  std::vector<Table> snap_;
+  // e^{i theta} at the pitch limits, -limit and +limit
+  std::complex<double> pitch_at_limit_[2];
 };
+
+// a * b as std::complex's operator* computes it for finite operands (the same products and
+// sums, so the same bits under -ffp-contract=off), without the C99 Annex G recovery of infinite
+// results it carries; the phasors and table entries here are finite
+inline std::complex<double> cmul(std::complex<double> a, std::complex<double> b) {
+  return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+}
 
 // eq. (6) over one interval, as in models/kinematics.cpp's integrate_piece
 inline Eigen::Vector3d PrimitiveTable::displacement(const Interval& iv, const Phasors& ph,
                                                     double v, double acc) {
-  const std::complex<double> sum = ph.plus * (v * iv.f0[0] + acc * iv.f1[0]);
-  const std::complex<double> diff = ph.minus * (v * iv.f0[1] + acc * iv.f1[1]);
-  const std::complex<double> vert = ph.pitch * (v * iv.f0[2] + acc * iv.f1[2]);
-  return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()), vert.imag()};
+  const std::complex<double> sum = cmul(ph.plus, v * iv.f0[0] + acc * iv.f1[0]);
+  const std::complex<double> diff = cmul(ph.minus, v * iv.f0[1] + acc * iv.f1[1]);
+  const std::complex<double> w = v * iv.f0[2] + acc * iv.f1[2];
+  return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()),
+          ph.pitch.real() * w.imag() + ph.pitch.imag() * w.real()};
 }
 
 inline Eigen::Vector3d PrimitiveTable::tick_closed(const KinState& s, const Phasors& ph, Trend f,
@@ -104,18 +158,11 @@ inline Eigen::Vector3d PrimitiveTable::tick_closed(const KinState& s, const Phas
   if (vel) {
     // the heading at the interval's end from the rotated phasors: no more trigonometry
     const double speed = std::clamp(s.speed_mps + acc * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
-    const std::complex<double> p = ph.plus * iv.rot[0], m = ph.minus * iv.rot[1];
-    const std::complex<double> z = ph.pitch * iv.rot[2];
+    const std::complex<double> p = cmul(ph.plus, iv.rot[0]), m = cmul(ph.minus, iv.rot[1]);
+    const std::complex<double> z = cmul(ph.pitch, iv.rot[2]);
     *vel = speed * Eigen::Vector3d(0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag());
   }
   return s.pos_m + displacement(iv, ph, s.speed_mps, acc);
-}
-
-inline Eigen::Vector3d PrimitiveTable::tick_position(const KinState& s, const Phasors& ph,
-                                                     Trend f, Eigen::Vector3d* vel) const {
-  const double acc = acceleration(f);
-  if (tick_needs_step(s, acc, pitch_rate_of(a_, f))) return tick_by_step(s, f, vel).pos_m;
-  return tick_closed(s, ph, f, acc, vel);
 }
 
 }  // namespace uavsim

@@ -83,12 +83,40 @@ const Field<ApfParams> kFields[] = {
 // decomposed, pitch only ever buys vertical velocity towards v_des's. Both are zero only at
 // v1 = v_des, and for small pitch this is the plain squared difference.
 double attraction_sq(const Eigen::Vector3d& v1, const Eigen::Vector3d& vd) {
-  const double h1 = std::hypot(v1.x(), v1.y()), hd = std::hypot(vd.x(), vd.y());
+  const double h1 = std::sqrt(v1.x() * v1.x() + v1.y() * v1.y());
+  const double hd = std::sqrt(vd.x() * vd.x() + vd.y() * vd.y());
   if (h1 < 1e-9 || hd < 1e-9) return (v1 - vd).squaredNorm();
   const double n1 = v1.norm() / h1, nd = vd.norm() / hd;
   const double dx = v1.x() * n1 - vd.x() * nd, dy = v1.y() * n1 - vd.y() * nd;
   const double dz = v1.z() - vd.z();
   return dx * dx + dy * dy + dz * dz;
+}
+
+// attraction_sq with the candidate's velocity given as speed * u (u a unit vector, `level` its
+// horizontal part over its length, NaN when u is vertical) and v_des's decomposition computed
+// once: the same decomposition, square roots instead of hypot (no overflow at flight speeds)
+struct LevelVelocity {
+  double x = 0, y = 0;  // v_des's horizontal part scaled to its full length (NaN: vertical)
+};
+LevelVelocity level_velocity(const Eigen::Vector3d& vd) {
+  const double hd = std::sqrt(vd.x() * vd.x() + vd.y() * vd.y());
+  if (hd < 1e-9) return {NAN, NAN};
+  const double nd = vd.norm() / hd;
+  return {vd.x() * nd, vd.y() * nd};
+}
+double attraction_level(double speed, const Eigen::Vector3d& u, const Eigen::Vector2d& level,
+                        const Eigen::Vector3d& vd, const LevelVelocity& lvd) {
+  if (std::isnan(level.x()) || std::isnan(lvd.x) || speed < 1e-9)
+    return (speed * u - vd).squaredNorm();
+  const double dx = speed * level.x() - lvd.x, dy = speed * level.y() - lvd.y;
+  const double dz = speed * u.z() - vd.z();
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// a candidate's samples into the decision (its n + 1 positions, not the whole array)
+void copy_path(const Prediction& from, Prediction& to) {
+  to.n = from.n;
+  std::copy_n(from.pos_m.begin(), from.n + 1, to.pos_m.begin());
 }
 
 // the index in all_trends() of trend t with its yaw entry negated (its mirror image)
@@ -143,7 +171,7 @@ void ApfPlanner::reset(const ControllerSetup& setup) {
     std::size_t t = 0;
     const std::vector<double> va = values_of(airframe_fields(), a);
     while (t < tables_.size() && values_of(airframe_fields(), tables_[t].airframe()) != va) ++t;
-    if (t == tables_.size()) tables_.emplace_back(a, p_.sample_dt_s, setup.dt_s);
+    if (t == tables_.size()) tables_.emplace_back(a, p_.sample_dt_s, setup.dt_s, PrimitiveTable::Snapped::kYes);
     table_of_[i] = static_cast<int>(t);
   }
   slot_integral_.assign(static_cast<std::size_t>(setup.uavs), Eigen::Vector3d::Zero());
@@ -495,28 +523,58 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   const double side_z = v_now.x() * want.y() - v_now.y() * want.x();
   const bool right = side_z < 0;
   auto tie_rank = [&](int t) { return right ? yaw_mirror(t) : t; };
+  // the attraction pass: every trend's state one tick ahead from the fan its speed trends share
+  PrimitiveTable::TickFan& fan = sc.fan;
+  table.tick_fan(ph, fan);
+  // per direction, its level-flight horizontal unit vector (attraction_sq's decomposition of
+  // the candidate's velocity, without a root per trend)
+  std::array<Eigen::Vector2d, 9> level;
+  for (std::size_t d = 0; d < 9; ++d) {
+    const Eigen::Vector3d& u = fan.dir[d];
+    const double h = std::sqrt(u.x() * u.x() + u.y() * u.y());
+    level[d] = h < 1e-9 ? Eigen::Vector2d(NAN, NAN) : Eigen::Vector2d(u.x() / h, u.y() / h);
+  }
+  const bool fixed_vd = tg.kind == Target::Kind::kVelocity;  // v_des does not depend on p1
+  const Eigen::Vector3d vd_fixed = fixed_vd ? desired_velocity(tg, goal, s.pos_m, integral)
+                                            : Eigen::Vector3d::Zero();
+  const LevelVelocity lvd_fixed = level_velocity(vd_fixed);
   std::size_t m = 0;
   for (std::size_t t = 0; t < trends.size(); ++t) {
-    if (trend_is_redundant(a, s, trends[t])) continue;
-    Eigen::Vector3d v1;
-    const Eigen::Vector3d p1 = table.tick_position(s, ph, trends[t], &v1);
-    const Eigen::Vector3d vd = desired_velocity(tg, goal, p1, integral);
-    // the command-change cost belongs to the part known before the primitive (a lower bound)
     const Trend& f = trends[t];
+    if (trend_is_redundant(a, s, f)) continue;
+    Eigen::Vector3d p1;
+    double speed = 0;
+    double att;
+    if (table.fan_tick(s, fan, f, &p1, &speed)) {
+      const auto d = static_cast<std::size_t>(PrimitiveTable::fan_index(f));
+      if (fixed_vd) {
+        att = attraction_level(speed, fan.dir[d], level[d], vd_fixed, lvd_fixed);
+      } else {
+        const Eigen::Vector3d vd = desired_velocity(tg, goal, p1, integral);
+        att = attraction_level(speed, fan.dir[d], level[d], vd, level_velocity(vd));
+      }
+    } else {  // a bound met inside the tick: the model's own step
+      Eigen::Vector3d v1;
+      p1 = table.tick(s, ph, f, &v1).pos_m;
+      att = attraction_sq(v1, fixed_vd ? vd_fixed : desired_velocity(tg, goal, p1, integral));
+    }
+    // the command-change cost belongs to the part known before the primitive (a lower bound)
     const int flips = (f.f_l * last.f_l < 0) + (f.f_pitch * last.f_pitch < 0) + (f.f_yaw * last.f_yaw < 0);
-    sc.order[m++] = {attraction_sq(v1, vd) * inv_v2 + flips * p_.reversal_cost,
-                     tie_rank(static_cast<int>(t))};
+    sc.order[m++] = {att * inv_v2 + flips * p_.reversal_cost, tie_rank(static_cast<int>(t))};
   }
-  std::sort(sc.order.begin(), sc.order.begin() + static_cast<std::ptrdiff_t>(m));
+  // candidates in ascending (attraction, tie rank) order, as a sort would give them, but each
+  // selected only when the search gets to it (it usually stops after a few of the 27)
   int best_r = -1;
   for (std::size_t k = 0; k < m; ++k) {
+    std::swap(sc.order[k], *std::min_element(sc.order.begin() + static_cast<std::ptrdiff_t>(k),
+                                              sc.order.begin() + static_cast<std::ptrdiff_t>(m)));
     const auto [attraction, r] = sc.order[k];
     if (attraction > best.cost) break;
     if (attraction == best.cost && r > best_r) continue;
     const int t = tie_rank(r);  // the mirror is its own inverse
     double end_pitch = 0, end_yaw = 0;
     sc.cand_f = trends[static_cast<std::size_t>(t)];
-    table.samples(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
+    table.samples_snapped(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
     const double rep = repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw),
                                  attraction, best.cost);
     const double c = attraction + rep;
@@ -525,7 +583,7 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
       best.avoiding = rep > 0;
       best_r = r;
       best.command.f = trends[static_cast<std::size_t>(t)];
-      best.path = cand;
+      copy_path(cand, best.path);
     }
   }
   last = best.command.f;
@@ -560,7 +618,7 @@ Decision ApfPlanner::decide_velocity(const Observation& obs, Scratch& sc,
       best.cost = c;
       best.avoiding = rep > 0;
       best.command.vel_mps = v;
-      best.path = cand;
+      copy_path(cand, best.path);
     }
   }
   return best;

@@ -97,6 +97,7 @@ class ApfPlanner final : public Controller {
     std::vector<int> obstacles;
     Prediction cand;
     Trend cand_f;  // the trend of `cand` (paper model)
+    PrimitiveTable::TickFan fan;  // the one-tick fan of the UAV being decided
     std::array<std::pair<double, int>, 27> order;  // (attraction, trend index), ascending
     // the target's own path ahead (the formation frame's prediction), per sample after t; empty
     // when there is none (the look-ahead then flies straight on)
