@@ -120,18 +120,16 @@ void copy_path(const Prediction& from, Prediction& to) {
 }
 
 // the index in all_trends() of trend t with its yaw entry negated (its mirror image)
-int yaw_mirror(int t) {
-  static const std::array<int, 27> kMirror = [] {
-    std::array<int, 27> m{};
-    const auto& tr = all_trends();
-    for (std::size_t a = 0; a < tr.size(); ++a)
-      for (std::size_t b = 0; b < tr.size(); ++b)
-        if (tr[b] == Trend{tr[a].f_l, tr[a].f_pitch, static_cast<std::int8_t>(-tr[a].f_yaw)})
-          m[a] = static_cast<int>(b);
-    return m;
-  }();
-  return kMirror[static_cast<std::size_t>(t)];
-}
+const std::array<int, 27> kYawMirror = [] {
+  std::array<int, 27> m{};
+  const auto& tr = all_trends();
+  for (std::size_t a = 0; a < tr.size(); ++a)
+    for (std::size_t b = 0; b < tr.size(); ++b)
+      if (tr[b] == Trend{tr[a].f_l, tr[a].f_pitch, static_cast<std::int8_t>(-tr[a].f_yaw)})
+        m[a] = static_cast<int>(b);
+  return m;
+}();
+int yaw_mirror(int t) { return kYawMirror[static_cast<std::size_t>(t)]; }
 
 }  // namespace
 
@@ -156,7 +154,8 @@ std::string ApfParams::validate() const {
   return {};
 }
 
-ApfPlanner::ApfPlanner(const ApfParams& p) : p_(p) {}
+ApfPlanner::ApfPlanner(const ApfParams& p)
+    : p_(p), n_samples_(p.samples()), n_terrain_(p.terrain_samples()) {}
 
 void ApfPlanner::reset(const ControllerSetup& setup) {
   setup_ = setup;
@@ -213,31 +212,125 @@ double ApfPlanner::interaction_radius_m(const KinState& s, const Airframe& a) co
   return reach_i + a.collision_radius_m + std::max(teammate, p_.obstacle_margin_m);
 }
 
+// v_des for a target of kind K: the switch below, resolved at compile time for the attraction
+// pass (27 calls a decision)
+template <Target::Kind K>
+Eigen::Vector3d ApfPlanner::desired_velocity_of(const Target& tg, const Eigen::Vector3d& goal,
+                                                const Eigen::Vector3d& p,
+                                                const Eigen::Vector3d& slot_integral) const {
+  if constexpr (K == Target::Kind::kSlot) {
+    // PI attraction to the moving slot, with its velocity fed forward (speed matching)
+    Eigen::Vector3d corr =
+        p_.slot_gain_per_s * (goal - p) + p_.slot_integral_gain_per_s2 * slot_integral;
+    const double n = corr.norm();
+    if (n > p_.max_correction_mps) corr *= p_.max_correction_mps / n;
+    return tg.vel_mps + corr;
+  } else if constexpr (K == Target::Kind::kVelocity) {
+    return tg.vel_mps;
+  } else if constexpr (K == Target::Kind::kArea) {
+    const Eigen::Vector3d d = goal - p;
+    const double n = d.norm();
+    if (n < 1e-6) return Eigen::Vector3d(tg.speed_mps, 0, 0);
+    return tg.speed_mps * d / n;
+  } else {
+    return orbit_velocity(goal, tg.radius_m, tg.speed_mps, p, p_.loiter_gain, p_.climb_gain_per_s);
+  }
+}
+
 Eigen::Vector3d ApfPlanner::desired_velocity(const Target& tg, const Eigen::Vector3d& goal,
                                              const Eigen::Vector3d& p,
                                              const Eigen::Vector3d& slot_integral) const {
   switch (tg.kind) {
-    case Target::Kind::kSlot: {
-      // PI attraction to the moving slot, with its velocity fed forward (speed matching)
-      Eigen::Vector3d corr =
-          p_.slot_gain_per_s * (goal - p) + p_.slot_integral_gain_per_s2 * slot_integral;
-      const double n = corr.norm();
-      if (n > p_.max_correction_mps) corr *= p_.max_correction_mps / n;
-      return tg.vel_mps + corr;
-    }
+    case Target::Kind::kSlot:
+      return desired_velocity_of<Target::Kind::kSlot>(tg, goal, p, slot_integral);
     case Target::Kind::kVelocity:
-      return tg.vel_mps;
-    case Target::Kind::kArea: {
-      const Eigen::Vector3d d = goal - p;
-      const double n = d.norm();
-      if (n < 1e-6) return Eigen::Vector3d(tg.speed_mps, 0, 0);
-      return tg.speed_mps * d / n;
-    }
+      return desired_velocity_of<Target::Kind::kVelocity>(tg, goal, p, slot_integral);
+    case Target::Kind::kArea:
+      return desired_velocity_of<Target::Kind::kArea>(tg, goal, p, slot_integral);
     case Target::Kind::kLoiter:
-      return orbit_velocity(goal, tg.radius_m, tg.speed_mps, p, p_.loiter_gain,
-                            p_.climb_gain_per_s);
+      return desired_velocity_of<Target::Kind::kLoiter>(tg, goal, p, slot_integral);
   }
   return Eigen::Vector3d::Zero();
+}
+
+// The attraction of every admissible trend into sc.order (returns how many): the state one tick
+// ahead from the fan its speed trends share, v_des there (kind K), the level decomposition of
+// attraction_sq, and the command-change cost. Per-entry tests (redundant at a bound, reversed
+// from last tick) are taken once for the three values of each entry, not per trend.
+template <Target::Kind K>
+std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
+                                        const PrimitiveTable& table,
+                                        const PrimitiveTable::Phasors& ph,
+                                        const Eigen::Vector3d& goal,
+                                        const Eigen::Vector3d& integral, bool right) const {
+  const Airframe& a = *obs.airframe;
+  const KinState& s = *obs.state;
+  const Target& tg = obs.target;
+  const Trend last = last_[static_cast<std::size_t>(obs.uav)];
+  const double inv_v2 = 1.0 / (a.speed_max_mps * a.speed_max_mps);
+  PrimitiveTable::TickFan& fan = sc.fan;
+  table.tick_fan(ph, fan);
+  // per direction, its level-flight horizontal unit vector (attraction_sq's decomposition of
+  // the candidate's velocity, without a root per trend)
+  std::array<Eigen::Vector2d, 9> level;
+  for (std::size_t d = 0; d < 9; ++d) {
+    const Eigen::Vector3d& u = fan.dir[d];
+    const double h = std::sqrt(u.x() * u.x() + u.y() * u.y());
+    level[d] = h < 1e-9 ? Eigen::Vector2d(NAN, NAN) : Eigen::Vector2d(u.x() / h, u.y() / h);
+  }
+  // v_des does not depend on p1 for a velocity target: once
+  Eigen::Vector3d vd_fixed = Eigen::Vector3d::Zero();
+  LevelVelocity lvd_fixed;
+  if constexpr (K == Target::Kind::kVelocity) {
+    vd_fixed = desired_velocity_of<K>(tg, goal, s.pos_m, integral);
+    lvd_fixed = level_velocity(vd_fixed);
+  }
+  // each entry's values in all_trends() order (0, +1, -1): a trend is redundant when one of its
+  // entries is (trend_is_redundant), and its reversal cost is the sum of its entries'
+  constexpr std::int8_t kValue[3] = {0, 1, -1};
+  bool red_l[3], red_p[3];
+  double flip_l[3], flip_p[3], flip_y[3];
+  for (int i = 0; i < 3; ++i) {
+    red_l[i] = trend_is_redundant(a, s, Trend{kValue[i], 0, 0});
+    red_p[i] = trend_is_redundant(a, s, Trend{0, kValue[i], 0});
+    flip_l[i] = kValue[i] * last.f_l < 0;
+    flip_p[i] = kValue[i] * last.f_pitch < 0;
+    flip_y[i] = kValue[i] * last.f_yaw < 0;
+  }
+  const auto& trends = all_trends();
+  std::size_t m = 0;
+  for (int il = 0; il < 3; ++il) {
+    if (red_l[il]) continue;
+    for (int ip = 0; ip < 3; ++ip) {
+      if (red_p[ip]) continue;
+      for (int iy = 0; iy < 3; ++iy) {
+        const int t = il * 9 + ip * 3 + iy;
+        const Trend& f = trends[static_cast<std::size_t>(t)];
+        Eigen::Vector3d p1;
+        double speed = 0, att;
+        if (table.fan_tick(s, fan, f, &p1, &speed)) {
+          const auto d = static_cast<std::size_t>(PrimitiveTable::fan_index(f));
+          if constexpr (K == Target::Kind::kVelocity) {
+            att = attraction_level(speed, fan.dir[d], level[d], vd_fixed, lvd_fixed);
+          } else {
+            const Eigen::Vector3d vd = desired_velocity_of<K>(tg, goal, p1, integral);
+            att = attraction_level(speed, fan.dir[d], level[d], vd, level_velocity(vd));
+          }
+        } else {  // a bound met inside the tick: the model's own step
+          Eigen::Vector3d v1;
+          p1 = table.tick(s, ph, f, &v1).pos_m;
+          att = attraction_sq(v1, K == Target::Kind::kVelocity
+                                      ? vd_fixed
+                                      : desired_velocity_of<K>(tg, goal, p1, integral));
+        }
+        // the command-change cost belongs to the part known before the primitive (a lower
+        // bound); flips * cost with flips the count of reversed entries, as before
+        const double flips = flip_l[il] + flip_p[ip] + flip_y[iy];
+        sc.order[m++] = {att * inv_v2 + flips * p_.reversal_cost, right ? yaw_mirror(t) : t};
+      }
+    }
+  }
+  return m;
 }
 
 double ApfPlanner::barrier(double d, double d_contact, double margin) const {
@@ -311,7 +404,7 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
     const double ceiling = obs.world->terrain_max_z() + p_.terrain_clearance_m + ri;
     const double margin = std::max(p_.terrain_clearance_m - ri, 1.0);
     double agl_min = std::numeric_limits<double>::infinity();
-    const int extra = sc.terrain_ahead_clear ? 0 : p_.terrain_samples();
+    const int extra = sc.terrain_ahead_clear ? 0 : n_terrain_;
     const bool along = !sc.target_ahead.empty();
     for (int k = 1; k <= cand.n + extra; ++k) {
       const Eigen::Vector3d q =
@@ -335,7 +428,7 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
 void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   const Airframe& a = *obs.airframe;
   const KinState& s = *obs.state;
-  const int n = p_.samples();
+  const int n = n_samples_;
   sc.neighbours.clear();
   sc.neighbour_margin.clear();
   sc.lb.clear();
@@ -348,14 +441,15 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     if (!tm.avoid) continue;
     const KinState& sj = *tm.state;
     const Airframe& aj = *tm.airframe;
-    const double gap =
-        (s.pos_m - sj.pos_m).norm() - reach_i - (sj.speed_mps + aj.accel_up_mps2 * H) * H;
+    const double reach_j = (sj.speed_mps + aj.accel_up_mps2 * H) * H;
     const double contact = a.collision_radius_m + aj.collision_radius_m;
     const double fixed_margin = tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m;
     // the closing speed is at most the sum of the speeds: beyond the widest barrier that allows
-    // (1 mm spare for rounding), the teammate is dropped before its relative velocity is taken
-    if (gap > contact + fixed_margin + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3)
-      continue;
+    // (1 mm spare for rounding), the teammate is dropped before any root is taken
+    const double widest = reach_i + reach_j + contact + fixed_margin +
+                          p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
+    if ((s.pos_m - sj.pos_m).squaredNorm() > widest * widest) continue;
+    const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - reach_j;
     const double margin = fixed_margin + p_.closing_margin_s * (v_now - tm.vel_mps).norm();
     const double safe = contact + margin;
     if (gap > safe) continue;
@@ -412,12 +506,12 @@ void ApfPlanner::fill_target_ahead(const Observation& obs, Scratch& sc) const {
   const Target& tg = obs.target;
   sc.target_ahead.clear();
   sc.terrain_ahead_clear = false;
-  if (!obs.world || !obs.frame_ahead || obs.frame_ahead->n <= 0 || p_.terrain_samples() <= 0 ||
+  if (!obs.world || !obs.frame_ahead || obs.frame_ahead->n <= 0 || n_terrain_ <= 0 ||
       (tg.kind != Target::Kind::kSlot && tg.kind != Target::Kind::kVelocity))
     return;
   const FrameAhead& fa = *obs.frame_ahead;
   const KinState& s = *obs.state;
-  const int total = p_.samples() + p_.terrain_samples();
+  const int total = n_samples_ + n_terrain_;
   {
     const int last =
         std::min(fa.n - 1, static_cast<int>(std::ceil(total * p_.sample_dt_s / fa.dt_s)) + 1);
@@ -493,7 +587,7 @@ Decision ApfPlanner::no_decision(Scratch& sc, const KinState& s) const {
   Decision best;
   best.cost = std::numeric_limits<double>::infinity();
   best.has_path = true;
-  sc.cand.n = p_.samples();
+  sc.cand.n = n_samples_;
   sc.cand.pos_m[0] = s.pos_m;
   return best;
 }
@@ -504,13 +598,11 @@ Decision ApfPlanner::no_decision(Scratch& sc, const KinState& s) const {
 // is the lowest total, ties to the first trend in all_trends() order, as an exhaustive search.
 Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eigen::Vector3d& goal,
                                   const Eigen::Vector3d& integral) {
-  const Airframe& a = *obs.airframe;
   const KinState& s = *obs.state;
   const Target& tg = obs.target;
-  const int n = p_.samples();
+  const int n = n_samples_;
   Decision best = no_decision(sc, s);
   Prediction& cand = sc.cand;
-  const double inv_v2 = 1.0 / (a.speed_max_mps * a.speed_max_mps);
   const PrimitiveTable& table = tables_[static_cast<std::size_t>(table_of_[static_cast<std::size_t>(obs.uav)])];
   const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
   const auto& trends = all_trends();
@@ -523,51 +615,32 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   const double side_z = v_now.x() * want.y() - v_now.y() * want.x();
   const bool right = side_z < 0;
   auto tie_rank = [&](int t) { return right ? yaw_mirror(t) : t; };
-  // the attraction pass: every trend's state one tick ahead from the fan its speed trends share
-  PrimitiveTable::TickFan& fan = sc.fan;
-  table.tick_fan(ph, fan);
-  // per direction, its level-flight horizontal unit vector (attraction_sq's decomposition of
-  // the candidate's velocity, without a root per trend)
-  std::array<Eigen::Vector2d, 9> level;
-  for (std::size_t d = 0; d < 9; ++d) {
-    const Eigen::Vector3d& u = fan.dir[d];
-    const double h = std::sqrt(u.x() * u.x() + u.y() * u.y());
-    level[d] = h < 1e-9 ? Eigen::Vector2d(NAN, NAN) : Eigen::Vector2d(u.x() / h, u.y() / h);
-  }
-  const bool fixed_vd = tg.kind == Target::Kind::kVelocity;  // v_des does not depend on p1
-  const Eigen::Vector3d vd_fixed = fixed_vd ? desired_velocity(tg, goal, s.pos_m, integral)
-                                            : Eigen::Vector3d::Zero();
-  const LevelVelocity lvd_fixed = level_velocity(vd_fixed);
   std::size_t m = 0;
-  for (std::size_t t = 0; t < trends.size(); ++t) {
-    const Trend& f = trends[t];
-    if (trend_is_redundant(a, s, f)) continue;
-    Eigen::Vector3d p1;
-    double speed = 0;
-    double att;
-    if (table.fan_tick(s, fan, f, &p1, &speed)) {
-      const auto d = static_cast<std::size_t>(PrimitiveTable::fan_index(f));
-      if (fixed_vd) {
-        att = attraction_level(speed, fan.dir[d], level[d], vd_fixed, lvd_fixed);
-      } else {
-        const Eigen::Vector3d vd = desired_velocity(tg, goal, p1, integral);
-        att = attraction_level(speed, fan.dir[d], level[d], vd, level_velocity(vd));
-      }
-    } else {  // a bound met inside the tick: the model's own step
-      Eigen::Vector3d v1;
-      p1 = table.tick(s, ph, f, &v1).pos_m;
-      att = attraction_sq(v1, fixed_vd ? vd_fixed : desired_velocity(tg, goal, p1, integral));
-    }
-    // the command-change cost belongs to the part known before the primitive (a lower bound)
-    const int flips = (f.f_l * last.f_l < 0) + (f.f_pitch * last.f_pitch < 0) + (f.f_yaw * last.f_yaw < 0);
-    sc.order[m++] = {att * inv_v2 + flips * p_.reversal_cost, tie_rank(static_cast<int>(t))};
+  switch (tg.kind) {
+    case Target::Kind::kSlot:
+      m = attraction_pass<Target::Kind::kSlot>(obs, sc, table, ph, goal, integral, right);
+      break;
+    case Target::Kind::kVelocity:
+      m = attraction_pass<Target::Kind::kVelocity>(obs, sc, table, ph, goal, integral, right);
+      break;
+    case Target::Kind::kArea:
+      m = attraction_pass<Target::Kind::kArea>(obs, sc, table, ph, goal, integral, right);
+      break;
+    case Target::Kind::kLoiter:
+      m = attraction_pass<Target::Kind::kLoiter>(obs, sc, table, ph, goal, integral, right);
+      break;
   }
   // candidates in ascending (attraction, tie rank) order, as a sort would give them, but each
   // selected only when the search gets to it (it usually stops after a few of the 27)
   int best_r = -1;
   for (std::size_t k = 0; k < m; ++k) {
-    std::swap(sc.order[k], *std::min_element(sc.order.begin() + static_cast<std::ptrdiff_t>(k),
-                                              sc.order.begin() + static_cast<std::ptrdiff_t>(m)));
+    std::size_t lo = k;
+    for (std::size_t j = k + 1; j < m; ++j) {
+      const auto& x = sc.order[j];
+      const auto& y = sc.order[lo];
+      if (x.first < y.first || (x.first == y.first && x.second < y.second)) lo = j;
+    }
+    std::swap(sc.order[k], sc.order[lo]);
     const auto [attraction, r] = sc.order[k];
     if (attraction > best.cost) break;
     if (attraction == best.cost && r > best_r) continue;
@@ -596,7 +669,7 @@ Decision ApfPlanner::decide_velocity(const Observation& obs, Scratch& sc,
                                      const Eigen::Vector3d& integral) const {
   const Airframe& a = *obs.airframe;
   const KinState& s = *obs.state;
-  const int n = p_.samples();
+  const int n = n_samples_;
   Decision best = no_decision(sc, s);
   Prediction& cand = sc.cand;
   const double inv_v2 = 1.0 / (a.speed_max_mps * a.speed_max_mps);

@@ -107,6 +107,14 @@ class ApfPlanner final : public Controller {
   Eigen::Vector3d desired_velocity(const Target& tg, const Eigen::Vector3d& goal_m,
                                    const Eigen::Vector3d& p_m,
                                    const Eigen::Vector3d& slot_integral) const;
+  template <Target::Kind K>
+  Eigen::Vector3d desired_velocity_of(const Target& tg, const Eigen::Vector3d& goal_m,
+                                      const Eigen::Vector3d& p_m,
+                                      const Eigen::Vector3d& slot_integral) const;
+  template <Target::Kind K>
+  std::size_t attraction_pass(const Observation& obs, Scratch& sc, const PrimitiveTable& table,
+                              const PrimitiveTable::Phasors& ph, const Eigen::Vector3d& goal_m,
+                              const Eigen::Vector3d& integral, bool right) const;
   // the terrain look-ahead beyond the primitive follows the target's predicted path (the
   // formation frame's, keeping the candidate's offset from it at the primitive's end); without
   // one, end_vel_mps: straight along its final heading at the UAV's CURRENT speed, so that
@@ -130,6 +138,7 @@ class ApfPlanner final : public Controller {
                            const Eigen::Vector3d& integral) const;
 
   ApfParams p_;
+  int n_samples_ = 0, n_terrain_ = 0;  // p_.samples(), p_.terrain_samples()
   ControllerSetup setup_;
   // the paper model's primitives, one table per distinct airframe (models/primitives.h)
   std::vector<PrimitiveTable> tables_;

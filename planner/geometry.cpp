@@ -17,24 +17,6 @@ double closest_approach(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
   return (d0 + s * dd).norm();
 }
 
-double closest_approach_sq(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
-                           const Eigen::Vector3d& b0, const Eigen::Vector3d& b1) {
-  const Eigen::Vector3d d0 = a0 - b0;
-  const Eigen::Vector3d dd = (a1 - b1) - d0;
-  const double dd2 = dd.squaredNorm();
-  double s = 0.0;
-  if (dd2 > 0) s = std::clamp(-d0.dot(dd) / dd2, 0.0, 1.0);
-  return (d0 + s * dd).squaredNorm();
-}
-
-double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                              const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double l2 = ab.squaredNorm();
-  const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-  return (a + s * ab - p).norm();
-}
-
 Eigen::Vector3d Obstacle::lo() const {
   switch (type) {
     case Type::kSphere:

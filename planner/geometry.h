@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 
 namespace uavsim {
 
@@ -12,13 +13,26 @@ double closest_approach(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
                         const Eigen::Vector3d& b0, const Eigen::Vector3d& b1,
                         double* s_out = nullptr);
 
-// The same, squared, without the square root (for comparisons against a threshold).
-double closest_approach_sq(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
-                           const Eigen::Vector3d& b0, const Eigen::Vector3d& b1);
+// The same, squared, without the square root (for comparisons against a threshold). Inline:
+// the planner's repulsion calls it per candidate, teammate and segment.
+inline double closest_approach_sq(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1,
+                                  const Eigen::Vector3d& b0, const Eigen::Vector3d& b1) {
+  const Eigen::Vector3d d0 = a0 - b0;
+  const Eigen::Vector3d dd = (a1 - b1) - d0;
+  const double dd2 = dd.squaredNorm();
+  double s = 0.0;
+  if (dd2 > 0) s = std::clamp(-d0.dot(dd) / dd2, 0.0, 1.0);
+  return (d0 + s * dd).squaredNorm();
+}
 
-// distance from point p to the segment [a, b]
-double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                              const Eigen::Vector3d& b);
+// distance from point p to the segment [a, b] (inline: the planner's neighbour bounds)
+inline double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                     const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (a + s * ab - p).norm();
+}
 
 // A static obstacle: sphere, axis-aligned box or vertical cylinder, in the inertial frame.
 struct Obstacle {

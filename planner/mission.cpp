@@ -163,9 +163,11 @@ namespace {
 // (a fixed-wing whose turn circle holds the waypoint would otherwise orbit it for ever)
 bool reached(const Mission& m, const KinState& lead, const Eigen::Vector3d& w) {
   const Eigen::Vector3d d = w - lead.pos_m;
-  if (d.norm() <= m.waypoint_radius_m) return true;
-  const Eigen::Vector3d h = heading_vector(lead.pitch_rad, lead.yaw_rad);
-  return d.norm() <= 2.0 * m.waypoint_radius_m && d.dot(h) < 0.0;
+  const double dist = d.norm();
+  if (dist <= m.waypoint_radius_m) return true;
+  // the heading only when it can decide (the route prediction asks this at every sample)
+  return dist <= 2.0 * m.waypoint_radius_m &&
+         d.dot(heading_vector(lead.pitch_rad, lead.yaw_rad)) < 0.0;
 }
 
 // Turn rate towards an angle error e under a rate cap and a rate-change cap: the time-optimal
@@ -270,6 +272,7 @@ void predict_frame(const Mission& m, const FormationLimits& lim, const FrameCaps
   KinState v = f.as_leader(lead.pos_m, m.cruise_speed_mps);
   int wp = ms.waypoint;
   a.sample[0] = {v.pos_m, f.pitch_rad, f.yaw_rad};
+  const double sin_pitch_max = std::sin(lim.pitch_max_rad);  // once, not per sample
   for (int k = 1; k < FrameAhead::kSamples; ++k) {
     const double p1 =
         std::clamp(f.pitch_rad + f.pitch_rate_rps * h, -lim.pitch_max_rad, lim.pitch_max_rad);
@@ -281,7 +284,7 @@ void predict_frame(const Mission& m, const FormationLimits& lim, const FrameCaps
     v.yaw_rad = f.yaw_rad;
     a.sample[static_cast<std::size_t>(k)] = {v.pos_m, f.pitch_rad, f.yaw_rad};
     const double left_s = (FrameAhead::kSamples - 1 - k) * h;
-    if (v.pos_m.z() - drop_m - m.cruise_speed_mps * left_s * std::sin(lim.pitch_max_rad) >
+    if (v.pos_m.z() - drop_m - m.cruise_speed_mps * left_s * sin_pitch_max >
         stop_above_z) {
       a.n = k + 1;
       return;
