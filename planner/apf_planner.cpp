@@ -343,7 +343,7 @@ double ApfPlanner::barrier(double d, double d_contact, double margin) const {
 }
 
 double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
-                             const Eigen::Vector3d& end_vel, double attraction,
+                             const EndVelocity& end, double attraction,
                              double beat) const {
   const double ri = obs.airframe->collision_radius_m;
   double c = 0.0;
@@ -406,6 +406,20 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
     double agl_min = std::numeric_limits<double>::infinity();
     const int extra = sc.terrain_ahead_clear ? 0 : n_terrain_;
     const bool along = !sc.target_ahead.empty();
+    // Straight on, the look-ahead's heights are linear in k (and rounding is monotone), so its
+    // lowest is at one of its two ends: when those and every primitive sample are above the
+    // ceiling, the loop below would skip every sample, and it is skipped whole (without taking
+    // the end velocity's heading)
+    if (!along) {
+      double zlo = std::numeric_limits<double>::infinity();
+      for (int k = 1; k <= cand.n; ++k) zlo = std::min(zlo, cand.pos_m[k].z());
+      if (extra > 0) {
+        const double vz = end.z(), z_end = cand.pos_m[cand.n].z();
+        zlo = std::min({zlo, z_end + vz * (1 * p_.sample_dt_s), z_end + vz * (extra * p_.sample_dt_s)});
+      }
+      if (zlo > ceiling) return c;
+    }
+    const Eigen::Vector3d end_vel = along || extra == 0 ? Eigen::Vector3d::Zero() : end.vec();
     for (int k = 1; k <= cand.n + extra; ++k) {
       const Eigen::Vector3d q =
           k <= cand.n ? cand.pos_m[k]
@@ -648,7 +662,7 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
     double end_pitch = 0, end_yaw = 0;
     sc.cand_f = trends[static_cast<std::size_t>(t)];
     table.samples_snapped(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
-    const double rep = repulsion(obs, sc, cand, s.speed_mps * heading_vector(end_pitch, end_yaw),
+    const double rep = repulsion(obs, sc, cand, EndVelocity{s.speed_mps, end_pitch, end_yaw, nullptr},
                                  attraction, best.cost);
     const double c = attraction + rep;
     if (c < best.cost || (c == best.cost && r < best_r)) {
@@ -685,7 +699,8 @@ Decision ApfPlanner::decide_velocity(const Observation& obs, Scratch& sc,
     for (int k = 1; k <= n; ++k) cand.pos_m[k] = s.pos_m + v * (k * p_.sample_dt_s);
     double c = (v - vd).squaredNorm() * inv_v2;
     if (c >= best.cost) continue;
-    const double rep = repulsion(obs, sc, cand, s.speed_mps * v.normalized(), c, best.cost);
+    const Eigen::Vector3d end_vel = s.speed_mps * v.normalized();
+    const double rep = repulsion(obs, sc, cand, EndVelocity{0, 0, 0, &end_vel}, c, best.cost);
     c += rep;
     if (c < best.cost) {
       best.cost = c;

@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <span>
 #include <utility>
 #include <string>
@@ -117,13 +118,21 @@ class ApfPlanner final : public Controller {
                               const Eigen::Vector3d& integral, bool right) const;
   // the terrain look-ahead beyond the primitive follows the target's predicted path (the
   // formation frame's, keeping the candidate's offset from it at the primitive's end); without
-  // one, end_vel_mps: straight along its final heading at the UAV's CURRENT speed, so that
+  // one, `end`: straight along its final heading at the UAV's CURRENT speed, so that
   // braking cannot shorten what it looks at
   // Stops early, returning what it has summed, once attraction + that sum exceeds `beat` (the
   // best total so far): the terms are >= 0 and floating-point addition is monotone, so the full
   // sum would exceed it too, and the candidate loses either way (ties are not cut: only >)
+  // the look-ahead's end velocity: given (point mass), or the speed along the end attitude's
+  // heading (paper model), whose trigonometry is done only when a look-ahead sample can matter
+  struct EndVelocity {
+    double speed_mps = 0, pitch_rad = 0, yaw_rad = 0;
+    const Eigen::Vector3d* given = nullptr;
+    double z() const { return given ? given->z() : speed_mps * std::sin(pitch_rad); }
+    Eigen::Vector3d vec() const { return given ? *given : speed_mps * heading_vector(pitch_rad, yaw_rad); }
+  };
   double repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
-                   const Eigen::Vector3d& end_vel_mps, double attraction, double beat) const;
+                   const EndVelocity& end, double attraction, double beat) const;
   double barrier(double d, double d_contact, double margin) const;
   // decide() as named steps: what is near, the target's path ahead, the slot integral, then the
   // search over the model's commands
