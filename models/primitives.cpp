@@ -53,8 +53,14 @@ void PrimitiveTable::tick_fan(const Phasors& ph, TickFan& fan) const {
     for (int fy = -1; fy <= 1; ++fy) {
       const Interval& iv = tick_[fp + 1][fy + 1];
       const auto k = static_cast<std::size_t>((fp + 1) * 3 + fy + 1);
-      fan.per_speed[k] = displacement(iv, ph, 1.0, 0.0);
-      fan.per_accel[k] = displacement(iv, ph, 0.0, 1.0);
+      // displacement(iv, ph, 1, 0) and (iv, ph, 0, 1): the same products without the zero terms
+      const auto part = [&](const std::complex<double>* w) -> Eigen::Vector3d {
+        const std::complex<double> sum = cmul(ph.plus, w[0]), diff = cmul(ph.minus, w[1]);
+        return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()),
+                ph.pitch.real() * w[2].imag() + ph.pitch.imag() * w[2].real()};
+      };
+      fan.per_speed[k] = part(iv.f0);
+      fan.per_accel[k] = part(iv.f1);
       const std::complex<double> p = cmul(ph.plus, iv.rot[0]), m = cmul(ph.minus, iv.rot[1]);
       const std::complex<double> z = cmul(ph.pitch, iv.rot[2]);
       fan.dir[k] = Eigen::Vector3d(0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag());

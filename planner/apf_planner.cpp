@@ -113,6 +113,11 @@ double attraction_level(double speed, const Eigen::Vector3d& u, const Eigen::Vec
   return dx * dx + dy * dy + dz * dz;
 }
 
+// (attraction, tie rank) in ascending order, as std::pair's < orders them
+bool ranks_before(const std::pair<double, int>& x, const std::pair<double, int>& y) {
+  return x.first < y.first || (x.first == y.first && x.second < y.second);
+}
+
 // a candidate's samples into the decision (its n + 1 positions, not the whole array)
 void copy_path(const Prediction& from, Prediction& to) {
   to.n = from.n;
@@ -326,7 +331,9 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
         // the command-change cost belongs to the part known before the primitive (a lower
         // bound); flips * cost with flips the count of reversed entries, as before
         const double flips = flip_l[il] + flip_p[ip] + flip_y[iy];
-        sc.order[m++] = {att * inv_v2 + flips * p_.reversal_cost, right ? yaw_mirror(t) : t};
+        sc.order[m] = {att * inv_v2 + flips * p_.reversal_cost, right ? yaw_mirror(t) : t};
+        if (m == 0 || ranks_before(sc.order[m], sc.order[sc.order_min])) sc.order_min = m;
+        ++m;
       }
     }
   }
@@ -447,7 +454,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   sc.neighbour_margin.clear();
   sc.lb.clear();
   sc.lb_start.clear();
-  const Eigen::Vector3d v_now = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
+  const Eigen::Vector3d& v_now = sc.v_now;
   const double H = p_.horizon_s;
   const double reach_i = (s.speed_mps + a.accel_up_mps2 * H) * H;
   for (std::size_t k = 0; k < obs.teammates.size(); ++k) {
@@ -587,6 +594,8 @@ Decision ApfPlanner::decide(const Observation& obs) {
   Eigen::Vector3d& integral = slot_integral_[static_cast<std::size_t>(obs.uav)];
   const Target& tg = obs.target;
   const Eigen::Vector3d goal = tg.pos_m + tg.vel_mps * (obs.t_s + obs.dt_s - obs.target_time_s);
+  const KinState& s = *obs.state;
+  sc.v_now = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
   find_neighbours(obs, sc);
   fill_target_ahead(obs, sc);
   find_obstacles(obs, sc);
@@ -624,7 +633,7 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   // Ties go to the first trend in all_trends() order, read with yaw turned towards the side
   // the UAV wants to go: a mirror image of the situation then breaks its ties the mirror way,
   // so a mirror-symmetric scene stays symmetric (Figure 4 under mutual avoidance).
-  const Eigen::Vector3d v_now = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
+  const Eigen::Vector3d& v_now = sc.v_now;
   const Eigen::Vector3d want = desired_velocity(tg, goal, s.pos_m, integral);
   const double side_z = v_now.x() * want.y() - v_now.y() * want.x();
   const bool right = side_z < 0;
@@ -648,12 +657,9 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   // selected only when the search gets to it (it usually stops after a few of the 27)
   int best_r = -1;
   for (std::size_t k = 0; k < m; ++k) {
-    std::size_t lo = k;
-    for (std::size_t j = k + 1; j < m; ++j) {
-      const auto& x = sc.order[j];
-      const auto& y = sc.order[lo];
-      if (x.first < y.first || (x.first == y.first && x.second < y.second)) lo = j;
-    }
+    std::size_t lo = k == 0 ? sc.order_min : k;  // the first: found by the attraction pass
+    for (std::size_t j = k + 1; k > 0 && j < m; ++j)
+      if (ranks_before(sc.order[j], sc.order[lo])) lo = j;
     std::swap(sc.order[k], sc.order[lo]);
     const auto [attraction, r] = sc.order[k];
     if (attraction > best.cost) break;

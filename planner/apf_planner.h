@@ -4,8 +4,10 @@
 // Each tick, for one UAV, it scores every admissible command against a potential field and keeps
 // the lowest score. With the paper's model the commands are the 27 trend matrices f (eq. 5);
 // with the point-mass model they are velocity vectors. Every command is predicted forward with
-// the model itself (a motion primitive: the command held for horizon_s), so whatever is chosen
-// is flyable as is, with no smoothing afterwards.
+// the model itself (a motion primitive: the command held for horizon_s; models/primitives.h's
+// table, which applies a speed or pitch bound met inside a sample interval at the nearest 1/64
+// of it, within about a millimetre), so whatever is chosen is flyable as is, with no smoothing
+// afterwards.
 //
 // The field, per command:
 //   attraction  |v(t+dt) - v_des|^2 / v_max^2, where v_des descends the attractive potential:
@@ -98,8 +100,10 @@ class ApfPlanner final : public Controller {
     std::vector<int> obstacles;
     Prediction cand;
     Trend cand_f;  // the trend of `cand` (paper model)
+    Eigen::Vector3d v_now = Eigen::Vector3d::Zero();  // the deciding UAV's velocity at t
     PrimitiveTable::TickFan fan;  // the one-tick fan of the UAV being decided
     std::array<std::pair<double, int>, 27> order;  // (attraction, trend index), ascending
+    std::size_t order_min = 0;                     // where the attraction pass left the least
     // the target's own path ahead (the formation frame's prediction), per sample after t; empty
     // when there is none (the look-ahead then flies straight on)
     std::vector<Eigen::Vector3d> target_ahead;
