@@ -23,18 +23,9 @@ const std::array<Trend, 27>& all_trends() {
   return kTrends;
 }
 
-Eigen::Vector3d heading_vector(double pitch_rad, double yaw_rad) {
-  const double cp = std::cos(pitch_rad);
-  return {cp * std::cos(yaw_rad), cp * std::sin(yaw_rad), std::sin(pitch_rad)};
-}
-
-double wrap_angle(double a_rad) {
+// wrap_angle beyond one turn out (models/kinematics.h has the common case)
+double wrap_angle_far(double a_rad) {
   constexpr double kPi = std::numbers::pi;
-  // the common case, one turn out at most: a - 2 pi is exact here (Sterbenz), so this is the
-  // remainder's own result, without its cost
-  if (a_rad > -kPi && a_rad <= kPi) return a_rad;
-  if (a_rad > kPi && a_rad <= 3 * kPi) return a_rad - 2 * kPi;
-  if (a_rad <= -kPi && a_rad > -3 * kPi) return a_rad + 2 * kPi;
   double w = std::remainder(a_rad, 2 * kPi);  // in [-pi, pi]
   if (w <= -kPi) w += 2 * kPi;
   return w;

@@ -11,6 +11,8 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
+#include <numbers>
 #include <complex>
 #include <cstdint>
 
@@ -42,10 +44,22 @@ struct Trend {
 const std::array<Trend, 27>& all_trends();
 
 // unit vector along the nose: (cos theta cos psi, cos theta sin psi, sin theta), eq. (6)
-Eigen::Vector3d heading_vector(double pitch_rad, double yaw_rad);
+// (inline: the tick, the planner and the route prediction take it many times a tick)
+inline Eigen::Vector3d heading_vector(double pitch_rad, double yaw_rad) {
+  const double cp = std::cos(pitch_rad);
+  return {cp * std::cos(yaw_rad), cp * std::sin(yaw_rad), std::sin(pitch_rad)};
+}
 
-// wraps an angle to (-pi, pi]
-double wrap_angle(double a_rad);
+// wraps an angle to (-pi, pi]; inline for the common case, one turn out at most, where
+// a -+ 2 pi is exact (Sterbenz) and so the remainder's own result, without its cost
+double wrap_angle_far(double a_rad);
+inline double wrap_angle(double a_rad) {
+  constexpr double kPi = std::numbers::pi;
+  if (a_rad > -kPi && a_rad <= kPi) return a_rad;
+  if (a_rad > kPi && a_rad <= 3 * kPi) return a_rad - 2 * kPi;
+  if (a_rad <= -kPi && a_rad > -3 * kPi) return a_rad + 2 * kPi;
+  return wrap_angle_far(a_rad);
+}
 
 // Advances `s` by `dt_s` seconds with trend `f` held, integrating eq. (6) exactly:
 // the rates are constant, v_l ramps at a_l until it meets its limit, and pitch stops at
