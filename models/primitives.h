@@ -63,13 +63,26 @@ class PrimitiveTable {
   // starts beyond its limit: tick() (the model's own step()) is then the answer
   bool fan_tick(const KinState& s, const TickFan& fan, Trend f, Eigen::Vector3d* pos_m,
                 double* speed_mps) const {
-    const double acc = acceleration(f);
-    if (tick_needs_step(s, acc, pitch_rate_of(a_, f))) return false;
-    const int k = fan_index(f);
-    *pos_m = s.pos_m + s.speed_mps * fan.per_speed[static_cast<std::size_t>(k)] +
-             acc * fan.per_accel[static_cast<std::size_t>(k)];
-    *speed_mps = std::clamp(s.speed_mps + acc * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
+    if (tick_meets_bound(s, f)) return false;
+    *pos_m = fan_position(s, fan, fan_index(f), acceleration(f));
+    *speed_mps = tick_end_speed(s, f);
     return true;
+  }
+  // fan_tick() in parts, for a caller that takes the speed entry and the pitch entry apart (the
+  // planner's attraction pass): a bound is met inside the tick when one is met by the trend of
+  // f_l alone or by that of f_pitch alone, and the end speed and acceleration depend on f_l only
+  bool tick_meets_bound(const KinState& s, Trend f) const {
+    return tick_needs_step(s, acceleration(f), pitch_rate_of(a_, f));
+  }
+  double acceleration(Trend f) const {
+    return f.f_l > 0 ? a_.accel_up_mps2 : (f.f_l < 0 ? -a_.accel_down_mps2 : 0.0);
+  }
+  double tick_end_speed(const KinState& s, Trend f) const {
+    return std::clamp(s.speed_mps + acceleration(f) * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
+  }
+  static Eigen::Vector3d fan_position(const KinState& s, const TickFan& fan, int k, double acc) {
+    return s.pos_m + s.speed_mps * fan.per_speed[static_cast<std::size_t>(k)] +
+           acc * fan.per_accel[static_cast<std::size_t>(k)];
   }
 
   // positions at s + k * sample_dt_s, k = 1 .. n, into out[1 .. n] (out[0] is not touched), and
@@ -98,9 +111,6 @@ class PrimitiveTable {
   using Table = std::array<std::array<Interval, 3>, 3>;
   static Table make(const Airframe& a, double T);
   static Eigen::Vector3d displacement(const Interval& iv, const Phasors& ph, double v, double acc);
-  double acceleration(Trend f) const {
-    return f.f_l > 0 ? a_.accel_up_mps2 : (f.f_l < 0 ? -a_.accel_down_mps2 : 0.0);
-  }
   // does [0, T] from (v, theta) reach a speed or pitch bound before its end (an exact hit at the
   // end is no cut: step() would split there at T, a piece of length 0)?
   bool crosses_bound(double v, double theta, double acc, double w_pitch, double T) const {

@@ -220,7 +220,7 @@ double ApfPlanner::interaction_radius_m(const KinState& s, const Airframe& a) co
 // v_des for a target of kind K: the switch below, resolved at compile time for the attraction
 // pass (27 calls a decision)
 template <Target::Kind K>
-Eigen::Vector3d ApfPlanner::desired_velocity_of(const Target& tg, const Eigen::Vector3d& goal,
+[[gnu::always_inline]] inline Eigen::Vector3d ApfPlanner::desired_velocity_of(const Target& tg, const Eigen::Vector3d& goal,
                                                 const Eigen::Vector3d& p,
                                                 const Eigen::Vector3d& slot_integral) const {
   if constexpr (K == Target::Kind::kSlot) {
@@ -293,11 +293,16 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
   // each entry's values in all_trends() order (0, +1, -1): a trend is redundant when one of its
   // entries is (trend_is_redundant), and its reversal cost is the sum of its entries'
   constexpr std::int8_t kValue[3] = {0, 1, -1};
-  bool red_l[3], red_p[3];
-  double flip_l[3], flip_p[3], flip_y[3];
+  bool red_l[3], red_p[3], bound_l[3], bound_p[3];
+  double flip_l[3], flip_p[3], flip_y[3], acc_l[3], speed_l[3];
   for (int i = 0; i < 3; ++i) {
-    red_l[i] = trend_is_redundant(a, s, Trend{kValue[i], 0, 0});
-    red_p[i] = trend_is_redundant(a, s, Trend{0, kValue[i], 0});
+    const Trend fl{kValue[i], 0, 0}, fp{0, kValue[i], 0};
+    red_l[i] = trend_is_redundant(a, s, fl);
+    red_p[i] = trend_is_redundant(a, s, fp);
+    bound_l[i] = table.tick_meets_bound(s, fl);
+    bound_p[i] = table.tick_meets_bound(s, fp);
+    acc_l[i] = table.acceleration(fl);
+    speed_l[i] = table.tick_end_speed(s, fl);
     flip_l[i] = kValue[i] * last.f_l < 0;
     flip_p[i] = kValue[i] * last.f_pitch < 0;
     flip_y[i] = kValue[i] * last.f_yaw < 0;
@@ -312,9 +317,12 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
         const int t = il * 9 + ip * 3 + iy;
         const Trend& f = trends[static_cast<std::size_t>(t)];
         Eigen::Vector3d p1;
-        double speed = 0, att;
-        if (table.fan_tick(s, fan, f, &p1, &speed)) {
-          const auto d = static_cast<std::size_t>(PrimitiveTable::fan_index(f));
+        double att;
+        if (!bound_l[il] && !bound_p[ip]) {  // table.fan_tick(), its tests taken per entry
+          const int fi = PrimitiveTable::fan_index(f);
+          const auto d = static_cast<std::size_t>(fi);
+          p1 = PrimitiveTable::fan_position(s, fan, fi, acc_l[il]);
+          const double speed = speed_l[il];
           if constexpr (K == Target::Kind::kVelocity) {
             att = attraction_level(speed, fan.dir[d], level[d], vd_fixed, lvd_fixed);
           } else {
@@ -677,6 +685,15 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
       best_r = r;
       best.command.f = trends[static_cast<std::size_t>(t)];
       copy_path(cand, best.path);
+    }
+    // after the first candidate the best total is finite: only entries at or below it can be
+    // visited (the loop breaks at the first above, and the total only falls), so the others are
+    // dropped before the next selections scan them (k = 0 always gets here: the total was +inf)
+    if (k == 0) {
+      std::size_t kept = 1;
+      for (std::size_t j = 1; j < m; ++j)
+        if (sc.order[j].first <= best.cost) sc.order[kept++] = sc.order[j];
+      m = kept;
     }
   }
   last = best.command.f;
