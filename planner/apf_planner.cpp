@@ -465,6 +465,12 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   const Eigen::Vector3d& v_now = sc.v_now;
   const double H = p_.horizon_s;
   const double reach_i = (s.speed_mps + a.accel_up_mps2 * H) * H;
+  // the path length L(t_j) = v t + a_up t^2 / 2 at each sample time, the same for every teammate
+  std::array<double, PredictionGrid::kMaxSamples + 1> path_len;
+  for (int j = 0; j <= n; ++j) {
+    const double t = j * p_.sample_dt_s;
+    path_len[static_cast<std::size_t>(j)] = s.speed_mps * t + 0.5 * a.accel_up_mps2 * t * t;
+  }
   for (std::size_t k = 0; k < obs.teammates.size(); ++k) {
     const Teammate& tm = obs.teammates[k];
     if (!tm.avoid) continue;
@@ -502,16 +508,12 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
           hi = hi.cwiseMax(pj.pos_m[j]);
         }
         const Eigen::Vector3d out = (lo - s.pos_m).cwiseMax(s.pos_m - hi).cwiseMax(0.0);
-        const double t = m * p_.sample_dt_s;
-        const double reach = s.speed_mps * t + 0.5 * a.accel_up_mps2 * t * t;
-        if (out.norm() - reach > safe + 1e-3) continue;
+        if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) continue;
       }
       bool near = (s.pos_m - pj.pos_m[0]).norm() < safe;
       for (int j = 1; j <= m; ++j) {
-        const double t = j * p_.sample_dt_s;
-        const double reach = s.speed_mps * t + 0.5 * a.accel_up_mps2 * t * t;
-        const double lb =
-            point_segment_distance(s.pos_m, pj.pos_m[j - 1], pj.pos_m[j]) - reach - 1e-6;
+        const double lb = point_segment_distance(s.pos_m, pj.pos_m[j - 1], pj.pos_m[j]) -
+                          path_len[static_cast<std::size_t>(j)] - 1e-6;
         sc.lb.push_back(lb);
         near = near || lb < safe;
       }
