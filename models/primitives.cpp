@@ -24,24 +24,11 @@ PrimitiveTable::Table PrimitiveTable::make(const Airframe& a, double T) {
   return t;
 }
 
-PrimitiveTable::PrimitiveTable(const Airframe& a, double sample_dt_s, double tick_dt_s,
-                               Snapped snapped)
+PrimitiveTable::PrimitiveTable(const Airframe& a, double sample_dt_s, double tick_dt_s)
     : a_(a), sample_dt_s_(sample_dt_s), tick_dt_s_(tick_dt_s) {
   UAVSIM_DEMAND(sample_dt_s > 0 && tick_dt_s > 0);
   sample_ = make(a, sample_dt_s);
   tick_ = make(a, tick_dt_s);
-  if (snapped == Snapped::kYes) {
-    snap_.reserve(kSnap);
-    for (int j = 1; j <= kSnap; ++j) snap_.push_back(make(a, j * sample_dt_s / kSnap));
-  }
-  pitch_at_limit_[0] = std::polar(1.0, -a.pitch_limit_rad);
-  pitch_at_limit_[1] = std::polar(1.0, a.pitch_limit_rad);
-}
-
-double PrimitiveTable::snapped_error_bound_m() const {
-  const double h = sample_dt_s_ / (2 * kSnap);
-  return 0.5 * std::max(std::max(a_.accel_up_mps2, a_.accel_down_mps2),
-                        a_.speed_max_mps * a_.pitch_rate_max_rps) * h * h;
 }
 
 PrimitiveTable::Phasors PrimitiveTable::phasors(double pitch, double yaw) {
@@ -53,14 +40,6 @@ void PrimitiveTable::tick_fan(const Phasors& ph, TickFan& fan) const {
     for (int fy = -1; fy <= 1; ++fy) {
       const Interval& iv = tick_[fp + 1][fy + 1];
       const auto k = static_cast<std::size_t>((fp + 1) * 3 + fy + 1);
-      // displacement(iv, ph, 1, 0) and (iv, ph, 0, 1): the same products without the zero terms
-      const auto part = [&](const std::complex<double>* w) -> Eigen::Vector3d {
-        const std::complex<double> sum = cmul(ph.plus, w[0]), diff = cmul(ph.minus, w[1]);
-        return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()),
-                ph.pitch.real() * w[2].imag() + ph.pitch.imag() * w[2].real()};
-      };
-      fan.per_speed[k] = part(iv.f0);
-      fan.per_accel[k] = part(iv.f1);
       const std::complex<double> p = cmul(ph.plus, iv.rot[0]), m = cmul(ph.minus, iv.rot[1]);
       const std::complex<double> z = cmul(ph.pitch, iv.rot[2]);
       fan.dir[k] = Eigen::Vector3d(0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag());
@@ -89,20 +68,8 @@ KinState PrimitiveTable::tick(const KinState& s, const Phasors& ph, Trend f,
   return out;
 }
 
-void PrimitiveTable::samples(const KinState& s, const Phasors& ph, Trend f, int n,
+void PrimitiveTable::samples(const KinState& s, const Phasors& ph0, Trend f, int n,
                              Eigen::Vector3d* out, double* end_pitch, double* end_yaw) const {
-  samples_impl<false>(s, ph, f, n, out, end_pitch, end_yaw);
-}
-
-void PrimitiveTable::samples_snapped(const KinState& s, const Phasors& ph, Trend f, int n,
-                                     Eigen::Vector3d* out, double* end_pitch, double* end_yaw) const {
-  UAVSIM_DEMAND(!snap_.empty());  // built with Snapped::kYes
-  samples_impl<true>(s, ph, f, n, out, end_pitch, end_yaw);
-}
-
-template <bool kSnapped>
-void PrimitiveTable::samples_impl(const KinState& s, const Phasors& ph0, Trend f, int n,
-                                  Eigen::Vector3d* out, double* end_pitch, double* end_yaw) const {
   const double T = sample_dt_s_;
   double acc = acceleration(f);
   double wt = pitch_rate_of(a_, f);
@@ -114,63 +81,7 @@ void PrimitiveTable::samples_impl(const KinState& s, const Phasors& ph0, Trend f
   Phasors ph = theta == s.pitch_rad ? ph0 : phasors(theta, psi);
   Eigen::Vector3d p = s.pos_m;
   for (int k = 1; k <= n; ++k) {
-    if (kSnapped && crosses_bound(v, theta, acc, wt, T)) {
-      // the interval in pieces of whole 1/kSnap steps, each bound applied at the step nearest
-      // the time it is met (both may fall in one interval)
-      const double h = T / kSnap;
-      int left = kSnap;
-      while (left > 0) {
-        int j = left;
-        bool speed_event = false, pitch_event = false;
-        if (acc != 0) {
-          const double tau = ((acc > 0 ? a_.speed_max_mps : a_.speed_min_mps) - v) / acc;
-          const int jv = static_cast<int>(std::clamp(std::lround(tau / h), 0L, static_cast<long>(left)));
-          if (tau < left * h) {  // met before the interval's end
-            j = jv;
-            speed_event = true;
-          }
-        }
-        if (wt != 0) {
-          const double tau = ((wt > 0 ? a_.pitch_limit_rad : -a_.pitch_limit_rad) - theta) / wt;
-          const int jp = static_cast<int>(std::clamp(std::lround(tau / h), 0L, static_cast<long>(left)));
-          if (tau < left * h) {
-            if (jp < j) speed_event = false;
-            if (jp <= j) {
-              pitch_event = true;
-              j = jp;
-            }
-          }
-        }
-        if (j > 0) {
-          const Interval& iv = snap_[static_cast<std::size_t>(j - 1)][fp + 1][f.f_yaw + 1];
-          p += displacement(iv, ph, v, acc);
-          v += acc * (j * h);
-          theta += wt * (j * h);
-          psi += wy * (j * h);
-          ph.plus = cmul(ph.plus, iv.rot[0]);
-          ph.minus = cmul(ph.minus, iv.rot[1]);
-          ph.pitch = cmul(ph.pitch, iv.rot[2]);
-        }
-        left -= j;
-        if (speed_event) {
-          v = acc > 0 ? a_.speed_max_mps : a_.speed_min_mps;
-          acc = 0;
-        }
-        if (pitch_event) {
-          // the attitude phasors at the limit: e^{i psi} from the ones flown, e^{i theta} exact
-          const std::complex<double> yaw = cmul(ph.plus, std::conj(ph.pitch));
-          theta = wt > 0 ? a_.pitch_limit_rad : -a_.pitch_limit_rad;
-          ph.pitch = pitch_at_limit_[wt > 0 ? 1 : 0];
-          ph.plus = cmul(ph.pitch, yaw);
-          ph.minus = cmul(ph.pitch, std::conj(yaw));
-          wt = 0;
-          fp = 0;
-        }
-      }
-      out[k] = p;
-      continue;
-    }
-    if (!kSnapped && crosses_bound(v, theta, acc, wt, T)) {
+    if (crosses_bound(v, theta, acc, wt, T)) {
       // the model's own step over this interval; after it the bound holds
       KinState sk;
       sk.pos_m = p;

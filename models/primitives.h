@@ -7,24 +7,20 @@
 // F0(w, T), F1(w, T) of the three angular frequencies w = w_pitch + w_yaw, w_pitch - w_yaw,
 // w_pitch (see speed_weight), and the rotations e^{i w T}. A sample interval is then a few
 // complex products on the UAV's current attitude phasors e^{i(theta +- psi)}, e^{i theta}, which
-// are computed once per UAV and shared by all 27 trends; the 27 one-tick predictions share more
-// (TickFan: one displacement pair and one end direction per (f_pitch, f_yaw), the three speed
-// trends scaling them). Where speed or pitch meets its bound inside an interval, samples()
-// integrates that interval by the model's own step() and recomputes the phasors;
-// samples_snapped(), the planner's, applies the bound at the nearest 1/kSnap of the interval
-// from a table instead (a stated error of about a millimetre, below).
+// are computed once per UAV and shared by all 27 trends, and the 27 one-tick predictions share
+// their end directions (TickFan: one per (f_pitch, f_yaw)). Where speed or pitch meets its
+// bound inside an interval, that interval is integrated by the model's own step() and the
+// phasors are recomputed.
 //
-// samples() and tick() are the model's exact prediction up to rounding (the simulator's
-// integration uses them): tests/models/primitives_test.cpp checks them against step() sample by
-// sample (within 1e-6 m over 48 samples, for every trend from random states, bounds included),
-// and samples_snapped() within its bound, well below any barrier margin (metres).
+// The result is the model's exact prediction up to rounding: tests/models/primitives_test.cpp
+// checks it against step() sample by sample (within 1e-6 m over 48 samples, for every trend
+// from random states, bounds included), well below any barrier margin (metres).
 #pragma once
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <complex>
-#include <vector>
 
 #include "models/airframe.h"
 #include "models/kinematics.h"
@@ -33,11 +29,8 @@ namespace uavsim {
 
 class PrimitiveTable {
  public:
-  // tables for intervals of sample_dt_s (primitives) and tick_dt_s (one tick ahead); with
-  // `snapped`, also the kSnap sub-interval tables samples_snapped() needs (about 80 KB)
-  enum class Snapped { kNo, kYes };
-  PrimitiveTable(const Airframe& a, double sample_dt_s, double tick_dt_s,
-                 Snapped snapped = Snapped::kNo);
+  // tables for intervals of sample_dt_s (primitives) and tick_dt_s (one tick ahead)
+  PrimitiveTable(const Airframe& a, double sample_dt_s, double tick_dt_s);
   const Airframe& airframe() const { return a_; }
 
   // the attitude phasors of a state, shared by every trend from it
@@ -49,28 +42,17 @@ class PrimitiveTable {
   // the state one tick ahead with f held: position, speed, pitch and yaw as step(a, s, f, dt)
   // gives them (to rounding), and the velocity vector at that state
   KinState tick(const KinState& s, const Phasors& ph, Trend f, Eigen::Vector3d* vel_mps) const;
-  // What the 27 one-tick predictions from one state share (the planner's attraction pass): per
-  // (f_pitch, f_yaw), the tick's displacement is speed * per_speed + acceleration * per_accel,
-  // and the velocity at its end is the end speed along dir (a unit vector). Index
-  // (f_pitch + 1) * 3 + f_yaw + 1. Within rounding of tick() (tests/models/primitives_test.cpp).
+  // tick() in parts, for the planner's attraction pass over the 27 trends from one state, each
+  // part tick()'s own arithmetic (so its bits; tests/models/primitives_test.cpp):
+  // - whether a bound is met inside the tick (then tick(), the model's own step(), is the
+  //   answer): it is met when the trend of f_l alone or that of f_pitch alone meets one;
+  // - otherwise the position (closed_tick_position), and the velocity at the tick's end, the end
+  //   speed (f_l alone) along the fan's direction for (f_pitch, f_yaw).
   struct TickFan {
-    std::array<Eigen::Vector3d, 9> per_speed, per_accel, dir;
+    std::array<Eigen::Vector3d, 9> dir;  // unit vectors, index fan_index(f)
   };
   static int fan_index(Trend f) { return (f.f_pitch + 1) * 3 + f.f_yaw + 1; }
   void tick_fan(const Phasors& ph, TickFan& fan) const;
-  // tick()'s position and end speed from the fan (its velocity: *speed_mps along
-  // fan.dir[fan_index(f)]); false, writing nothing, when a bound is met inside the tick or pitch
-  // starts beyond its limit: tick() (the model's own step()) is then the answer
-  bool fan_tick(const KinState& s, const TickFan& fan, Trend f, Eigen::Vector3d* pos_m,
-                double* speed_mps) const {
-    if (tick_meets_bound(s, f)) return false;
-    *pos_m = fan_position(s, fan, fan_index(f), acceleration(f));
-    *speed_mps = tick_end_speed(s, f);
-    return true;
-  }
-  // fan_tick() in parts, for a caller that takes the speed entry and the pitch entry apart (the
-  // planner's attraction pass): a bound is met inside the tick when one is met by the trend of
-  // f_l alone or by that of f_pitch alone, and the end speed and acceleration depend on f_l only
   bool tick_meets_bound(const KinState& s, Trend f) const {
     return tick_needs_step(s, acceleration(f), pitch_rate_of(a_, f));
   }
@@ -80,28 +62,14 @@ class PrimitiveTable {
   double tick_end_speed(const KinState& s, Trend f) const {
     return std::clamp(s.speed_mps + acceleration(f) * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
   }
-  static Eigen::Vector3d fan_position(const KinState& s, const TickFan& fan, int k, double acc) {
-    return s.pos_m + s.speed_mps * fan.per_speed[static_cast<std::size_t>(k)] +
-           acc * fan.per_accel[static_cast<std::size_t>(k)];
+  Eigen::Vector3d closed_tick_position(const KinState& s, const Phasors& ph, Trend f) const {
+    return tick_closed(s, ph, f, acceleration(f), nullptr);
   }
 
   // positions at s + k * sample_dt_s, k = 1 .. n, into out[1 .. n] (out[0] is not touched), and
   // the pitch and yaw at the last sample
   void samples(const KinState& s, const Phasors& ph, Trend f, int n, Eigen::Vector3d* out,
                double* end_pitch_rad, double* end_yaw_rad) const;
-  // samples() for the planner's candidates: a speed or pitch bound met inside a sample interval
-  // is applied at the nearest 1/kSnap of the interval, from a table, instead of by step(). Only
-  // the window between the true and the snapped time (at most sample_dt_s / (2 kSnap)) differs,
-  // and after it speed, pitch and yaw are exact again, so each bound met moves every later sample
-  // by at most 0.5 a_l h^2 (speed) or 0.5 v_max a_theta h^2 (pitch), h = sample_dt_s / (2 kSnap):
-  // at Table 1's limits and sample_dt_s 0.5 s, 0.3 mm and 1.2 mm, against barrier margins of
-  // tens of metres (tested against step() in tests/models/primitives_test.cpp).
-  static constexpr int kSnap = 64;
-  void samples_snapped(const KinState& s, const Phasors& ph, Trend f, int n, Eigen::Vector3d* out,
-                       double* end_pitch_rad, double* end_yaw_rad) const;
-  // snapped_error_bound_m(): the bound above for this table's airframe and interval, per bound met
-  double snapped_error_bound_m() const;
-
  private:
   struct Interval {
     std::complex<double> f0[3], f1[3];  // F0, F1 of w+, w-, w_pitch
@@ -132,17 +100,9 @@ class PrimitiveTable {
   Eigen::Vector3d tick_closed(const KinState& s, const Phasors& ph, Trend f, double acc,
                               Eigen::Vector3d* vel_mps) const;
 
-  template <bool kSnapped>
-  void samples_impl(const KinState& s, const Phasors& ph, Trend f, int n, Eigen::Vector3d* out,
-                    double* end_pitch_rad, double* end_yaw_rad) const;
-
   Airframe a_;
   double sample_dt_s_, tick_dt_s_;
   Table sample_, tick_;
-  // snap_[j - 1]: intervals of j * sample_dt_s / kSnap, j = 1 .. kSnap (empty unless Snapped::kYes)
-  std::vector<Table> snap_;
-  // e^{i theta} at the pitch limits, -limit and +limit
-  std::complex<double> pitch_at_limit_[2];
 };
 
 // a * b as std::complex's operator* computes it for finite operands (the same products and

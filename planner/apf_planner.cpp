@@ -82,35 +82,26 @@ const Field<ApfParams> kFields[] = {
 // horizontal velocity that points away from the goal), so turn-backs climbed hundreds of metres;
 // decomposed, pitch only ever buys vertical velocity towards v_des's. Both are zero only at
 // v1 = v_des, and for small pitch this is the plain squared difference.
-double attraction_sq(const Eigen::Vector3d& v1, const Eigen::Vector3d& vd) {
-  const double h1 = std::sqrt(v1.x() * v1.x() + v1.y() * v1.y());
-  const double hd = std::sqrt(vd.x() * vd.x() + vd.y() * vd.y());
-  if (h1 < 1e-9 || hd < 1e-9) return (v1 - vd).squaredNorm();
-  const double n1 = v1.norm() / h1, nd = vd.norm() / hd;
-  const double dx = v1.x() * n1 - vd.x() * nd, dy = v1.y() * n1 - vd.y() * nd;
-  const double dz = v1.z() - vd.z();
-  return dx * dx + dy * dy + dz * dz;
-}
-
-// attraction_sq with the candidate's velocity given as speed * u (u a unit vector, `level` its
-// horizontal part over its length, NaN when u is vertical) and v_des's decomposition computed
-// once: the same decomposition, square roots instead of hypot (no overflow at flight speeds)
-struct LevelVelocity {
-  double x = 0, y = 0;  // v_des's horizontal part scaled to its full length (NaN: vertical)
+// attraction_sq's v_des part: taken once where v_des is the same for every trend (the same
+// operations, so the same bits)
+struct DesiredPart {
+  Eigen::Vector3d vd;
+  double hd, nd;
 };
-LevelVelocity level_velocity(const Eigen::Vector3d& vd) {
-  const double hd = std::sqrt(vd.x() * vd.x() + vd.y() * vd.y());
-  if (hd < 1e-9) return {NAN, NAN};
-  const double nd = vd.norm() / hd;
-  return {vd.x() * nd, vd.y() * nd};
+DesiredPart desired_part(const Eigen::Vector3d& vd) {
+  const double hd = std::hypot(vd.x(), vd.y());
+  return {vd, hd, vd.norm() / hd};
 }
-double attraction_level(double speed, const Eigen::Vector3d& u, const Eigen::Vector2d& level,
-                        const Eigen::Vector3d& vd, const LevelVelocity& lvd) {
-  if (std::isnan(level.x()) || std::isnan(lvd.x) || speed < 1e-9)
-    return (speed * u - vd).squaredNorm();
-  const double dx = speed * level.x() - lvd.x, dy = speed * level.y() - lvd.y;
-  const double dz = speed * u.z() - vd.z();
+double attraction_sq(const Eigen::Vector3d& v1, const DesiredPart& d) {
+  const double h1 = std::hypot(v1.x(), v1.y());
+  if (h1 < 1e-9 || d.hd < 1e-9) return (v1 - d.vd).squaredNorm();
+  const double n1 = v1.norm() / h1;
+  const double dx = v1.x() * n1 - d.vd.x() * d.nd, dy = v1.y() * n1 - d.vd.y() * d.nd;
+  const double dz = v1.z() - d.vd.z();
   return dx * dx + dy * dy + dz * dz;
+}
+double attraction_sq(const Eigen::Vector3d& v1, const Eigen::Vector3d& vd) {
+  return attraction_sq(v1, desired_part(vd));
 }
 
 // (attraction, tie rank) in ascending order, as std::pair's < orders them
@@ -175,7 +166,7 @@ void ApfPlanner::reset(const ControllerSetup& setup) {
     std::size_t t = 0;
     const std::vector<double> va = values_of(airframe_fields(), a);
     while (t < tables_.size() && values_of(airframe_fields(), tables_[t].airframe()) != va) ++t;
-    if (t == tables_.size()) tables_.emplace_back(a, p_.sample_dt_s, setup.dt_s, PrimitiveTable::Snapped::kYes);
+    if (t == tables_.size()) tables_.emplace_back(a, p_.sample_dt_s, setup.dt_s);
     table_of_[i] = static_cast<int>(t);
   }
   slot_integral_.assign(static_cast<std::size_t>(setup.uavs), Eigen::Vector3d::Zero());
@@ -275,33 +266,21 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
   const double inv_v2 = 1.0 / (a.speed_max_mps * a.speed_max_mps);
   PrimitiveTable::TickFan& fan = sc.fan;
   table.tick_fan(ph, fan);
-  // per direction, its level-flight horizontal unit vector (attraction_sq's decomposition of
-  // the candidate's velocity, without a root per trend)
-  std::array<Eigen::Vector2d, 9> level;
-  for (std::size_t d = 0; d < 9; ++d) {
-    const Eigen::Vector3d& u = fan.dir[d];
-    const double h = std::sqrt(u.x() * u.x() + u.y() * u.y());
-    level[d] = h < 1e-9 ? Eigen::Vector2d(NAN, NAN) : Eigen::Vector2d(u.x() / h, u.y() / h);
-  }
-  // v_des does not depend on p1 for a velocity target: once
-  Eigen::Vector3d vd_fixed = Eigen::Vector3d::Zero();
-  LevelVelocity lvd_fixed;
-  if constexpr (K == Target::Kind::kVelocity) {
-    vd_fixed = desired_velocity_of<K>(tg, goal, s.pos_m, integral);
-    lvd_fixed = level_velocity(vd_fixed);
-  }
+  // v_des does not depend on p1 for a velocity target: its part of attraction_sq once
+  DesiredPart fixed{Eigen::Vector3d::Zero(), 0, 0};
+  if constexpr (K == Target::Kind::kVelocity)
+    fixed = desired_part(desired_velocity_of<K>(tg, goal, s.pos_m, integral));
   // each entry's values in all_trends() order (0, +1, -1): a trend is redundant when one of its
   // entries is (trend_is_redundant), and its reversal cost is the sum of its entries'
   constexpr std::int8_t kValue[3] = {0, 1, -1};
   bool red_l[3], red_p[3], bound_l[3], bound_p[3];
-  double flip_l[3], flip_p[3], flip_y[3], acc_l[3], speed_l[3];
+  double flip_l[3], flip_p[3], flip_y[3], speed_l[3];
   for (int i = 0; i < 3; ++i) {
     const Trend fl{kValue[i], 0, 0}, fp{0, kValue[i], 0};
     red_l[i] = trend_is_redundant(a, s, fl);
     red_p[i] = trend_is_redundant(a, s, fp);
     bound_l[i] = table.tick_meets_bound(s, fl);
     bound_p[i] = table.tick_meets_bound(s, fp);
-    acc_l[i] = table.acceleration(fl);
     speed_l[i] = table.tick_end_speed(s, fl);
     flip_l[i] = kValue[i] * last.f_l < 0;
     flip_p[i] = kValue[i] * last.f_pitch < 0;
@@ -316,26 +295,18 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
       for (int iy = 0; iy < 3; ++iy) {
         const int t = il * 9 + ip * 3 + iy;
         const Trend& f = trends[static_cast<std::size_t>(t)];
-        Eigen::Vector3d p1;
+        Eigen::Vector3d p1, v1;
         double att;
-        if (!bound_l[il] && !bound_p[ip]) {  // table.fan_tick(), its tests taken per entry
-          const int fi = PrimitiveTable::fan_index(f);
-          const auto d = static_cast<std::size_t>(fi);
-          p1 = PrimitiveTable::fan_position(s, fan, fi, acc_l[il]);
-          const double speed = speed_l[il];
-          if constexpr (K == Target::Kind::kVelocity) {
-            att = attraction_level(speed, fan.dir[d], level[d], vd_fixed, lvd_fixed);
-          } else {
-            const Eigen::Vector3d vd = desired_velocity_of<K>(tg, goal, p1, integral);
-            att = attraction_level(speed, fan.dir[d], level[d], vd, level_velocity(vd));
-          }
+        if (!bound_l[il] && !bound_p[ip]) {  // tick() in its parts, its tests taken per entry
+          p1 = table.closed_tick_position(s, ph, f);
+          v1 = speed_l[il] * fan.dir[static_cast<std::size_t>(PrimitiveTable::fan_index(f))];
         } else {  // a bound met inside the tick: the model's own step
-          Eigen::Vector3d v1;
           p1 = table.tick(s, ph, f, &v1).pos_m;
-          att = attraction_sq(v1, K == Target::Kind::kVelocity
-                                      ? vd_fixed
-                                      : desired_velocity_of<K>(tg, goal, p1, integral));
         }
+        if constexpr (K == Target::Kind::kVelocity)
+          att = attraction_sq(v1, fixed);
+        else
+          att = attraction_sq(v1, desired_velocity_of<K>(tg, goal, p1, integral));
         // the command-change cost belongs to the part known before the primitive (a lower
         // bound); flips * cost with flips the count of reversed entries, as before
         const double flips = flip_l[il] + flip_p[ip] + flip_y[iy];
@@ -677,7 +648,7 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
     const int t = tie_rank(r);  // the mirror is its own inverse
     double end_pitch = 0, end_yaw = 0;
     sc.cand_f = trends[static_cast<std::size_t>(t)];
-    table.samples_snapped(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
+    table.samples(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
     const double rep = repulsion(obs, sc, cand, EndVelocity{s.speed_mps, end_pitch, end_yaw, nullptr},
                                  attraction, best.cost);
     const double c = attraction + rep;

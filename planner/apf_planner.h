@@ -4,10 +4,8 @@
 // Each tick, for one UAV, it scores every admissible command against a potential field and keeps
 // the lowest score. With the paper's model the commands are the 27 trend matrices f (eq. 5);
 // with the point-mass model they are velocity vectors. Every command is predicted forward with
-// the model itself (a motion primitive: the command held for horizon_s; models/primitives.h's
-// table, which applies a speed or pitch bound met inside a sample interval at the nearest 1/64
-// of it, within about a millimetre), so whatever is chosen is flyable as is, with no smoothing
-// afterwards.
+// the model itself (a motion primitive: the command held for horizon_s), so whatever is chosen
+// is flyable as is, with no smoothing afterwards.
 //
 // The field, per command:
 //   attraction  |v(t+dt) - v_des|^2 / v_max^2, where v_des descends the attractive potential:

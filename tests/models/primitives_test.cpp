@@ -13,7 +13,6 @@ namespace {
 TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0, 1);
-  double worst_snapped = 0;
   for (int trial = 0; trial < 300; ++trial) {
     Airframe a;
     if (trial % 3 == 1) {  // another airframe: faster rates, other limits
@@ -24,7 +23,7 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
       a.pitch_limit_rad = 0.6;
     }
     const double sample_dt = trial % 2 ? 0.5 : 0.25, dt = trial % 4 < 2 ? 0.1 : 0.05;
-    const PrimitiveTable table(a, sample_dt, dt, PrimitiveTable::Snapped::kYes);
+    const PrimitiveTable table(a, sample_dt, dt);
     KinState s;
     s.pos_m = {1e4 * (u(rng) - 0.5), 1e4 * (u(rng) - 0.5), 2000 * u(rng)};
     s.yaw_rad = wrap_angle(7 * u(rng));
@@ -45,24 +44,6 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
       }
       EXPECT_NEAR(end_pitch, k.pitch_rad, 1e-9);
       EXPECT_NEAR(wrap_angle(end_yaw - k.yaw_rad), 0, 1e-9);
-      // the planner's snapped form: within its stated bound per bound met (at most two: speed
-      // and pitch), the same end attitude; and with speed and pitch held, samples() itself
-      Eigen::Vector3d snapped[49];
-      double snap_pitch = 0, snap_yaw = 0;
-      table.samples_snapped(s, ph, f, 48, snapped, &snap_pitch, &snap_yaw);
-      const double bound = 2 * table.snapped_error_bound_m() + 1e-6;
-      ASSERT_GT(table.snapped_error_bound_m(), 0);
-      ASSERT_LT(table.snapped_error_bound_m(), 0.002);
-      double worst = 0;
-      for (int i = 1; i <= 48; ++i) worst = std::max(worst, (snapped[i] - got[i]).norm());
-      ASSERT_LT(worst, bound) << "trial " << trial;
-      worst_snapped = std::max(worst_snapped, worst);
-      EXPECT_NEAR(snap_pitch, k.pitch_rad, 1e-9);
-      EXPECT_NEAR(wrap_angle(snap_yaw - k.yaw_rad), 0, 1e-9);
-      // no speed or pitch trend: no bound to meet, so no snapping either
-      if (f.f_l == 0 && f.f_pitch == 0) {
-        for (int i = 1; i <= 48; ++i) ASSERT_EQ(snapped[i], got[i]) << "trial " << trial;
-      }
       Eigen::Vector3d vel;
       const KinState t = table.tick(s, ph, f, &vel);
       const KinState want = step(a, s, f, dt);
@@ -70,29 +51,29 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
       EXPECT_NEAR(t.speed_mps, want.speed_mps, 1e-9);
       EXPECT_NEAR(t.pitch_rad, want.pitch_rad, 1e-12);
       EXPECT_NEAR(wrap_angle(t.yaw_rad - want.yaw_rad), 0, 1e-12);
-      // the planner's fan: tick()'s position and velocity to rounding, or no answer (and then
-      // tick() is used) exactly when a bound is met inside the tick
+      // tick() in parts (the planner's attraction pass): the bound test is the OR of the speed
+      // entry's and the pitch entry's, and off a bound the closed position and the fan's
+      // direction at the end speed are tick()'s position and velocity, bit for bit
       PrimitiveTable::TickFan fan;
       table.tick_fan(ph, fan);
-      Eigen::Vector3d fan_pos = Eigen::Vector3d::Zero();
-      double fan_speed = 0;
       const bool bound_inside =
           (f.f_l > 0 && s.speed_mps + a.accel_up_mps2 * dt > a.speed_max_mps) ||
           (f.f_l < 0 && s.speed_mps - a.accel_down_mps2 * dt < a.speed_min_mps) ||
           (f.f_pitch > 0 && s.pitch_rad + a.pitch_rate_max_rps * dt > a.pitch_limit_rad) ||
           (f.f_pitch < 0 && s.pitch_rad - a.pitch_rate_max_rps * dt < -a.pitch_limit_rad);
-      ASSERT_EQ(table.fan_tick(s, fan, f, &fan_pos, &fan_speed), !bound_inside) << "trial " << trial;
+      ASSERT_EQ(table.tick_meets_bound(s, f), bound_inside) << "trial " << trial;
+      ASSERT_EQ(table.tick_meets_bound(s, f), table.tick_meets_bound(s, Trend{f.f_l, 0, 0}) ||
+                                                  table.tick_meets_bound(s, Trend{0, f.f_pitch, 0}));
       if (!bound_inside) {
-        EXPECT_LT((fan_pos - t.pos_m).norm(), 1e-9) << "trial " << trial;
+        EXPECT_EQ(table.closed_tick_position(s, ph, f), t.pos_m) << "trial " << trial;
         const Eigen::Vector3d dir = fan.dir[static_cast<std::size_t>(PrimitiveTable::fan_index(f))];
         EXPECT_NEAR(dir.norm(), 1.0, 1e-12);
-        EXPECT_LT((fan_speed * dir - vel).norm(), 1e-9) << "trial " << trial;
+        EXPECT_EQ(table.tick_end_speed(s, f) * dir, vel) << "trial " << trial;
+        EXPECT_EQ(table.tick_end_speed(s, f), t.speed_mps);
       }
       EXPECT_LT((vel - want.speed_mps * heading_vector(want.pitch_rad, want.yaw_rad)).norm(), 1e-9);
     }
   }
-  // the snapping is exercised: some candidates do differ from the exact samples
-  EXPECT_GT(worst_snapped, 1e-7);
 }
 
 }  // namespace

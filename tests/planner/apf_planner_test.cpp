@@ -138,17 +138,10 @@ TEST(ApfPlanner, ThePlanIsTheModelsOwnPredictionOfAFlyableTrend) {
     for (auto v : {d.command.f.f_l, d.command.f.f_pitch, d.command.f.f_yaw}) ASSERT_TRUE(v >= -1 && v <= 1);
     ASSERT_FALSE(trend_is_redundant(a, r.st[0], d.command.f)) << "trial " << trial;
     KinState k = r.st[0];
-    // the tabulated primitive is the model's step to rounding, but for a speed or pitch bound
-    // met inside a sample interval: that is applied at the nearest 1/64 of the interval, within
-    // the bound models/primitives.h states per bound met (speed and pitch: at most two)
-    const double snapped =
-        PrimitiveTable(a, r.planner.params().sample_dt_s, 0.1, PrimitiveTable::Snapped::kYes)
-            .snapped_error_bound_m();
-    ASSERT_LT(snapped, 2e-3);
     for (int s = 1; s <= r.pred[0].n; ++s) {
       k = step(a, k, d.command.f, r.planner.params().sample_dt_s);
-      ASSERT_LT((k.pos_m - r.pred[0].pos_m[s]).norm(), 2 * snapped + 1e-6)
-          << "trial " << trial << " sample " << s;
+      // the tabulated primitive is the model's step to rounding (models/primitives.h)
+      ASSERT_LT((k.pos_m - r.pred[0].pos_m[s]).norm(), 1e-6) << "trial " << trial << " sample " << s;
     }
   }
 }
