@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "models/pointmass.h"
 #include "planner/formation.h"
@@ -208,8 +209,30 @@ double ApfPlanner::interaction_radius_m(const KinState& s, const Airframe& a) co
   return reach_i + a.collision_radius_m + std::max(teammate, p_.obstacle_margin_m);
 }
 
-// v_des for a target of kind K: the switch below, resolved at compile time for the attraction
-// pass (27 calls a decision)
+namespace {
+
+// f(std::integral_constant<Target::Kind, k>{}): the one switch over target kinds for the
+// planner's per-kind templates
+template <class F>
+decltype(auto) with_kind(Target::Kind k, F&& f) {
+  using K = Target::Kind;
+  switch (k) {
+    case K::kSlot:
+      return f(std::integral_constant<K, K::kSlot>{});
+    case K::kArea:
+      return f(std::integral_constant<K, K::kArea>{});
+    case K::kLoiter:
+      return f(std::integral_constant<K, K::kLoiter>{});
+    case K::kVelocity:
+      break;
+  }
+  return f(std::integral_constant<K, K::kVelocity>{});
+}
+
+}  // namespace
+
+// v_des for a target of kind K, resolved at compile time for the attraction pass (27 calls a
+// decision); desired_velocity() dispatches on the kind at run time
 template <Target::Kind K>
 [[gnu::always_inline]] inline Eigen::Vector3d ApfPlanner::desired_velocity_of(const Target& tg, const Eigen::Vector3d& goal,
                                                 const Eigen::Vector3d& p,
@@ -236,17 +259,9 @@ template <Target::Kind K>
 Eigen::Vector3d ApfPlanner::desired_velocity(const Target& tg, const Eigen::Vector3d& goal,
                                              const Eigen::Vector3d& p,
                                              const Eigen::Vector3d& slot_integral) const {
-  switch (tg.kind) {
-    case Target::Kind::kSlot:
-      return desired_velocity_of<Target::Kind::kSlot>(tg, goal, p, slot_integral);
-    case Target::Kind::kVelocity:
-      return desired_velocity_of<Target::Kind::kVelocity>(tg, goal, p, slot_integral);
-    case Target::Kind::kArea:
-      return desired_velocity_of<Target::Kind::kArea>(tg, goal, p, slot_integral);
-    case Target::Kind::kLoiter:
-      return desired_velocity_of<Target::Kind::kLoiter>(tg, goal, p, slot_integral);
-  }
-  return Eigen::Vector3d::Zero();
+  return with_kind(tg.kind, [&](auto kind) {
+    return desired_velocity_of<decltype(kind)::value>(tg, goal, p, slot_integral);
+  });
 }
 
 // The attraction of every admissible trend into sc.order (returns how many): the state one tick
@@ -619,21 +634,9 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   const double side_z = v_now.x() * want.y() - v_now.y() * want.x();
   const bool right = side_z < 0;
   auto tie_rank = [&](int t) { return right ? yaw_mirror(t) : t; };
-  std::size_t m = 0;
-  switch (tg.kind) {
-    case Target::Kind::kSlot:
-      m = attraction_pass<Target::Kind::kSlot>(obs, sc, table, ph, goal, integral, right);
-      break;
-    case Target::Kind::kVelocity:
-      m = attraction_pass<Target::Kind::kVelocity>(obs, sc, table, ph, goal, integral, right);
-      break;
-    case Target::Kind::kArea:
-      m = attraction_pass<Target::Kind::kArea>(obs, sc, table, ph, goal, integral, right);
-      break;
-    case Target::Kind::kLoiter:
-      m = attraction_pass<Target::Kind::kLoiter>(obs, sc, table, ph, goal, integral, right);
-      break;
-  }
+  std::size_t m = with_kind(tg.kind, [&](auto kind) {
+    return attraction_pass<decltype(kind)::value>(obs, sc, table, ph, goal, integral, right);
+  });
   // candidates in ascending (attraction, tie rank) order, as a sort would give them, but each
   // selected only when the search gets to it (it usually stops after a few of the 27)
   int best_r = -1;
