@@ -100,7 +100,7 @@ class ApfPlanner final : public Controller {
     Trend cand_f;  // the trend of `cand` (paper model)
     Eigen::Vector3d v_now = Eigen::Vector3d::Zero();  // the deciding UAV's velocity at t
     PrimitiveTable::TickFan fan;  // the one-tick fan of the UAV being decided
-    std::array<std::pair<double, int>, 27> order;  // (attraction, trend index), ascending
+    std::array<std::pair<double, int>, 27> order;  // (attraction, tie rank) per admissible trend
     std::size_t order_min = 0;                     // where the attraction pass left the least
     // the target's own path ahead (the formation frame's prediction), per sample after t; empty
     // when there is none (the look-ahead then flies straight on)
@@ -118,13 +118,6 @@ class ApfPlanner final : public Controller {
   std::size_t attraction_pass(const Observation& obs, Scratch& sc, const PrimitiveTable& table,
                               const PrimitiveTable::Phasors& ph, const Eigen::Vector3d& goal_m,
                               const Eigen::Vector3d& integral, bool right) const;
-  // the terrain look-ahead beyond the primitive follows the target's predicted path (the
-  // formation frame's, keeping the candidate's offset from it at the primitive's end); without
-  // one, `end`: straight along its final heading at the UAV's CURRENT speed, so that
-  // braking cannot shorten what it looks at
-  // Stops early, returning what it has summed, once attraction + that sum exceeds `beat` (the
-  // best total so far): the terms are >= 0 and floating-point addition is monotone, so the full
-  // sum would exceed it too, and the candidate loses either way (ties are not cut: only >)
   // the look-ahead's end velocity: given (point mass), or the speed along the end attitude's
   // heading (paper model), whose trigonometry is done only when a look-ahead sample can matter
   struct EndVelocity {
@@ -133,6 +126,13 @@ class ApfPlanner final : public Controller {
     double z() const { return given ? given->z() : speed_mps * std::sin(pitch_rad); }
     Eigen::Vector3d vec() const { return given ? *given : speed_mps * heading_vector(pitch_rad, yaw_rad); }
   };
+  // the terrain look-ahead beyond the primitive follows the target's predicted path (the
+  // formation frame's, keeping the candidate's offset from it at the primitive's end); without
+  // one, `end`: straight along its final heading at the UAV's CURRENT speed, so that
+  // braking cannot shorten what it looks at
+  // Stops early, returning what it has summed, once attraction + that sum exceeds `beat` (the
+  // best total so far): the terms are >= 0 and floating-point addition is monotone, so the full
+  // sum would exceed it too, and the candidate loses either way (ties are not cut: only >)
   double repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
                    const EndVelocity& end, double attraction, double beat) const;
   double barrier(double d, double d_contact, double margin) const;
