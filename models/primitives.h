@@ -60,7 +60,8 @@ class PrimitiveTable {
     return f.f_l > 0 ? a_.accel_up_mps2 : (f.f_l < 0 ? -a_.accel_down_mps2 : 0.0);
   }
   double tick_end_speed(const KinState& s, Trend f) const {
-    return std::clamp(s.speed_mps + acceleration(f) * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
+    return std::clamp(s.speed_mps + acceleration(f) * tick_dt_s_, a_.speed_min_mps,
+                      a_.speed_max_mps);
   }
   Eigen::Vector3d closed_tick_position(const KinState& s, const Phasors& ph, Trend f) const {
     return tick_closed(s, ph, f, acceleration(f), nullptr);

@@ -234,9 +234,9 @@ decltype(auto) with_kind(Target::Kind k, F&& f) {
 // v_des for a target of kind K, resolved at compile time for the attraction pass (27 calls a
 // decision); desired_velocity() dispatches on the kind at run time
 template <Target::Kind K>
-[[gnu::always_inline]] inline Eigen::Vector3d ApfPlanner::desired_velocity_of(const Target& tg, const Eigen::Vector3d& goal,
-                                                const Eigen::Vector3d& p,
-                                                const Eigen::Vector3d& slot_integral) const {
+[[gnu::always_inline]] inline Eigen::Vector3d ApfPlanner::desired_velocity_of(
+    const Target& tg, const Eigen::Vector3d& goal, const Eigen::Vector3d& p,
+    const Eigen::Vector3d& slot_integral) const {
   if constexpr (K == Target::Kind::kSlot) {
     // PI attraction to the moving slot, with its velocity fed forward (speed matching)
     Eigen::Vector3d corr =
@@ -416,7 +416,8 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
       for (int k = 1; k <= cand.n; ++k) zlo = std::min(zlo, cand.pos_m[k].z());
       if (extra > 0) {
         const double vz = end.z(), z_end = cand.pos_m[cand.n].z();
-        zlo = std::min({zlo, z_end + vz * (1 * p_.sample_dt_s), z_end + vz * (extra * p_.sample_dt_s)});
+        zlo = std::min(
+            {zlo, z_end + vz * (1 * p_.sample_dt_s), z_end + vz * (extra * p_.sample_dt_s)});
       }
       if (zlo > ceiling) return c;
     }

@@ -124,7 +124,9 @@ class ApfPlanner final : public Controller {
     double speed_mps = 0, pitch_rad = 0, yaw_rad = 0;
     const Eigen::Vector3d* given = nullptr;
     double z() const { return given ? given->z() : speed_mps * std::sin(pitch_rad); }
-    Eigen::Vector3d vec() const { return given ? *given : speed_mps * heading_vector(pitch_rad, yaw_rad); }
+    Eigen::Vector3d vec() const {
+      return given ? *given : speed_mps * heading_vector(pitch_rad, yaw_rad);
+    }
   };
   // the terrain look-ahead beyond the primitive follows the target's predicted path (the
   // formation frame's, keeping the candidate's offset from it at the primitive's end); without
