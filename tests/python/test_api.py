@@ -492,8 +492,11 @@ def test_run_releases_the_gil(uavsim):
 
 def test_ctrl_c_stops_run_and_writes_nothing(tmp_path):
     out = tmp_path / "run"
+    # Python's own Ctrl-C handler, installed here: a child started from a background job of a
+    # non-interactive shell inherits SIGINT ignored, and Python then installs none
     code = f"""
-import sys, uavsim
+import signal, sys, uavsim
+signal.signal(signal.SIGINT, signal.default_int_handler)
 sim = uavsim.Simulator(uavsim.load_scene({scene_path('soak_1h.json')!r}, dt_s=0.01),
                        out_dir={str(out)!r})
 print("started", flush=True)
