@@ -12,9 +12,9 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
-#include <numbers>
 #include <complex>
 #include <cstdint>
+#include <numbers>
 
 #include "models/airframe.h"
 

@@ -38,11 +38,8 @@ PrimitiveTable::Phasors PrimitiveTable::phasors(double pitch, double yaw) {
 void PrimitiveTable::tick_fan(const Phasors& ph, TickFan& fan) const {
   for (int fp = -1; fp <= 1; ++fp) {
     for (int fy = -1; fy <= 1; ++fy) {
-      const Interval& iv = tick_[fp + 1][fy + 1];
       const auto k = static_cast<std::size_t>((fp + 1) * 3 + fy + 1);
-      const std::complex<double> p = cmul(ph.plus, iv.rot[0]), m = cmul(ph.minus, iv.rot[1]);
-      const std::complex<double> z = cmul(ph.pitch, iv.rot[2]);
-      fan.dir[k] = Eigen::Vector3d(0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag());
+      fan.dir[k] = end_direction(tick_[fp + 1][fy + 1], ph);
     }
   }
 }
@@ -60,7 +57,7 @@ KinState PrimitiveTable::tick(const KinState& s, const Phasors& ph, Trend f,
   if (tick_needs_step(s, acc, wt)) return tick_by_step(s, f, vel);
   KinState out;
   out.pos_m = tick_closed(s, ph, f, acc, vel);
-  out.speed_mps = std::clamp(s.speed_mps + acc * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
+  out.speed_mps = end_speed(s, acc);
   out.pitch_rad = std::clamp(s.pitch_rad + wt * tick_dt_s_, -a_.pitch_limit_rad, a_.pitch_limit_rad);
   out.yaw_rad = wrap_angle(s.yaw_rad + wy * tick_dt_s_);
   out.pitch_rate_rps = wt;

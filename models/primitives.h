@@ -59,10 +59,7 @@ class PrimitiveTable {
   double acceleration(Trend f) const {
     return f.f_l > 0 ? a_.accel_up_mps2 : (f.f_l < 0 ? -a_.accel_down_mps2 : 0.0);
   }
-  double tick_end_speed(const KinState& s, Trend f) const {
-    return std::clamp(s.speed_mps + acceleration(f) * tick_dt_s_, a_.speed_min_mps,
-                      a_.speed_max_mps);
-  }
+  double tick_end_speed(const KinState& s, Trend f) const { return end_speed(s, acceleration(f)); }
   Eigen::Vector3d closed_tick_position(const KinState& s, const Phasors& ph, Trend f) const {
     return tick_closed(s, ph, f, acceleration(f), nullptr);
   }
@@ -71,6 +68,7 @@ class PrimitiveTable {
   // the pitch and yaw at the last sample
   void samples(const KinState& s, const Phasors& ph, Trend f, int n, Eigen::Vector3d* out,
                double* end_pitch_rad, double* end_yaw_rad) const;
+
  private:
   struct Interval {
     std::complex<double> f0[3], f1[3];  // F0, F1 of w+, w-, w_pitch
@@ -97,6 +95,12 @@ class PrimitiveTable {
   }
   // step() over one tick, and the velocity vector at its end
   KinState tick_by_step(const KinState& s, Trend f, Eigen::Vector3d* vel_mps) const;
+  // the speed one tick on at acceleration acc, within the airframe's range
+  double end_speed(const KinState& s, double acc) const {
+    return std::clamp(s.speed_mps + acc * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
+  }
+  // the heading at an interval's end from the rotated phasors: no more trigonometry
+  static Eigen::Vector3d end_direction(const Interval& iv, const Phasors& ph);
   // the closed form over one tick (no bound met): position, and velocity at its end
   Eigen::Vector3d tick_closed(const KinState& s, const Phasors& ph, Trend f, double acc,
                               Eigen::Vector3d* vel_mps) const;
@@ -113,6 +117,12 @@ inline std::complex<double> cmul(std::complex<double> a, std::complex<double> b)
   return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
 }
 
+inline Eigen::Vector3d PrimitiveTable::end_direction(const Interval& iv, const Phasors& ph) {
+  const std::complex<double> p = cmul(ph.plus, iv.rot[0]), m = cmul(ph.minus, iv.rot[1]);
+  const std::complex<double> z = cmul(ph.pitch, iv.rot[2]);
+  return {0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag()};
+}
+
 // eq. (6) over one interval, as in models/kinematics.cpp's integrate_piece
 inline Eigen::Vector3d PrimitiveTable::displacement(const Interval& iv, const Phasors& ph,
                                                     double v, double acc) {
@@ -126,13 +136,7 @@ inline Eigen::Vector3d PrimitiveTable::displacement(const Interval& iv, const Ph
 inline Eigen::Vector3d PrimitiveTable::tick_closed(const KinState& s, const Phasors& ph, Trend f,
                                                    double acc, Eigen::Vector3d* vel) const {
   const Interval& iv = tick_[f.f_pitch + 1][f.f_yaw + 1];
-  if (vel) {
-    // the heading at the interval's end from the rotated phasors: no more trigonometry
-    const double speed = std::clamp(s.speed_mps + acc * tick_dt_s_, a_.speed_min_mps, a_.speed_max_mps);
-    const std::complex<double> p = cmul(ph.plus, iv.rot[0]), m = cmul(ph.minus, iv.rot[1]);
-    const std::complex<double> z = cmul(ph.pitch, iv.rot[2]);
-    *vel = speed * Eigen::Vector3d(0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag());
-  }
+  if (vel) *vel = end_speed(s, acc) * end_direction(iv, ph);
   return s.pos_m + displacement(iv, ph, s.speed_mps, acc);
 }
 

@@ -105,7 +105,8 @@ double attraction_sq(const Eigen::Vector3d& v1, const Eigen::Vector3d& vd) {
   return attraction_sq(v1, desired_part(vd));
 }
 
-// (attraction, tie rank) in ascending order, as std::pair's < orders them
+// (attraction, tie rank) in ascending order, as std::pair's < orders them (written out: the
+// C++20 pair goes through <=>, a partial ordering of doubles, at several times the cost)
 bool ranks_before(const std::pair<double, int>& x, const std::pair<double, int>& y) {
   return x.first < y.first || (x.first == y.first && x.second < y.second);
 }
@@ -127,6 +128,11 @@ const std::array<int, 27> kYawMirror = [] {
   return m;
 }();
 int yaw_mirror(int t) { return kYawMirror[static_cast<std::size_t>(t)]; }
+
+// Ties go to the first trend in all_trends() order, read with yaw turned towards the side the
+// UAV wants to go (`right`): trend index t's tie rank (the mirror is its own inverse, so this
+// also maps a rank back to its trend)
+int tie_rank(int t, bool right) { return right ? yaw_mirror(t) : t; }
 
 }  // namespace
 
@@ -265,15 +271,17 @@ Eigen::Vector3d ApfPlanner::desired_velocity(const Target& tg, const Eigen::Vect
 }
 
 // The attraction of every admissible trend into sc.order (returns how many): the state one tick
-// ahead from the fan its speed trends share, v_des there (kind K), the level decomposition of
-// attraction_sq, and the command-change cost. Per-entry tests (redundant at a bound, reversed
-// from last tick) are taken once for the three values of each entry, not per trend.
+// ahead (tick() in its parts: the fan's end directions shared by the speed trends), v_des there
+// (kind K; `want`, v_des at the UAV now, is it for a velocity target), attraction_sq, and the
+// command-change cost. Per-entry tests (redundant at a bound, a bound met inside the tick,
+// reversed from last tick) and end speeds are taken once for the three values of each entry.
 template <Target::Kind K>
 std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
                                         const PrimitiveTable& table,
                                         const PrimitiveTable::Phasors& ph,
                                         const Eigen::Vector3d& goal,
-                                        const Eigen::Vector3d& integral, bool right) const {
+                                        const Eigen::Vector3d& integral,
+                                        const Eigen::Vector3d& want, bool right) const {
   const Airframe& a = *obs.airframe;
   const KinState& s = *obs.state;
   const Target& tg = obs.target;
@@ -283,8 +291,7 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
   table.tick_fan(ph, fan);
   // v_des does not depend on p1 for a velocity target: its part of attraction_sq once
   DesiredPart fixed{Eigen::Vector3d::Zero(), 0, 0};
-  if constexpr (K == Target::Kind::kVelocity)
-    fixed = desired_part(desired_velocity_of<K>(tg, goal, s.pos_m, integral));
+  if constexpr (K == Target::Kind::kVelocity) fixed = desired_part(want);
   // each entry's values in all_trends() order (0, +1, -1): a trend is redundant when one of its
   // entries is (trend_is_redundant), and its reversal cost is the sum of its entries'
   constexpr std::int8_t kValue[3] = {0, 1, -1};
@@ -323,9 +330,9 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
         else
           att = attraction_sq(v1, desired_velocity_of<K>(tg, goal, p1, integral));
         // the command-change cost belongs to the part known before the primitive (a lower
-        // bound); flips * cost with flips the count of reversed entries, as before
+        // bound): reversal_cost per reversed entry
         const double flips = flip_l[il] + flip_p[ip] + flip_y[iy];
-        sc.order[m] = {att * inv_v2 + flips * p_.reversal_cost, right ? yaw_mirror(t) : t};
+        sc.order[m] = {att * inv_v2 + flips * p_.reversal_cost, tie_rank(t, right)};
         if (m == 0 || ranks_before(sc.order[m], sc.order[sc.order_min])) sc.order_min = m;
         ++m;
       }
@@ -627,16 +634,16 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
   const auto& trends = all_trends();
   Trend& last = last_[static_cast<std::size_t>(obs.uav)];
-  // Ties go to the first trend in all_trends() order, read with yaw turned towards the side
-  // the UAV wants to go: a mirror image of the situation then breaks its ties the mirror way,
-  // so a mirror-symmetric scene stays symmetric (Figure 4 under mutual avoidance).
+  // Ties are read with yaw turned towards the side the UAV wants to go (tie_rank): a mirror
+  // image of the situation then breaks its ties the mirror way, so a mirror-symmetric scene
+  // stays symmetric (Figure 4 under mutual avoidance).
   const Eigen::Vector3d& v_now = sc.v_now;
   const Eigen::Vector3d want = desired_velocity(tg, goal, s.pos_m, integral);
   const double side_z = v_now.x() * want.y() - v_now.y() * want.x();
   const bool right = side_z < 0;
-  auto tie_rank = [&](int t) { return right ? yaw_mirror(t) : t; };
   std::size_t m = with_kind(tg.kind, [&](auto kind) {
-    return attraction_pass<decltype(kind)::value>(obs, sc, table, ph, goal, integral, right);
+    return attraction_pass<decltype(kind)::value>(obs, sc, table, ph, goal, integral, want,
+                                                  right);
   });
   // candidates in ascending (attraction, tie rank) order, as a sort would give them, but each
   // selected only when the search gets to it (it usually stops after a few of the 27)
@@ -649,7 +656,7 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
     const auto [attraction, r] = sc.order[k];
     if (attraction > best.cost) break;
     if (attraction == best.cost && r > best_r) continue;
-    const int t = tie_rank(r);  // the mirror is its own inverse
+    const int t = tie_rank(r, right);  // the mirror is its own inverse
     double end_pitch = 0, end_yaw = 0;
     sc.cand_f = trends[static_cast<std::size_t>(t)];
     table.samples(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);

@@ -117,7 +117,8 @@ class ApfPlanner final : public Controller {
   template <Target::Kind K>
   std::size_t attraction_pass(const Observation& obs, Scratch& sc, const PrimitiveTable& table,
                               const PrimitiveTable::Phasors& ph, const Eigen::Vector3d& goal_m,
-                              const Eigen::Vector3d& integral, bool right) const;
+                              const Eigen::Vector3d& integral, const Eigen::Vector3d& want,
+                              bool right) const;
   // the look-ahead's end velocity: given (point mass), or the speed along the end attitude's
   // heading (paper model), whose trigonometry is done only when a look-ahead sample can matter
   struct EndVelocity {
