@@ -85,6 +85,10 @@ class ApfPlanner final : public Controller {
   void begin_tick(const TickView& view) override;
   Decision decide(const Observation& obs) override;
   bool thread_safe() const override { return true; }
+  // the frame ahead is read only by the terrain look-ahead (fill_target_ahead): its samples
+  double frame_ahead_s() const override {
+    return n_terrain_ > 0 ? (n_samples_ + n_terrain_) * p_.sample_dt_s : 0.0;
+  }
 
  private:
   double speed_now_max_ = 0;  // the fastest UAV at this tick's start

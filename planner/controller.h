@@ -73,8 +73,9 @@ struct Observation {
   // target_time_s and moves on with target.vel_mps.
   Target target;
   double target_time_s = 0;
-  // the formation frame predicted ahead from t_s along the route (null when not in formation):
-  // terrain look-ahead beyond a primitive follows it rather than flying straight on
+  // the formation frame predicted ahead from t_s along the route (null when not in formation),
+  // as far as frame_ahead_s() asks: terrain look-ahead beyond a primitive follows it rather
+  // than flying straight on
   const FrameAhead* frame_ahead = nullptr;
   Phase phase = Phase::kAssemble;
   std::span<const Teammate> teammates;  // every teammate within interaction_radius_m, by index
@@ -134,6 +135,10 @@ class Controller {
   virtual Decision decide(const Observation& obs) = 0;
   // true when decide() may run for different UAVs on different workers at the same time
   virtual bool thread_safe() const { return false; }
+  // how far ahead (s) decide() reads Observation::frame_ahead: the simulator predicts the
+  // formation frame that far each tick (at most FrameAhead::kHorizonS, 20 s) and no further.
+  // Default: all of it. Valid: >= 0 (0: not read).
+  virtual double frame_ahead_s() const { return FrameAhead::kHorizonS; }
 };
 
 // ---- the built-in controllers ----

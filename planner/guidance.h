@@ -39,6 +39,7 @@ class GuidanceController final : public Controller {
   double interaction_radius_m(const KinState& s, const Airframe& a) const override;
   Decision decide(const Observation& obs) override;
   bool thread_safe() const override { return true; }
+  double frame_ahead_s() const override { return 0.0; }  // not read
 
   // the trend whose rates and speed change come nearest to flying v_des from s (eq. 4-5)
   static Trend nearest_trend(const Airframe& a, const KinState& s, const Eigen::Vector3d& v_des,

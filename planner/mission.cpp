@@ -260,20 +260,25 @@ bool turn_frame(const Mission& m, const FormationLimits& lim, const FrameCaps& c
 // is stable at that step (its gain times the step is 0.25).
 // `stop_above_z`: the prediction ends (a.n < kSamples) once no later sample can come down to
 // that altitude (less `drop_m`, the most a member sits below the frame), flying at most
-// lim.pitch_max_rad nose-down; +infinity: never.
+// lim.pitch_max_rad nose-down; +infinity: never. `upto_s`: it ends once the samples reach that
+// far, with one beyond (FrameAhead::at interpolates between the two around any time up to it);
+// the samples it has are those a longer prediction would have.
 void predict_frame(const Mission& m, const FormationLimits& lim, const FrameCaps& caps,
                    const KinState& lead, double dt, double pitch_floor_rad, MissionState& ms,
-                   double stop_above_z = std::numeric_limits<double>::infinity(),
+                   double upto_s, double stop_above_z = std::numeric_limits<double>::infinity(),
                    double drop_m = 0.0) {
   FrameAhead& a = ms.ahead;
   const int per = std::max(1, static_cast<int>(std::lround(FrameAhead::kSampleDtS / dt)));
   const double h = a.dt_s = per * dt;
+  // at(tau) reads samples floor(tau / h) and the one after: up to ceil(upto_s / h) + 1
+  const int n_max = static_cast<int>(std::min<double>(
+      FrameAhead::kSamples, std::ceil(std::max(upto_s, 0.0) / h) + 2));
   FormationFrame f = ms.frame;
   KinState v = f.as_leader(lead.pos_m, m.cruise_speed_mps);
   int wp = ms.waypoint;
   a.sample[0] = {v.pos_m, f.pitch_rad, f.yaw_rad};
   const double sin_pitch_max = std::sin(lim.pitch_max_rad);  // once, not per sample
-  for (int k = 1; k < FrameAhead::kSamples; ++k) {
+  for (int k = 1; k < n_max; ++k) {
     const double p1 =
         std::clamp(f.pitch_rad + f.pitch_rate_rps * h, -lim.pitch_max_rad, lim.pitch_max_rad);
     const double y1 = f.yaw_rad + f.yaw_rate_rps * h;
@@ -290,7 +295,7 @@ void predict_frame(const Mission& m, const FormationLimits& lim, const FrameCaps
       return;
     }
   }
-  a.n = FrameAhead::kSamples;
+  a.n = n_max;
 }
 
 // the most a member's position on the frame lies below the frame's origin at frame pitch
@@ -484,14 +489,14 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   if (world) {
     // (only as far as terrain could still matter: the floor counts samples with a member below
     // terrain_max_z + kFrameTerrainClearanceM)
-    predict_frame(m, lim, caps, lead, dt_s, floor, ms,
+    predict_frame(m, lim, caps, lead, dt_s, floor, ms, FrameAhead::kHorizonS,
                   world->terrain_max_z() + kFrameTerrainClearanceM + 1.0,
                   slot_drop_m(ms.slots_body_m, lim.pitch_max_rad));
     floor = terrain_pitch_floor(ms.slots_body_m, lead, ms.ahead, *world, lim.pitch_max_rad);
   }
   ms.terrain_climb =
       turn_frame(m, lim, caps, lead, ms.waypoint, dt_s, ms.frame_updates++ > 0, floor, ms.frame);
-  predict_frame(m, lim, caps, lead, dt_s, floor, ms);
+  predict_frame(m, lim, caps, lead, dt_s, floor, ms, ms.ahead_s);
   Target& lt = targets[li];
   lt.kind = Target::Kind::kVelocity;
   lt.pos_m = ms.waypoint < static_cast<int>(m.waypoints_m.size()) ? m.waypoints_m[ms.waypoint]

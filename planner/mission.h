@@ -112,11 +112,12 @@ struct FormationFrame {
 
 // The formation frame predicted ahead along the leader's route: where the frame (and a leader
 // flying it exactly at cruise speed) will be, sample k at k * dt_s from now. Filled each tick of
-// formation flight; the terrain look-ahead of the frame and of every member follows it, so a
+// formation flight, as far ahead as the controller asks (Controller::frame_ahead_s); the terrain look-ahead of the frame and of every member follows it, so a
 // formation about to turn along a valley looks along the valley, not into the wall ahead.
 struct FrameAhead {
   static constexpr int kSamples = 41;             // 0 .. 20 s at 0.5 s
   static constexpr double kSampleDtS = 0.5;       // nominal spacing (a whole number of ticks)
+  static constexpr double kHorizonS = (kSamples - 1) * kSampleDtS;  // the most it predicts
   struct Sample {
     Eigen::Vector3d pos_m = Eigen::Vector3d::Zero();
     double pitch_rad = 0.0, yaw_rad = 0.0;
@@ -143,6 +144,10 @@ constexpr double kFrameTerrainClearanceM = 260.0;
 struct MissionState {
   FormationFrame frame;
   FrameAhead ahead;
+  // how far ahead `ahead` is predicted each tick: as far as the controller reads it
+  // (Controller::frame_ahead_s, at most FrameAhead::kHorizonS), to the first sample at or past
+  // that time and one more. Set by the simulator; reset() keeps it.
+  double ahead_s = FrameAhead::kHorizonS;
   bool terrain_climb = false;  // terrain ahead, not the route, sets the frame's pitch this tick
   std::int64_t frame_updates = 0;
   int formation = 0;  // current formation (index into Mission::formations)

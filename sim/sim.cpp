@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "models/demand.h"
+#include "sim/errors.h"
 #include "sim/stages.h"
 #include "sim/world.h"
 
@@ -81,6 +82,17 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   setup.has_terrain = sc.heightmap.has_value();
   setup.has_obstacles = !sc.obstacles.empty();
   controller_->reset(setup);
+  {
+    // the formation frame is predicted as far ahead as the controller reads it
+    const double ahead_s = controller_->frame_ahead_s();
+    if (!(ahead_s >= 0))  // NaN too
+      throw InputError("controller '" + std::string(controller_->name()) +
+                       "' gave frame_ahead_s() = " + std::to_string(ahead_s) +
+                       ": valid are seconds >= 0 (at most " +
+                       std::to_string(static_cast<int>(FrameAhead::kHorizonS)) +
+                       " are predicted)");
+    s_.mission.ahead_s = std::min(ahead_s, FrameAhead::kHorizonS);
+  }
   // the neighbour grid's cells about as large as the controller's neighbour queries reach
   double cell_m = 500.0;
   for (std::size_t i = 0; i < n; ++i)

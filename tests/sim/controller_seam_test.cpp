@@ -4,9 +4,11 @@
 // written.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
+#include "planner/apf_planner.h"
 #include "planner/guidance.h"
 #include "sim/runner.h"
 #include "sim/sim.h"
@@ -21,7 +23,9 @@ class Scripted : public Controller {
   std::function<Trend(int, std::int64_t)> script;
   std::function<void(const Observation&)> seen;  // called with every observation
   std::int64_t tick = 0;
+  double ahead_s = FrameAhead::kHorizonS;  // what frame_ahead_s() declares
   const char* name() const override { return "scripted"; }
+  double frame_ahead_s() const override { return ahead_s; }
   void reset(const ControllerSetup&) override { tick = -1; }
   double interaction_radius_m(const KinState&, const Airframe&) const override { return 5000; }
   void begin_tick(const TickView& v) override { tick = v.tick; }
@@ -126,6 +130,63 @@ TEST(ControllerSeam, AnInvalidCommandStopsTheRunNamingUavAndTickAndWritesNothing
         EXPECT_NE(m.find(n), std::string::npos) << n << " in: " << m;
     }
     EXPECT_FALSE(std::filesystem::exists(dir / "run")) << "no partial output";
+  }
+}
+
+// The formation frame is predicted as far as the controller reads it (frame_ahead_s), with the
+// sample after that time for FrameAhead::at to interpolate to, and those samples are exactly the
+// ones the full 20 s prediction has
+TEST(ControllerSeam, TheFramePredictionReachesAsFarAsTheControllerReadsIt) {
+  const Scene s = fig7(2.0);
+  std::vector<std::vector<FrameAhead::Sample>> seen[2];
+  const double asked[2] = {FrameAhead::kHorizonS, 3.2};
+  for (int run = 0; run < 2; ++run) {
+    auto c = std::make_shared<Scripted>();
+    c->ahead_s = asked[run];
+    c->script = wobble;
+    c->seen = [&, run](const Observation& obs) {
+      if (obs.uav != 1) return;
+      ASSERT_NE(obs.frame_ahead, nullptr);
+      const FrameAhead& fa = *obs.frame_ahead;
+      EXPECT_DOUBLE_EQ(fa.dt_s, 0.5);
+      // 0 .. 20 s: 41 samples; 3.2 s: the first sample at or past it (3.5 s) and one more,
+      // 0 .. 4 s: 9 samples
+      EXPECT_EQ(fa.n, run == 0 ? FrameAhead::kSamples : 9);
+      seen[run].emplace_back(fa.sample.begin(), fa.sample.begin() + fa.n);
+    };
+    Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
+    sim.run();
+  }
+  ASSERT_EQ(seen[0].size(), seen[1].size());
+  ASSERT_GT(seen[0].size(), 10u);
+  for (std::size_t t = 0; t < seen[0].size(); ++t) {
+    for (std::size_t k = 0; k < seen[1][t].size(); ++k) {
+      EXPECT_EQ(seen[1][t][k].pos_m, seen[0][t][k].pos_m) << "tick " << t << " sample " << k;
+      EXPECT_EQ(seen[1][t][k].pitch_rad, seen[0][t][k].pitch_rad);
+      EXPECT_EQ(seen[1][t][k].yaw_rad, seen[0][t][k].yaw_rad);
+    }
+  }
+  // the APF reads it only for its terrain look-ahead: 3 s of primitive and 5 s beyond
+  EXPECT_DOUBLE_EQ(ApfPlanner().frame_ahead_s(), 8.0);
+  ApfParams no_lookahead;
+  no_lookahead.terrain_lookahead_s = 0;
+  EXPECT_DOUBLE_EQ(ApfPlanner(no_lookahead).frame_ahead_s(), 0.0);
+}
+
+TEST(ControllerSeam, AnInvalidFrameAheadTimeIsRefusedNamingTheController) {
+  const Scene s = fig7(1.0);
+  for (double bad : {-1.0, std::nan("")}) {
+    auto c = std::make_shared<Scripted>();
+    c->ahead_s = bad;
+    c->script = wobble;
+    try {
+      Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
+      ADD_FAILURE() << "no InputError for " << bad;
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      for (const char* n : {"'scripted'", "frame_ahead_s()", ">= 0"})
+        EXPECT_NE(m.find(n), std::string::npos) << n << " in: " << m;
+    }
   }
 }
 

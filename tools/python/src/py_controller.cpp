@@ -62,6 +62,8 @@ class PyController final : public Controller {
   }
 
   PredictionGrid grid() const override { return builtin_ ? builtin_->grid() : PredictionGrid{}; }
+  // the callable sees no frame prediction; only the built-in may read it
+  double frame_ahead_s() const override { return builtin_ ? builtin_->frame_ahead_s() : 0.0; }
 
   double interaction_radius_m(const KinState& s, const Airframe& a) const override {
     // the callable sees everyone anyway; only the built-in needs its neighbours listed
