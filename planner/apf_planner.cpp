@@ -7,6 +7,7 @@
 
 #include "models/pointmass.h"
 #include "planner/formation.h"
+#include "planner/geometry.h"
 #include "planner/priority.h"
 
 namespace uavsim {
@@ -90,11 +91,11 @@ struct DesiredPart {
   double hd, nd;
 };
 DesiredPart desired_part(const Eigen::Vector3d& vd) {
-  const double hd = std::hypot(vd.x(), vd.y());
+  const double hd = hypot_fast(vd.x(), vd.y());
   return {vd, hd, vd.norm() / hd};
 }
 double attraction_sq(const Eigen::Vector3d& v1, const DesiredPart& d) {
-  const double h1 = std::hypot(v1.x(), v1.y());
+  const double h1 = hypot_fast(v1.x(), v1.y());
   if (h1 < 1e-9 || d.hd < 1e-9) return (v1 - d.vd).squaredNorm();
   const double n1 = v1.norm() / h1;
   const double dx = v1.x() * n1 - d.vd.x() * d.nd, dy = v1.y() * n1 - d.vd.y() * d.nd;
@@ -549,7 +550,7 @@ void ApfPlanner::fill_target_ahead(const Observation& obs, Scratch& sc) const {
       phi = std::max(phi, f.pitch_rad);
     }
     const double arm = tg.kind == Target::Kind::kSlot
-                           ? std::hypot(tg.slot_body_m.x(), tg.slot_body_m.z())
+                           ? hypot_fast(tg.slot_body_m.x(), tg.slot_body_m.z())
                            : 0.0;
     const double H = p_.horizon_s;
     const double reach_i = (s.speed_mps + obs.airframe->accel_up_mps2 * H) * H;

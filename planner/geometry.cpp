@@ -53,11 +53,11 @@ double signed_distance(const Obstacle& o, const Eigen::Vector3d& p) {
     }
     case Obstacle::Type::kCylinder: {
       // a 2-d box in (radial, vertical)
-      const double r = std::hypot(p.x() - o.center_m.x(), p.y() - o.center_m.y()) - o.radius_m;
+      const double r = hypot_fast(p.x() - o.center_m.x(), p.y() - o.center_m.y()) - o.radius_m;
       const double zc = 0.5 * (o.z_min_m + o.z_max_m);
       const double zh = 0.5 * (o.z_max_m - o.z_min_m);
       const double z = std::abs(p.z() - zc) - zh;
-      const double outside = std::hypot(std::max(r, 0.0), std::max(z, 0.0));
+      const double outside = hypot_fast(std::max(r, 0.0), std::max(z, 0.0));
       return outside + std::min(std::max(r, z), 0.0);
     }
   }

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 
 namespace uavsim {
 
@@ -32,6 +33,33 @@ inline double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vect
   const double l2 = ab.squaredNorm();
   const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
   return (a + s * ab - p).norm();
+}
+
+// sqrt(x^2 + y^2) without undue overflow or underflow, as C's hypot, inline (the planner's
+// attraction takes two per trend). The algorithm is Borges's corrected square root ("An
+// Improved Algorithm for hypot(a, b)", 2019, arXiv:1904.09481): the rounded root of the sum of
+// squares, then one correction from the squares' rounding errors, within ~0.8 ulp. Where the
+// squares could overflow or underflow, and for infinities and NaN, it is libm's hypot. The
+// result is glibc's hypot's, bit for bit (its generic x86-64 build uses the same correction;
+// tests/planner/geometry_test.cpp checks it against std::hypot), so switching to it changed no
+// trajectory.
+inline double hypot_fast(double x, double y) {
+  const double a = std::abs(x), b = std::abs(y);
+  const double hi = a < b ? b : a, lo = a < b ? a : b;
+  if (!(hi <= 0x1p+511) || !(lo >= 0x1p-459)) return std::hypot(x, y);  // NaN: both tests fail
+  double h = std::sqrt(hi * hi + lo * lo);
+  double e1, e2;  // (h^2 - hi^2 - lo^2) split so that neither part loses bits
+  if (h <= 2.0 * lo) {
+    const double d = h - lo;
+    e1 = hi * (2.0 * d - hi);
+    e2 = (d - 2.0 * (hi - lo)) * d;
+  } else {
+    const double d = h - hi;
+    e1 = 2.0 * d * (hi - 2.0 * lo);
+    e2 = (4.0 * d - lo) * lo + d * d;
+  }
+  h -= (e1 + e2) / (2.0 * h);
+  return h;
 }
 
 // A static obstacle: sphere, axis-aligned box or vertical cylinder, in the inertial frame.

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "planner/geometry.h"
+
 namespace uavsim {
 
 namespace {
@@ -55,7 +57,7 @@ double GuidanceController::interaction_radius_m(const KinState&, const Airframe&
 
 Trend GuidanceController::nearest_trend(const Airframe& a, const KinState& s,
                                         const Eigen::Vector3d& v_des, double dt) {
-  const double horiz = std::hypot(v_des.x(), v_des.y());
+  const double horiz = hypot_fast(v_des.x(), v_des.y());
   const double yaw_des = horiz > 1e-9 ? std::atan2(v_des.y(), v_des.x()) : s.yaw_rad;
   const double pitch_des =
       std::clamp(std::atan2(v_des.z(), std::max(horiz, 1e-9)), -a.pitch_limit_rad, a.pitch_limit_rad);

@@ -7,6 +7,7 @@
 #include "models/demand.h"
 #include "planner/assignment.h"
 #include "planner/formation.h"
+#include "planner/geometry.h"
 
 namespace uavsim {
 
@@ -184,7 +185,7 @@ double turn_rate(double e, double rate, double rate_cap, double accel, double dt
 // largest distance of a slot from the leader in the plane a turn about `axis` sweeps
 double lever_arm(const std::vector<Eigen::Vector3d>& slots, bool pitch_axis) {
   double r = 0;
-  for (const auto& s : slots) r = std::max(r, std::hypot(s.x(), pitch_axis ? s.z() : s.y()));
+  for (const auto& s : slots) r = std::max(r, hypot_fast(s.x(), pitch_axis ? s.z() : s.y()));
   return r;
 }
 
@@ -236,7 +237,7 @@ bool turn_frame(const Mission& m, const FormationLimits& lim, const FrameCaps& c
                          m.cruise_speed_mps, lead.pos_m, 2.0, 0.3);
   }
   double yaw_goal = std::atan2(dir.y(), dir.x());
-  const double route_pitch = std::atan2(dir.z(), std::hypot(dir.x(), dir.y()));
+  const double route_pitch = std::atan2(dir.z(), hypot_fast(dir.x(), dir.y()));
   const bool terrain = pitch_floor_rad > route_pitch;
   double pitch_goal =
       std::clamp(std::max(route_pitch, pitch_floor_rad), -lim.pitch_max_rad, lim.pitch_max_rad);

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
 
 namespace uavsim {
 namespace {
@@ -40,6 +44,54 @@ TEST(Geometry, SignedDistances) {
   EXPECT_NEAR(signed_distance(c, {100, 0, 250}), -50, 1e-12);
   EXPECT_NEAR(c.hi().z(), 500, 0);
   EXPECT_NEAR(c.lo().x(), 50, 0);
+}
+
+}  // namespace
+}  // namespace uavsim
+
+namespace uavsim {
+namespace {
+
+// hypot_fast is libm's hypot bit for bit: over flight-sized values (velocities, offsets), over
+// every exponent where it does its own arithmetic, at the branch between its two corrections
+// (h = 2 lo) and where it hands over to libm (zero, subnormal, huge, infinite, NaN)
+TEST(Geometry, HypotFastIsLibmHypotBitForBit) {
+  std::mt19937_64 rng(20261217);
+  std::uniform_real_distribution<double> flight(-400.0, 400.0), unit(0.5, 1.0);
+  std::uniform_int_distribution<int> exponent(-470, 520), sign(0, 1);
+  auto same = [](double x, double y) {
+    const double want = std::hypot(x, y), got = hypot_fast(x, y);
+    if (std::isnan(want)) return std::isnan(got);
+    return std::bit_cast<std::uint64_t>(want) == std::bit_cast<std::uint64_t>(got);
+  };
+  std::size_t mismatches = 0;
+  for (int k = 0; k < 400000; ++k) {
+    double x, y;
+    switch (k % 4) {
+      case 0:  // flight-sized
+        x = flight(rng);
+        y = flight(rng);
+        break;
+      case 1:  // any exponent, either sign
+        x = std::ldexp(unit(rng), exponent(rng)) * (sign(rng) ? 1 : -1);
+        y = std::ldexp(unit(rng), exponent(rng)) * (sign(rng) ? 1 : -1);
+        break;
+      case 2:  // similar magnitudes: the h <= 2 lo branch and its edge
+        x = flight(rng);
+        y = x * (0.5 + 0.02 * unit(rng)) + 1e-13 * flight(rng);
+        break;
+      default:  // one tiny beside one ordinary
+        x = flight(rng);
+        y = std::ldexp(flight(rng), -40);
+    }
+    if (!same(x, y)) ++mismatches;
+  }
+  EXPECT_EQ(mismatches, 0u);
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
+  for (double x : {0.0, -0.0, 1e-320, 0x1p-459, 0x1p-460, 0x1p511, 0x1p512, 1e308, 3.0, inf, -inf,
+                   nan})
+    for (double y : {0.0, -0.0, 5e-324, 0x1p-459, 4.0, 0x1p511, 1e308, inf, nan})
+      EXPECT_TRUE(same(x, y)) << x << ", " << y;
 }
 
 }  // namespace
