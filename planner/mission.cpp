@@ -417,19 +417,11 @@ void lost_targets(std::span<const KinState> uavs, const MissionState& ms,
 
 }  // namespace
 
-void update_mission(const Mission& m, const FormationLimits& lim, std::span<const KinState> uavs,
-                    double t_s, double dt_s, MissionState& ms, std::span<Target> targets,
-                    const WorldQuery* world) {
-  const std::size_t n = uavs.size();
+namespace {
 
-  // the leader's route
-  if (!ms.dispersed && ms.leader >= 0) {
-    while (ms.waypoint < static_cast<int>(m.waypoints_m.size()) &&
-           reached(m, uavs[static_cast<std::size_t>(ms.leader)], m.waypoints_m[ms.waypoint]))
-      ++ms.waypoint;
-  }
-
-  // due events, in order
+// the mission's events that are due, in order (disperse, lose a UAV, change formation)
+void fire_due_events(const Mission& m, std::span<const KinState> uavs, double t_s,
+                     MissionState& ms) {
   while (ms.next_event < m.events.size()) {
     const MissionEvent& e = m.events[ms.next_event];
     const bool due =
@@ -451,41 +443,35 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
     }
     ++ms.next_event;
   }
+}
 
-  lost_targets(uavs, ms, targets);
-  if (ms.dispersed) {
-    ms.ahead.n = 0;
-    ms.terrain_climb = false;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (ms.lost[i]) continue;
-      Target& tg = targets[i];
-      tg.pos_m = *m.targets_m[i];
-      tg.vel_mps.setZero();
-      tg.speed_mps = m.cruise_speed_mps;
-      tg.radius_m = m.loiter_radius_m;
-      if (ms.phase[i] != Phase::kLoiter &&
-          (uavs[i].pos_m - tg.pos_m).norm() <= m.arrival_radius_m) {
-        ms.phase[i] = Phase::kLoiter;
-        ms.arrival_time_s[i] = t_s;
-      }
-      if (ms.phase[i] != Phase::kLoiter) ms.phase[i] = Phase::kDisperse;
-      tg.kind = ms.phase[i] == Phase::kLoiter ? Target::Kind::kLoiter : Target::Kind::kArea;
+// dispersed: each UAV to its own target area, then orbiting it
+void disperse_targets(const Mission& m, std::span<const KinState> uavs, double t_s,
+                      MissionState& ms, std::span<Target> targets) {
+  ms.ahead.n = 0;
+  ms.terrain_climb = false;
+  for (std::size_t i = 0; i < uavs.size(); ++i) {
+    if (ms.lost[i]) continue;
+    Target& tg = targets[i];
+    tg.pos_m = *m.targets_m[i];
+    tg.vel_mps.setZero();
+    tg.speed_mps = m.cruise_speed_mps;
+    tg.radius_m = m.loiter_radius_m;
+    if (ms.phase[i] != Phase::kLoiter && (uavs[i].pos_m - tg.pos_m).norm() <= m.arrival_radius_m) {
+      ms.phase[i] = Phase::kLoiter;
+      ms.arrival_time_s[i] = t_s;
     }
-    return;
+    if (ms.phase[i] != Phase::kLoiter) ms.phase[i] = Phase::kDisperse;
+    tg.kind = ms.phase[i] == Phase::kLoiter ? Target::Kind::kLoiter : Target::Kind::kArea;
   }
+}
 
-  // formation flight: the leader flies the formation frame along its route, wingmen hold their
-  // slots on it (eq. 7)
-  if (ms.leader < 0) {  // every member is lost
-    ms.ahead.n = 0;
-    ms.terrain_climb = false;
-    return;
-  }
-  const auto li = static_cast<std::size_t>(ms.leader);
-  const KinState& lead = uavs[li];
+// The leader flies the formation frame: the frame ahead as it would fly without terrain, then
+// the climb its terrain asks for (the prediction is redone with it, so members look ahead along
+// the path the frame will fly); the frame turns, and the leader's target is its velocity
+void fly_frame(const Mission& m, const FormationLimits& lim, const KinState& lead, double dt_s,
+               MissionState& ms, Target& lt, const WorldQuery* world) {
   const FrameCaps caps = frame_caps(ms.slots_body_m, lim, lead.speed_mps);
-  // the frame ahead as it would fly without terrain, then the climb its terrain asks for (the
-  // prediction is redone with it, so members look ahead along the path the frame will fly)
   double floor = -std::numeric_limits<double>::infinity();
   if (world) {
     // (only as far as terrain could still matter: the floor counts samples with a member below
@@ -498,16 +484,21 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   ms.terrain_climb =
       turn_frame(m, lim, caps, lead, ms.waypoint, dt_s, ms.frame_updates++ > 0, floor, ms.frame);
   predict_frame(m, lim, caps, lead, dt_s, floor, ms, ms.ahead_s);
-  Target& lt = targets[li];
   lt.kind = Target::Kind::kVelocity;
   lt.pos_m = ms.waypoint < static_cast<int>(m.waypoints_m.size()) ? m.waypoints_m[ms.waypoint]
                                                                   : m.waypoints_m.back();
   lt.speed_mps = m.cruise_speed_mps;
   const KinState next = ms.frame.as_leader(lead.pos_m, m.cruise_speed_mps, dt_s);
   lt.vel_mps = m.cruise_speed_mps * heading_vector(next.pitch_rad, next.yaw_rad);
+}
 
+// every wingman's slot on the frame (eq. 7), and the formation's phase: assembled once every
+// wingman is in its slot and moving with it
+void slot_targets(const Mission& m, std::span<const KinState> uavs, double t_s, MissionState& ms,
+                  std::span<Target> targets) {
+  const KinState& lead = uavs[static_cast<std::size_t>(ms.leader)];
   bool all_in = true;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < uavs.size(); ++i) {
     if (ms.slot_of[i] < 0) continue;
     targets[i] = slot_target(ms.frame, lead.pos_m, lead.speed_mps,
                              ms.slots_body_m[static_cast<std::size_t>(ms.slot_of[i])], 0.0);
@@ -524,8 +515,37 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
     ms.reslot_time_s.reset();
   }
   const Phase p = ms.assembled ? Phase::kFormation : Phase::kAssemble;
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < uavs.size(); ++i)
     if (!ms.lost[i]) ms.phase[i] = p;
+}
+
+}  // namespace
+
+void update_mission(const Mission& m, const FormationLimits& lim, std::span<const KinState> uavs,
+                    double t_s, double dt_s, MissionState& ms, std::span<Target> targets,
+                    const WorldQuery* world) {
+  // the leader's route
+  if (!ms.dispersed && ms.leader >= 0) {
+    while (ms.waypoint < static_cast<int>(m.waypoints_m.size()) &&
+           reached(m, uavs[static_cast<std::size_t>(ms.leader)], m.waypoints_m[ms.waypoint]))
+      ++ms.waypoint;
+  }
+  fire_due_events(m, uavs, t_s, ms);
+  lost_targets(uavs, ms, targets);
+  if (ms.dispersed) {
+    disperse_targets(m, uavs, t_s, ms, targets);
+    return;
+  }
+  // formation flight: the leader flies the formation frame along its route, wingmen hold their
+  // slots on it (eq. 7)
+  if (ms.leader < 0) {  // every member is lost
+    ms.ahead.n = 0;
+    ms.terrain_climb = false;
+    return;
+  }
+  const auto li = static_cast<std::size_t>(ms.leader);
+  fly_frame(m, lim, uavs[li], dt_s, ms, targets[li], world);
+  slot_targets(m, uavs, t_s, ms, targets);
 }
 
 }  // namespace uavsim

@@ -227,15 +227,15 @@ void gone(const Scene& scene, SimState& s, const IntegrateScratch& models, const
 
 }  // namespace
 
-void stage_plan(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
-                PlanScratch& ps, const IntegrateScratch& models, WorkerPool& pool) {
+namespace {
+
+// the velocities, and the held paths (a teammate seen through its last command)
+void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const IntegrateScratch& models,
+                  WorkerPool& pool) {
   const std::size_t n = s.uav.size();
-  const auto& order = scene.priority.order;
-  const MissionState& ms = s.mission;
   // a lost UAV is no longer a formation member (the others avoid it as a stranger)
   for (std::size_t i = 0; i < n; ++i)
-    if (ms.lost[i]) ps.member[i] = 0;
-  // velocities, and the held paths (a teammate seen through its last command)
+    if (s.mission.lost[i]) ps.member[i] = 0;
   pool.run(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       s.vel_mps[i] = s.uav[i].speed_mps * heading_vector(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
@@ -244,11 +244,13 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
                         ps.grid, s.held[i]);
     }
   });
-  ps.decided.assign(n, 0);
-  controller.begin_tick(TickView{s.tick, s.t_s, scene.dt_s, s.uav, s.target, s.mission.phase});
+}
 
-  // every UAV's teammates within the controller's interaction radius, by index
-  pool.run(n, [&](std::size_t b, std::size_t e, int w) {
+// every UAV's teammates within the controller's interaction radius, by index
+void list_near(const Scene& scene, const SimState& s, const Controller& controller,
+               const WorldQuery& world, PlanScratch& ps, WorkerPool& pool) {
+  const MissionState& ms = s.mission;
+  pool.run(s.uav.size(), [&](std::size_t b, std::size_t e, int w) {
     std::vector<int>& box = ps.workers[static_cast<std::size_t>(w)].in_box;
     for (std::size_t i = b; i < e; ++i) {
       const KinState& k = s.uav[i];
@@ -263,9 +265,15 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
         if (j != static_cast<int>(i) && !ms.removed[static_cast<std::size_t>(j)]) near.push_back(j);
     }
   });
+}
 
-  // levels, in priority order: each after what it depends on
-  const bool has_leader_slot = scene.mission.has_formation() && !s.mission.dispersed;
+// levels, in priority order: each after what it depends on; then the UAVs by level, each level
+// in priority order (a counting sort) into ps.by_level and ps.level_start
+void order_levels(const Scene& scene, const SimState& s, PlanScratch& ps) {
+  const std::size_t n = s.uav.size();
+  const auto& order = scene.priority.order;
+  const MissionState& ms = s.mission;
+  const bool has_leader_slot = scene.mission.has_formation() && !ms.dispersed;
   int top = 0;
   for (int i : order) {
     const auto ui = static_cast<std::size_t>(i);
@@ -280,15 +288,18 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
     ps.level[ui] = lv;
     top = std::max(top, lv);
   }
-  // UAVs by level, each level in priority order (a counting sort)
   ps.level_start.assign(static_cast<std::size_t>(top) + 2, 0);
   for (std::size_t i = 0; i < n; ++i) ++ps.level_start[static_cast<std::size_t>(ps.level[i]) + 1];
   for (std::size_t l = 1; l < ps.level_start.size(); ++l) ps.level_start[l] += ps.level_start[l - 1];
-  {
-    std::vector<std::size_t> fill(ps.level_start.begin(), ps.level_start.end() - 1);
-    for (int i : order) ps.by_level[fill[static_cast<std::size_t>(ps.level[static_cast<std::size_t>(i)])]++] = i;
-  }
+  std::vector<std::size_t> fill(ps.level_start.begin(), ps.level_start.end() - 1);
+  for (int i : order) ps.by_level[fill[static_cast<std::size_t>(ps.level[static_cast<std::size_t>(i)])]++] = i;
+}
 
+// level by level: every UAV of a level decided (in parallel when the controller allows), then
+// marked decided for the next
+void decide_levels(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
+                   PlanScratch& ps, const IntegrateScratch& models, WorkerPool& pool) {
+  const MissionState& ms = s.mission;
   for (std::size_t l = 0; l + 1 < ps.level_start.size(); ++l) {
     const std::size_t b0 = ps.level_start[l], e0 = ps.level_start[l + 1];
     auto body = [&](std::size_t b, std::size_t e, int w) {
@@ -316,6 +327,18 @@ void stage_plan(const Scene& scene, SimState& s, Controller& controller, const W
     }
     for (std::size_t k = b0; k < e0; ++k) ps.decided[static_cast<std::size_t>(ps.by_level[k])] = 1;
   }
+}
+
+}  // namespace
+
+void stage_plan(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
+                PlanScratch& ps, const IntegrateScratch& models, WorkerPool& pool) {
+  plan_prepare(scene, s, ps, models, pool);
+  ps.decided.assign(s.uav.size(), 0);
+  controller.begin_tick(TickView{s.tick, s.t_s, scene.dt_s, s.uav, s.target, s.mission.phase});
+  list_near(scene, s, controller, world, ps, pool);
+  order_levels(scene, s, ps);
+  decide_levels(scene, s, controller, world, ps, models, pool);
 }
 
 void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const> observers,
