@@ -85,7 +85,8 @@ class ApfPlanner final : public Controller {
   void begin_tick(const TickView& view) override;
   Decision decide(const Observation& obs) override;
   bool thread_safe() const override { return true; }
-  // the frame ahead is read only by the terrain look-ahead (fill_target_ahead): its samples
+  // only the terrain look-ahead (fill_target_ahead) reads the frame ahead: over the primitive
+  // and the look-ahead beyond it; not at all without a look-ahead
   double frame_ahead_s() const override {
     return n_terrain_ > 0 ? (n_samples_ + n_terrain_) * p_.sample_dt_s : 0.0;
   }

@@ -112,8 +112,9 @@ struct FormationFrame {
 
 // The formation frame predicted ahead along the leader's route: where the frame (and a leader
 // flying it exactly at cruise speed) will be, sample k at k * dt_s from now. Filled each tick of
-// formation flight, as far ahead as the controller asks (Controller::frame_ahead_s); the terrain look-ahead of the frame and of every member follows it, so a
-// formation about to turn along a valley looks along the valley, not into the wall ahead.
+// formation flight, as far ahead as the controller asks (Controller::frame_ahead_s); the
+// terrain look-ahead of the frame and of every member follows it, so a formation about to turn
+// along a valley looks along the valley, not into the wall ahead.
 struct FrameAhead {
   static constexpr int kSamples = 41;             // 0 .. 20 s at 0.5 s
   static constexpr double kSampleDtS = 0.5;       // nominal spacing (a whole number of ticks)
