@@ -415,10 +415,6 @@ void lost_targets(std::span<const KinState> uavs, const MissionState& ms,
   }
 }
 
-}  // namespace
-
-namespace {
-
 // the mission's events that are due, in order (disperse, lose a UAV, change formation)
 void fire_due_events(const Mission& m, std::span<const KinState> uavs, double t_s,
                      MissionState& ms) {

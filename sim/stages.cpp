@@ -225,10 +225,6 @@ void gone(const Scene& scene, SimState& s, const IntegrateScratch& models, const
   for (int k = 0; k <= s.committed[ui].n; ++k) s.committed[ui].pos_m[static_cast<std::size_t>(k)] = s.uav[ui].pos_m;
 }
 
-}  // namespace
-
-namespace {
-
 // the velocities, and the held paths (a teammate seen through its last command)
 void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const IntegrateScratch& models,
                   WorkerPool& pool) {
