@@ -43,18 +43,20 @@ std::complex<double> speed_weight(double v0, double acc, double w, double T) {
   }();
   const double x = w * T;
   if (std::abs(x) <= 2.0) {
-    // term = (ix)^n / n!, multiplied by i x / (n + 1) each step (in real arithmetic)
-    double tr = 1.0, ti = 0.0, s0r = 0.0, s0i = 0.0, s1r = 0.0, s1i = 0.0;
-    for (std::size_t n = 0; n + 2 < kInv.size(); ++n) {
-      s0r += tr * kInv[n + 1];
-      s0i += ti * kInv[n + 1];
-      s1r += tr * kInv[n + 2];
-      s1i += ti * kInv[n + 2];
-      const double k = x * kInv[n + 1];
-      const double nr = -ti * k, ni = tr * k;
-      tr = nr;
-      ti = ni;
-      if (std::abs(tr) + std::abs(ti) < 1e-17) break;
+    // term c_n = (ix)^n / n!, real for even n and imaginary for odd n; each is the one before
+    // times i x / n, so c_{n+1} = c_n k for even n and -c_n k for odd n, with k = x / (n + 1).
+    // (Carried as a complex pair, the other part of every term is a signed zero: adding it to
+    // a sum changes nothing, so skipping it gives the same bits at half the operations.)
+    double c = 1.0, s0r = 0.0, s0i = 0.0, s1r = 0.0, s1i = 0.0;
+    for (std::size_t n = 0; n + 2 < kInv.size(); n += 2) {
+      s0r += c * kInv[n + 1];
+      s1r += c * kInv[n + 2];
+      c = c * (x * kInv[n + 1]);
+      if (std::abs(c) < 1e-17 || n + 3 >= kInv.size()) break;
+      s0i += c * kInv[n + 2];
+      s1i += c * kInv[n + 3];
+      c = -c * (x * kInv[n + 2]);
+      if (std::abs(c) < 1e-17) break;
     }
     const double a0 = v0 * T, a1 = acc * T * T;
     return {a0 * s0r + a1 * s1r, a0 * s0i + a1 * s1i};
@@ -76,7 +78,12 @@ Eigen::Vector3d integrate_piece(double v0, double acc, double theta0, double wt,
   // flying straight on (wp = 0) the three weights are one: computed once (the same inputs give
   // the same bits)
   const std::complex<double> f_sum = speed_weight(v0, acc, wt + wp, T);
-  const std::complex<double> f_diff = wp == 0 ? f_sum : speed_weight(v0, acc, wt - wp, T);
+  // level (wt = 0), F(-wp) is F(wp)'s conjugate: in the power series, exactly (negating x
+  // negates the odd terms and nothing else), so it is taken from F(wp) there
+  const std::complex<double> f_diff =
+      wp == 0 ? f_sum
+              : (wt == 0 && std::abs(wp * T) <= 2.0 ? std::conj(f_sum)
+                                                    : speed_weight(v0, acc, wt - wp, T));
   const std::complex<double> f_vert = wp == 0 ? f_sum : speed_weight(v0, acc, wt, T);
   const std::complex<double> sum = std::polar(1.0, theta0 + psi0) * f_sum;
   const std::complex<double> diff = std::polar(1.0, theta0 - psi0) * f_diff;
