@@ -72,6 +72,10 @@ const Field<ApfParams> kFields[] = {
     {{"reversal_cost", "", kDefaults.reversal_cost, 0, 1e9, false, false,
       "cost per trend entry reversing its sign from the last tick (+1 <-> -1); 0: none"},
      &ApfParams::reversal_cost},
+    {{"stranger_reversal_cost", "", kDefaults.stranger_reversal_cost, 0, 1e9, false, false,
+      "reversal_cost while a stranger is in conflict (without it, two strangers planning against "
+      "each other's last command flip their turns together, tick after tick)"},
+     &ApfParams::stranger_reversal_cost},
     {{"stranger_sense_cost", "", kDefaults.stranger_sense_cost, 0, 1e9, false, false,
       "strangers in conflict: cost of a candidate's yaw and pitch away from turn-right and "
       "upper-climbs (the one above climbs, the one below descends); 0: none"},
@@ -282,7 +286,8 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
                                         const PrimitiveTable::Phasors& ph,
                                         const Eigen::Vector3d& goal,
                                         const Eigen::Vector3d& integral,
-                                        const Eigen::Vector3d& want, bool right) const {
+                                        const Eigen::Vector3d& want, bool right,
+                                        double reversal_cost) const {
   const Airframe& a = *obs.airframe;
   const KinState& s = *obs.state;
   const Target& tg = obs.target;
@@ -333,7 +338,7 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
         // the command-change cost belongs to the part known before the primitive (a lower
         // bound): reversal_cost per reversed entry
         const double flips = flip_l[il] + flip_p[ip] + flip_y[iy];
-        sc.order[m] = {att * inv_v2 + flips * p_.reversal_cost, tie_rank(t, right)};
+        sc.order[m] = {att * inv_v2 + flips * reversal_cost, tie_rank(t, right)};
         if (m == 0 || ranks_before(sc.order[m], sc.order[sc.order_min])) sc.order_min = m;
         ++m;
       }
@@ -642,9 +647,12 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   const Eigen::Vector3d want = desired_velocity(tg, goal, s.pos_m, integral);
   const double side_z = v_now.x() * want.y() - v_now.y() * want.x();
   const bool right = side_z < 0;
+  bool stranger_near = false;
+  for (int nb : sc.neighbours) stranger_near = stranger_near || obs.teammates[static_cast<std::size_t>(nb)].stranger;
+  const double reversal_cost = stranger_near ? p_.stranger_reversal_cost : p_.reversal_cost;
   std::size_t m = with_kind(tg.kind, [&](auto kind) {
     return attraction_pass<decltype(kind)::value>(obs, sc, table, ph, goal, integral, want,
-                                                  right);
+                                                  right, reversal_cost);
   });
   // candidates in ascending (attraction, tie rank) order, as a sort would give them, but each
   // selected only when the search gets to it (it usually stops after a few of the 27)

@@ -58,6 +58,10 @@ struct ApfParams {
   // added per trend entry that reverses its sign from the previous tick (+1 <-> -1): a flight
   // controller does not flip a rate command at 10 Hz; 0 on the way between costs nothing
   double reversal_cost = 0.02;
+  // the same, while a stranger is in conflict (one that can come inside the barrier within the
+  // horizon): two strangers plan against each other's last command held, and with the small
+  // cost each flips its turn with the other's, every tick, flying neither way
+  double stranger_reversal_cost = 1.0;
   // Two strangers closing on each other resolve as aircraft do, without talking: each turns
   // right, and the one above climbs while the one below descends (level: the lower index
   // climbs); both see the same geometry, so the senses are complementary, as TCAS's are. Added, for each stranger whose barrier a candidate enters, in
@@ -123,7 +127,7 @@ class ApfPlanner final : public Controller {
   std::size_t attraction_pass(const Observation& obs, Scratch& sc, const PrimitiveTable& table,
                               const PrimitiveTable::Phasors& ph, const Eigen::Vector3d& goal_m,
                               const Eigen::Vector3d& integral, const Eigen::Vector3d& want,
-                              bool right) const;
+                              bool right, double reversal_cost) const;
   // the look-ahead's end velocity: given (point mass), or the speed along the end attitude's
   // heading (paper model), whose trigonometry is done only when a look-ahead sample can matter
   struct EndVelocity {
