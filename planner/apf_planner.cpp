@@ -647,8 +647,11 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   const Eigen::Vector3d want = desired_velocity(tg, goal, s.pos_m, integral);
   const double side_z = v_now.x() * want.y() - v_now.y() * want.x();
   const bool right = side_z < 0;
+  // a stranger in conflict (among the neighbours: it can come inside the barrier) makes a
+  // reversal dear (ApfParams::stranger_reversal_cost)
   bool stranger_near = false;
-  for (int nb : sc.neighbours) stranger_near = stranger_near || obs.teammates[static_cast<std::size_t>(nb)].stranger;
+  for (int nb : sc.neighbours)
+    stranger_near = stranger_near || obs.teammates[static_cast<std::size_t>(nb)].stranger;
   const double reversal_cost = stranger_near ? p_.stranger_reversal_cost : p_.reversal_cost;
   std::size_t m = with_kind(tg.kind, [&](auto kind) {
     return attraction_pass<decltype(kind)::value>(obs, sc, table, ph, goal, integral, want,
