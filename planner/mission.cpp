@@ -479,7 +479,7 @@ void fly_frame(const Mission& m, const FormationLimits& lim, const KinState& lea
   }
   ms.terrain_climb =
       turn_frame(m, lim, caps, lead, ms.waypoint, dt_s, ms.frame_updates++ > 0, floor, ms.frame);
-  predict_frame(m, lim, caps, lead, dt_s, floor, ms, ms.ahead_s);
+  predict_frame(m, lim, caps, lead, dt_s, floor, ms, lim.frame_ahead_s);
   lt.kind = Target::Kind::kVelocity;
   lt.pos_m = ms.waypoint < static_cast<int>(m.waypoints_m.size()) ? m.waypoints_m[ms.waypoint]
                                                                   : m.waypoints_m.back();

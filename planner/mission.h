@@ -92,16 +92,6 @@ struct Target {
   Eigen::Vector3d slot_body_m = Eigen::Vector3d::Zero();  // kSlot: the slot (leader body frame)
 };
 
-// Limits of the formation frame, from the wingmen's airframes and the mission's fractions.
-struct FormationLimits {
-  double speed_lo_mps = 0.0, speed_hi_mps = 0.0;  // band every slot's speed must stay in
-  double rate_cap_rps = 0.0;                      // frame turn rate cap
-  double accel_mps2 = 0.0;                        // largest slot speed change per second
-  double pitch_max_rad = 0.0;                     // the frame climbs and dives at most this steeply
-  // airframes[0] is the leader's, the rest the wingmen's
-  static FormationLimits from(const Mission& m, std::span<const Airframe> airframes);
-};
-
 // The formation frame: the leader's position with a smoothly turning reference attitude.
 struct FormationFrame {
   double pitch_rad = 0.0, yaw_rad = 0.0;
@@ -130,6 +120,21 @@ struct FrameAhead {
   KinState at(double tau_s, double speed_mps) const;
 };
 
+// Limits of the formation frame, from the wingmen's airframes and the mission's fractions, and
+// how far ahead the formation manager predicts it: the manager's configuration for a run.
+struct FormationLimits {
+  double speed_lo_mps = 0.0, speed_hi_mps = 0.0;  // band every slot's speed must stay in
+  double rate_cap_rps = 0.0;                      // frame turn rate cap
+  double accel_mps2 = 0.0;                        // largest slot speed change per second
+  double pitch_max_rad = 0.0;                     // the frame climbs and dives at most this steeply
+  // how far ahead MissionState::ahead is predicted each tick: as far as the controller reads it
+  // (Controller::frame_ahead_s, at most FrameAhead::kHorizonS), to the first sample at or past
+  // that time and one more. The simulator sets it from its controller.
+  double frame_ahead_s = FrameAhead::kHorizonS;
+  // airframes[0] is the leader's, the rest the wingmen's
+  static FormationLimits from(const Mission& m, std::span<const Airframe> airframes);
+};
+
 // Terrain the formation frame keeps its members clear of: every member's position on the
 // predicted frame is kept at least this high above the terrain below it, climbing early
 // enough to get there at the frame's pitch limit. Chosen above the APF's default terrain
@@ -145,10 +150,6 @@ constexpr double kFrameTerrainClearanceM = 260.0;
 struct MissionState {
   FormationFrame frame;
   FrameAhead ahead;
-  // how far ahead `ahead` is predicted each tick: as far as the controller reads it
-  // (Controller::frame_ahead_s, at most FrameAhead::kHorizonS), to the first sample at or past
-  // that time and one more. Set by the simulator; reset() keeps it.
-  double ahead_s = FrameAhead::kHorizonS;
   bool terrain_climb = false;  // terrain ahead, not the route, sets the frame's pitch this tick
   std::int64_t frame_updates = 0;
   int formation = 0;  // current formation (index into Mission::formations)

@@ -91,7 +91,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
                        ": valid are seconds >= 0 (at most " +
                        std::to_string(static_cast<int>(FrameAhead::kHorizonS)) +
                        " are predicted)");
-    s_.mission.ahead_s = std::min(ahead_s, FrameAhead::kHorizonS);
+    r.limits.frame_ahead_s = std::min(ahead_s, FrameAhead::kHorizonS);
   }
   // the neighbour grid's cells about as large as the controller's neighbour queries reach
   double cell_m = 500.0;
@@ -146,6 +146,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
 Simulator::~Simulator() = default;
 
 int Simulator::threads() const { return pool_->threads(); }
+const FormationLimits& Simulator::formation_limits() const { return res_->limits; }
 
 void Simulator::add_observer(TickObserver* o) {
   UAVSIM_DEMAND(o != nullptr);

@@ -112,6 +112,8 @@ class Simulator {
   const Scene& scene() const { return *scene_; }
   const std::shared_ptr<const Scene>& scene_ptr() const { return scene_; }
   const BulletWorld& world() const { return *world_; }
+  // the formation manager's limits and look-ahead for this run (planner/mission.h)
+  const FormationLimits& formation_limits() const;
   Controller& controller() { return *controller_; }
   int threads() const;
 

@@ -54,9 +54,6 @@ class PySimulator {
     if (!parse_trajectory_format(trajectory, &format))
       throw py::value_error("trajectory: must be \"csv\", \"hdf5\" or \"none\", got \"" +
                             trajectory + "\"");
-    std::vector<Airframe> airframes;
-    for (const auto& u : scene_->uavs) airframes.push_back(u.airframe);
-    limits_ = FormationLimits::from(scene_->mission, airframes);
     std::shared_ptr<Controller> ctl;
     if (!controller.is_none()) {
       ctl = make_py_controller(scene_, controller, agents);
@@ -153,7 +150,8 @@ class PySimulator {
     // previous tick's, one tick behind the positions.
     MissionState ms = s.mission;
     targets_.resize(sc.size());
-    update_mission(sc.mission, limits_, s.uav, s.t_s, sc.dt_s, ms, targets_, &sim_->world());
+    update_mission(sc.mission, sim_->formation_limits(), s.uav, s.t_s, sc.dt_s, ms, targets_,
+                   &sim_->world());
     py::dict d;
     fill_swarm(d, sc, ids_, s.tick, s.t_s, s.uav, targets_, ms.phase);
     const std::size_t n = sc.size();
@@ -304,7 +302,6 @@ class PySimulator {
 
   std::shared_ptr<const Scene> scene_;
   py::tuple ids_;
-  FormationLimits limits_;               // the formation manager's, for state()'s targets
   mutable std::vector<Target> targets_;  // state()'s scratch
   std::string stop_reason_;  // when the callable raised: what, instead of the C++ reason
   std::unique_ptr<RunRecorder> rec_;
