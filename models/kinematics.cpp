@@ -31,6 +31,9 @@ double wrap_angle_far(double a_rad) {
   return w;
 }
 
+// speed_weight takes its power series for |w T| up to this, the closed form beyond
+constexpr double kSeriesMaxWT = 2.0;
+
 // F(w) = integral over [0, T] of (v0 + acc tau) e^{i w tau} d tau, the speed profile's weight on
 // a heading turning at w. For |w T| <= 2 its power series (no cancellation, no trigonometry):
 //   F = v0 T sum (iwT)^n / (n! (n+1)) + acc T^2 sum (iwT)^n / (n! (n+2));
@@ -42,7 +45,7 @@ std::complex<double> speed_weight(double v0, double acc, double w, double T) {
     return r;
   }();
   const double x = w * T;
-  if (std::abs(x) <= 2.0) {
+  if (std::abs(x) <= kSeriesMaxWT) {
     // term c_n = (ix)^n / n!, real for even n and imaginary for odd n; each is the one before
     // times i x / n, so c_{n+1} = c_n k for even n and -c_n k for odd n, with k = x / (n + 1).
     // (Carried as a complex pair, the other part of every term is a signed zero: adding it to
@@ -82,7 +85,7 @@ Eigen::Vector3d integrate_piece(double v0, double acc, double theta0, double wt,
   // negates the odd terms and nothing else), so it is taken from F(wp) there
   const std::complex<double> f_diff =
       wp == 0 ? f_sum
-              : (wt == 0 && std::abs(wp * T) <= 2.0 ? std::conj(f_sum)
+              : (wt == 0 && std::abs(wp * T) <= kSeriesMaxWT ? std::conj(f_sum)
                                                     : speed_weight(v0, acc, wt - wp, T));
   const std::complex<double> f_vert = wp == 0 ? f_sum : speed_weight(v0, acc, wt, T);
   const std::complex<double> sum = std::polar(1.0, theta0 + psi0) * f_sum;

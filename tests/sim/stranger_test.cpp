@@ -6,9 +6,10 @@
 #include <numbers>
 #include <sstream>
 
-#include "sim/scene.h"
 #include "planner/apf_planner.h"
+#include "sim/scene.h"
 #include "sim/sim.h"
+#include "test_util.h"
 
 namespace uavsim {
 namespace {
@@ -32,13 +33,12 @@ Scene circle(int n, double stranger_reversal_cost) {
        << -1.5 * r * std::sin(a) << ", 1000]}";
   }
   js << "]}";
-  return parse_scene(js.str(), "circle.json");
+  return test::scene_from(js.str(), "circle.json");
 }
 
 Metrics fly(const Scene& s) {
   Simulator sim(s);
-  sim.run();
-  return sim.state().metrics;
+  return sim.run();
 }
 
 // Measured: 16 strangers reverse a trend entry on at most 2.4 % of ticks with the plain
