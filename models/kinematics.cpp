@@ -31,9 +31,6 @@ double wrap_angle_far(double a_rad) {
   return w;
 }
 
-// speed_weight takes its power series for |w T| up to this, the closed form beyond
-constexpr double kSeriesMaxWT = 2.0;
-
 // F(w) = integral over [0, T] of (v0 + acc tau) e^{i w tau} d tau, the speed profile's weight on
 // a heading turning at w. For |w T| <= 2 its power series (no cancellation, no trigonometry):
 //   F = v0 T sum (iwT)^n / (n! (n+1)) + acc T^2 sum (iwT)^n / (n! (n+2));

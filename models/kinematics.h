@@ -72,6 +72,9 @@ KinState step(const Airframe& a, const KinState& s, Trend f, double dt_s);
 //   F(w) = integral over [0, T] of (v0 + acc tau) e^{i w tau} d tau = v0 F0(w, T) + acc F1(w, T)
 // speed_weight(v0, acc, w, T) returns F(w) as (re, im); piece_displacement integrates
 // (v0 + acc tau) heading(theta0 + w_pitch tau, psi0 + w_yaw tau) over [0, T].
+// It takes its power series for |w T| <= kSeriesMaxWT, the closed form beyond; in the series
+// F(-w) is exactly F(w)'s conjugate (negating w negates the odd terms and nothing else).
+inline constexpr double kSeriesMaxWT = 2.0;
 std::complex<double> speed_weight(double v0, double acc, double w, double T);
 Eigen::Vector3d piece_displacement(double v0, double acc, double theta0, double w_pitch,
                                    double psi0, double w_yaw, double T);

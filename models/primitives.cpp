@@ -25,7 +25,8 @@ PrimitiveTable::Table PrimitiveTable::make(const Airframe& a, double T) {
 }
 
 PrimitiveTable::PrimitiveTable(const Airframe& a, double sample_dt_s, double tick_dt_s)
-    : a_(a), sample_dt_s_(sample_dt_s), tick_dt_s_(tick_dt_s) {
+    : a_(a), limit_ph_(std::polar(1.0, a.pitch_limit_rad)), sample_dt_s_(sample_dt_s),
+      tick_dt_s_(tick_dt_s) {
   UAVSIM_DEMAND(sample_dt_s > 0 && tick_dt_s > 0);
   sample_ = make(a, sample_dt_s);
   tick_ = make(a, tick_dt_s);
@@ -65,6 +66,58 @@ KinState PrimitiveTable::tick(const KinState& s, const Phasors& ph, Trend f,
   return out;
 }
 
+// the weights of an interval whose speed meets its bound tau before the interval's end and holds
+// it from there: v(t) = v + acc t - acc (t - (T - tau))+, so each weight is the table's
+// v F0 + acc F1 less acc times the integral of (t - (T - tau)) e^{iwt} over [T - tau, T], which
+// is e^{iwT} G(w, tau) with G(w, tau) = integral over [0, tau] of (tau - s) e^{-iws} ds, the
+// speed weight of the profile (tau - s) at frequency -w (speed_weight(tau, -1, -w, tau)). Flying
+// straight on (wy = 0) the three frequencies are one, and G is taken once.
+void PrimitiveTable::speed_cut_weights(const Interval& iv, double v, double acc, double tau,
+                                       double wt, double wy, std::complex<double> c[3]) {
+  const double w[3] = {wt + wy, wt - wy, wt};
+  std::complex<double> g[3];
+  g[0] = speed_weight(tau, -1.0, -w[0], tau);
+  g[1] = wy == 0 ? g[0] : speed_weight(tau, -1.0, -w[1], tau);
+  g[2] = wy == 0 ? g[0] : speed_weight(tau, -1.0, -w[2], tau);
+  for (int k = 0; k < 3; ++k)
+    c[k] = v * iv.f0[k] + acc * iv.f1[k] - acc * cmul(iv.rot[k], g[k]);
+}
+
+// piece 1, [0, t_p]: the rates (wt, wy) from the phasors `ph`, as integrate_piece; piece 2,
+// [t_p, T]: level at the limit, frequencies (wy, -wy, 0), from the phasors there, which need one
+// sin/cos pair: e^{i(lim +- psi)} = e^{i lim} e^{+-i psi} (e^{i lim} tabulated; e^{-i lim} is its
+// conjugate)
+Eigen::Vector3d PrimitiveTable::pitch_cut_displacement(Phasors& ph, double v, double acc,
+                                                       double wt, double wy, double t_p,
+                                                       double theta_lim, double psi_end,
+                                                       double T) const {
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  if (t_p > 0) {
+    std::complex<double> c[3];
+    c[0] = speed_weight(v, acc, wt + wy, t_p);
+    c[1] = wy == 0 ? c[0] : speed_weight(v, acc, wt - wy, t_p);
+    c[2] = wy == 0 ? c[0] : speed_weight(v, acc, wt, t_p);
+    d = combine(ph, c);
+  }
+  const std::complex<double> L = theta_lim > 0 ? limit_ph_ : std::conj(limit_ph_);
+  const double len = T - t_p;
+  const double psi_p = psi_end - wy * len;
+  if (len > 0) {
+    const std::complex<double> e = std::polar(1.0, psi_p);
+    const Phasors q{cmul(L, e), cmul(L, std::conj(e)), L};
+    std::complex<double> c[3];
+    c[0] = speed_weight(v + acc * t_p, acc, wy, len);
+    c[1] = wy == 0 ? c[0]
+                   : (std::abs(wy * len) <= kSeriesMaxWT ? std::conj(c[0])
+                                                          : speed_weight(v + acc * t_p, acc, -wy, len));
+    c[2] = wy == 0 ? c[0] : speed_weight(v + acc * t_p, acc, 0.0, len);
+    d += combine(q, c);
+  }
+  const std::complex<double> e = std::polar(1.0, psi_end);
+  ph = {cmul(L, e), cmul(L, std::conj(e)), L};
+  return d;
+}
+
 void PrimitiveTable::samples(const KinState& s, const Phasors& ph0, Trend f, int n,
                              Eigen::Vector3d* out, double* end_pitch, double* end_yaw) const {
   const double T = sample_dt_s_;
@@ -78,6 +131,48 @@ void PrimitiveTable::samples(const KinState& s, const Phasors& ph0, Trend f, int
   Phasors ph = theta == s.pitch_rad ? ph0 : phasors(theta, psi);
   Eigen::Vector3d p = s.pos_m;
   for (int k = 1; k <= n; ++k) {
+    const Cut cut = cut_of(v, theta, acc, wt, T);
+    if (cut == Cut::kPitch) {
+      // pitch meets its limit at t_p and holds it: two pieces, the second level at the limit
+      const double lim = wt > 0 ? a_.pitch_limit_rad : -a_.pitch_limit_rad;
+      const double t_p = std::max(0.0, (lim - theta) / wt);
+      psi += wy * T;
+      p += pitch_cut_displacement(ph, v, acc, wt, wy, t_p, lim, psi, T);
+      out[k] = p;
+      v += acc * T;
+      theta = lim;
+      wt = 0;
+      fp = 0;
+      if ((acc > 0 && v >= a_.speed_max_mps) || (acc < 0 && v <= a_.speed_min_mps)) {
+        v = std::clamp(v, a_.speed_min_mps, a_.speed_max_mps);
+        acc = 0;
+      }
+      continue;
+    }
+    if (cut == Cut::kSpeed) {
+      // speed meets its bound at T - tau and holds it, the rates unchanged: the table's
+      // interval less the acceleration it no longer has (speed_cut_weights)
+      const Interval& iv = sample_[fp + 1][f.f_yaw + 1];
+      const double vb = acc > 0 ? a_.speed_max_mps : a_.speed_min_mps;
+      const double tau = std::min(T, T - (vb - v) / acc);
+      std::complex<double> c[3];
+      speed_cut_weights(iv, v, acc, tau, wt, wy, c);
+      p += combine(ph, c);
+      out[k] = p;
+      v = vb;
+      acc = 0;
+      theta += wt * T;
+      psi += wy * T;
+      ph.plus = cmul(ph.plus, iv.rot[0]);
+      ph.minus = cmul(ph.minus, iv.rot[1]);
+      ph.pitch = cmul(ph.pitch, iv.rot[2]);
+      if ((wt > 0 && theta >= a_.pitch_limit_rad) || (wt < 0 && theta <= -a_.pitch_limit_rad)) {
+        theta = std::clamp(theta, -a_.pitch_limit_rad, a_.pitch_limit_rad);
+        wt = 0;
+        fp = 0;
+      }
+      continue;
+    }
     if (crosses_bound(v, theta, acc, wt, T)) {
       // the model's own step over this interval; after it the bound holds
       KinState sk;

@@ -8,13 +8,15 @@
 // w_pitch (see speed_weight), and the rotations e^{i w T}. A sample interval is then a few
 // complex products on the UAV's current attitude phasors e^{i(theta +- psi)}, e^{i theta}, which
 // are computed once per UAV and shared by all 27 trends, and the 27 one-tick predictions share
-// their end directions (TickFan: one per (f_pitch, f_yaw)). Where speed or pitch meets its
-// bound inside an interval, that interval is integrated by the model's own step() and the
-// phasors are recomputed.
+// their end directions (TickFan: one per (f_pitch, f_yaw)). Where speed alone meets its bound
+// inside an interval, the rates do not change: the table's weights less the acceleration lost
+// after the cut (one series per frequency). Where pitch alone meets its limit, the interval is
+// two pieces, the second level at the limit, whose phasors take one sin/cos pair. Where both
+// do, the model's own step() integrates it and the phasors are recomputed.
 //
 // The result is the model's exact prediction up to rounding: tests/models/primitives_test.cpp
-// checks it against step() sample by sample (within 1e-6 m over 48 samples, for every trend
-// from random states, bounds included), well below any barrier margin (metres).
+// checks it against step() sample by sample (within 1e-8 m over 48 samples, for every trend
+// from random states, bounds included), far below any barrier margin (metres).
 #pragma once
 
 #include <Eigen/Core>
@@ -78,6 +80,28 @@ class PrimitiveTable {
   using Table = std::array<std::array<Interval, 3>, 3>;
   static Table make(const Airframe& a, double T);
   static Eigen::Vector3d displacement(const Interval& iv, const Phasors& ph, double v, double acc);
+  // eq. (6)'s displacement from the three frequencies' speed weights c (F of w+, w-, w_pitch)
+  static Eigen::Vector3d combine(const Phasors& ph, const std::complex<double> c[3]);
+  static void speed_cut_weights(const Interval& iv, double v, double acc, double tau, double wt,
+                                double wy, std::complex<double> c[3]);
+  // which bound [0, T] meets before its end, from a state within its bounds; kOther (both, or
+  // a speed beyond its bound: step() takes it) only when one is met
+  enum class Cut { kNone, kSpeed, kPitch, kOther };
+  Cut cut_of(double v, double theta, double acc, double w_pitch, double T) const {
+    const bool speed = (acc > 0 && v + acc * T > a_.speed_max_mps) ||
+                       (acc < 0 && v + acc * T < a_.speed_min_mps);
+    const bool pitch = (w_pitch > 0 && theta + w_pitch * T > a_.pitch_limit_rad) ||
+                       (w_pitch < 0 && theta + w_pitch * T < -a_.pitch_limit_rad);
+    if (!speed && !pitch) return Cut::kNone;
+    if (speed && pitch) return Cut::kOther;
+    if (!(v >= a_.speed_min_mps && v <= a_.speed_max_mps)) return Cut::kOther;
+    return speed ? Cut::kSpeed : Cut::kPitch;
+  }
+  // the displacement over [0, T] of an interval whose pitch meets its limit at t_p and holds it;
+  // `ph` becomes the phasors at its end (theta at the limit, yaw psi_end)
+  Eigen::Vector3d pitch_cut_displacement(Phasors& ph, double v, double acc, double wt, double wy,
+                                         double t_p, double theta_lim, double psi_end,
+                                         double T) const;
   // does [0, T] from (v, theta) reach a speed or pitch bound before its end (an exact hit at the
   // end is no cut: step() would split there at T, a piece of length 0)?
   bool crosses_bound(double v, double theta, double acc, double w_pitch, double T) const {
@@ -106,6 +130,7 @@ class PrimitiveTable {
                               Eigen::Vector3d* vel_mps) const;
 
   Airframe a_;
+  std::complex<double> limit_ph_;  // e^{i pitch_limit}: the pitch phasor at the upper limit
   double sample_dt_s_, tick_dt_s_;
   Table sample_, tick_;
 };
@@ -124,13 +149,19 @@ inline Eigen::Vector3d PrimitiveTable::end_direction(const Interval& iv, const P
 }
 
 // eq. (6) over one interval, as in models/kinematics.cpp's integrate_piece
-inline Eigen::Vector3d PrimitiveTable::displacement(const Interval& iv, const Phasors& ph,
-                                                    double v, double acc) {
-  const std::complex<double> sum = cmul(ph.plus, v * iv.f0[0] + acc * iv.f1[0]);
-  const std::complex<double> diff = cmul(ph.minus, v * iv.f0[1] + acc * iv.f1[1]);
-  const std::complex<double> w = v * iv.f0[2] + acc * iv.f1[2];
+inline Eigen::Vector3d PrimitiveTable::combine(const Phasors& ph, const std::complex<double> c[3]) {
+  const std::complex<double> sum = cmul(ph.plus, c[0]);
+  const std::complex<double> diff = cmul(ph.minus, c[1]);
+  const std::complex<double>& w = c[2];
   return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()),
           ph.pitch.real() * w.imag() + ph.pitch.imag() * w.real()};
+}
+
+inline Eigen::Vector3d PrimitiveTable::displacement(const Interval& iv, const Phasors& ph,
+                                                    double v, double acc) {
+  const std::complex<double> c[3] = {v * iv.f0[0] + acc * iv.f1[0], v * iv.f0[1] + acc * iv.f1[1],
+                                     v * iv.f0[2] + acc * iv.f1[2]};
+  return combine(ph, c);
 }
 
 inline Eigen::Vector3d PrimitiveTable::tick_closed(const KinState& s, const Phasors& ph, Trend f,

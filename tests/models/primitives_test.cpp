@@ -1,5 +1,5 @@
 // models/primitives.h against the model itself: every trend from random states (speeds and
-// pitches on and off their bounds), sample by sample, is step() to within 1e-6 m.
+// pitches on and off their bounds), sample by sample, is step() to within 1e-8 m.
 #include "models/primitives.h"
 
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@ namespace {
 TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0, 1);
+  int cuts[4] = {0, 0, 0, 0};  // intervals meeting no bound, speed's, pitch's, both
   for (int trial = 0; trial < 300; ++trial) {
     Airframe a;
     if (trial % 3 == 1) {  // another airframe: faster rates, other limits
@@ -39,8 +40,20 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
       table.samples(s, ph, f, 48, got, &end_pitch, &end_yaw);
       KinState k = s;
       for (int i = 1; i <= 48; ++i) {
+        // which bound this interval meets strictly inside it (each kind is its own code path)
+        const bool speed_cut =
+            (f.f_l > 0 && k.speed_mps < a.speed_max_mps &&
+             k.speed_mps + a.accel_up_mps2 * sample_dt > a.speed_max_mps) ||
+            (f.f_l < 0 && k.speed_mps > a.speed_min_mps &&
+             k.speed_mps - a.accel_down_mps2 * sample_dt < a.speed_min_mps);
+        const bool pitch_cut =
+            (f.f_pitch > 0 && k.pitch_rad < a.pitch_limit_rad &&
+             k.pitch_rad + a.pitch_rate_max_rps * sample_dt > a.pitch_limit_rad) ||
+            (f.f_pitch < 0 && k.pitch_rad > -a.pitch_limit_rad &&
+             k.pitch_rad - a.pitch_rate_max_rps * sample_dt < -a.pitch_limit_rad);
+        cuts[speed_cut + 2 * pitch_cut] += 1;
         k = step(a, k, f, sample_dt);
-        ASSERT_LT((got[i] - k.pos_m).norm(), 1e-6) << "trial " << trial << " sample " << i;
+        ASSERT_LT((got[i] - k.pos_m).norm(), 1e-8) << "trial " << trial << " sample " << i;
       }
       EXPECT_NEAR(end_pitch, k.pitch_rad, 1e-9);
       EXPECT_NEAR(wrap_angle(end_yaw - k.yaw_rad), 0, 1e-9);
@@ -74,6 +87,8 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
       EXPECT_LT((vel - want.speed_mps * heading_vector(want.pitch_rad, want.yaw_rad)).norm(), 1e-9);
     }
   }
+  // every kind of interval was exercised, many times
+  for (int c : cuts) EXPECT_GT(c, 50);
 }
 
 }  // namespace
