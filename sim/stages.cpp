@@ -412,7 +412,18 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   world.detect(s.prev, s.uav, ds.contacts);
   // continuous-time separation: closest approach over the tick's two exact half-steps, every
   // pair in parallel; and every UAV's height above the terrain
-  world.pairs_within(scene.separation_watch_m, ds.watch_pairs);
+  const std::size_t n = s.uav.size();
+  ds.pairs_of.resize(n);
+  ds.query.resize(static_cast<std::size_t>(pool.threads()));
+  pool.run(n, [&](std::size_t b, std::size_t e, int w) {
+    for (std::size_t i = b; i < e; ++i) {
+      ds.pairs_of[i].clear();
+      world.pairs_of(static_cast<int>(i), scene.separation_watch_m,
+                     ds.query[static_cast<std::size_t>(w)], ds.pairs_of[i]);
+    }
+  }, 256, 512);
+  ds.watch_pairs.clear();  // as pairs_within gives them: by the first, then the second
+  for (const auto& p : ds.pairs_of) ds.watch_pairs.insert(ds.watch_pairs.end(), p.begin(), p.end());
   const auto& removed = s.mission.removed;
   if (std::find(removed.begin(), removed.end(), 1) != removed.end()) {  // they left the world
     auto left = [&](const std::pair<int, int>& p) {

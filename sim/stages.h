@@ -61,6 +61,10 @@ struct PlanScratch {
 // what the detect stage found over the tick just flown, for the measure stage
 struct DetectScratch {
   std::vector<std::pair<int, int>> watch_pairs;
+  // each UAV's watched pairs (it first), found in parallel and then joined in order; and a
+  // query scratch per pool thread
+  std::vector<std::vector<std::pair<int, int>>> pairs_of;
+  std::vector<std::vector<int>> query;
   std::vector<double> pair_d, pair_when;  // each watched pair's closest approach, and when
   std::vector<double> agl_m;              // each UAV's height above terrain at the tick's end
   ContactReport contacts;

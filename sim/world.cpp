@@ -233,14 +233,20 @@ void BulletWorld::detect(std::span<const KinState> before, std::span<const KinSt
 void BulletWorld::pairs_within(double watch_m, std::vector<std::pair<int, int>>& out) const {
   const Impl& w = *impl_;
   out.clear();
-  for (std::size_t i = 0; i < w.uavs.size(); ++i) {
-    w.scratch.clear();
-    grid_.query(w.lo[i].array() - watch_m, w.hi[i].array() + watch_m, w.scratch);
-    // sorted as it is made: by i, then by j
-    std::sort(w.scratch.begin(), w.scratch.end());
-    for (int j : w.scratch)
-      if (j > static_cast<int>(i)) out.emplace_back(static_cast<int>(i), j);
-  }
+  // sorted as it is made: by i, then by j
+  for (std::size_t i = 0; i < w.uavs.size(); ++i)
+    pairs_of(static_cast<int>(i), watch_m, w.scratch, out);
+}
+
+void BulletWorld::pairs_of(int i, double watch_m, std::vector<int>& scratch,
+                           std::vector<std::pair<int, int>>& out) const {
+  const Impl& w = *impl_;
+  const auto ui = static_cast<std::size_t>(i);
+  scratch.clear();
+  grid_.query(w.lo[ui].array() - watch_m, w.hi[ui].array() + watch_m, scratch);
+  std::sort(scratch.begin(), scratch.end());
+  for (int j : scratch)
+    if (j > i) out.emplace_back(i, j);
 }
 
 void BulletWorld::uavs_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,

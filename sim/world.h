@@ -51,6 +51,10 @@ class BulletWorld final : public WorldQuery {
 
   // Pairs (i < j) whose swept bounds come within `watch_m` of each other per axis, sorted.
   void pairs_within(double watch_m, std::vector<std::pair<int, int>>& out) const;
+  // pairs_within's pairs whose first is UAV i, in order, appended to `out`; `scratch` is the
+  // caller's (so that UAVs can be taken on several threads at once)
+  void pairs_of(int i, double watch_m, std::vector<int>& scratch,
+                std::vector<std::pair<int, int>>& out) const;
 
   // vertical distance from p to the terrain surface (negative below it); +inf where there is no
   // terrain (outside a heightmap)
