@@ -206,7 +206,7 @@ void ApfPlanner::begin_tick(const TickView& v) {
   speed_now_max_ = vmax;
 }
 
-// Everything that can matter to a decision lies within this distance (per axis) of the UAV: a
+// Everything that can matter to a decision lies within this distance of the UAV: a
 // teammate passes the gap filter in decide() only within reach_i + reach_j + r_i + r_j + margin,
 // each reach (v + a_up H) H, the margin growing with the closing speed <= v_i + v_j; an obstacle
 // counts within reach_i + r_i + obstacle_margin_m.

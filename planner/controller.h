@@ -125,8 +125,9 @@ class Controller {
   virtual void reset(const ControllerSetup& setup) = 0;
   // the prediction grid this controller plans on (every path in a run uses it)
   virtual PredictionGrid grid() const { return {}; }
-  // how far around a UAV (centre to centre, per axis) teammates matter to its decision this tick:
-  // the simulator lists at least every teammate inside that box in Observation::teammates
+  // how far around a UAV (centre to centre) teammates matter to its decision this tick: the
+  // simulator lists every teammate whose centre is within that distance in
+  // Observation::teammates (and none much beyond it)
   virtual double interaction_radius_m(const KinState& s, const Airframe& a) const = 0;
   // once per tick before any decide(): a controller that decides the whole swarm at once (a
   // Python policy, an optimiser) does its work here and returns it from decide()

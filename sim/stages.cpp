@@ -257,8 +257,14 @@ void list_near(const Scene& scene, const SimState& s, const Controller& controll
       std::vector<int>& near = ps.near[i];
       near.clear();
       if (ms.removed[i]) continue;
-      for (int j : box)
-        if (j != static_cast<int>(i) && !ms.removed[static_cast<std::size_t>(j)]) near.push_back(j);
+      // the box's corners hold nobody the controller needs: only centres within r count (with a
+      // centimetre to spare for rounding in the controller's own distance tests)
+      const double r2 = (r + 0.01) * (r + 0.01);
+      for (int j : box) {
+        const auto uj = static_cast<std::size_t>(j);
+        if (j != static_cast<int>(i) && !ms.removed[uj] && (s.uav[uj].pos_m - k.pos_m).squaredNorm() <= r2)
+          near.push_back(j);
+      }
     }
   });
 }
