@@ -462,6 +462,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   sc.neighbour_margin.clear();
   sc.lb.clear();
   sc.lb_start.clear();
+  sc.stranger_near = false;
   const Eigen::Vector3d& v_now = sc.v_now;
   const double H = p_.horizon_s;
   const double reach_i = (s.speed_mps + a.accel_up_mps2 * H) * H;
@@ -502,12 +503,9 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
       // plus the barrier, with a millimetre to spare for rounding, no bound below can fall
       // inside it, and the teammate is dropped without them (the same decision, cheaper)
       {
-        Eigen::Vector3d lo = pj.pos_m[0], hi = pj.pos_m[0];
-        for (int j = 1; j <= m; ++j) {
-          lo = lo.cwiseMin(pj.pos_m[j]);
-          hi = hi.cwiseMax(pj.pos_m[j]);
-        }
-        const Eigen::Vector3d out = (lo - s.pos_m).cwiseMax(s.pos_m - hi).cwiseMax(0.0);
+        // the simulator's bounds when they cover exactly samples 0 .. m
+        const PathBounds box = tm.path_bounds && m == pj.n ? *tm.path_bounds : bounds_of(pj, m);
+        const Eigen::Vector3d out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
         if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) continue;
       }
       bool near = (s.pos_m - pj.pos_m[0]).norm() < safe;
@@ -524,6 +522,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     }
     sc.lb_start.push_back(tm.path ? static_cast<int>(at) : -1);
     sc.neighbours.push_back(static_cast<int>(k));
+    sc.stranger_near = sc.stranger_near || tm.stranger;
     sc.neighbour_margin.push_back(margin);
   }
 }
@@ -649,10 +648,7 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   const bool right = side_z < 0;
   // a stranger in conflict (among the neighbours: it can come inside the barrier) makes a
   // reversal dear (ApfParams::stranger_reversal_cost)
-  bool stranger_near = false;
-  for (int nb : sc.neighbours)
-    stranger_near = stranger_near || obs.teammates[static_cast<std::size_t>(nb)].stranger;
-  const double reversal_cost = stranger_near ? p_.stranger_reversal_cost : p_.reversal_cost;
+  const double reversal_cost = sc.stranger_near ? p_.stranger_reversal_cost : p_.reversal_cost;
   std::size_t m = with_kind(tg.kind, [&](auto kind) {
     return attraction_pass<decltype(kind)::value>(obs, sc, table, ph, goal, integral, want,
                                                   right, reversal_cost);

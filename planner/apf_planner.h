@@ -105,6 +105,7 @@ class ApfPlanner final : public Controller {
     std::vector<double> lb;                     // per kept teammate and segment: a distance bound
     std::vector<int> lb_start;                  // where each kept teammate's bounds start (-1: none)
     std::vector<int> obstacles;
+    bool stranger_near = false;  // a stranger is among the neighbours
     Prediction cand;
     Trend cand_f;  // the trend of `cand` (paper model)
     Eigen::Vector3d v_now = Eigen::Vector3d::Zero();  // the deciding UAV's velocity at t

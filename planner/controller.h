@@ -46,6 +46,20 @@ struct Prediction {
   int n = 0;
 };
 
+// the box around a prediction's samples pos_m[0 .. m] (m <= p.n; default all of them)
+struct PathBounds {
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+};
+inline PathBounds bounds_of(const Prediction& p, int m = -1) {
+  if (m < 0) m = p.n;
+  PathBounds b{p.pos_m[0], p.pos_m[0]};
+  for (int j = 1; j <= m; ++j) {
+    b.lo = b.lo.cwiseMin(p.pos_m[static_cast<std::size_t>(j)]);
+    b.hi = b.hi.cwiseMax(p.pos_m[static_cast<std::size_t>(j)]);
+  }
+  return b;
+}
+
 // one teammate near the deciding UAV
 struct Teammate {
   int index = -1;                      // scene index
@@ -58,6 +72,7 @@ struct Teammate {
   bool committed = false;  // it was decided earlier this tick
   bool avoid = false;      // the avoidance rule says the deciding UAV must keep clear of it
   bool stranger = false;   // avoided as strangers are, not by priority (see planner/priority.h)
+  const PathBounds* path_bounds = nullptr;  // bounds_of(*path) (null: not given)
 };
 
 // what one decision sees

@@ -52,6 +52,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   s_.cmd_yaw_rate_rps.assign(n, 0.0);
   s_.target.assign(n, Target{});
   s_.committed.assign(n, Prediction{});
+  s_.committed_bounds.assign(n, PathBounds{});
   s_.mission.reset(sc.mission, s_.uav, sc.priority.rank);
   s_.terrain_contact.assign(n, 0);
   s_.pairs_in_contact.reserve(16);
@@ -116,7 +117,10 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
       loses || std::find(r.plan.member.begin(), r.plan.member.end(), 0) != r.plan.member.end();
   r.plan.needs_held = n > 1 && (sc.avoidance == Avoidance::kMutual ||
                                 (sc.avoidance == Avoidance::kPriority && strangers));
-  if (r.plan.needs_held) s_.held.assign(n, Prediction{});
+  if (r.plan.needs_held) {
+    s_.held.assign(n, Prediction{});
+    s_.held_bounds.assign(n, PathBounds{});
+  }
   r.plan.parallel = controller_->thread_safe() && pool_->threads() > 1;
   r.plan.near.assign(n, {});
   r.plan.level.assign(n, 0);

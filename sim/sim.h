@@ -52,6 +52,7 @@ struct SimState {
   std::vector<Target> target;                                // targets at t (recorded)
   std::vector<Prediction> committed;  // paths committed at t (the controller's, or command held)
   std::vector<Prediction> held;       // last command held from t (when an avoidance rule needs it)
+  std::vector<PathBounds> committed_bounds, held_bounds;  // bounds_of() each
   MissionState mission;
   // contact bookkeeping for episode counting (sorted)
   std::vector<std::pair<int, int>> pairs_in_contact, pairs_in_contact_next;

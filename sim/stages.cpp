@@ -176,6 +176,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     // else is seen through its last command held
     t.committed = rel == Relation::kSenior && ps.decided[uj];
     t.path = t.committed ? &s.committed[uj] : (ps.needs_held ? &s.held[uj] : nullptr);
+    t.path_bounds = t.committed ? &s.committed_bounds[uj] : (ps.needs_held ? &s.held_bounds[uj] : nullptr);
     mates.push_back(t);
   }
   obs.teammates = mates;
@@ -201,6 +202,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
   } else {
     fill_prediction(scene, models, s, i, d.command, ps.grid, s.committed[ui]);
   }
+  s.committed_bounds[ui] = bounds_of(s.committed[ui]);
   s.cmd[ui] = d.command;
   // the leader flying a frame that climbs for terrain is avoiding terrain, though its own
   // controller feels no repulsion (the frame keeps it clear)
@@ -223,6 +225,7 @@ void gone(const Scene& scene, SimState& s, const IntegrateScratch& models, const
   s.cmd_pitch_rate_rps[ui] = s.cmd_yaw_rate_rps[ui] = 0;
   fill_prediction(scene, models, s, i, s.cmd[ui], ps.grid, s.committed[ui]);
   for (int k = 0; k <= s.committed[ui].n; ++k) s.committed[ui].pos_m[static_cast<std::size_t>(k)] = s.uav[ui].pos_m;
+  s.committed_bounds[ui] = bounds_of(s.committed[ui]);
 }
 
 // the velocities, and the held paths (a teammate seen through its last command)
@@ -235,9 +238,11 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
   pool.run(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       s.vel_mps[i] = s.uav[i].speed_mps * heading_vector(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
-      if (ps.needs_held)
+      if (ps.needs_held) {
         fill_prediction(scene, models, s, static_cast<int>(i), held_command(scene.model, s.uav[i]),
                         ps.grid, s.held[i]);
+        s.held_bounds[i] = bounds_of(s.held[i]);
+      }
     }
   });
 }
