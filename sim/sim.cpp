@@ -36,8 +36,17 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
       res_(std::make_unique<Resources>()),
       pool_(std::make_unique<WorkerPool>(opts.threads > 0 ? opts.threads : hardware_threads())) {
   UAVSIM_DEMAND(scene_ != nullptr && !scene_->uavs.empty() && opts.threads >= 0);
+  if (!controller_) controller_ = scene_->controller.make();
+  init_state();
+  init_controller();
+  init_world();
+  init_plan();
+  init_integrate();
+}
+
+// the state at t = 0: every UAV where the scene puts it, nothing commanded yet
+void Simulator::init_state() {
   const Scene& sc = *scene_;
-  if (!controller_) controller_ = sc.controller.make();
   const std::size_t n = sc.size();
   s_.uav.resize(n);
   for (std::size_t i = 0; i < n; ++i) s_.uav[i] = sc.uavs[i].initial;
@@ -59,7 +68,6 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   s_.pairs_in_contact_next.reserve(16);
   s_.metrics.per_uav.assign(n, UavMetrics{});
   s_.hash_words.assign(n, 0);
-
   Resources& r = *res_;
   r.events.set(observers_);
   r.phase_before.reserve(n);
@@ -68,10 +76,14 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   for (const auto& u : sc.uavs) r.airframes.push_back(u.airframe);
   // every airframe a slot must serve bounds how the formation frame may turn
   r.limits = FormationLimits::from(sc.mission, r.airframes);
+}
 
-
+// the controller told about the run, and how far ahead it reads the formation frame
+void Simulator::init_controller() {
+  const Scene& sc = *scene_;
+  Resources& r = *res_;
   ControllerSetup setup;
-  setup.uavs = static_cast<int>(n);
+  setup.uavs = static_cast<int>(sc.size());
   setup.workers = pool_->threads();
   setup.model = sc.model;
   setup.dt_s = sc.dt_s;
@@ -83,68 +95,83 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   setup.has_terrain = sc.heightmap.has_value();
   setup.has_obstacles = !sc.obstacles.empty();
   controller_->reset(setup);
-  {
-    // the formation frame is predicted as far ahead as the controller reads it
-    const double ahead_s = controller_->frame_ahead_s();
-    if (!(ahead_s >= 0))  // NaN too
-      throw InputError("controller '" + std::string(controller_->name()) +
-                       "' gave frame_ahead_s() = " + std::to_string(ahead_s) +
-                       ": valid are seconds >= 0 (at most " +
-                       std::to_string(static_cast<int>(FrameAhead::kHorizonS)) +
-                       " are predicted)");
-    r.limits.frame_ahead_s = std::min(ahead_s, FrameAhead::kHorizonS);
-  }
-  // the neighbour grid's cells about as large as the controller's neighbour queries reach
+  // the formation frame is predicted as far ahead as the controller reads it
+  const double ahead_s = controller_->frame_ahead_s();
+  if (!(ahead_s >= 0))  // NaN too
+    throw InputError("controller '" + std::string(controller_->name()) +
+                     "' gave frame_ahead_s() = " + std::to_string(ahead_s) +
+                     ": valid are seconds >= 0 (at most " +
+                     std::to_string(static_cast<int>(FrameAhead::kHorizonS)) + " are predicted)");
+  r.limits.frame_ahead_s = std::min(ahead_s, FrameAhead::kHorizonS);
+}
+
+// Bullet's world, its neighbour grid's cells about as large as the controller's neighbour
+// queries reach, and every UAV's height above the terrain at t = 0
+void Simulator::init_world() {
+  const Scene& sc = *scene_;
+  const std::size_t n = sc.size();
   double cell_m = 500.0;
   for (std::size_t i = 0; i < n; ++i)
     cell_m = std::max(cell_m, controller_->interaction_radius_m(s_.uav[i], sc.uavs[i].airframe));
   world_ = std::make_unique<BulletWorld>(sc, std::min(0.5 * cell_m, 1e5));
   world_->sync(s_.uav, s_.uav);
-  r.detect.agl_m.resize(n);
-  for (std::size_t i = 0; i < n; ++i) r.detect.agl_m[i] = world_->height_above_terrain(s_.uav[i].pos_m);
-  r.plan.grid = controller_->grid();
-  UAVSIM_DEMAND(r.plan.grid.samples >= 1 && r.plan.grid.samples <= PredictionGrid::kMaxSamples &&
-                r.plan.grid.sample_dt_s > 0);
-  r.plan.controller_name = controller_->name();
+  DetectScratch& d = res_->detect;
+  d.agl_m.resize(n);
+  for (std::size_t i = 0; i < n; ++i) d.agl_m[i] = world_->height_above_terrain(s_.uav[i].pos_m);
+}
+
+// the plan stage: the controller's grid, who is a formation member, and whether any avoidance
+// rule reads a teammate's last command held
+void Simulator::init_plan() {
+  const Scene& sc = *scene_;
+  const std::size_t n = sc.size();
+  PlanScratch& p = res_->plan;
+  p.grid = controller_->grid();
+  UAVSIM_DEMAND(p.grid.samples >= 1 && p.grid.samples <= PredictionGrid::kMaxSamples &&
+                p.grid.sample_dt_s > 0);
+  p.controller_name = controller_->name();
   // formation members: every UAV of a mission with a formation (the leader and its wingmen)
-  r.plan.member.assign(n, sc.mission.has_formation() ? 1 : 0);
+  p.member.assign(n, sc.mission.has_formation() ? 1 : 0);
   // some pair avoids mutually: every UAV under "mutual", strangers under "priority"
   // (a UAV lost mid-flight becomes one)
   const bool loses = std::any_of(sc.mission.events.begin(), sc.mission.events.end(), [](const MissionEvent& e) {
     return e.action == MissionEvent::Action::kLose;
   });
-  const bool strangers =
-      loses || std::find(r.plan.member.begin(), r.plan.member.end(), 0) != r.plan.member.end();
-  r.plan.needs_held = n > 1 && (sc.avoidance == Avoidance::kMutual ||
-                                (sc.avoidance == Avoidance::kPriority && strangers));
-  if (r.plan.needs_held) {
+  const bool strangers = loses || std::find(p.member.begin(), p.member.end(), 0) != p.member.end();
+  p.needs_held = n > 1 && (sc.avoidance == Avoidance::kMutual ||
+                           (sc.avoidance == Avoidance::kPriority && strangers));
+  if (p.needs_held) {
     s_.held.assign(n, Prediction{});
     s_.held_bounds.assign(n, PathBounds{});
   }
-  r.plan.parallel = controller_->thread_safe() && pool_->threads() > 1;
-  r.plan.near.assign(n, {});
-  r.plan.level.assign(n, 0);
-  r.plan.by_level.assign(n, 0);
-  r.plan.error.assign(n, {});
-  r.plan.workers.assign(static_cast<std::size_t>(pool_->threads()), {});
-  // the model prepared per distinct airframe (UAVs of one type share it)
-  r.integrate.stepper_of.assign(n, 0);
+  p.parallel = controller_->thread_safe() && pool_->threads() > 1;
+  p.near.assign(n, {});
+  p.level.assign(n, 0);
+  p.by_level.assign(n, 0);
+  p.error.assign(n, {});
+  p.workers.assign(static_cast<std::size_t>(pool_->threads()), {});
+}
+
+// the integrate stage: the model prepared per distinct airframe (UAVs of one type share it)
+void Simulator::init_integrate() {
+  const Scene& sc = *scene_;
+  const std::size_t n = sc.size();
+  IntegrateScratch& g = res_->integrate;
+  g.stepper_of.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::vector<double> va = values_of(airframe_fields(), sc.uavs[i].airframe);
     std::size_t t = 0;
-    while (t < r.integrate.steppers.size() &&
-           values_of(airframe_fields(), r.integrate.steppers[t].airframe()) != va)
+    while (t < g.steppers.size() && values_of(airframe_fields(), g.steppers[t].airframe()) != va)
       ++t;
-    if (t == r.integrate.steppers.size())
-      r.integrate.steppers.emplace_back(sc.model, sc.uavs[i].airframe, sc.dt_s,
-                                        r.plan.grid.sample_dt_s);
-    r.integrate.stepper_of[i] = static_cast<int>(t);
+    if (t == g.steppers.size())
+      g.steppers.emplace_back(sc.model, sc.uavs[i].airframe, sc.dt_s, res_->plan.grid.sample_dt_s);
+    g.stepper_of[i] = static_cast<int>(t);
   }
-  r.integrate.next.resize(n);
-  r.integrate.path_increment.assign(n, 0.0);
-  r.integrate.half.resize(n);
-  r.integrate.bad.assign(n, 0);
-  r.integrate.violated.assign(n, 0);
+  g.next.resize(n);
+  g.path_increment.assign(n, 0.0);
+  g.half.resize(n);
+  g.bad.assign(n, 0);
+  g.violated.assign(n, 0);
 }
 
 Simulator::~Simulator() = default;

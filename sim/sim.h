@@ -120,6 +120,12 @@ class Simulator {
 
  private:
   struct Resources;
+  // the constructor's steps, in order
+  void init_state();
+  void init_controller();
+  void init_world();
+  void init_plan();
+  void init_integrate();
   void finish(bool completed, std::string reason);
 
   std::shared_ptr<const Scene> scene_;
