@@ -14,6 +14,8 @@ class WorldQuery {
   // appends the scene indices of the UAVs whose collision spheres' bounds overlap [lo, hi]
   virtual void uavs_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                            std::vector<int>& out) const = 0;
+  // appends the scene indices of the UAVs whose centres (at t) lie within r of c
+  virtual void uavs_within(const Eigen::Vector3d& c, double r, std::vector<int>& out) const = 0;
   // appends the indices of the static obstacles whose bounds overlap [lo, hi]
   virtual void obstacles_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                                 std::vector<int>& out) const = 0;

@@ -188,6 +188,8 @@ void Simulator::add_observer(TickObserver* o) {
 void Simulator::override_state(int i, const KinState& k) {
   UAVSIM_DEMAND(i >= 0 && static_cast<std::size_t>(i) < s_.uav.size());
   s_.uav[static_cast<std::size_t>(i)] = k;
+  // the world sees it where it now is (a non-finite one stops the next tick before any query)
+  if (k.pos_m.allFinite()) world_->sync(s_.prev, s_.uav);
 }
 
 void Simulator::finish(bool completed, std::string reason) {

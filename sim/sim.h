@@ -108,7 +108,8 @@ class Simulator {
   // "state64:<hex>" of the ticks so far (sim/run_format.h): what `uavsim run` prints at the end
   std::string trajectory_hash() const { return hash_text(s_.hash); }
   // Replaces UAV i's current state (fault-injection tests and tools; not used by runs).
-  // The next tick plans and integrates from it; a non-finite value is caught before it is used.
+  // The next tick plans and integrates from it (the world's neighbour grid is rebuilt with it);
+  // a non-finite value is caught before it is used.
   void override_state(int i, const KinState& k);
   const Scene& scene() const { return *scene_; }
   const std::shared_ptr<const Scene>& scene_ptr() const { return scene_; }

@@ -8,8 +8,8 @@
 namespace uavsim {
 
 void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eigen::Vector3d> hi,
-                        double cell_m) {
-  UAVSIM_DEMAND(lo.size() == hi.size() && cell_m > 0);
+                        double cell_m, std::span<const Eigen::Vector3d> points) {
+  UAVSIM_DEMAND(lo.size() == hi.size() && cell_m > 0 && (points.empty() || points.size() == lo.size()));
   const std::size_t n = lo.size();
   lo_.assign(lo.begin(), lo.end());
   hi_.assign(hi.begin(), hi.end());
@@ -51,6 +51,32 @@ void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eig
   for (std::size_t k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(order_[k]);
     slot_box_[k] = {lo_[i].x(), lo_[i].y(), lo_[i].z(), hi_[i].x(), hi_[i].y(), hi_[i].z()};
+  }
+  slot_point_.clear();
+  if (!points.empty()) {
+    slot_point_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) slot_point_[k] = points[static_cast<std::size_t>(order_[k])];
+  }
+}
+
+void SpatialGrid::query_within(const Eigen::Vector3d& c, double r, std::vector<int>& out) const {
+  if (lo_.empty()) return;
+  UAVSIM_DEMAND(slot_point_.size() == lo_.size());
+  const auto cx = [&](double x) {
+    return std::clamp(static_cast<int>(std::floor((x - origin_.x()) / cell_)), 0, nx_ - 1);
+  };
+  const auto cy = [&](double y) {
+    return std::clamp(static_cast<int>(std::floor((y - origin_.y()) / cell_)), 0, ny_ - 1);
+  };
+  // a point lies in its bounds, whose centre (its cell's) is within max_half_ of it
+  const double w = r + max_half_;
+  const int x0 = cx(c.x() - w), x1 = cx(c.x() + w), y0 = cy(c.y() - w), y1 = cy(c.y() + w);
+  const double r2 = r * r;
+  for (int y = y0; y <= y1; ++y) {
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_);
+    for (std::size_t k = start_[row + static_cast<std::size_t>(x0)];
+         k < start_[row + static_cast<std::size_t>(x1) + 1]; ++k)
+      if ((slot_point_[k] - c).squaredNorm() <= r2) out.push_back(order_[k]);
   }
 }
 

@@ -20,11 +20,15 @@ namespace uavsim {
 class SpatialGrid {
  public:
   // lo[i], hi[i]: UAV i's bounds; cell_m: the side of a cell (the grid may enlarge it so it has
-  // at most a few cells per UAV)
+  // at most a few cells per UAV); points[i] (optional, else empty): a point of UAV i inside its
+  // bounds, for query_within
   void build(std::span<const Eigen::Vector3d> lo, std::span<const Eigen::Vector3d> hi,
-             double cell_m);
+             double cell_m, std::span<const Eigen::Vector3d> points = {});
   // appends every i whose bounds overlap [qlo, qhi], each once, in no particular order
   void query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi, std::vector<int>& out) const;
+  // appends every i whose point lies within r of c (|points[i] - c| <= r), each once, in no
+  // particular order; build() must have been given the points
+  void query_within(const Eigen::Vector3d& c, double r, std::vector<int>& out) const;
   std::size_t size() const { return lo_.size(); }
   const Eigen::Vector3d& lo(std::size_t i) const { return lo_[i]; }
   const Eigen::Vector3d& hi(std::size_t i) const { return hi_[i]; }
@@ -34,6 +38,7 @@ class SpatialGrid {
   std::vector<int> order_;          // UAV indices by cell
   // the bounds again in cell order (slot k is order_[k]), so a query reads them in sequence
   std::vector<std::array<double, 6>> slot_box_;
+  std::vector<Eigen::Vector3d> slot_point_;  // the points in cell order (empty: none given)
   std::vector<std::size_t> start_;  // cell c holds order_[start_[c] .. start_[c + 1])
   std::vector<int> cell_of_;
   std::vector<std::size_t> fill_;  // build's scratch

@@ -257,19 +257,15 @@ void list_near(const Scene& scene, const SimState& s, const Controller& controll
       const KinState& k = s.uav[i];
       const double r = controller.interaction_radius_m(k, scene.uavs[i].airframe);
       box.clear();
-      world.uavs_in_box(k.pos_m.array() - r, k.pos_m.array() + r, box);
-      std::sort(box.begin(), box.end());
       std::vector<int>& near = ps.near[i];
       near.clear();
       if (ms.removed[i]) continue;
-      // the box's corners hold nobody the controller needs: only centres within r count (with a
-      // centimetre to spare for rounding in the controller's own distance tests)
-      const double r2 = (r + 0.01) * (r + 0.01);
-      for (int j : box) {
-        const auto uj = static_cast<std::size_t>(j);
-        if (j != static_cast<int>(i) && !ms.removed[uj] && (s.uav[uj].pos_m - k.pos_m).squaredNorm() <= r2)
-          near.push_back(j);
-      }
+      // centres within r (with a centimetre to spare for rounding in the controller's own
+      // distance tests), in index order
+      world.uavs_within(k.pos_m, r + 0.01, box);
+      std::sort(box.begin(), box.end());
+      for (int j : box)
+        if (j != static_cast<int>(i) && !ms.removed[static_cast<std::size_t>(j)]) near.push_back(j);
     }
   });
 }

@@ -77,6 +77,7 @@ struct BulletWorld::Impl {
   std::vector<std::unique_ptr<btCollisionShape>> obstacle_shapes;
   std::vector<std::unique_ptr<btCollisionObject>> obstacles;
   std::vector<Eigen::Vector3d> lo, hi;  // swept bounds, scratch for the grid
+  std::vector<Eigen::Vector3d> pos;     // positions at the tick's end (inside the bounds)
   mutable std::vector<int> scratch;
 };
 
@@ -175,7 +176,9 @@ BulletWorld::~BulletWorld() = default;
 
 void BulletWorld::sync(std::span<const KinState> before, std::span<const KinState> after) {
   Impl& w = *impl_;
+  w.pos.resize(w.uavs.size());
   for (std::size_t i = 0; i < w.uavs.size(); ++i) {
+    w.pos[i] = after[i].pos_m;
     btTransform tr;
     tr.setIdentity();
     tr.setOrigin(bt(after[i].pos_m));
@@ -184,7 +187,7 @@ void BulletWorld::sync(std::span<const KinState> before, std::span<const KinStat
     w.lo[i] = before[i].pos_m.cwiseMin(after[i].pos_m).array() - w.radius[i];
     w.hi[i] = before[i].pos_m.cwiseMax(after[i].pos_m).array() + w.radius[i];
   }
-  grid_.build(w.lo, w.hi, cell_m_);
+  grid_.build(w.lo, w.hi, cell_m_, w.pos);
 }
 
 void BulletWorld::detect(std::span<const KinState> before, std::span<const KinState> after,
@@ -252,6 +255,10 @@ void BulletWorld::pairs_of(int i, double watch_m, std::vector<int>& scratch,
 void BulletWorld::uavs_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                               std::vector<int>& out) const {
   grid_.query(lo, hi, out);
+}
+
+void BulletWorld::uavs_within(const Eigen::Vector3d& c, double r, std::vector<int>& out) const {
+  grid_.query_within(c, r, out);
 }
 
 void BulletWorld::obstacles_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,

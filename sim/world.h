@@ -63,6 +63,8 @@ class BulletWorld final : public WorldQuery {
   // WorldQuery (thread-safe)
   void uavs_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                    std::vector<int>& out) const override;
+  // by the positions of the last sync()
+  void uavs_within(const Eigen::Vector3d& c, double r, std::vector<int>& out) const override;
   void obstacles_in_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
                         std::vector<int>& out) const override;
   double terrain_height_below(const Eigen::Vector3d& p, double max_drop_m) const override;

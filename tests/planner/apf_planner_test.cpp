@@ -29,6 +29,10 @@ class FakeWorld : public WorldQuery {
         out.push_back(int(i));
     }
   }
+  void uavs_within(const Eigen::Vector3d& c, double r, std::vector<int>& out) const override {
+    for (std::size_t i = 0; i < uavs->size(); ++i)
+      if (((*uavs)[i].pos_m - c).norm() <= r) out.push_back(int(i));
+  }
   void obstacles_in_box(const Eigen::Vector3d&, const Eigen::Vector3d&,
                         std::vector<int>&) const override {}
   double terrain_height_below(const Eigen::Vector3d& p, double) const override {

@@ -1,5 +1,6 @@
 // The neighbour grid (sim/spatial_grid.h) against brute force: every box overlapping a query
-// box, and no other, whatever the spread of the boxes and the cell size.
+// box (every point within a query distance), and no other, whatever the spread of the boxes and
+// the cell size.
 #include "sim/spatial_grid.h"
 
 #include <gtest/gtest.h>
@@ -39,6 +40,40 @@ TEST(SpatialGrid, QueriesEqualBruteForce) {
       ASSERT_EQ(got, want) << "trial " << trial << " query " << q;
     }
   }
+}
+
+// query_within: every point within the distance, and no other, with points anywhere inside
+// their boxes (a box's corner too) and distances from 0 to beyond the grid
+TEST(SpatialGrid, WithinQueriesEqualBruteForce) {
+  std::mt19937_64 rng(12);
+  int found = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 1 + static_cast<int>(rng() % 400);
+    const double spread = trial % 3 == 0 ? 1e7 : 2e4;
+    std::uniform_real_distribution<double> pos(-spread, spread), half(0, 300), z(0, 3000), u(0, 1);
+    std::vector<Eigen::Vector3d> lo(n), hi(n), pt(n);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d c(pos(rng), pos(rng), z(rng));
+      const Eigen::Vector3d h(half(rng), half(rng), half(rng));
+      lo[i] = c - h;
+      hi[i] = c + h;
+      pt[i] = i % 7 == 0 ? hi[i] : Eigen::Vector3d(lo[i] + (2 * h).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng))));
+    }
+    SpatialGrid g;
+    g.build(lo, hi, 500 + 3000.0 * (trial % 4), pt);
+    for (int q = 0; q < 50; ++q) {
+      const Eigen::Vector3d c = q % 5 == 0 ? pt[rng() % n] : Eigen::Vector3d(pos(rng), pos(rng), z(rng));
+      const double r = q % 10 == 0 ? 0.0 : 3000 * u(rng) * (q % 3 == 0 ? 10 : 1);
+      std::vector<int> got, want;
+      g.query_within(c, r, got);
+      for (int i = 0; i < n; ++i)
+        if ((pt[i] - c).squaredNorm() <= r * r) want.push_back(i);
+      std::sort(got.begin(), got.end());
+      ASSERT_EQ(got, want) << "trial " << trial << " query " << q;
+      found += static_cast<int>(want.size());
+    }
+  }
+  EXPECT_GT(found, 1000);  // the queries found plenty
 }
 
 TEST(SpatialGrid, EmptyAndSingle) {
