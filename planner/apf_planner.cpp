@@ -6,11 +6,22 @@
 #include <type_traits>
 
 #include "models/pointmass.h"
+#include "planner/attraction.h"
 #include "planner/formation.h"
 #include "planner/geometry.h"
 #include "planner/priority.h"
 
 namespace uavsim {
+
+using attraction::attraction_sq;
+using attraction::desired_part;
+using attraction::DesiredPart;
+#if defined(__SSE2__)
+using attraction::attraction_sq2;
+using attraction::desired_part2;
+using attraction::Lanes;
+using attraction::norm2;
+#endif
 
 namespace {
 
@@ -82,33 +93,6 @@ const Field<ApfParams> kFields[] = {
      &ApfParams::stranger_sense_cost},
 };
 
-// Attraction |v1 - v_des|^2, decomposed: the horizontal velocity each would have level (speed
-// along the heading's azimuth) and the vertical velocity apart. Undecomposed, a UAV turning back
-// towards a level target scores a climb or dive better than level flight (pitching shortens the
-// horizontal velocity that points away from the goal), so turn-backs climbed hundreds of metres;
-// decomposed, pitch only ever buys vertical velocity towards v_des's. Both are zero only at
-// v1 = v_des, and for small pitch this is the plain squared difference.
-// attraction_sq's v_des part: taken once where v_des is the same for every trend (the same
-// operations, so the same bits)
-struct DesiredPart {
-  Eigen::Vector3d vd;
-  double hd, nd;
-};
-DesiredPart desired_part(const Eigen::Vector3d& vd) {
-  const double hd = hypot_fast(vd.x(), vd.y());
-  return {vd, hd, vd.norm() / hd};
-}
-double attraction_sq(const Eigen::Vector3d& v1, const DesiredPart& d) {
-  const double h1 = hypot_fast(v1.x(), v1.y());
-  if (h1 < 1e-9 || d.hd < 1e-9) return (v1 - d.vd).squaredNorm();
-  const double n1 = v1.norm() / h1;
-  const double dx = v1.x() * n1 - d.vd.x() * d.nd, dy = v1.y() * n1 - d.vd.y() * d.nd;
-  const double dz = v1.z() - d.vd.z();
-  return dx * dx + dy * dy + dz * dz;
-}
-double attraction_sq(const Eigen::Vector3d& v1, const Eigen::Vector3d& vd) {
-  return attraction_sq(v1, desired_part(vd));
-}
 
 // (attraction, tie rank) in ascending order, as std::pair's < orders them (written out: the
 // C++20 pair goes through <=>, a partial ordering of doubles, at several times the cost)
@@ -315,6 +299,11 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
     flip_y[i] = kValue[i] * last.f_yaw < 0;
   }
   const auto& trends = all_trends();
+  // every admissible trend's state one tick ahead, in all_trends() order (one spare entry, so
+  // that the attractions can be taken two at a time)
+  std::array<int, 28> tr;
+  std::array<double, 28> flips;
+  std::array<Eigen::Vector3d, 28> p1, v1;
   std::size_t m = 0;
   for (int il = 0; il < 3; ++il) {
     if (red_l[il]) continue;
@@ -323,28 +312,84 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
       for (int iy = 0; iy < 3; ++iy) {
         const int t = il * 9 + ip * 3 + iy;
         const Trend& f = trends[static_cast<std::size_t>(t)];
-        Eigen::Vector3d p1, v1;
-        double att;
         if (!bound_l[il] && !bound_p[ip]) {  // tick() in its parts, its tests taken per entry
-          p1 = table.closed_tick_position(s, ph, f);
-          v1 = speed_l[il] * fan.dir[static_cast<std::size_t>(PrimitiveTable::fan_index(f))];
+          p1[m] = table.closed_tick_position(s, ph, f);
+          v1[m] = speed_l[il] * fan.dir[static_cast<std::size_t>(PrimitiveTable::fan_index(f))];
         } else {  // a bound met inside the tick: the model's own step
-          p1 = table.tick(s, ph, f, &v1).pos_m;
+          p1[m] = table.tick(s, ph, f, &v1[m]).pos_m;
         }
-        if constexpr (K == Target::Kind::kVelocity)
-          att = attraction_sq(v1, fixed);
-        else
-          att = attraction_sq(v1, desired_velocity_of<K>(tg, goal, p1, integral));
+        tr[m] = t;
         // the command-change cost belongs to the part known before the primitive (a lower
         // bound): reversal_cost per reversed entry
-        const double flips = flip_l[il] + flip_p[ip] + flip_y[iy];
-        sc.order[m] = {att * inv_v2 + flips * reversal_cost, tie_rank(t, right)};
-        if (m == 0 || ranks_before(sc.order[m], sc.order[sc.order_min])) sc.order_min = m;
+        flips[m] = flip_l[il] + flip_p[ip] + flip_y[iy];
         ++m;
       }
     }
   }
+  std::array<double, 28> att;
+  attractions<K>(tg, goal, integral, fixed.vd, fixed.hd, fixed.nd, m, p1, v1, att);
+  for (std::size_t k = 0; k < m; ++k) {
+    sc.order[k] = {att[k] * inv_v2 + flips[k] * reversal_cost, tie_rank(tr[k], right)};
+    if (k == 0 || ranks_before(sc.order[k], sc.order[sc.order_min])) sc.order_min = k;
+  }
   return m;
+}
+
+// attraction_sq of trend k's v1 against v_des at its p1 (kind K; `fixed` for a velocity
+// target), for k < m, two at a time where SSE2 is there
+template <Target::Kind K>
+void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
+                             const Eigen::Vector3d& integral, const Eigen::Vector3d& fixed_vd,
+                             double fixed_hd, double fixed_nd, std::size_t m,
+                             const std::array<Eigen::Vector3d, 28>& p1,
+                             const std::array<Eigen::Vector3d, 28>& v1,
+                             std::array<double, 28>& att) const {
+  const DesiredPart fixed{fixed_vd, fixed_hd, fixed_nd};
+  auto scalar = [&](std::size_t k) {
+    if constexpr (K == Target::Kind::kVelocity)
+      att[k] = attraction_sq(v1[k], fixed);
+    else
+      att[k] = attraction_sq(v1[k], desired_velocity_of<K>(tg, goal, p1[k], integral));
+  };
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  for (; k + 2 <= m + (m & 1); k += 2) {
+    const std::size_t j = k + 1 < m ? k + 1 : k;  // an odd last one pairs with itself
+    const Lanes w{_mm_set_pd(v1[j].x(), v1[k].x()), _mm_set_pd(v1[j].y(), v1[k].y()),
+                  _mm_set_pd(v1[j].z(), v1[k].z())};
+    Lanes vd;
+    __m128d hd, nd, out;
+    bool ok = true;
+    if constexpr (K == Target::Kind::kVelocity) {
+      vd = {_mm_set1_pd(fixed.vd.x()), _mm_set1_pd(fixed.vd.y()), _mm_set1_pd(fixed.vd.z())};
+      hd = _mm_set1_pd(fixed.hd);
+      nd = _mm_set1_pd(fixed.nd);
+    } else if constexpr (K == Target::Kind::kArea) {
+      // desired_velocity_of<kArea>: the cruise speed towards the goal from p1
+      const Lanes d{_mm_sub_pd(_mm_set1_pd(goal.x()), _mm_set_pd(p1[j].x(), p1[k].x())),
+                    _mm_sub_pd(_mm_set1_pd(goal.y()), _mm_set_pd(p1[j].y(), p1[k].y())),
+                    _mm_sub_pd(_mm_set1_pd(goal.z()), _mm_set_pd(p1[j].z(), p1[k].z()))};
+      const __m128d n = norm2(d), sp = _mm_set1_pd(tg.speed_mps);
+      ok = _mm_movemask_pd(_mm_cmplt_pd(n, _mm_set1_pd(1e-6))) == 0;
+      vd = {_mm_div_pd(_mm_mul_pd(sp, d.x), n), _mm_div_pd(_mm_mul_pd(sp, d.y), n),
+            _mm_div_pd(_mm_mul_pd(sp, d.z), n)};
+      ok = ok && desired_part2(vd, &hd, &nd);
+    } else {
+      const Eigen::Vector3d a = desired_velocity_of<K>(tg, goal, p1[k], integral);
+      const Eigen::Vector3d b = j == k ? a : desired_velocity_of<K>(tg, goal, p1[j], integral);
+      vd = {_mm_set_pd(b.x(), a.x()), _mm_set_pd(b.y(), a.y()), _mm_set_pd(b.z(), a.z())};
+      ok = desired_part2(vd, &hd, &nd);
+    }
+    if (ok && attraction_sq2(w, vd, hd, nd, &out)) {
+      _mm_storel_pd(&att[k], out);
+      _mm_storeh_pd(&att[j], out);
+    } else {
+      scalar(k);
+      if (j != k) scalar(j);
+    }
+  }
+#endif
+  for (; k < m; ++k) scalar(k);
 }
 
 double ApfPlanner::barrier(double d, double d_contact, double margin) const {

@@ -125,6 +125,12 @@ class ApfPlanner final : public Controller {
                                       const Eigen::Vector3d& p_m,
                                       const Eigen::Vector3d& slot_integral) const;
   template <Target::Kind K>
+  // (fixed_vd, fixed_hd, fixed_nd: v_des's part of attraction_sq, for a velocity target)
+  void attractions(const Target& tg, const Eigen::Vector3d& goal, const Eigen::Vector3d& integral,
+                   const Eigen::Vector3d& fixed_vd, double fixed_hd, double fixed_nd, std::size_t m,
+                   const std::array<Eigen::Vector3d, 28>& p1,
+                   const std::array<Eigen::Vector3d, 28>& v1, std::array<double, 28>& att) const;
+  template <Target::Kind K>
   std::size_t attraction_pass(const Observation& obs, Scratch& sc, const PrimitiveTable& table,
                               const PrimitiveTable::Phasors& ph, const Eigen::Vector3d& goal_m,
                               const Eigen::Vector3d& integral, const Eigen::Vector3d& want,
