@@ -188,13 +188,14 @@ ModelStepper::~ModelStepper() = default;
 ModelStepper::ModelStepper(ModelStepper&&) noexcept = default;
 ModelStepper& ModelStepper::operator=(ModelStepper&&) noexcept = default;
 
-KinState ModelStepper::step(const KinState& s, const Command& c, Eigen::Vector3d* half) const {
+KinState ModelStepper::step(const KinState& s, const Command& c, Eigen::Vector3d* half,
+                           const PrimitiveTable::Phasors* given) const {
   if (!table_) {
     if (half) *half = model_step(m_, a_, s, c, 0.5 * dt_).pos_m;
     return model_step(m_, a_, s, c, dt_);
   }
   // one set of attitude phasors for both
-  const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
+  const PrimitiveTable::Phasors ph = given ? *given : PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
   if (half) {
     Eigen::Vector3d p[2];
     table_->samples(s, ph, c.f, 1, p, nullptr, nullptr);
@@ -203,7 +204,8 @@ KinState ModelStepper::step(const KinState& s, const Command& c, Eigen::Vector3d
   return table_->tick(s, ph, c.f, nullptr);
 }
 
-void ModelStepper::predict(const KinState& s, const Command& c, std::span<Eigen::Vector3d> out) const {
+void ModelStepper::predict(const KinState& s, const Command& c, std::span<Eigen::Vector3d> out,
+                           const PrimitiveTable::Phasors* given) const {
   if (!samples_ || out.empty()) {
     predict_positions(m_, a_, s, c, sample_dt_, out);
     return;
@@ -212,7 +214,7 @@ void ModelStepper::predict(const KinState& s, const Command& c, std::span<Eigen:
   constexpr std::size_t kMax = 256;
   UAVSIM_DEMAND(out.size() < kMax);
   Eigen::Vector3d p[kMax];
-  samples_->samples(s, PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad), c.f,
+  samples_->samples(s, given ? *given : PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad), c.f,
                     static_cast<int>(out.size()), p, nullptr, nullptr);
   std::copy(p + 1, p + 1 + out.size(), out.begin());
 }

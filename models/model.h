@@ -18,6 +18,7 @@
 #include <string_view>
 
 #include "models/airframe.h"
+#include "models/primitives.h"
 #include "models/kinematics.h"
 
 namespace uavsim {
@@ -84,9 +85,13 @@ class ModelStepper {
   ModelStepper& operator=(ModelStepper&&) noexcept;
   const Airframe& airframe() const { return a_; }
   // the state after dt_s with c held from s; *half_pos_m gets the position after dt_s / 2
-  KinState step(const KinState& s, const Command& c, Eigen::Vector3d* half_pos_m) const;
+  // (ph: s's attitude phasors when the caller has them, PrimitiveTable::phasors(s.pitch_rad,
+  // s.yaw_rad) bit for bit; null: taken here. Read by the paper model only.)
+  KinState step(const KinState& s, const Command& c, Eigen::Vector3d* half_pos_m,
+                const PrimitiveTable::Phasors* ph = nullptr) const;
   // predict_positions() with the tables: positions after k * sample_dt_s, k = 1 .. out.size()
-  void predict(const KinState& s, const Command& c, std::span<Eigen::Vector3d> out) const;
+  void predict(const KinState& s, const Command& c, std::span<Eigen::Vector3d> out,
+               const PrimitiveTable::Phasors* ph = nullptr) const;
 
  private:
   ModelKind m_;

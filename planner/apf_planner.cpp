@@ -649,7 +649,8 @@ Decision ApfPlanner::decide(const Observation& obs) {
   const Target& tg = obs.target;
   const Eigen::Vector3d goal = tg.pos_m + tg.vel_mps * (obs.t_s + obs.dt_s - obs.target_time_s);
   const KinState& s = *obs.state;
-  sc.v_now = s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad);
+  // the simulator's (the same arithmetic), else taken here (a controller's test rig)
+  sc.v_now = obs.attitude ? obs.vel_mps : Eigen::Vector3d(s.speed_mps * heading_vector(s.pitch_rad, s.yaw_rad));
   find_neighbours(obs, sc);
   fill_target_ahead(obs, sc);
   find_obstacles(obs, sc);
@@ -681,7 +682,8 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
   Decision best = no_decision(sc, s);
   Prediction& cand = sc.cand;
   const PrimitiveTable& table = tables_[static_cast<std::size_t>(table_of_[static_cast<std::size_t>(obs.uav)])];
-  const PrimitiveTable::Phasors ph = PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
+  const PrimitiveTable::Phasors ph =
+      obs.attitude ? *obs.attitude : PrimitiveTable::phasors(s.pitch_rad, s.yaw_rad);
   const auto& trends = all_trends();
   Trend& last = last_[static_cast<std::size_t>(obs.uav)];
   // Ties are read with yaw turned towards the side the UAV wants to go (tie_rank): a mirror

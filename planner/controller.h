@@ -82,6 +82,10 @@ struct Observation {
   double t_s = 0, dt_s = 0.1;
   ModelKind model = ModelKind::kPaper;
   const KinState* state = nullptr;  // own state at t
+  Eigen::Vector3d vel_mps = Eigen::Vector3d::Zero();  // own velocity at t (speed along the heading)
+  // the paper model's attitude phasors of `state` (PrimitiveTable::phasors), taken once a tick
+  // for the model, the held predictions and the planner; null for the point-mass model
+  const PrimitiveTable::Phasors* attitude = nullptr;
   const Airframe* airframe = nullptr;
   // where to go: the formation manager's target for this UAV (a wingman's slot with its velocity,
   // a target area, an orbit, or the leader's commanded velocity). Its position refers to time

@@ -53,6 +53,7 @@ void Simulator::init_state() {
   s_.prev = s_.uav;
   s_.mid_m.resize(n);
   s_.vel_mps.resize(n);
+  s_.attitude.resize(n);
   s_.cmd.assign(n, Command{});
   s_.trend.assign(n, Trend{});
   s_.avoiding.assign(n, 0);

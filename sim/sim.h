@@ -44,6 +44,7 @@ struct SimState {
   std::vector<KinState> prev;          // state at t - dt
   std::vector<Eigen::Vector3d> mid_m;  // position at t - dt/2 (exact), for the continuous checks
   std::vector<Eigen::Vector3d> vel_mps;  // velocity at t (speed along the heading)
+  std::vector<PrimitiveTable::Phasors> attitude;  // the paper model's attitude phasors at t
   std::vector<Command> cmd;            // command chosen at t
   std::vector<Trend> trend;            // its trend as recorded (zero for the point-mass model)
   std::vector<std::uint8_t> avoiding;  // the controller steered clear of something at t

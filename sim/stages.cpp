@@ -49,9 +49,9 @@ void fill_prediction(const Scene& scene, const IntegrateScratch& models, const S
   const KinState& k = s.uav[ui];
   out.n = grid.samples;
   out.pos_m[0] = k.pos_m;
-  (void)scene;
   models.steppers[static_cast<std::size_t>(models.stepper_of[ui])].predict(
-      k, c, std::span<Eigen::Vector3d>(out.pos_m.data() + 1, static_cast<std::size_t>(out.n)));
+      k, c, std::span<Eigen::Vector3d>(out.pos_m.data() + 1, static_cast<std::size_t>(out.n)),
+      scene.model == ModelKind::kPaper ? &s.attitude[ui] : nullptr);
 }
 
 }  // namespace
@@ -145,6 +145,8 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
   obs.dt_s = scene.dt_s;
   obs.model = scene.model;
   obs.state = &k;
+  obs.vel_mps = s.vel_mps[ui];
+  obs.attitude = scene.model == ModelKind::kPaper ? &s.attitude[ui] : nullptr;
   obs.airframe = &a;
   obs.target = s.target[ui];
   obs.target_time_s = s.t_s;
@@ -213,7 +215,8 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
   // the leader's next state exactly as integrate will produce it
   if (i == ms.leader)
     ps.leader_next =
-        models.steppers[static_cast<std::size_t>(models.stepper_of[0])].step(k, d.command, nullptr);
+        models.steppers[static_cast<std::size_t>(models.stepper_of[0])].step(k, d.command, nullptr,
+                                                                              obs.attitude);
 }
 
 // a UAV that left the world is not decided: it stays where it left, still
@@ -238,6 +241,8 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
   pool.run(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       s.vel_mps[i] = s.uav[i].speed_mps * heading_vector(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
+      if (scene.model == ModelKind::kPaper)
+        s.attitude[i] = PrimitiveTable::phasors(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
       if (ps.needs_held) {
         fill_prediction(scene, models, s, static_cast<int>(i), held_command(scene.model, s.uav[i]),
                         ps.grid, s.held[i]);
@@ -372,8 +377,9 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
     for (std::size_t i = b; i < e; ++i) {
       const Airframe& a = scene.uavs[i].airframe;
       const KinState& cur = s.uav[i];
-      const KinState nx =
-          is.steppers[static_cast<std::size_t>(is.stepper_of[i])].step(cur, s.cmd[i], &is.half[i]);
+      // the attitude phasors plan_prepare took from this same state
+      const KinState nx = is.steppers[static_cast<std::size_t>(is.stepper_of[i])].step(
+          cur, s.cmd[i], &is.half[i], scene.model == ModelKind::kPaper ? &s.attitude[i] : nullptr);
       is.next[i] = nx;
       is.bad[i] = !finite(nx) || !is.half[i].allFinite();
       // model limits (Table 1): speed range, rates, pitch limit, acceleration
