@@ -215,7 +215,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
   // the leader's next state exactly as integrate will produce it
   if (i == ms.leader)
     ps.leader_next =
-        models.steppers[static_cast<std::size_t>(models.stepper_of[0])].step(k, d.command, nullptr,
+        models.steppers[static_cast<std::size_t>(models.stepper_of[ui])].step(k, d.command, nullptr,
                                                                               obs.attitude);
 }
 

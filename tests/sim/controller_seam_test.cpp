@@ -48,6 +48,54 @@ Trend wobble(int i, std::int64_t k) {
   return all_trends()[static_cast<std::size_t>((k * 7 + i * 5) % 27)];
 }
 
+// A wingman decided after its leader tracks the slot of the leader's next state as the model
+// will fly it, on the leader's own airframe. After UAV 0 (the first leader) is lost, its
+// successor flies another airframe: each such target is eq. (7) on the state the successor
+// then reaches, bit for bit.
+TEST(ControllerSeam, WingmenTrackTheSlotOfTheNextStateOfALeaderOfAnotherAirframe) {
+  Scene s = fig7(6.0);
+  for (std::size_t i = 1; i < s.size(); ++i) {
+    s.uavs[i].airframe.accel_up_mps2 *= 1.5;
+    s.uavs[i].airframe.yaw_rate_max_rps *= 0.8;
+  }
+  MissionEvent lose;
+  lose.at_time_s = 1.0;
+  lose.action = MissionEvent::Action::kLose;
+  lose.uav = 0;
+  s.mission.events.insert(s.mission.events.begin(), lose);  // events fire in order
+  struct Seen {
+    int leader;
+    FormationFrame frame;
+    Eigen::Vector3d slot, target;
+  };
+  std::vector<Seen> seen;
+  const Simulator* simp = nullptr;
+  auto c = std::make_shared<Scripted>();
+  c->script = [](int, std::int64_t k) { return Trend{1, 0, static_cast<std::int8_t>(k % 2)}; };
+  c->seen = [&](const Observation& obs) {
+    const MissionState& ms = simp->state().mission;
+    if (obs.target.kind != Target::Kind::kSlot || obs.target_time_s == obs.t_s) return;
+    seen.push_back({ms.leader, ms.frame,
+                    ms.slots_body_m[static_cast<std::size_t>(ms.slot_of[static_cast<std::size_t>(obs.uav)])],
+                    obs.target.pos_m});
+  };
+  Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
+  simp = &sim;
+  int checked = 0;
+  while (true) {
+    seen.clear();
+    if (!sim.step()) break;
+    for (const Seen& x : seen) {
+      if (x.leader == 0) continue;
+      const KinState& lead = sim.state().uav[static_cast<std::size_t>(x.leader)];
+      const Target want = slot_target(x.frame, lead.pos_m, lead.speed_mps, x.slot, s.dt_s);
+      ASSERT_EQ(x.target, want.pos_m) << "leader " << x.leader;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100);  // the successor led for most of the run
+}
+
 TEST(ControllerSeam, CommandsAreFlownAndRecordedExactly) {
   const Scene s = fig7(3.0);
   auto c = std::make_shared<Scripted>();
