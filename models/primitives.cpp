@@ -132,49 +132,8 @@ void PrimitiveTable::samples(const KinState& s, const Phasors& ph0, Trend f, int
   Eigen::Vector3d p = s.pos_m;
   for (int k = 1; k <= n; ++k) {
     const Cut cut = cut_of(v, theta, acc, wt, T);
-    if (cut == Cut::kPitch) {
-      // pitch meets its limit at t_p and holds it: two pieces, the second level at the limit
-      const double lim = wt > 0 ? a_.pitch_limit_rad : -a_.pitch_limit_rad;
-      const double t_p = std::max(0.0, (lim - theta) / wt);
-      psi += wy * T;
-      p += pitch_cut_displacement(ph, v, acc, wt, wy, t_p, lim, psi, T);
-      out[k] = p;
-      v += acc * T;
-      theta = lim;
-      wt = 0;
-      fp = 0;
-      if ((acc > 0 && v >= a_.speed_max_mps) || (acc < 0 && v <= a_.speed_min_mps)) {
-        v = std::clamp(v, a_.speed_min_mps, a_.speed_max_mps);
-        acc = 0;
-      }
-      continue;
-    }
-    if (cut == Cut::kSpeed) {
-      // speed meets its bound at T - tau and holds it, the rates unchanged: the table's
-      // interval less the acceleration it no longer has (speed_cut_weights)
-      const Interval& iv = sample_[fp + 1][f.f_yaw + 1];
-      const double vb = acc > 0 ? a_.speed_max_mps : a_.speed_min_mps;
-      const double tau = std::min(T, T - (vb - v) / acc);
-      std::complex<double> c[3];
-      speed_cut_weights(iv, v, acc, tau, wt, wy, c);
-      p += combine(ph, c);
-      out[k] = p;
-      v = vb;
-      acc = 0;
-      theta += wt * T;
-      psi += wy * T;
-      ph.plus = cmul(ph.plus, iv.rot[0]);
-      ph.minus = cmul(ph.minus, iv.rot[1]);
-      ph.pitch = cmul(ph.pitch, iv.rot[2]);
-      if ((wt > 0 && theta >= a_.pitch_limit_rad) || (wt < 0 && theta <= -a_.pitch_limit_rad)) {
-        theta = std::clamp(theta, -a_.pitch_limit_rad, a_.pitch_limit_rad);
-        wt = 0;
-        fp = 0;
-      }
-      continue;
-    }
-    if (crosses_bound(v, theta, acc, wt, T)) {
-      // the model's own step over this interval; after it the bound holds
+    if (cut == Cut::kOther) {
+      // both bounds met (or a speed beyond its bound): the model's own step over this interval
       KinState sk;
       sk.pos_m = p;
       sk.speed_mps = v;
@@ -184,30 +143,42 @@ void PrimitiveTable::samples(const KinState& s, const Phasors& ph0, Trend f, int
                      static_cast<std::int8_t>(fp), f.f_yaw};
       const KinState nx = step(a_, sk, fk, T);
       p = nx.pos_m;
-      // what is at its bound stops changing
-      if ((acc > 0 && nx.speed_mps >= a_.speed_max_mps) || (acc < 0 && nx.speed_mps <= a_.speed_min_mps))
-        acc = 0;
-      if ((wt > 0 && nx.pitch_rad >= a_.pitch_limit_rad) || (wt < 0 && nx.pitch_rad <= -a_.pitch_limit_rad)) {
-        wt = 0;
-        fp = 0;
-      }
       v = nx.speed_mps;
       theta = nx.pitch_rad;
       psi += wy * T;
       ph = phasors(theta, psi);
-      out[k] = p;
-      continue;
+    } else if (cut == Cut::kPitch) {
+      // pitch meets its limit at t_p and holds it: two pieces, the second level at the limit
+      const double lim = wt > 0 ? a_.pitch_limit_rad : -a_.pitch_limit_rad;
+      const double t_p = std::max(0.0, (lim - theta) / wt);
+      psi += wy * T;
+      p += pitch_cut_displacement(ph, v, acc, wt, wy, t_p, lim, psi, T);
+      v += acc * T;
+      theta = lim;
+    } else {
+      const Interval& iv = sample_[fp + 1][f.f_yaw + 1];
+      if (cut == Cut::kSpeed) {
+        // speed meets its bound at T - tau and holds it, the rates unchanged: the table's
+        // interval less the acceleration it no longer has (speed_cut_weights)
+        const double vb = acc > 0 ? a_.speed_max_mps : a_.speed_min_mps;
+        const double tau = std::min(T, T - (vb - v) / acc);
+        std::complex<double> c[3];
+        speed_cut_weights(iv, v, acc, tau, wt, wy, c);
+        p += combine(ph, c);
+        v = vb;
+      } else {
+        p += displacement(iv, ph, v, acc);
+        v += acc * T;
+      }
+      theta += wt * T;
+      psi += wy * T;
+      ph.plus = cmul(ph.plus, iv.rot[0]);
+      ph.minus = cmul(ph.minus, iv.rot[1]);
+      ph.pitch = cmul(ph.pitch, iv.rot[2]);
     }
-    const Interval& iv = sample_[fp + 1][f.f_yaw + 1];
-    p += displacement(iv, ph, v, acc);
     out[k] = p;
-    v += acc * T;
-    theta += wt * T;
-    psi += wy * T;
-    ph.plus = cmul(ph.plus, iv.rot[0]);
-    ph.minus = cmul(ph.minus, iv.rot[1]);
-    ph.pitch = cmul(ph.pitch, iv.rot[2]);
-    // landing exactly on a bound: hold it from here (as step() would)
+    // what has reached its bound (met inside the interval, or landed on exactly) holds it from
+    // here, as step() would
     if ((acc > 0 && v >= a_.speed_max_mps) || (acc < 0 && v <= a_.speed_min_mps)) {
       v = std::clamp(v, a_.speed_min_mps, a_.speed_max_mps);
       acc = 0;

@@ -88,10 +88,7 @@ class PrimitiveTable {
   // a speed beyond its bound: step() takes it) only when one is met
   enum class Cut { kNone, kSpeed, kPitch, kOther };
   Cut cut_of(double v, double theta, double acc, double w_pitch, double T) const {
-    const bool speed = (acc > 0 && v + acc * T > a_.speed_max_mps) ||
-                       (acc < 0 && v + acc * T < a_.speed_min_mps);
-    const bool pitch = (w_pitch > 0 && theta + w_pitch * T > a_.pitch_limit_rad) ||
-                       (w_pitch < 0 && theta + w_pitch * T < -a_.pitch_limit_rad);
+    const bool speed = speed_crosses(v, acc, T), pitch = pitch_crosses(theta, w_pitch, T);
     if (!speed && !pitch) return Cut::kNone;
     if (speed && pitch) return Cut::kOther;
     if (!(v >= a_.speed_min_mps && v <= a_.speed_max_mps)) return Cut::kOther;
@@ -105,11 +102,14 @@ class PrimitiveTable {
   // does [0, T] from (v, theta) reach a speed or pitch bound before its end (an exact hit at the
   // end is no cut: step() would split there at T, a piece of length 0)?
   bool crosses_bound(double v, double theta, double acc, double w_pitch, double T) const {
-    if (acc > 0 && v + acc * T > a_.speed_max_mps) return true;
-    if (acc < 0 && v + acc * T < a_.speed_min_mps) return true;
-    if (w_pitch > 0 && theta + w_pitch * T > a_.pitch_limit_rad) return true;
-    if (w_pitch < 0 && theta + w_pitch * T < -a_.pitch_limit_rad) return true;
-    return false;
+    return speed_crosses(v, acc, T) || pitch_crosses(theta, w_pitch, T);
+  }
+  bool speed_crosses(double v, double acc, double T) const {
+    return (acc > 0 && v + acc * T > a_.speed_max_mps) || (acc < 0 && v + acc * T < a_.speed_min_mps);
+  }
+  bool pitch_crosses(double theta, double w_pitch, double T) const {
+    return (w_pitch > 0 && theta + w_pitch * T > a_.pitch_limit_rad) ||
+           (w_pitch < 0 && theta + w_pitch * T < -a_.pitch_limit_rad);
   }
   // one tick goes through step() when a bound is met inside it, or pitch starts beyond its
   // limit (or is not a number): step() clamps it
