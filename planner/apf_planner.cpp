@@ -327,7 +327,7 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
     }
   }
   std::array<double, 28> att;
-  attractions<K>(tg, goal, integral, fixed.vd, fixed.hd, fixed.nd, m, p1, v1, att);
+  attractions<K>(tg, goal, integral, fixed, m, p1, v1, att);
   for (std::size_t k = 0; k < m; ++k) {
     sc.order[k] = {att[k] * inv_v2 + flips[k] * reversal_cost, tie_rank(tr[k], right)};
     if (k == 0 || ranks_before(sc.order[k], sc.order[sc.order_min])) sc.order_min = k;
@@ -339,12 +339,11 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
 // target), for k < m, two at a time where SSE2 is there
 template <Target::Kind K>
 void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
-                             const Eigen::Vector3d& integral, const Eigen::Vector3d& fixed_vd,
-                             double fixed_hd, double fixed_nd, std::size_t m,
+                             const Eigen::Vector3d& integral, const DesiredPart& fixed,
+                             std::size_t m,
                              const std::array<Eigen::Vector3d, 28>& p1,
                              const std::array<Eigen::Vector3d, 28>& v1,
                              std::array<double, 28>& att) const {
-  const DesiredPart fixed{fixed_vd, fixed_hd, fixed_nd};
   auto scalar = [&](std::size_t k) {
     if constexpr (K == Target::Kind::kVelocity)
       att[k] = attraction_sq(v1[k], fixed);

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "models/primitives.h"
+#include "planner/attraction.h"
 #include "planner/controller.h"
 
 namespace uavsim {
@@ -125,9 +126,8 @@ class ApfPlanner final : public Controller {
                                       const Eigen::Vector3d& p_m,
                                       const Eigen::Vector3d& slot_integral) const;
   template <Target::Kind K>
-  // (fixed_vd, fixed_hd, fixed_nd: v_des's part of attraction_sq, for a velocity target)
   void attractions(const Target& tg, const Eigen::Vector3d& goal, const Eigen::Vector3d& integral,
-                   const Eigen::Vector3d& fixed_vd, double fixed_hd, double fixed_nd, std::size_t m,
+                   const attraction::DesiredPart& fixed, std::size_t m,
                    const std::array<Eigen::Vector3d, 28>& p1,
                    const std::array<Eigen::Vector3d, 28>& v1, std::array<double, 28>& att) const;
   template <Target::Kind K>

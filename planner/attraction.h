@@ -1,5 +1,6 @@
 // planner/attraction.h: the APF's attraction term (planner/apf_planner.cpp), scalar and two
-// trends at a time. Internal to the planner; a header so that its test can reach it.
+// trends at a time. Internal to the planner (a header so that apf_planner.h and the test can
+// name it).
 #pragma once
 
 #include <Eigen/Core>
