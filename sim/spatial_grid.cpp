@@ -36,9 +36,7 @@ void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eig
   cell_of_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector2d c = 0.5 * (lo_[i] + hi_[i]).head<2>();
-    const int cx = std::clamp(static_cast<int>((c.x() - origin_.x()) / cell_), 0, nx_ - 1);
-    const int cy = std::clamp(static_cast<int>((c.y() - origin_.y()) / cell_), 0, ny_ - 1);
-    cell_of_[i] = cy * nx_ + cx;
+    cell_of_[i] = cell_y(c.y()) * nx_ + cell_x(c.x());
     ++start_[static_cast<std::size_t>(cell_of_[i]) + 1];
   }
   for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
@@ -62,15 +60,10 @@ void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eig
 void SpatialGrid::query_within(const Eigen::Vector3d& c, double r, std::vector<int>& out) const {
   if (lo_.empty()) return;
   UAVSIM_DEMAND(slot_point_.size() == lo_.size());
-  const auto cx = [&](double x) {
-    return std::clamp(static_cast<int>(std::floor((x - origin_.x()) / cell_)), 0, nx_ - 1);
-  };
-  const auto cy = [&](double y) {
-    return std::clamp(static_cast<int>(std::floor((y - origin_.y()) / cell_)), 0, ny_ - 1);
-  };
   // a point lies in its bounds, whose centre (its cell's) is within max_half_ of it
   const double w = r + max_half_;
-  const int x0 = cx(c.x() - w), x1 = cx(c.x() + w), y0 = cy(c.y() - w), y1 = cy(c.y() + w);
+  const int x0 = cell_x(c.x() - w), x1 = cell_x(c.x() + w), y0 = cell_y(c.y() - w),
+            y1 = cell_y(c.y() + w);
   const double r2 = r * r;
   for (int y = y0; y <= y1; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_);
@@ -80,19 +73,20 @@ void SpatialGrid::query_within(const Eigen::Vector3d& c, double r, std::vector<i
   }
 }
 
+int SpatialGrid::cell_x(double x) const {
+  return std::clamp(static_cast<int>(std::floor((x - origin_.x()) / cell_)), 0, nx_ - 1);
+}
+int SpatialGrid::cell_y(double y) const {
+  return std::clamp(static_cast<int>(std::floor((y - origin_.y()) / cell_)), 0, ny_ - 1);
+}
+
 void SpatialGrid::query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi,
                         std::vector<int>& out) const {
   if (lo_.empty()) return;
-  const auto cx = [&](double x) {
-    return std::clamp(static_cast<int>(std::floor((x - origin_.x()) / cell_)), 0, nx_ - 1);
-  };
-  const auto cy = [&](double y) {
-    return std::clamp(static_cast<int>(std::floor((y - origin_.y()) / cell_)), 0, ny_ - 1);
-  };
   // a box centre lies within max_half_ of any point of the box
   const double xa = qlo.x() - max_half_, xb = qhi.x() + max_half_;
   const double ya = qlo.y() - max_half_, yb = qhi.y() + max_half_;
-  const int x0 = cx(xa), x1 = cx(xb), y0 = cy(ya), y1 = cy(yb);
+  const int x0 = cell_x(xa), x1 = cell_x(xb), y0 = cell_y(ya), y1 = cell_y(yb);
   for (int y = y0; y <= y1; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_);
     for (std::size_t k = start_[row + static_cast<std::size_t>(x0)];

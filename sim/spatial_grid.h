@@ -34,6 +34,9 @@ class SpatialGrid {
   const Eigen::Vector3d& hi(std::size_t i) const { return hi_[i]; }
 
  private:
+  // the column and row of the cell holding x and y (clamped to the grid)
+  int cell_x(double x) const;
+  int cell_y(double y) const;
   std::vector<Eigen::Vector3d> lo_, hi_;
   std::vector<int> order_;          // UAV indices by cell
   // the bounds again in cell order (slot k is order_[k]), so a query reads them in sequence

@@ -42,6 +42,12 @@ std::string check_path(const Prediction& p, const PredictionGrid& grid, const Ki
   return {};
 }
 
+// UAV i's attitude phasors as plan_prepare took them this tick (the paper model's; null for the
+// point mass, which has none)
+const PrimitiveTable::Phasors* attitude_of(const Scene& scene, const SimState& s, std::size_t i) {
+  return scene.model == ModelKind::kPaper ? &s.attitude[i] : nullptr;
+}
+
 // the model's prediction of command c held from UAV i's state, on the grid
 void fill_prediction(const Scene& scene, const IntegrateScratch& models, const SimState& s, int i,
                      const Command& c, const PredictionGrid& grid, Prediction& out) {
@@ -51,7 +57,7 @@ void fill_prediction(const Scene& scene, const IntegrateScratch& models, const S
   out.pos_m[0] = k.pos_m;
   models.steppers[static_cast<std::size_t>(models.stepper_of[ui])].predict(
       k, c, std::span<Eigen::Vector3d>(out.pos_m.data() + 1, static_cast<std::size_t>(out.n)),
-      scene.model == ModelKind::kPaper ? &s.attitude[ui] : nullptr);
+      attitude_of(scene, s, ui));
 }
 
 }  // namespace
@@ -146,7 +152,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
   obs.model = scene.model;
   obs.state = &k;
   obs.vel_mps = s.vel_mps[ui];
-  obs.attitude = scene.model == ModelKind::kPaper ? &s.attitude[ui] : nullptr;
+  obs.attitude = attitude_of(scene, s, ui);
   obs.airframe = &a;
   obs.target = s.target[ui];
   obs.target_time_s = s.t_s;
@@ -379,7 +385,7 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
       const KinState& cur = s.uav[i];
       // the attitude phasors plan_prepare took from this same state
       const KinState nx = is.steppers[static_cast<std::size_t>(is.stepper_of[i])].step(
-          cur, s.cmd[i], &is.half[i], scene.model == ModelKind::kPaper ? &s.attitude[i] : nullptr);
+          cur, s.cmd[i], &is.half[i], attitude_of(scene, s, i));
       is.next[i] = nx;
       is.bad[i] = !finite(nx) || !is.half[i].allFinite();
       // model limits (Table 1): speed range, rates, pitch limit, acceleration
