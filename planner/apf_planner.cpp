@@ -433,10 +433,30 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
       const double s0 = dd2 > 0 ? std::clamp(-d0.dot(dd) / dd2, 0.0, 1.0) : 0.0;
       d2 = s0 > 0 ? (d0 + s0 * dd).squaredNorm() : (d0 + dd).squaredNorm();
     }
-    for (int k = 2; k <= n; ++k)
-      if (!skip(k, d2))
+    // the later segments, two at a time where neither is skipped, in lanes with the scalar's
+    // bits. Both skips are tested against the nearest approach before the pair, so a segment is
+    // sometimes taken that the one-at-a-time loop skips: it can lower d2 only where d2 stays at
+    // or beyond the barrier (skip() above), so the barrier is the same
+    for (int k = 2; k <= n;) {
+      const bool skip_k = skip(k, d2);
+#if defined(__SSE2__)
+      if (!skip_k && k + 1 <= n && !skip(k + 1, d2)) {
+        const auto i = static_cast<std::size_t>(k - 1);
+        const __m128d two = closest_approach_sq2(
+            lanes::load(cand.pos_m[i], cand.pos_m[i + 1]), lanes::load(cand.pos_m[i + 1], cand.pos_m[i + 2]),
+            lanes::load(pj.pos_m[i], pj.pos_m[i + 1]), lanes::load(pj.pos_m[i + 1], pj.pos_m[i + 2]));
+        alignas(16) double both[2];
+        _mm_store_pd(both, two);
+        d2 = std::min(d2, std::min(both[0], both[1]));
+        k += 2;
+        continue;
+      }
+#endif
+      if (!skip_k)
         d2 = std::min(d2, closest_approach_sq(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
                                               pj.pos_m[k]));
+      ++k;
+    }
     if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
     c += barrier(std::sqrt(d2), contact, margin);
     if (tm.stranger && p_.stranger_sense_cost > 0 && obs.model == ModelKind::kPaper) {
@@ -552,13 +572,25 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
         const Eigen::Vector3d out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
         if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) continue;
       }
-      bool near = (s.pos_m - pj.pos_m[0]).norm() < safe;
-      for (int j = 1; j <= m; ++j) {
-        const double lb = point_segment_distance(s.pos_m, pj.pos_m[j - 1], pj.pos_m[j]) -
-                          path_len[static_cast<std::size_t>(j)] - 1e-6;
-        sc.lb.push_back(lb);
-        near = near || lb < safe;
+      sc.lb.resize(at + static_cast<std::size_t>(m));
+      double* lb = sc.lb.data() + at;
+      int j = 1;
+#if defined(__SSE2__)
+      const lanes::Lanes here = lanes::broadcast(s.pos_m);
+      for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)
+        const auto sj0 = static_cast<std::size_t>(j - 1);
+        const __m128d d = point_segment_distance2(here, lanes::load(pj.pos_m[sj0], pj.pos_m[sj0 + 1]),
+                                                  lanes::load(pj.pos_m[sj0 + 1], pj.pos_m[sj0 + 2]));
+        _mm_storeu_pd(lb + j - 1, _mm_sub_pd(_mm_sub_pd(d, _mm_loadu_pd(&path_len[sj0 + 1])),
+                                             _mm_set1_pd(1e-6)));
       }
+#endif
+      for (; j <= m; ++j)
+        lb[j - 1] = point_segment_distance(s.pos_m, pj.pos_m[static_cast<std::size_t>(j - 1)],
+                                           pj.pos_m[static_cast<std::size_t>(j)]) -
+                    path_len[static_cast<std::size_t>(j)] - 1e-6;
+      bool near = (s.pos_m - pj.pos_m[0]).norm() < safe;
+      for (int k2 = 0; k2 < m; ++k2) near = near || lb[k2] < safe;
       if (!near) {
         sc.lb.resize(at);
         continue;

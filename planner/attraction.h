@@ -5,11 +5,8 @@
 
 #include <Eigen/Core>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
 #include "planner/geometry.h"
+#include "planner/lanes.h"
 
 namespace uavsim::attraction {
 
@@ -48,16 +45,9 @@ inline double attraction_sq(const Eigen::Vector3d& v1, const Eigen::Vector3d& vd
 // checks them against each other. Where a lane leaves the common case (hypot_fast's range,
 // the attraction's near-zero guards, an area target reached) the caller takes both lanes
 // through the scalar code instead.
-struct Lanes {
-  __m128d x, y, z;
-};
-inline __m128d blend(__m128d mask, __m128d a, __m128d b) {
-  return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b));
-}
-inline __m128d norm2(const Lanes& v) {
-  return _mm_sqrt_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(v.x, v.x), _mm_mul_pd(v.y, v.y)),
-                                _mm_mul_pd(v.z, v.z)));
-}
+using lanes::Lanes;
+using lanes::blend;
+using lanes::norm2;
 // hypot_fast of both lanes; false when a lane needs libm's hypot
 inline bool hypot_fast2(__m128d x, __m128d y, __m128d* out) {
   const __m128d sign = _mm_set1_pd(-0.0), two = _mm_set1_pd(2.0), four = _mm_set1_pd(4.0);

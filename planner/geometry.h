@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "planner/lanes.h"
+
 namespace uavsim {
 
 // Closest approach of two points moving linearly over one interval: a from a0 to a1 and b from
@@ -34,6 +36,32 @@ inline double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vect
   const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
   return (a + s * ab - p).norm();
 }
+
+#if defined(__SSE2__)
+// closest_approach_sq of two segment pairs at once (lane 0: a0 a1 against b0 b1, as Lanes of
+// both pairs' points), the scalar's bits in each lane (planner/lanes.h)
+inline __m128d closest_approach_sq2(const lanes::Lanes& a0, const lanes::Lanes& a1,
+                                    const lanes::Lanes& b0, const lanes::Lanes& b1) {
+  using namespace lanes;
+  const Lanes d0 = a0 - b0;
+  const Lanes dd = (a1 - b1) - d0;
+  const __m128d dd2 = squared_norm2(dd);
+  const __m128d neg = _mm_xor_pd(dot2(d0, dd), _mm_set1_pd(-0.0));
+  const __m128d s = blend(_mm_cmpgt_pd(dd2, _mm_setzero_pd()), clamp01(_mm_div_pd(neg, dd2)),
+                          _mm_setzero_pd());
+  return squared_norm2(d0 + s * dd);
+}
+// point_segment_distance of p to two segments at once (lane 0: [a, b] from a's and b's lane 0)
+inline __m128d point_segment_distance2(const lanes::Lanes& p, const lanes::Lanes& a,
+                                       const lanes::Lanes& b) {
+  using namespace lanes;
+  const Lanes ab = b - a;
+  const __m128d l2 = squared_norm2(ab);
+  const __m128d s = blend(_mm_cmpgt_pd(l2, _mm_setzero_pd()),
+                          clamp01(_mm_div_pd(dot2(p - a, ab), l2)), _mm_setzero_pd());
+  return norm2((a + s * ab) - p);
+}
+#endif
 
 // sqrt(x^2 + y^2) without undue overflow or underflow, as C's hypot, inline (the planner's
 // attraction takes two per trend). The algorithm is Borges's corrected square root ("An

@@ -94,5 +94,56 @@ TEST(Geometry, HypotFastIsLibmHypotBitForBit) {
       EXPECT_TRUE(same(x, y)) << x << ", " << y;
 }
 
+#if defined(__SSE2__)
+// The two-lane segment distances (planner/geometry.h, SSE2) are the scalar ones bit for bit in
+// each lane: over flight-sized segments, and where the scalar branches (a zero-length segment,
+// two points moving in parallel, the closest point at either end or inside)
+TEST(Geometry, TwoLaneSegmentDistancesAreTheScalarBitForBit) {
+  std::mt19937_64 rng(20261218);
+  std::uniform_real_distribution<double> u(-2000.0, 2000.0), step(-150.0, 150.0);
+  auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+  auto lane = [](__m128d v, int i) {
+    alignas(16) double d[2];
+    _mm_store_pd(d, v);
+    return d[i];
+  };
+  std::size_t mismatches = 0, clamped_low = 0, clamped_high = 0, inside = 0;
+  for (int k = 0; k < 200000; ++k) {
+    Eigen::Vector3d p[2], a0[2], a1[2], b0[2], b1[2];
+    for (int i = 0; i < 2; ++i) {
+      p[i] = {u(rng), u(rng), 0.2 * u(rng)};
+      a0[i] = {u(rng), u(rng), 0.2 * u(rng)};
+      b0[i] = a0[i] + Eigen::Vector3d(0.2 * u(rng), 0.2 * u(rng), 0.05 * u(rng));
+      a1[i] = a0[i] + Eigen::Vector3d(step(rng), step(rng), 0.2 * step(rng));
+      b1[i] = b0[i] + Eigen::Vector3d(step(rng), step(rng), 0.2 * step(rng));
+      switch ((k + i) % 29) {
+        case 0: a1[i] = a0[i]; break;                   // a zero-length segment
+        case 1: b1[i] = b0[i] + (a1[i] - a0[i]); break;  // moving in parallel
+        case 2: p[i] = a0[i]; break;                    // the point on the segment's start
+        case 3: p[i] = a1[i]; break;
+        case 4: p[i] = 0.5 * (a0[i] + a1[i]); break;
+        default: break;
+      }
+      const Eigen::Vector3d ab = a1[i] - a0[i];
+      const double t = (p[i] - a0[i]).dot(ab) / ab.squaredNorm();
+      (t < 0 ? clamped_low : t > 1 ? clamped_high : inside) += 1;
+    }
+    const __m128d seg = point_segment_distance2(lanes::load(p[0], p[1]), lanes::load(a0[0], a0[1]),
+                                                lanes::load(a1[0], a1[1]));
+    const __m128d app = closest_approach_sq2(lanes::load(a0[0], a0[1]), lanes::load(a1[0], a1[1]),
+                                             lanes::load(b0[0], b0[1]), lanes::load(b1[0], b1[1]));
+    for (int i = 0; i < 2; ++i) {
+      mismatches += bits(lane(seg, i)) != bits(point_segment_distance(p[i], a0[i], a1[i]));
+      mismatches += bits(lane(app, i)) != bits(closest_approach_sq(a0[i], a1[i], b0[i], b1[i]));
+    }
+  }
+  EXPECT_EQ(mismatches, 0u);
+  // every branch of the scalar was exercised
+  EXPECT_GT(clamped_low, 10000u);
+  EXPECT_GT(clamped_high, 10000u);
+  EXPECT_GT(inside, 10000u);
+}
+#endif
+
 }  // namespace
 }  // namespace uavsim
