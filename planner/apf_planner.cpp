@@ -100,12 +100,6 @@ bool ranks_before(const std::pair<double, int>& x, const std::pair<double, int>&
   return x.first < y.first || (x.first == y.first && x.second < y.second);
 }
 
-// a candidate's samples into the decision (its n + 1 positions, not the whole array)
-void copy_path(const Prediction& from, Prediction& to) {
-  to.n = from.n;
-  std::copy_n(from.pos_m.begin(), from.n + 1, to.pos_m.begin());
-}
-
 // the index in all_trends() of trend t with its yaw entry negated (its mirror image)
 const std::array<int, 27> kYawMirror = [] {
   std::array<int, 27> m{};
@@ -754,7 +748,7 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
       best.avoiding = rep > 0;
       best_r = r;
       best.command.f = trends[static_cast<std::size_t>(t)];
-      copy_path(cand, best.path);
+      copy_samples(cand, best.path);
     }
     // after the first candidate the best total is finite: only entries at or below it can be
     // visited (the loop breaks at the first above, and the total only falls), so the others are
@@ -799,7 +793,7 @@ Decision ApfPlanner::decide_velocity(const Observation& obs, Scratch& sc,
       best.cost = c;
       best.avoiding = rep > 0;
       best.command.vel_mps = v;
-      copy_path(cand, best.path);
+      copy_samples(cand, best.path);
     }
   }
   return best;

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <span>
@@ -45,6 +46,11 @@ struct Prediction {
   std::array<Eigen::Vector3d, PredictionGrid::kMaxSamples + 1> pos_m;
   int n = 0;
 };
+// `from`'s n + 1 samples into `to` (not the whole array: a copy of the struct moves all of it)
+inline void copy_samples(const Prediction& from, Prediction& to) {
+  to.n = from.n;
+  std::copy_n(from.pos_m.begin(), from.n + 1, to.pos_m.begin());
+}
 
 // the box around a prediction's samples pos_m[0 .. m] (m <= p.n; default all of them)
 struct PathBounds {

@@ -206,7 +206,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
                      " an invalid path: " + e;
       return;
     }
-    s.committed[ui] = d.path;
+    copy_samples(d.path, s.committed[ui]);
   } else {
     fill_prediction(scene, models, s, i, d.command, ps.grid, s.committed[ui]);
   }
