@@ -394,63 +394,85 @@ double ApfPlanner::barrier(double d, double d_contact, double margin) const {
   return c;
 }
 
+namespace {
+
+// the nearest approach, squared, of a candidate's path to a teammate's over their first n
+// segments. The barrier looks at the approach from now on, not at where the two are now: in the
+// first segment the closest point counts only when it lies ahead (the pair closes); a pair moving
+// apart is measured at the segment's end. Counting "now" gave every candidate the same penalty
+// once a pair was inside the barrier, so nothing steered them apart. lb (null: none) bounds each
+// segment's distance from below: a segment whose bound is beyond both the barrier (safe) and the
+// nearest approach so far cannot change the barrier, and is skipped. So the result is exact
+// where it is below safe^2, and only known to be at or above it elsewhere.
+double approach_sq(const Prediction& cand, const Prediction& pj, int n, const double* lb,
+                   double safe) {
+  auto skip = [&](int k, double d2_now) {
+    if (!lb) return false;
+    const double b = lb[k - 1];
+    return b > 0 && b * b >= std::min(d2_now, safe * safe);
+  };
+  double d2 = std::numeric_limits<double>::infinity();
+  if (!skip(1, d2)) {
+    const Eigen::Vector3d d0 = cand.pos_m[0] - pj.pos_m[0];
+    const Eigen::Vector3d dd = (cand.pos_m[1] - pj.pos_m[1]) - d0;
+    const double dd2 = dd.squaredNorm();
+    const double s0 = dd2 > 0 ? std::clamp(-d0.dot(dd) / dd2, 0.0, 1.0) : 0.0;
+    d2 = s0 > 0 ? (d0 + s0 * dd).squaredNorm() : (d0 + dd).squaredNorm();
+  }
+  // the later segments, two at a time where neither is skipped, in lanes with the scalar's
+  // bits. Both skips are tested against the nearest approach before the pair, so a segment is
+  // sometimes taken that the one-at-a-time loop skips: it can lower d2 only where d2 stays at
+  // or beyond the barrier, so the barrier is the same
+  for (int k = 2; k <= n;) {
+    const bool skip_k = skip(k, d2);
+#if defined(__SSE2__)
+    if (!skip_k && k + 1 <= n && !skip(k + 1, d2)) {
+      const auto i = static_cast<std::size_t>(k - 1);
+      const __m128d two = closest_approach_sq2(
+          lanes::load(cand.pos_m[i], cand.pos_m[i + 1]), lanes::load(cand.pos_m[i + 1], cand.pos_m[i + 2]),
+          lanes::load(pj.pos_m[i], pj.pos_m[i + 1]), lanes::load(pj.pos_m[i + 1], pj.pos_m[i + 2]));
+      alignas(16) double both[2];
+      _mm_store_pd(both, two);
+      d2 = std::min(d2, std::min(both[0], both[1]));
+      k += 2;
+      continue;
+    }
+#endif
+    if (!skip_k)
+      d2 = std::min(d2, closest_approach_sq(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
+                                            pj.pos_m[k]));
+    ++k;
+  }
+  return d2;
+}
+
+}  // namespace
+
+// its three parts in a fixed order, each adding to c; the first two stop early (true) once
+// attraction + c exceeds beat
 double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
                              const EndVelocity& end, double attraction,
                              double beat) const {
-  const double ri = obs.airframe->collision_radius_m;
   double c = 0.0;
-  // teammates it must avoid: closest approach of the two primitives, segment by segment (in
-  // squares: one root per teammate, and only when the barrier needs the distance)
+  if (teammate_repulsion(obs, sc, cand, attraction, beat, c)) return c;
+  if (obstacle_repulsion(obs, sc, cand, attraction, beat, c)) return c;
+  terrain_repulsion(obs, sc, cand, end, c);
+  return c;
+}
+
+// teammates it must avoid: the barrier at the nearest approach of the two paths (in squares: one
+// root per teammate, and only when the barrier needs the distance), and a stranger's sense cost
+bool ApfPlanner::teammate_repulsion(const Observation& obs, const Scratch& sc,
+                                    const Prediction& cand, double attraction, double beat,
+                                    double& c) const {
+  const double ri = obs.airframe->collision_radius_m;
   for (std::size_t nb = 0; nb < sc.neighbours.size(); ++nb) {
     const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
     const Prediction& pj = *tm.path;
-    const int n = std::min(cand.n, pj.n);
-    // The barrier looks at the approach from now on, not at where the two are now: in the first
-    // segment the closest point counts only when it lies ahead (the pair closes); a pair moving
-    // apart is measured at the segment's end. Counting "now" gave every candidate the same
-    // penalty once a pair was inside the barrier, so nothing steered them apart.
     const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
     const double safe = contact + margin;
-    // segments whose lower bound is beyond both the barrier and the nearest approach so far
-    // cannot change the barrier: skipped
     const double* lb = sc.lb_start[nb] >= 0 ? &sc.lb[static_cast<std::size_t>(sc.lb_start[nb])] : nullptr;
-    auto skip = [&](int k, double d2_now) {
-      if (!lb) return false;
-      const double b = lb[k - 1];
-      return b > 0 && b * b >= std::min(d2_now, safe * safe);
-    };
-    double d2 = std::numeric_limits<double>::infinity();
-    if (!skip(1, d2)) {
-      const Eigen::Vector3d d0 = cand.pos_m[0] - pj.pos_m[0];
-      const Eigen::Vector3d dd = (cand.pos_m[1] - pj.pos_m[1]) - d0;
-      const double dd2 = dd.squaredNorm();
-      const double s0 = dd2 > 0 ? std::clamp(-d0.dot(dd) / dd2, 0.0, 1.0) : 0.0;
-      d2 = s0 > 0 ? (d0 + s0 * dd).squaredNorm() : (d0 + dd).squaredNorm();
-    }
-    // the later segments, two at a time where neither is skipped, in lanes with the scalar's
-    // bits. Both skips are tested against the nearest approach before the pair, so a segment is
-    // sometimes taken that the one-at-a-time loop skips: it can lower d2 only where d2 stays at
-    // or beyond the barrier (skip() above), so the barrier is the same
-    for (int k = 2; k <= n;) {
-      const bool skip_k = skip(k, d2);
-#if defined(__SSE2__)
-      if (!skip_k && k + 1 <= n && !skip(k + 1, d2)) {
-        const auto i = static_cast<std::size_t>(k - 1);
-        const __m128d two = closest_approach_sq2(
-            lanes::load(cand.pos_m[i], cand.pos_m[i + 1]), lanes::load(cand.pos_m[i + 1], cand.pos_m[i + 2]),
-            lanes::load(pj.pos_m[i], pj.pos_m[i + 1]), lanes::load(pj.pos_m[i + 1], pj.pos_m[i + 2]));
-        alignas(16) double both[2];
-        _mm_store_pd(both, two);
-        d2 = std::min(d2, std::min(both[0], both[1]));
-        k += 2;
-        continue;
-      }
-#endif
-      if (!skip_k)
-        d2 = std::min(d2, closest_approach_sq(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
-                                              pj.pos_m[k]));
-      ++k;
-    }
+    const double d2 = approach_sq(cand, pj, std::min(cand.n, pj.n), lb, safe);
     if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
     c += barrier(std::sqrt(d2), contact, margin);
     if (tm.stranger && p_.stranger_sense_cost > 0 && obs.model == ModelKind::kPaper) {
@@ -461,51 +483,64 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
       const double dp = (sc.cand_f.f_pitch - pitch_sense) / 2.0, dy = (sc.cand_f.f_yaw + 1) / 2.0;
       c += p_.stranger_sense_cost * (dp * dp + dy * dy);
     }
-    if (attraction + c > beat) return c;
+    if (attraction + c > beat) return true;
   }
-  // static obstacles
+  return false;
+}
+
+// static obstacles: the barrier at the sample nearest each
+bool ApfPlanner::obstacle_repulsion(const Observation& obs, const Scratch& sc,
+                                    const Prediction& cand, double attraction, double beat,
+                                    double& c) const {
+  const double ri = obs.airframe->collision_radius_m;
   for (int o : sc.obstacles) {
     double dmin = std::numeric_limits<double>::infinity();
     for (int k = 1; k <= cand.n; ++k)
       dmin = std::min(dmin, signed_distance(obs.obstacles[static_cast<std::size_t>(o)], cand.pos_m[k]));
     c += barrier(dmin, ri, p_.obstacle_margin_m);
-    if (attraction + c > beat) return c;
+    if (attraction + c > beat) return true;
   }
-  // terrain below the primitive, then straight on for the terrain look-ahead
-  if (obs.world) {
-    const double ceiling = obs.world->terrain_max_z() + p_.terrain_clearance_m + ri;
-    const double margin = std::max(p_.terrain_clearance_m - ri, 1.0);
-    double agl_min = std::numeric_limits<double>::infinity();
-    const int extra = sc.terrain_ahead_clear ? 0 : n_terrain_;
-    const bool along = !sc.target_ahead.empty();
-    // Straight on, the look-ahead's heights are linear in k (and rounding is monotone), so its
-    // lowest is at one of its two ends: when those and every primitive sample are above the
-    // ceiling, the loop below would skip every sample, and it is skipped whole (without taking
-    // the end velocity's heading)
-    if (!along) {
-      double zlo = std::numeric_limits<double>::infinity();
-      for (int k = 1; k <= cand.n; ++k) zlo = std::min(zlo, cand.pos_m[k].z());
-      if (extra > 0) {
-        const double vz = end.z(), z_end = cand.pos_m[cand.n].z();
-        zlo = std::min(
-            {zlo, z_end + vz * (1 * p_.sample_dt_s), z_end + vz * (extra * p_.sample_dt_s)});
-      }
-      if (zlo > ceiling) return c;
+  return false;
+}
+
+// terrain below the primitive, then straight on (or along the target's path) for the terrain
+// look-ahead: the barrier at the lowest height above ground
+void ApfPlanner::terrain_repulsion(const Observation& obs, const Scratch& sc,
+                                   const Prediction& cand, const EndVelocity& end,
+                                   double& c) const {
+  if (!obs.world) return;
+  const double ri = obs.airframe->collision_radius_m;
+  const double ceiling = obs.world->terrain_max_z() + p_.terrain_clearance_m + ri;
+  const double margin = std::max(p_.terrain_clearance_m - ri, 1.0);
+  double agl_min = std::numeric_limits<double>::infinity();
+  const int extra = sc.terrain_ahead_clear ? 0 : n_terrain_;
+  const bool along = !sc.target_ahead.empty();
+  // Straight on, the look-ahead's heights are linear in k (and rounding is monotone), so its
+  // lowest is at one of its two ends: when those and every primitive sample are above the
+  // ceiling, the loop below would skip every sample, and it is skipped whole (without taking
+  // the end velocity's heading)
+  if (!along) {
+    double zlo = std::numeric_limits<double>::infinity();
+    for (int k = 1; k <= cand.n; ++k) zlo = std::min(zlo, cand.pos_m[k].z());
+    if (extra > 0) {
+      const double vz = end.z(), z_end = cand.pos_m[cand.n].z();
+      zlo = std::min(
+          {zlo, z_end + vz * (1 * p_.sample_dt_s), z_end + vz * (extra * p_.sample_dt_s)});
     }
-    const Eigen::Vector3d end_vel = along || extra == 0 ? Eigen::Vector3d::Zero() : end.vec();
-    for (int k = 1; k <= cand.n + extra; ++k) {
-      const Eigen::Vector3d q =
-          k <= cand.n ? cand.pos_m[k]
-          : along     ? Eigen::Vector3d(cand.pos_m[cand.n] + sc.target_ahead[static_cast<std::size_t>(k)] -
-                                        sc.target_ahead[static_cast<std::size_t>(cand.n)])
-                      : Eigen::Vector3d(cand.pos_m[cand.n] + end_vel * ((k - cand.n) * p_.sample_dt_s));
-      if (q.z() > ceiling) continue;
-      const double h = obs.world->terrain_height_below(q, std::numeric_limits<double>::infinity());
-      if (std::isfinite(h)) agl_min = std::min(agl_min, q.z() - h);  // else no terrain there
-    }
-    if (std::isfinite(agl_min)) c += barrier(agl_min, ri, margin);
+    if (zlo > ceiling) return;
   }
-  return c;
+  const Eigen::Vector3d end_vel = along || extra == 0 ? Eigen::Vector3d::Zero() : end.vec();
+  for (int k = 1; k <= cand.n + extra; ++k) {
+    const Eigen::Vector3d q =
+        k <= cand.n ? cand.pos_m[k]
+        : along     ? Eigen::Vector3d(cand.pos_m[cand.n] + sc.target_ahead[static_cast<std::size_t>(k)] -
+                                      sc.target_ahead[static_cast<std::size_t>(cand.n)])
+                    : Eigen::Vector3d(cand.pos_m[cand.n] + end_vel * ((k - cand.n) * p_.sample_dt_s));
+    if (q.z() > ceiling) continue;
+    const double h = obs.world->terrain_height_below(q, std::numeric_limits<double>::infinity());
+    if (std::isfinite(h)) agl_min = std::min(agl_min, q.z() - h);  // else no terrain there
+  }
+  if (std::isfinite(agl_min)) c += barrier(agl_min, ri, margin);
 }
 
 // The teammate barrier widens with the pair's relative speed: a teammate closing fast is given

@@ -154,6 +154,13 @@ class ApfPlanner final : public Controller {
   // sum would exceed it too, and the candidate loses either way (ties are not cut: only >)
   double repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
                    const EndVelocity& end, double attraction, double beat) const;
+  // its parts, each adding to c; the first two return true when they stopped early
+  bool teammate_repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
+                          double attraction, double beat, double& c) const;
+  bool obstacle_repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
+                          double attraction, double beat, double& c) const;
+  void terrain_repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
+                         const EndVelocity& end, double& c) const;
   double barrier(double d, double d_contact, double margin) const;
   // decide() as named steps: what is near, the target's path ahead, the slot integral, then the
   // search over the model's commands
