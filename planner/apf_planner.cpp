@@ -403,8 +403,9 @@ namespace {
 // once a pair was inside the barrier, so nothing steered them apart. lb (null: none) bounds each
 // segment's distance from below: a segment whose bound is beyond both the barrier (safe) and the
 // nearest approach so far cannot change the barrier, and is skipped. So the result is exact
-// where it is below safe^2, and only known to be at or above it elsewhere.
-double approach_sq(const Prediction& cand, const Prediction& pj, int n, const double* lb,
+// where it is below safe^2, and only known to be at or above it elsewhere. Inlined into its one
+// caller (per candidate and teammate, the call cost 1 % of the tick's instructions).
+[[gnu::always_inline]] inline double approach_sq(const Prediction& cand, const Prediction& pj, int n, const double* lb,
                    double safe) {
   auto skip = [&](int k, double d2_now) {
     if (!lb) return false;
