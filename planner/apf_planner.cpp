@@ -348,29 +348,24 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
 #if defined(__SSE2__)
   for (; k + 2 <= m + (m & 1); k += 2) {
     const std::size_t j = k + 1 < m ? k + 1 : k;  // an odd last one pairs with itself
-    const Lanes w{_mm_set_pd(v1[j].x(), v1[k].x()), _mm_set_pd(v1[j].y(), v1[k].y()),
-                  _mm_set_pd(v1[j].z(), v1[k].z())};
+    const Lanes w = lanes::load(v1[k], v1[j]);
     Lanes vd;
     __m128d hd, nd, out;
     bool ok = true;
     if constexpr (K == Target::Kind::kVelocity) {
-      vd = {_mm_set1_pd(fixed.vd.x()), _mm_set1_pd(fixed.vd.y()), _mm_set1_pd(fixed.vd.z())};
+      vd = lanes::broadcast(fixed.vd);
       hd = _mm_set1_pd(fixed.hd);
       nd = _mm_set1_pd(fixed.nd);
     } else if constexpr (K == Target::Kind::kArea) {
       // desired_velocity_of<kArea>: the cruise speed towards the goal from p1
-      const Lanes d{_mm_sub_pd(_mm_set1_pd(goal.x()), _mm_set_pd(p1[j].x(), p1[k].x())),
-                    _mm_sub_pd(_mm_set1_pd(goal.y()), _mm_set_pd(p1[j].y(), p1[k].y())),
-                    _mm_sub_pd(_mm_set1_pd(goal.z()), _mm_set_pd(p1[j].z(), p1[k].z()))};
-      const __m128d n = norm2(d), sp = _mm_set1_pd(tg.speed_mps);
+      const Lanes d = lanes::broadcast(goal) - lanes::load(p1[k], p1[j]);
+      const __m128d n = norm2(d);
       ok = _mm_movemask_pd(_mm_cmplt_pd(n, _mm_set1_pd(1e-6))) == 0;
-      vd = {_mm_div_pd(_mm_mul_pd(sp, d.x), n), _mm_div_pd(_mm_mul_pd(sp, d.y), n),
-            _mm_div_pd(_mm_mul_pd(sp, d.z), n)};
+      vd = (_mm_set1_pd(tg.speed_mps) * d) / n;
       ok = ok && desired_part2(vd, &hd, &nd);
     } else {
       const Eigen::Vector3d a = desired_velocity_of<K>(tg, goal, p1[k], integral);
-      const Eigen::Vector3d b = j == k ? a : desired_velocity_of<K>(tg, goal, p1[j], integral);
-      vd = {_mm_set_pd(b.x(), a.x()), _mm_set_pd(b.y(), a.y()), _mm_set_pd(b.z(), a.z())};
+      vd = lanes::load(a, j == k ? a : desired_velocity_of<K>(tg, goal, p1[j], integral));
       ok = desired_part2(vd, &hd, &nd);
     }
     if (ok && attraction_sq2(w, vd, hd, nd, &out)) {
@@ -432,9 +427,7 @@ namespace {
       const __m128d two = closest_approach_sq2(
           lanes::load(cand.pos_m[i], cand.pos_m[i + 1]), lanes::load(cand.pos_m[i + 1], cand.pos_m[i + 2]),
           lanes::load(pj.pos_m[i], pj.pos_m[i + 1]), lanes::load(pj.pos_m[i + 1], pj.pos_m[i + 2]));
-      alignas(16) double both[2];
-      _mm_store_pd(both, two);
-      d2 = std::min(d2, std::min(both[0], both[1]));
+      d2 = std::min(d2, std::min(lanes::lane(two, 0), lanes::lane(two, 1)));
       k += 2;
       continue;
     }
@@ -606,7 +599,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
       double* lb = sc.lb.data() + at;
       int j = 1;
 #if defined(__SSE2__)
-      const lanes::Lanes here = lanes::broadcast(s.pos_m);
+      const Lanes here = lanes::broadcast(s.pos_m);
       for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)
         const auto sj0 = static_cast<std::size_t>(j - 1);
         const __m128d d = point_segment_distance2(here, lanes::load(pj.pos_m[sj0], pj.pos_m[sj0 + 1]),

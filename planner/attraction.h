@@ -80,7 +80,7 @@ inline bool attraction_sq2(const Lanes& v1, const Lanes& vd, __m128d hd, __m128d
   const __m128d dx = _mm_sub_pd(_mm_mul_pd(v1.x, n1), _mm_mul_pd(vd.x, nd));
   const __m128d dy = _mm_sub_pd(_mm_mul_pd(v1.y, n1), _mm_mul_pd(vd.y, nd));
   const __m128d dz = _mm_sub_pd(v1.z, vd.z);
-  *out = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+  *out = lanes::squared_norm2({dx, dy, dz});
   return true;
 }
 // desired_part's hd and nd of both lanes

@@ -37,6 +37,15 @@ inline Lanes operator+(const Lanes& a, const Lanes& b) {
 inline Lanes operator*(__m128d s, const Lanes& a) {
   return {_mm_mul_pd(s, a.x), _mm_mul_pd(s, a.y), _mm_mul_pd(s, a.z)};
 }
+inline Lanes operator/(const Lanes& a, __m128d s) {
+  return {_mm_div_pd(a.x, s), _mm_div_pd(a.y, s), _mm_div_pd(a.z, s)};
+}
+// lane i (0 or 1) of v
+inline double lane(__m128d v, int i) {
+  alignas(16) double d[2];
+  _mm_store_pd(d, v);
+  return d[i];
+}
 // mask ? a : b, lane by lane (mask lanes all ones or all zeros)
 inline __m128d blend(__m128d mask, __m128d a, __m128d b) {
   return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b));

@@ -12,14 +12,7 @@ namespace uavsim::attraction {
 namespace {
 
 #if defined(__SSE2__)
-double lane(__m128d v, int i) {
-  alignas(16) double d[2];
-  _mm_store_pd(d, v);
-  return d[i];
-}
-Lanes lanes(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return {_mm_set_pd(b.x(), a.x()), _mm_set_pd(b.y(), a.y()), _mm_set_pd(b.z(), a.z())};
-}
+using lanes::lane;
 
 TEST(Attraction, TwoLanesAreTheScalarBitForBit) {
   std::mt19937_64 rng(3);
@@ -41,7 +34,7 @@ TEST(Attraction, TwoLanesAreTheScalarBitForBit) {
       }
     }
     __m128d hd, nd, out;
-    const Lanes w = lanes(v[0], v[1]), d = lanes(vd[0], vd[1]);
+    const Lanes w = lanes::load(v[0], v[1]), d = lanes::load(vd[0], vd[1]);
     if (!desired_part2(d, &hd, &nd) || !attraction_sq2(w, d, hd, nd, &out)) {
       ++handed_back;
       continue;

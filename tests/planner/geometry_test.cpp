@@ -102,11 +102,7 @@ TEST(Geometry, TwoLaneSegmentDistancesAreTheScalarBitForBit) {
   std::mt19937_64 rng(20261218);
   std::uniform_real_distribution<double> u(-2000.0, 2000.0), step(-150.0, 150.0);
   auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
-  auto lane = [](__m128d v, int i) {
-    alignas(16) double d[2];
-    _mm_store_pd(d, v);
-    return d[i];
-  };
+  using lanes::lane;
   std::size_t mismatches = 0, clamped_low = 0, clamped_high = 0, inside = 0;
   for (int k = 0; k < 200000; ++k) {
     Eigen::Vector3d p[2], a0[2], a1[2], b0[2], b1[2];
