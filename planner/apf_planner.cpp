@@ -396,17 +396,15 @@ namespace {
 // first segment the closest point counts only when it lies ahead (the pair closes); a pair moving
 // apart is measured at the segment's end. Counting "now" gave every candidate the same penalty
 // once a pair was inside the barrier, so nothing steered them apart. lb (null: none) bounds each
-// segment's distance from below: a segment whose bound is beyond both the barrier (safe) and the
-// nearest approach so far cannot change the barrier, and is skipped. So the result is exact
+// segment's distance from below, squared (-1 where the bound is not positive: find_neighbours):
+// a segment whose bound is beyond both the barrier (safe) and the nearest approach so far cannot
+// change the barrier, and is skipped. So the result is exact
 // where it is below safe^2, and only known to be at or above it elsewhere. Inlined into its one
 // caller (per candidate and teammate, the call cost 1 % of the tick's instructions).
 [[gnu::always_inline]] inline double approach_sq(const Prediction& cand, const Prediction& pj, int n, const double* lb,
                    double safe) {
-  auto skip = [&](int k, double d2_now) {
-    if (!lb) return false;
-    const double b = lb[k - 1];
-    return b > 0 && b * b >= std::min(d2_now, safe * safe);
-  };
+  const double safe2 = safe * safe;
+  auto skip = [&](int k, double d2_now) { return lb && lb[k - 1] >= std::min(d2_now, safe2); };
   double d2 = std::numeric_limits<double>::infinity();
   if (!skip(1, d2)) {
     const Eigen::Vector3d d0 = cand.pos_m[0] - pj.pos_m[0];
@@ -572,6 +570,20 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     const double widest = reach_i + reach_j + contact + fixed_margin +
                           p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
     if ((s.pos_m - sj.pos_m).squaredNorm() > widest * widest) continue;
+    const Prediction* pj = tm.path;
+    const int m = pj ? std::min(n, pj->n) : 0;
+    // the box around the teammate's samples (it holds every segment): the simulator's bounds
+    // when they cover exactly samples 0 .. m
+    PathBounds box;
+    Eigen::Vector3d out = Eigen::Vector3d::Zero();
+    if (pj) {
+      box = tm.path_bounds && m == pj->n ? *tm.path_bounds : bounds_of(*pj, m);
+      out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
+      // the box test below with the widest barrier, in squares (it drops most teammates
+      // before a root is taken): beyond it the test below drops the teammate too
+      const double reach_box = path_len[static_cast<std::size_t>(m)] + (widest - reach_i - reach_j) + 1e-3;
+      if (out.squaredNorm() > reach_box * reach_box) continue;
+    }
     const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - reach_j;
     const double margin = fixed_margin + p_.closing_margin_s * (v_now - tm.vel_mps).norm();
     const double safe = contact + margin;
@@ -580,40 +592,39 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     // Every candidate sample (and the segments between them) lies within the path length
     // L(t) = v t + a_up t^2 / 2 of where this UAV is now, so each segment of the teammate's
     // path is at least (its distance from here) - L(end of segment) from any candidate's.
-    // lb[j - 1]: a lower bound on the distance between any candidate's segment j and the
-    // teammate's, kept for repulsion() to skip segments that cannot matter
+    // Kept for repulsion() to skip segments that cannot matter, as approach_sq's key: lb[j - 1]
+    // is that bound on candidate segment j's distance, squared, or -1 where it is not positive
     const std::size_t at = sc.lb.size();
-    if (tm.path) {
-      const Prediction& pj = *tm.path;
-      const int m = std::min(n, pj.n);
-      // first the box around the teammate's samples (it holds every segment): beyond reach
-      // plus the barrier, with a millimetre to spare for rounding, no bound below can fall
-      // inside it, and the teammate is dropped without them (the same decision, cheaper)
-      {
-        // the simulator's bounds when they cover exactly samples 0 .. m
-        const PathBounds box = tm.path_bounds && m == pj.n ? *tm.path_bounds : bounds_of(pj, m);
-        const Eigen::Vector3d out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
-        if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) continue;
-      }
+    if (pj) {
+      // first the box: beyond reach plus the barrier, with a millimetre to spare for rounding,
+      // no bound below can fall inside it, and the teammate is dropped without them (the same
+      // decision, cheaper)
+      if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) continue;
       sc.lb.resize(at + static_cast<std::size_t>(m));
       double* lb = sc.lb.data() + at;
+      bool near = (s.pos_m - pj->pos_m[0]).norm() < safe;
       int j = 1;
 #if defined(__SSE2__)
       const Lanes here = lanes::broadcast(s.pos_m);
+      const __m128d safe2 = _mm_set1_pd(safe), zero = _mm_setzero_pd(), none = _mm_set1_pd(-1.0);
+      __m128d any_near = _mm_setzero_pd();
       for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)
         const auto sj0 = static_cast<std::size_t>(j - 1);
-        const __m128d d = point_segment_distance2(here, lanes::load(pj.pos_m[sj0], pj.pos_m[sj0 + 1]),
-                                                  lanes::load(pj.pos_m[sj0 + 1], pj.pos_m[sj0 + 2]));
-        _mm_storeu_pd(lb + j - 1, _mm_sub_pd(_mm_sub_pd(d, _mm_loadu_pd(&path_len[sj0 + 1])),
-                                             _mm_set1_pd(1e-6)));
+        const __m128d d = point_segment_distance2(here, lanes::load(pj->pos_m[sj0], pj->pos_m[sj0 + 1]),
+                                                  lanes::load(pj->pos_m[sj0 + 1], pj->pos_m[sj0 + 2]));
+        const __m128d b = _mm_sub_pd(_mm_sub_pd(d, _mm_loadu_pd(&path_len[sj0 + 1])), _mm_set1_pd(1e-6));
+        any_near = _mm_or_pd(any_near, _mm_cmplt_pd(b, safe2));
+        _mm_storeu_pd(lb + j - 1, lanes::blend(_mm_cmpgt_pd(b, zero), _mm_mul_pd(b, b), none));
       }
+      near = near || _mm_movemask_pd(any_near) != 0;
 #endif
-      for (; j <= m; ++j)
-        lb[j - 1] = point_segment_distance(s.pos_m, pj.pos_m[static_cast<std::size_t>(j - 1)],
-                                           pj.pos_m[static_cast<std::size_t>(j)]) -
-                    path_len[static_cast<std::size_t>(j)] - 1e-6;
-      bool near = (s.pos_m - pj.pos_m[0]).norm() < safe;
-      for (int k2 = 0; k2 < m; ++k2) near = near || lb[k2] < safe;
+      for (; j <= m; ++j) {
+        const double b = point_segment_distance(s.pos_m, pj->pos_m[static_cast<std::size_t>(j - 1)],
+                                                pj->pos_m[static_cast<std::size_t>(j)]) -
+                         path_len[static_cast<std::size_t>(j)] - 1e-6;
+        near = near || b < safe;
+        lb[j - 1] = b > 0 ? b * b : -1.0;
+      }
       if (!near) {
         sc.lb.resize(at);
         continue;
