@@ -574,10 +574,9 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     const int m = pj ? std::min(n, pj->n) : 0;
     // the box around the teammate's samples (it holds every segment): the simulator's bounds
     // when they cover exactly samples 0 .. m
-    PathBounds box;
-    Eigen::Vector3d out = Eigen::Vector3d::Zero();
+    Eigen::Vector3d out = Eigen::Vector3d::Zero();  // how far the box is, per axis
     if (pj) {
-      box = tm.path_bounds && m == pj->n ? *tm.path_bounds : bounds_of(*pj, m);
+      const PathBounds box = tm.path_bounds && m == pj->n ? *tm.path_bounds : bounds_of(*pj, m);
       out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
       // the box test below with the widest barrier, in squares (it drops most teammates
       // before a root is taken): beyond it the test below drops the teammate too
@@ -606,14 +605,14 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
       int j = 1;
 #if defined(__SSE2__)
       const Lanes here = lanes::broadcast(s.pos_m);
-      const __m128d safe2 = _mm_set1_pd(safe), zero = _mm_setzero_pd(), none = _mm_set1_pd(-1.0);
+      const __m128d safe_l = _mm_set1_pd(safe), zero = _mm_setzero_pd(), none = _mm_set1_pd(-1.0);
       __m128d any_near = _mm_setzero_pd();
       for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)
         const auto sj0 = static_cast<std::size_t>(j - 1);
         const __m128d d = point_segment_distance2(here, lanes::load(pj->pos_m[sj0], pj->pos_m[sj0 + 1]),
                                                   lanes::load(pj->pos_m[sj0 + 1], pj->pos_m[sj0 + 2]));
         const __m128d b = _mm_sub_pd(_mm_sub_pd(d, _mm_loadu_pd(&path_len[sj0 + 1])), _mm_set1_pd(1e-6));
-        any_near = _mm_or_pd(any_near, _mm_cmplt_pd(b, safe2));
+        any_near = _mm_or_pd(any_near, _mm_cmplt_pd(b, safe_l));
         _mm_storeu_pd(lb + j - 1, lanes::blend(_mm_cmpgt_pd(b, zero), _mm_mul_pd(b, b), none));
       }
       near = near || _mm_movemask_pd(any_near) != 0;
