@@ -10,6 +10,7 @@ SimOptions sim_options(const RunOptions& o, TickObserver* own) {
   SimOptions so;
   so.controller = o.controller;
   so.threads = o.threads;
+  so.time_stages = o.time_stages;
   if (own) so.observers.push_back(own);
   so.observers.insert(so.observers.end(), o.observers.begin(), o.observers.end());
   return so;
@@ -28,6 +29,7 @@ RunDirResult run_to_dir(const Scene& scene, const std::filesystem::path& dir,
   Simulator sim(std::make_shared<const Scene>(scene), sim_options(opts, &rec));
   RunDirResult r;
   r.metrics = sim.run(opts.stop, opts.progress);
+  r.timer = sim.state().timer;
   r.removed = rec.commit(scene, r.metrics);
   return r;
 }

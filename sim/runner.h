@@ -21,6 +21,7 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;
   ProgressFn progress;
   int threads = 0;  // the tick's worker threads (0: every hardware thread)
+  bool time_stages = false;  // SimOptions::time_stages (run_to_dir returns the timer)
 };
 
 // Runs a scene with no files written: metrics and the trajectory hash (tests, sweeps, bench).
@@ -34,6 +35,7 @@ inline Metrics run_headless(const Scene& scene, const std::atomic<bool>* stop) {
 struct RunDirResult {
   Metrics metrics;
   std::vector<std::string> removed;  // an earlier run's derived outputs removed from DIR
+  StageTimer timer;                  // wall time per stage, when RunOptions::time_stages
 };
 
 // Runs a scene into DIR (trajectory.csv, events.jsonl, metrics.json, run_scene.json), committed

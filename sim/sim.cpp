@@ -12,6 +12,22 @@
 
 namespace uavsim {
 
+const char* stage_name(Stage s) {
+  switch (s) {
+    case Stage::kTargets: return "targets";
+    case Stage::kPlanPrepare: return "plan.prepare";
+    case Stage::kPlanNeighbours: return "plan.neighbours";
+    case Stage::kPlanLevels: return "plan.levels";
+    case Stage::kPlanDecide: return "plan.decide";
+    case Stage::kMeasure: return "measure";
+    case Stage::kRecord: return "record";
+    case Stage::kIntegrate: return "integrate";
+    case Stage::kSync: return "sync";
+    case Stage::kDetect: return "detect";
+  }
+  return "?";
+}
+
 // what the stages work through, besides the scene and the state
 struct Simulator::Resources {
   EventSink events{{}};
@@ -38,6 +54,7 @@ Simulator::Simulator(std::shared_ptr<const Scene> scene, SimOptions opts)
   UAVSIM_DEMAND(scene_ != nullptr && !scene_->uavs.empty() && opts.threads >= 0);
   if (!controller_) controller_ = scene_->controller.make();
   init_state();
+  s_.timer.on = opts.time_stages;
   init_controller();
   init_world();
   init_plan();
@@ -217,15 +234,20 @@ bool Simulator::step() {
       return false;
     }
   }
+  StageClock clock(s_.timer);
   stage_targets(sc, r.limits, s_, r.phase_before, r.events, world_.get());
+  clock.lap(Stage::kTargets);
   try {
-    stage_plan(sc, s_, *controller_, *world_, r.plan, r.integrate, *pool_);
+    stage_plan(sc, s_, *controller_, *world_, r.plan, r.integrate, *pool_);  // times its parts
   } catch (...) {
     finish(false, "invalid controller command");
     throw;
   }
+  clock.restart();
   stage_measure(sc, s_, r.detect, r.integrate, r.events);
+  clock.lap(Stage::kMeasure);
   stage_record(sc, s_, observers_, *pool_);
+  clock.lap(Stage::kRecord);
   if (s_.tick >= sc.ticks()) {
     finish(true, "");
     return false;
@@ -234,10 +256,13 @@ bool Simulator::step() {
     finish(false, "non-finite state");
     return false;
   }
+  clock.lap(Stage::kIntegrate);
   stage_sync(s_, *world_);
+  clock.lap(Stage::kSync);
   ++s_.tick;
   s_.t_s = tick_time(s_.tick, sc.dt_s);
   stage_detect(sc, s_, *world_, r.detect, *pool_);
+  clock.lap(Stage::kDetect);
   return true;
 }
 

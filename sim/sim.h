@@ -14,6 +14,7 @@
 // the command chosen at it. Everything a tick touches is allocated when the Simulator is built.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -34,6 +35,35 @@
 namespace uavsim {
 
 class BulletWorld;
+
+// The tick's stages as the stage timer names them, in the order they run; plan in its four parts
+// (sim/stages.cpp: stage_plan)
+enum class Stage : std::uint8_t {
+  kTargets,
+  kPlanPrepare,     // velocities, attitude phasors, held predictions
+  kPlanNeighbours,  // every UAV's teammates within the controller's interaction radius
+  kPlanLevels,      // the priority levels
+  kPlanDecide,      // the controller's decisions, level by level
+  kMeasure,
+  kRecord,
+  kIntegrate,
+  kSync,
+  kDetect,
+};
+inline constexpr std::size_t kStageCount = static_cast<std::size_t>(Stage::kDetect) + 1;
+// "targets", "plan.prepare", "plan.neighbours", "plan.levels", "plan.decide", "measure", ...
+const char* stage_name(Stage s);
+
+// Wall time per stage, summed over the ticks (MuJoCo's mjData.timer). Taken only when
+// SimOptions::time_stages asks for it; it observes and decides nothing, so no result depends on
+// it. Each stage counts the times it ran: the run's last tick ends after record.
+struct StageTimer {
+  bool on = false;
+  std::array<double, kStageCount> seconds{};   // by Stage
+  std::array<std::int64_t, kStageCount> runs{};  // by Stage
+  double seconds_of(Stage s) const { return seconds[static_cast<std::size_t>(s)]; }
+  std::int64_t runs_of(Stage s) const { return runs[static_cast<std::size_t>(s)]; }
+};
 
 // Everything that changes during a run. Per-UAV arrays in scene order, sized once.
 struct SimState {
@@ -62,6 +92,7 @@ struct SimState {
   std::uint64_t hash = kHashSeed;  // the trajectory hash of the ticks recorded so far
   std::vector<std::uint64_t> hash_words;  // scratch: each UAV's hash word this tick
   Metrics metrics;
+  StageTimer timer;  // wall time per stage (SimOptions::time_stages)
 };
 
 // Receives the run as it happens (recorders, tests, tools).
@@ -83,6 +114,8 @@ struct SimOptions {
   // worker threads for the tick (0: every hardware thread). The run is byte-identical for any
   // number: decisions are split only between UAVs that cannot see each other's this tick.
   int threads = 0;
+  // time every stage of every tick into SimState::timer (a clock read a stage)
+  bool time_stages = false;
 };
 
 class Simulator {

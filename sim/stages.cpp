@@ -347,12 +347,17 @@ void decide_levels(const Scene& scene, SimState& s, Controller& controller, cons
 
 void stage_plan(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
                 PlanScratch& ps, const IntegrateScratch& models, WorkerPool& pool) {
+  StageClock clock(s.timer);
   plan_prepare(scene, s, ps, models, pool);
   ps.decided.assign(s.uav.size(), 0);
   controller.begin_tick(TickView{s.tick, s.t_s, scene.dt_s, s.uav, s.target, s.mission.phase});
+  clock.lap(Stage::kPlanPrepare);
   list_near(scene, s, controller, world, ps, pool);
+  clock.lap(Stage::kPlanNeighbours);
   order_levels(scene, s, ps);
+  clock.lap(Stage::kPlanLevels);
   decide_levels(scene, s, controller, world, ps, models, pool);
+  clock.lap(Stage::kPlanDecide);
 }
 
 void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const> observers,

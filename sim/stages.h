@@ -3,6 +3,7 @@
 // may call one alone.
 #pragma once
 
+#include <chrono>
 #include <span>
 #include <string>
 #include <utility>
@@ -121,5 +122,29 @@ void report_non_finite(const Scene& scene, SimState& s, const EventSink& events,
 
 // t = tick * dt, without accumulated drift
 double tick_time(std::int64_t tick, double dt_s);
+
+// The stage timer's clock: lap(stage) adds the time since the last lap (or since it was made)
+// to that stage; nothing at all while the timer is off.
+class StageClock {
+ public:
+  explicit StageClock(StageTimer& t) : t_(t) {
+    if (t_.on) last_ = std::chrono::steady_clock::now();
+  }
+  void lap(Stage stage) {
+    if (!t_.on) return;
+    const auto now = std::chrono::steady_clock::now();
+    t_.seconds[static_cast<std::size_t>(stage)] += std::chrono::duration<double>(now - last_).count();
+    ++t_.runs[static_cast<std::size_t>(stage)];
+    last_ = now;
+  }
+  // the next lap counts from here (after a stage that timed its own parts)
+  void restart() {
+    if (t_.on) last_ = std::chrono::steady_clock::now();
+  }
+
+ private:
+  StageTimer& t_;
+  std::chrono::steady_clock::time_point last_{};
+};
 
 }  // namespace uavsim

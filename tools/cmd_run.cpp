@@ -45,10 +45,11 @@ void print_summary(const Scene& scene, const Metrics& m, const std::string& out_
 }
 
 RunDirResult run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool show_progress,
-                              const RunWriter::Options& writer, int threads) {
+                              const RunWriter::Options& writer, int threads, bool time_stages) {
   Progress bar("run " + scene.name, show_progress);
   RunOptions o;
   o.threads = threads;
+  o.time_stages = time_stages;
   o.stop = &interrupted();
   o.progress = [&](std::int64_t done, std::int64_t total) {
     char extra[64];
@@ -64,6 +65,25 @@ RunDirResult run_scene_to_dir(const Scene& scene, const std::string& out_dir, bo
   }
   bar.finish();
   return r;
+}
+
+std::string stage_times_text(const StageTimer& t) {
+  // milliseconds per run of a stage (the last tick runs only the first ones)
+  auto ms = [&](Stage s) { return t.runs_of(s) > 0 ? 1e3 * t.seconds_of(s) / static_cast<double>(t.runs_of(s)) : 0.0; };
+  const double plan = ms(Stage::kPlanPrepare) + ms(Stage::kPlanNeighbours) + ms(Stage::kPlanLevels) +
+                      ms(Stage::kPlanDecide);
+  double all = 0;
+  for (std::size_t k = 0; k < kStageCount; ++k) all += ms(static_cast<Stage>(k));
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "stages     ms a tick: targets %.3g, plan %.3g (prepare %.3g, neighbours %.3g, "
+                "levels %.3g, decide %.3g), measure %.3g, record %.3g, integrate %.3g, sync %.3g, "
+                "detect %.3g; %.3g in all",
+                ms(Stage::kTargets), plan, ms(Stage::kPlanPrepare), ms(Stage::kPlanNeighbours),
+                ms(Stage::kPlanLevels), ms(Stage::kPlanDecide), ms(Stage::kMeasure),
+                ms(Stage::kRecord), ms(Stage::kIntegrate), ms(Stage::kSync), ms(Stage::kDetect),
+                all);
+  return b;
 }
 
 void print_removed(const std::vector<std::string>& removed) {
@@ -131,6 +151,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   auto traj = std::make_shared<std::string>("csv");
   auto every = std::make_shared<int>(1);
   auto view_opts = std::make_shared<ViewOptions>();
+  auto stage_times = std::make_shared<bool>(false);
   cmd->add_option("scene", *scene_path, "scene file (JSON)")->required();
   cmd->add_option("--variant", *variant,
                   "run the sweep variant with this seed (as printed by `uavsim sweep`) instead of "
@@ -150,6 +171,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_flag("--view", *view,
                 "also write DIR/view.html, the 3-D replay (uavsim view) (default: off)");
+  cmd->add_flag("--stage-times", *stage_times,
+                "also print the wall time a tick of each stage: targets, plan (in its four "
+                "parts), measure, record, integrate, sync, detect (default: off)");
   add_view_options(*cmd, *view_opts);
   flags->add_to(*cmd);
   cmd->callback([=, &exit_code] {
@@ -178,8 +202,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
                      static_cast<unsigned long long>(variant_seed), why.c_str());
       validate_scene(scene);
     }
-    const RunDirResult r = run_scene_to_dir(scene, *out, progress->show(), writer, flags->threads);
+    const RunDirResult r =
+        run_scene_to_dir(scene, *out, progress->show(), writer, flags->threads, *stage_times);
     print_summary(scene, r.metrics, *out);
+    if (*stage_times) std::printf("%s\n", stage_times_text(r.timer).c_str());
     print_removed(r.removed);
     if (*view)
       std::printf("view       %s\n", write_view(*out, *view_opts, {}, !progress->show()).c_str());

@@ -37,7 +37,10 @@ bool prepare_out_dir(const std::string& flag, const std::filesystem::path& dir);
 
 // shared by run and render: the run, with progress on stderr when show_progress
 RunDirResult run_scene_to_dir(const Scene& scene, const std::string& out_dir, bool show_progress,
-                              const RunWriter::Options& writer = {}, int threads = 0);
+                              const RunWriter::Options& writer = {}, int threads = 0,
+                              bool time_stages = false);
+// "stages     ms a tick: targets 0.02, plan 3.31 (prepare 0.19, ...), ...; 3.78 in all"
+std::string stage_times_text(const StageTimer& t);
 // "removed    the earlier run's plots/, frames/ (...)" when a run replaced one that had them
 void print_removed(const std::vector<std::string>& removed);
 // a warning on stderr when --seed was given but cannot change what `command` does with `scene`

@@ -120,6 +120,27 @@ def test_threads_trajectory_and_record_every(uavsim, uavsim_bin, tmp_path):
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
 
 
+def test_stage_times_cover_every_stage_and_change_nothing(uavsim):
+    scene = uavsim.load_scene(FIG7, duration_s=10)
+    timed = uavsim.Simulator(scene, time_stages=True, threads=2)
+    t0 = time.perf_counter()
+    m = timed.run()
+    wall = time.perf_counter() - t0
+    assert m["trajectory_hash"] == uavsim.Simulator(scene, threads=1).run()["trajectory_hash"]
+    t = timed.stage_times()
+    assert list(t) == ["targets", "plan.prepare", "plan.neighbours", "plan.levels", "plan.decide",
+                       "measure", "record", "integrate", "sync", "detect"]
+    ticks = m["ticks"]
+    for name, v in t.items():
+        # the last tick stops after record
+        assert v["runs"] == ticks + (0 if name in ("integrate", "sync", "detect") else 1), name
+        assert v["seconds"] >= 0
+    assert t["plan.decide"]["seconds"] > 0
+    assert sum(v["seconds"] for v in t.values()) <= wall
+    with pytest.raises(RuntimeError, match="time_stages=True"):
+        uavsim.Simulator(scene).stage_times()
+
+
 def test_out_dir_holds_exactly_what_uavsim_run_writes(uavsim, uavsim_bin, tmp_path):
     cli_run(uavsim_bin, FIG7, tmp_path / "cli", "--duration", "30")
     scene = uavsim.load_scene(FIG7, duration_s=30)

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "sim/recorder.h"
@@ -283,6 +285,54 @@ TEST(JsonText, RunSceneAndMetricsTextsAreTheTreesDumps) {
     EXPECT_EQ(run_scene_json_text(s), run_scene_json(s).dump(2) + "\n") << name;
     EXPECT_EQ(m.to_json_text(s), m.to_json(s).dump(2) + "\n") << name;
     EXPECT_GT(m.to_json(s).at("per_uav").size(), 1u) << name;
+  }
+}
+
+// The stage timer (SimOptions::time_stages) times every stage each time it runs, sums to no
+// more than the run's wall clock, and changes nothing: the same trajectory hash as without it.
+TEST(StageTimer, TimesEveryStageAndChangesNoResult) {
+  Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
+  s.duration_s = 20;
+  auto shared = std::make_shared<const Scene>(s);
+  SimOptions timed;
+  timed.time_stages = true;
+  timed.threads = 2;
+  Simulator a(shared, timed);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Metrics& ma = a.run();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  SimOptions plain;
+  plain.threads = 1;
+  Simulator b(shared, plain);
+  const Metrics& mb = b.run();
+  EXPECT_EQ(ma.trajectory_hash, mb.trajectory_hash);
+  ASSERT_TRUE(ma.completed);
+
+  const StageTimer& t = a.state().timer;
+  ASSERT_TRUE(t.on);
+  double sum = 0;
+  for (std::size_t k = 0; k < kStageCount; ++k) {
+    const Stage st = static_cast<Stage>(k);
+    // the last tick stops after record: the stages before it run once more than those after
+    const bool before_integrate = st < Stage::kIntegrate;
+    EXPECT_EQ(t.runs_of(st), ma.ticks + (before_integrate ? 1 : 0)) << stage_name(st);
+    EXPECT_GE(t.seconds_of(st), 0.0) << stage_name(st);
+    sum += t.seconds_of(st);
+  }
+  EXPECT_GT(t.seconds_of(Stage::kPlanDecide), 0.0);
+  EXPECT_LE(sum, wall);
+  // every stage has its own name
+  std::set<std::string> names;
+  for (std::size_t k = 0; k < kStageCount; ++k) names.insert(stage_name(static_cast<Stage>(k)));
+  EXPECT_EQ(names.size(), kStageCount);
+  EXPECT_EQ(names.count("?"), 0u);
+
+  // off by default: nothing timed
+  const StageTimer& off = b.state().timer;
+  EXPECT_FALSE(off.on);
+  for (std::size_t k = 0; k < kStageCount; ++k) {
+    EXPECT_EQ(off.runs[k], 0);
+    EXPECT_EQ(off.seconds[k], 0.0);
   }
 }
 

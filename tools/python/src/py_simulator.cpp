@@ -42,7 +42,7 @@ class PySimulator {
  public:
   PySimulator(const PyScene& sc, py::object controller, py::object out_dir, py::object agents,
               bool force, bool record, int threads, const std::string& trajectory,
-              int record_every)
+              int record_every, bool time_stages)
       : scene_(sc.scene), ids_(id_tuple(*scene_)) {
     if (threads < 0 || threads > 1024)
       throw py::value_error("threads: must lie in [0, 1024] (0: every hardware thread), got " +
@@ -65,6 +65,7 @@ class PySimulator {
     SimOptions so;
     so.controller = ctl;
     so.threads = threads;
+    so.time_stages = time_stages;
     if (out_dir.is_none() && (format != TrajectoryFormat::kCsv || record_every != 1))
       throw py::value_error("trajectory and record_every: apply to what out_dir gets; give out_dir");
     if (!out_dir.is_none()) {
@@ -197,6 +198,7 @@ class PySimulator {
   }
 
   std::string trajectory_hash() const { return sim_->trajectory_hash(); }
+  const StageTimer& timer() const { return sim_->state().timer; }
   bool finished() const { return sim_->finished(); }
   std::int64_t tick() const { return sim_->state().tick; }
   double t_s() const { return sim_->state().t_s; }
@@ -350,13 +352,14 @@ threads     worker threads for the tick (0, the default: every hardware thread).
 trajectory  what out_dir gets as the trajectory: "csv" (trajectory.csv, the default), "hdf5"
             (trajectory.h5) or "none", as `uavsim run --trajectory`.
 record_every  record every K-th tick (and the last), as `uavsim run --record-every`.
+time_stages   time every stage of every tick (stage_times()), as `uavsim run --stage-times`.
 )doc")
       .def(py::init<const PyScene&, py::object, py::object, py::object, bool, bool, int,
-                    const std::string&, int>(),
+                    const std::string&, int, bool>(),
            py::arg("scene"), py::arg("controller") = py::none(), py::arg("out_dir") = py::none(),
            py::arg("agents") = py::none(), py::kw_only(), py::arg("force") = false,
            py::arg("record") = false, py::arg("threads") = 0, py::arg("trajectory") = "csv",
-           py::arg("record_every") = 1)
+           py::arg("record_every") = 1, py::arg("time_stages") = false)
       .def("step", &PySimulator::step,
            "Runs one tick. Returns False once the run is over (the final row was recorded); "
            "out_dir is written then.")
@@ -374,6 +377,25 @@ record_every  record every K-th tick (and the last), as `uavsim run --record-eve
       .def("events", &PySimulator::events, py::arg("start") = 0,
            "The run's events (as events.jsonl has them) from index `start` on: dicts with t_s, "
            "type and the event's fields.")
+      .def(
+          "stage_times",
+          [](const PySimulator& p) {
+            const StageTimer& t = p.timer();
+            if (!t.on)
+              throw std::runtime_error("stage_times: the simulator was made without time_stages=True");
+            py::dict d;
+            for (std::size_t k = 0; k < kStageCount; ++k) {
+              const Stage s = static_cast<Stage>(k);
+              py::dict one;
+              one["seconds"] = t.seconds_of(s);
+              one["runs"] = t.runs_of(s);
+              d[stage_name(s)] = one;
+            }
+            return d;
+          },
+          "Wall time per stage so far (time_stages=True): {stage: {'seconds': total, 'runs': "
+          "times it ran}}, the stages in tick order: targets, plan.prepare, plan.neighbours, "
+          "plan.levels, plan.decide, measure, record, integrate, sync, detect.")
       .def("trajectory_hash", &PySimulator::trajectory_hash,
            "'state64:<16 hex>' over the ticks so far: what `uavsim run` prints at the end.")
 #ifdef UAVSIM_WITH_RENDER
