@@ -76,6 +76,20 @@ class WorkerPool {
   // chunk: items handed out at a time; below min_parallel items it all runs on the caller
   template <class Fn>
   void run(std::size_t n, Fn&& fn, std::size_t chunk = 64, std::size_t min_parallel = 128) {
+    start(n, fn, chunk, min_parallel, false);
+  }
+  // The same, each thread given one contiguous block, thread w the w-th: every stage run so
+  // puts the same items on the same thread, and their data stays in that core's cache. For
+  // stages whose items cost about the same (a UAV's held prediction, its model step); on this
+  // machine a UAV's data written on one core cost about twice as much to touch on the other.
+  template <class Fn>
+  void run_blocks(std::size_t n, Fn&& fn, std::size_t min_parallel = 128) {
+    start(n, fn, 1, min_parallel, true);
+  }
+
+ private:
+  template <class Fn>
+  void start(std::size_t n, Fn& fn, std::size_t chunk, std::size_t min_parallel, bool blocks) {
     if (n == 0) return;
     if (threads_ == 1 || n < min_parallel) {
       fn(std::size_t{0}, n, 0);
@@ -86,6 +100,7 @@ class WorkerPool {
     job_.call = [](void* ctx, std::size_t b, std::size_t e, int w) { (*static_cast<F*>(ctx))(b, e, w); };
     job_.n = n;
     job_.chunk = std::max<std::size_t>(chunk, 1);
+    job_.blocks = blocks;
     next_.store(0);
     done_.store(0);
     error_ = nullptr;
@@ -100,14 +115,26 @@ class WorkerPool {
     if (error_) std::rethrow_exception(error_);
   }
 
- private:
   struct Job {
     void* ctx = nullptr;
     void (*call)(void*, std::size_t, std::size_t, int) = nullptr;
     std::size_t n = 0, chunk = 1;
+    bool blocks = false;  // run_blocks: one block a thread, by its index
   };
 
   void work(int w) {
+    if (job_.blocks) {
+      const auto t = static_cast<std::size_t>(threads_), k = static_cast<std::size_t>(w);
+      const std::size_t b = job_.n * k / t, e = job_.n * (k + 1) / t;
+      if (b >= e) return;
+      try {
+        job_.call(job_.ctx, b, e, w);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mu_);
+        if (!error_) error_ = std::current_exception();
+      }
+      return;
+    }
     while (true) {
       const std::size_t b = next_.fetch_add(job_.chunk);
       if (b >= job_.n) return;

@@ -244,7 +244,7 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
   // a lost UAV is no longer a formation member (the others avoid it as a stranger)
   for (std::size_t i = 0; i < n; ++i)
     if (s.mission.lost[i]) ps.member[i] = 0;
-  pool.run(n, [&](std::size_t b, std::size_t e, int) {
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       s.vel_mps[i] = s.uav[i].speed_mps * heading_vector(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
       if (scene.model == ModelKind::kPaper)
@@ -262,7 +262,7 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
 void list_near(const Scene& scene, const SimState& s, const Controller& controller,
                const WorldQuery& world, PlanScratch& ps, WorkerPool& pool) {
   const MissionState& ms = s.mission;
-  pool.run(s.uav.size(), [&](std::size_t b, std::size_t e, int w) {
+  pool.run_blocks(s.uav.size(), [&](std::size_t b, std::size_t e, int w) {
     std::vector<int>& box = ps.workers[static_cast<std::size_t>(w)].in_box;
     for (std::size_t i = b; i < e; ++i) {
       const KinState& k = s.uav[i];
@@ -310,7 +310,11 @@ void order_levels(const Scene& scene, const SimState& s, PlanScratch& ps) {
 }
 
 // level by level: every UAV of a level decided (in parallel when the controller allows), then
-// marked decided for the next
+// marked decided for the next. In parallel, each thread takes one contiguous block of the
+// level's priority order (run_blocks), as every per-UAV stage does: a UAV and its near
+// teammates (near in index in a swarm laid out as the shipped ones are) stay on one core, tick
+// after tick (1.10x at 1000 UAVs on 2 threads against items handed out dynamically). A level
+// whose costly decisions all fall in one block is balanced worse than it was.
 void decide_levels(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
                    PlanScratch& ps, const IntegrateScratch& models, WorkerPool& pool) {
   const MissionState& ms = s.mission;
@@ -327,7 +331,7 @@ void decide_levels(const Scene& scene, SimState& s, Controller& controller, cons
       }
     };
     if (ps.parallel)
-      pool.run(e0 - b0, body, 8, 16);
+      pool.run_blocks(e0 - b0, body, 16);
     else
       body(0, e0 - b0, 0);
     // the first invalid command in priority order within the level stops the run
@@ -365,7 +369,7 @@ void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const
   const std::size_t n = s.uav.size();
   // the trajectory hash over the state bytes of every tick (sim/run_format.h defines it): each
   // UAV's word in parallel, folded in scene order
-  pool.run(n, [&](std::size_t b, std::size_t e, int) {
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       const KinState& k = s.uav[i];
       s.hash_words[i] = hash_uav(k.pos_m, k.pitch_rad, k.yaw_rad, k.speed_mps,
@@ -373,7 +377,7 @@ void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const
                                  recorded_trend(scene.model, s.cmd[i]), s.target[i].pos_m,
                                  s.mission.phase[i]);
     }
-  }, 1024, 2048);
+  }, 2048);
   s.hash = hash_fold(s.hash, hash_word(s.t_s));
   for (std::size_t i = 0; i < n; ++i) s.hash = hash_fold(s.hash, s.hash_words[i]);
   for (TickObserver* o : observers) o->on_tick(scene, s);
@@ -384,7 +388,7 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
   const double dt = scene.dt_s;
   const std::size_t n = s.uav.size();
   // the model for every UAV at once, then the checks and the commit in index order
-  pool.run(n, [&](std::size_t b, std::size_t e, int) {
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       const Airframe& a = scene.uavs[i].airframe;
       const KinState& cur = s.uav[i];
@@ -402,7 +406,7 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
                        std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps ||
                        accel > a.accel_up_mps2 + 1e-6 || -accel > a.accel_down_mps2 + 1e-6;
     }
-  }, 256, 512);
+  }, 512);
   bool violated = false;
   for (std::size_t i = 0; i < n; ++i) {
     if (is.bad[i]) {
@@ -439,13 +443,13 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   const std::size_t n = s.uav.size();
   ds.pairs_of.resize(n);
   ds.query.resize(static_cast<std::size_t>(pool.threads()));
-  pool.run(n, [&](std::size_t b, std::size_t e, int w) {
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
     for (std::size_t i = b; i < e; ++i) {
       ds.pairs_of[i].clear();
       world.pairs_of(static_cast<int>(i), scene.separation_watch_m,
                      ds.query[static_cast<std::size_t>(w)], ds.pairs_of[i]);
     }
-  }, 256, 512);
+  }, 512);
   ds.watch_pairs.clear();  // as pairs_within gives them: by the first, then the second
   for (const auto& p : ds.pairs_of) ds.watch_pairs.insert(ds.watch_pairs.end(), p.begin(), p.end());
   const auto& removed = s.mission.removed;
@@ -474,11 +478,11 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
       ds.pair_when[k] = t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2);
     }
   }, 512, 1024);
-  pool.run(s.uav.size(), [&](std::size_t b, std::size_t e, int) {
+  pool.run_blocks(s.uav.size(), [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i)
       ds.agl_m[i] = removed[i] ? std::numeric_limits<double>::infinity()
                                : world.height_above_terrain(s.uav[i].pos_m);
-  }, 1024, 2048);
+  }, 2048);
   ds.interval = true;
 }
 
