@@ -2,7 +2,7 @@
 // and the same run as without it.
 #include <gtest/gtest.h>
 
-#include <regex>
+#include <cstdlib>
 
 #include "../robustness/helpers.h"
 
@@ -33,17 +33,32 @@ TEST(RunStageTimes, PrintsEveryStageAndChangesNothing) {
 
   const std::string stages = line_starting(timed.out, "stages ");
   ASSERT_FALSE(stages.empty()) << timed.out;
-  // every stage with a number, and the total
+  // every stage with a number after it, and the total (std::regex is avoided: GCC 12 warns
+  // inside it at -O1, and the sanitizer build treats warnings as errors)
+  auto number_after = [&](const std::string& label, double* out) {
+    for (const char* lead : {" ", "("}) {
+      const std::string key = lead + label + " ";
+      const auto at = stages.find(key);
+      if (at == std::string::npos) continue;
+      const char* start = stages.c_str() + at + key.size();
+      char* end = nullptr;
+      *out = std::strtod(start, &end);
+      return end != start;
+    }
+    return false;
+  };
   for (const char* name : {"targets", "plan", "prepare", "neighbours", "levels", "decide",
                            "measure", "record", "integrate", "sync", "detect"}) {
-    const std::regex num(std::string("[ (]") + name + " ([0-9.e+-]+)");
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(stages, m, num)) << name << " in: " << stages;
-    EXPECT_GE(std::stod(m[1].str()), 0.0) << name;
+    double v = -1;
+    ASSERT_TRUE(number_after(name, &v)) << name << " in: " << stages;
+    EXPECT_GE(v, 0.0) << name;
   }
-  std::smatch all;
-  ASSERT_TRUE(std::regex_search(stages, all, std::regex("; ([0-9.e+-]+) in all$"))) << stages;
-  EXPECT_GT(std::stod(all[1].str()), 0.0);
+  const std::string tail = " in all";
+  ASSERT_GT(stages.size(), tail.size());
+  ASSERT_EQ(stages.substr(stages.size() - tail.size()), tail) << stages;
+  const auto semi = stages.rfind("; ");
+  ASSERT_NE(semi, std::string::npos) << stages;
+  EXPECT_GT(std::strtod(stages.c_str() + semi + 2, nullptr), 0.0) << stages;
 }
 
 }  // namespace
