@@ -122,29 +122,29 @@ class WorkerPool {
     bool blocks = false;  // run_blocks: one block a thread, by its index
   };
 
+  // the job over [b, e) on worker w; false when it threw (the first error is kept for run())
+  bool call(std::size_t b, std::size_t e, int w) {
+    try {
+      job_.call(job_.ctx, b, e, w);
+      return true;
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mu_);
+      if (!error_) error_ = std::current_exception();
+      return false;
+    }
+  }
+
   void work(int w) {
     if (job_.blocks) {
       const auto t = static_cast<std::size_t>(threads_), k = static_cast<std::size_t>(w);
       const std::size_t b = job_.n * k / t, e = job_.n * (k + 1) / t;
-      if (b >= e) return;
-      try {
-        job_.call(job_.ctx, b, e, w);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mu_);
-        if (!error_) error_ = std::current_exception();
-      }
+      if (b < e) call(b, e, w);
       return;
     }
     while (true) {
       const std::size_t b = next_.fetch_add(job_.chunk);
       if (b >= job_.n) return;
-      try {
-        job_.call(job_.ctx, b, std::min(job_.n, b + job_.chunk), w);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mu_);
-        if (!error_) error_ = std::current_exception();
-        next_.store(job_.n);  // stop handing out items
-      }
+      if (!call(b, std::min(job_.n, b + job_.chunk), w)) next_.store(job_.n);  // stop handing out
     }
   }
 
