@@ -566,9 +566,10 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     const double contact = a.collision_radius_m + aj.collision_radius_m;
     const double fixed_margin = tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m;
     // the closing speed is at most the sum of the speeds: beyond the widest barrier that allows
-    // (1 mm spare for rounding), the teammate is dropped before any root is taken
-    const double widest = reach_i + reach_j + contact + fixed_margin +
-                          p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
+    // (1 mm spare for rounding) and both reaches, the teammate is dropped before any root is taken
+    const double widest_barrier =
+        contact + fixed_margin + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
+    const double widest = reach_i + reach_j + widest_barrier;
     if ((s.pos_m - sj.pos_m).squaredNorm() > widest * widest) continue;
     const Prediction* pj = tm.path;
     const int m = pj ? std::min(n, pj->n) : 0;
@@ -580,7 +581,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
       out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
       // the box test below with the widest barrier, in squares (it drops most teammates
       // before a root is taken): beyond it the test below drops the teammate too
-      const double reach_box = path_len[static_cast<std::size_t>(m)] + (widest - reach_i - reach_j) + 1e-3;
+      const double reach_box = path_len[static_cast<std::size_t>(m)] + widest_barrier + 1e-3;
       if (out.squaredNorm() > reach_box * reach_box) continue;
     }
     const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - reach_j;
