@@ -9,6 +9,7 @@ option(UAVSIM_RENDER "build the OSMesa renderer (sim/render)" ON)
 option(UAVSIM_BENCH "build the Google Benchmark suite (tools/bench)" ON)
 option(UAVSIM_VIEWER "bundle the 3-D replay viewer (tools/viewer; needs node and npm ci)" ON)
 option(UAVSIM_PYTHON "build the Python package into build/python (pybind11, tools/python)" ON)
+option(UAVSIM_AVX2 "compile for AVX2 where the compiler and this machine have it (x86-64)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -28,6 +29,29 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow
 if(UAVSIM_WERROR)
   add_compile_options(-Werror)
 endif()
+# AVX2, as MuJoCo's MUJOCO_ENABLE_AVX does for AVX: the VEX three-operand forms of every vector
+# and scalar floating-point instruction, and wider vectorisation (about 15 % fewer instructions
+# a swarm tick: README "Scale"). The trajectories do not change: IEEE sums, products, quotients
+# and square roots round the same in any register width, and fused multiply-add stays off
+# (-mno-fma: Eigen's packet math calls fma intrinsics itself where __FMA__ is defined, which
+# -ffp-contract=off does not reach). The golden hashes hold on both builds. The binary then
+# needs an AVX2 CPU, so it is compiled so only where the building machine has one (a build runs
+# where it was built); moved to one without, the CLI and the Python module say so
+# (sim/cpu_check.h).
+set(UAVSIM_AVX2_ACTIVE OFF)
+if(UAVSIM_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND NOT CMAKE_CROSSCOMPILING)
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS -mavx2)
+  check_cxx_source_runs(
+    "int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"avx2\") ? 0 : 1; }"
+    UAVSIM_HOST_HAS_AVX2)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(UAVSIM_HOST_HAS_AVX2)
+    add_compile_options(-mavx2 -mno-fma)
+    set(UAVSIM_AVX2_ACTIVE ON)
+  endif()
+endif()
+message(STATUS "uavsim: AVX2 ${UAVSIM_AVX2_ACTIVE}")
 if(UAVSIM_SANITIZE)
   # UBSan without its per-dereference checks: null and object-size are what ASan already reports
   # (as SEGV or heap-buffer-overflow), alignment cannot fault on x86-64, and vptr needs RTTI

@@ -4,18 +4,25 @@
 // `mpirun -n P uavsim sweep ...` works while a plain `uavsim` needs no MPI library at all.
 //
 // Exit codes: 0 done (and, for check and sweep, everything passed); 1 a check or sweep failed, a
-// run hit a numerical fault, or an output could not be written (a full disk: OutputError); 2 bad
+// run hit a numerical fault, an output could not be written (a full disk: OutputError), or this
+// CPU lacks the instructions the build was compiled for (sim/cpu_check.h); 2 bad
 // input (a scene, a flag, a heightmap, a run directory, an output place: InputError, and
 // CLI11's own usage errors); 130 interrupted (SIGINT, SIGTERM).
 #include <cstdio>
 #include <exception>
 #include <string>
 
+#include "sim/cpu_check.h"
 #include "tools/commands.h"
 #include "tools/sweep_ranks.h"
 
 int main(int argc, char** argv) {
   using namespace uavsim;
+  // a build for AVX2 copied to a CPU without it: say so, before anything uses it
+  if (const std::string e = cpu_mismatch(); !e.empty()) {
+    std::fprintf(stderr, "uavsim: error: %s\n", e.c_str());
+    return 1;
+  }
   CLI::App app{
       "uavsim: fixed-wing UAV formation flight simulator (direction-restricted kinematics, "
       "lead plane - wingman formations, priority avoidance, APF planner)"};

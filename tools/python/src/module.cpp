@@ -6,6 +6,7 @@
 #include "models/model.h"
 #include "planner/mission.h"
 #include "sim/atomic_file.h"
+#include "sim/cpu_check.h"
 #include "sim/errors.h"
 #include "sim/run_format.h"
 #include "sim/sweep.h"
@@ -105,6 +106,8 @@ py::object sweep_dict(const PyScene& s) {
 PYBIND11_MODULE(_uavsim, m) {
   using namespace uavsim;
   using namespace uavsim::python;
+  // a build for AVX2 on a CPU without it: an ImportError that says so, before anything uses it
+  if (const std::string e = cpu_mismatch(); !e.empty()) throw py::import_error(e);
   m.doc() = "uavsim's C++ core (pybind11); import uavsim instead";
   m.attr("__version__") = UAVSIM_VERSION;
 
