@@ -17,10 +17,7 @@ using attraction::attraction_sq;
 using attraction::desired_part;
 using attraction::DesiredPart;
 #if defined(__SSE2__)
-using attraction::attraction_sq2;
-using attraction::desired_part2;
-using attraction::Lanes;
-using attraction::norm2;
+using lanes::Lanes;
 #endif
 
 namespace {
@@ -346,34 +343,53 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
   };
   std::size_t k = 0;
 #if defined(__SSE2__)
-  for (; k + 2 <= m + (m & 1); k += 2) {
-    const std::size_t j = k + 1 < m ? k + 1 : k;  // an odd last one pairs with itself
-    const Lanes w = lanes::load(v1[k], v1[j]);
-    Lanes vd;
-    __m128d hd, nd, out;
+  // W trends at a time (four with AVX, else two); a last group short of W repeats its last trend
+#if defined(__AVX__)
+  using L = lanes::Lanes4;
+#else
+  using L = Lanes;
+#endif
+  using V = lanes::VectorOf<L>;
+  constexpr std::size_t W = sizeof(V) / sizeof(double);
+  auto gather = [](const std::array<Eigen::Vector3d, 28>& a, const std::size_t* ix) {
+    if constexpr (W == 4)
+      return lanes::load(a[ix[0]], a[ix[1]], a[ix[2]], a[ix[3]]);
+    else
+      return lanes::load(a[ix[0]], a[ix[1]]);
+  };
+  for (; k < m; k += W) {
+    std::size_t ix[W];
+    for (std::size_t i = 0; i < W; ++i) ix[i] = std::min(k + i, m - 1);
+    const L w = gather(v1, ix);
+    L vd;
+    V hd, nd, out;
     bool ok = true;
     if constexpr (K == Target::Kind::kVelocity) {
-      vd = lanes::broadcast(fixed.vd);
-      hd = _mm_set1_pd(fixed.hd);
-      nd = _mm_set1_pd(fixed.nd);
+      vd = lanes::broadcast<L>(fixed.vd);
+      hd = lanes::splat<V>(fixed.hd);
+      nd = lanes::splat<V>(fixed.nd);
     } else if constexpr (K == Target::Kind::kArea) {
       // desired_velocity_of<kArea>: the cruise speed towards the goal from p1
-      const Lanes d = lanes::broadcast(goal) - lanes::load(p1[k], p1[j]);
-      const __m128d n = norm2(d);
-      ok = _mm_movemask_pd(_mm_cmplt_pd(n, _mm_set1_pd(1e-6))) == 0;
-      vd = (_mm_set1_pd(tg.speed_mps) * d) / n;
-      ok = ok && desired_part2(vd, &hd, &nd);
+      const L d = lanes::broadcast<L>(goal) - gather(p1, ix);
+      const V n = lanes::norm(d);
+      ok = !lanes::any(lanes::vlt(n, lanes::splat<V>(1e-6)));
+      vd = (lanes::splat<V>(tg.speed_mps) * d) / n;
+      ok = ok && attraction::desired_part_lanes(vd, &hd, &nd);
     } else {
-      const Eigen::Vector3d a = desired_velocity_of<K>(tg, goal, p1[k], integral);
-      vd = lanes::load(a, j == k ? a : desired_velocity_of<K>(tg, goal, p1[j], integral));
-      ok = desired_part2(vd, &hd, &nd);
+      std::array<Eigen::Vector3d, 28> want_at;
+      for (std::size_t i = 0; i < W; ++i)
+        if (i == 0 || ix[i] != ix[i - 1])
+          want_at[ix[i]] = desired_velocity_of<K>(tg, goal, p1[ix[i]], integral);
+      vd = gather(want_at, ix);
+      ok = attraction::desired_part_lanes(vd, &hd, &nd);
     }
-    if (ok && attraction_sq2(w, vd, hd, nd, &out)) {
-      _mm_storel_pd(&att[k], out);
-      _mm_storeh_pd(&att[j], out);
+    if (ok && attraction::attraction_sq_lanes(w, vd, hd, nd, &out)) {
+      double o[W];
+      lanes::vstore(o, out);
+      for (std::size_t i = 0; i < W; ++i) att[ix[i]] = o[i];
     } else {
-      scalar(k);
-      if (j != k) scalar(j);
+      for (std::size_t i = 0; i < W; ++i)
+        if (i == 0 || ix[i] != ix[i - 1]) scalar(ix[i]);
     }
   }
 #endif
@@ -605,7 +621,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
       bool near = (s.pos_m - pj->pos_m[0]).norm() < safe;
       int j = 1;
 #if defined(__SSE2__)
-      const Lanes here = lanes::broadcast(s.pos_m);
+      const Lanes here = lanes::broadcast<Lanes>(s.pos_m);
       const __m128d safe_l = _mm_set1_pd(safe), zero = _mm_setzero_pd(), none = _mm_set1_pd(-1.0);
       __m128d any_near = _mm_setzero_pd();
       for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)

@@ -39,54 +39,52 @@ inline double attraction_sq(const Eigen::Vector3d& v1, const Eigen::Vector3d& vd
 }
 
 #if defined(__SSE2__)
-// Two lanes of the scalar arithmetic above, operation for operation (IEEE sqrt, division and
-// products round the same in a vector lane as in a scalar one, and -ffp-contract=off keeps
-// them apart), so each lane's result is the scalar's bits: tests/planner/attraction_test.cpp
-// checks them against each other. Where a lane leaves the common case (hypot_fast's range,
-// the attraction's near-zero guards, an area target reached) the caller takes both lanes
-// through the scalar code instead.
+// Lanes of the scalar arithmetic above, two (SSE2) or four (AVX) at a time, operation for
+// operation (IEEE sqrt, division and products round the same in a vector lane as in a scalar
+// one, and -ffp-contract=off keeps them apart), so each lane's result is the scalar's bits:
+// tests/planner/attraction_test.cpp checks them against each other. Where a lane leaves the
+// common case (hypot_fast's range, the attraction's near-zero guards, an area target reached)
+// the caller takes every lane through the scalar code instead.
 using lanes::Lanes;
-using lanes::blend;
-using lanes::norm2;
-// hypot_fast of both lanes; false when a lane needs libm's hypot
-inline bool hypot_fast2(__m128d x, __m128d y, __m128d* out) {
-  const __m128d sign = _mm_set1_pd(-0.0), two = _mm_set1_pd(2.0), four = _mm_set1_pd(4.0);
-  const __m128d a = _mm_andnot_pd(sign, x), b = _mm_andnot_pd(sign, y);
-  const __m128d lt = _mm_cmplt_pd(a, b);
-  const __m128d hi = blend(lt, b, a), lo = blend(lt, a, b);
-  const __m128d ok = _mm_and_pd(_mm_cmple_pd(hi, _mm_set1_pd(0x1p+511)),
-                                _mm_cmpge_pd(lo, _mm_set1_pd(0x1p-459)));
-  if (_mm_movemask_pd(ok) != 3) return false;
-  __m128d h = _mm_sqrt_pd(_mm_add_pd(_mm_mul_pd(hi, hi), _mm_mul_pd(lo, lo)));
-  const __m128d first = _mm_cmple_pd(h, _mm_mul_pd(two, lo));
-  const __m128d d1 = _mm_sub_pd(h, lo), d2 = _mm_sub_pd(h, hi);
-  const __m128d e1 = blend(first, _mm_mul_pd(hi, _mm_sub_pd(_mm_mul_pd(two, d1), hi)),
-                           _mm_mul_pd(_mm_mul_pd(two, d2), _mm_sub_pd(hi, _mm_mul_pd(two, lo))));
-  const __m128d e2 = blend(
-      first, _mm_mul_pd(_mm_sub_pd(d1, _mm_mul_pd(two, _mm_sub_pd(hi, lo))), d1),
-      _mm_add_pd(_mm_mul_pd(_mm_sub_pd(_mm_mul_pd(four, d2), lo), lo), _mm_mul_pd(d2, d2)));
-  *out = _mm_sub_pd(h, _mm_div_pd(_mm_add_pd(e1, e2), _mm_mul_pd(two, h)));
+// hypot_fast of every lane; false when a lane needs libm's hypot
+template <class V>
+inline bool hypot_fast_lanes(V x, V y, V* out) {
+  using namespace lanes;
+  const V sign = splat<V>(-0.0), two = splat<V>(2.0), four = splat<V>(4.0);
+  const V a = vandnot(sign, x), b = vandnot(sign, y);
+  const V lt = vlt(a, b);
+  const V hi = blend(lt, b, a), lo = blend(lt, a, b);
+  if (!all(vand(vle(hi, splat<V>(0x1p+511)), vge(lo, splat<V>(0x1p-459))))) return false;
+  const V h = vsqrt(vadd(vmul(hi, hi), vmul(lo, lo)));
+  const V first = vle(h, vmul(two, lo));
+  const V d1 = vsub(h, lo), d2 = vsub(h, hi);
+  const V e1 = blend(first, vmul(hi, vsub(vmul(two, d1), hi)),
+                     vmul(vmul(two, d2), vsub(hi, vmul(two, lo))));
+  const V e2 = blend(first, vmul(vsub(d1, vmul(two, vsub(hi, lo))), d1),
+                     vadd(vmul(vsub(vmul(four, d2), lo), lo), vmul(d2, d2)));
+  *out = vsub(h, vdiv(vadd(e1, e2), vmul(two, h)));
   return true;
 }
-// attraction_sq(v1, {vd, hd, nd}) of both lanes; false: take them through the scalar code
-inline bool attraction_sq2(const Lanes& v1, const Lanes& vd, __m128d hd, __m128d nd,
-                           __m128d* out) {
-  __m128d h1;
-  if (!hypot_fast2(v1.x, v1.y, &h1)) return false;
-  const __m128d tiny = _mm_set1_pd(1e-9);
-  if (_mm_movemask_pd(_mm_or_pd(_mm_cmplt_pd(h1, tiny), _mm_cmplt_pd(hd, tiny))) != 0)
-    return false;
-  const __m128d n1 = _mm_div_pd(norm2(v1), h1);
-  const __m128d dx = _mm_sub_pd(_mm_mul_pd(v1.x, n1), _mm_mul_pd(vd.x, nd));
-  const __m128d dy = _mm_sub_pd(_mm_mul_pd(v1.y, n1), _mm_mul_pd(vd.y, nd));
-  const __m128d dz = _mm_sub_pd(v1.z, vd.z);
-  *out = lanes::squared_norm2({dx, dy, dz});
+// attraction_sq(v1, {vd, hd, nd}) of every lane; false: take them through the scalar code
+template <class L, class V = lanes::VectorOf<L>>
+inline bool attraction_sq_lanes(const L& v1, const L& vd, V hd, V nd, V* out) {
+  using namespace lanes;
+  V h1;
+  if (!hypot_fast_lanes(v1.x, v1.y, &h1)) return false;
+  const V tiny = splat<V>(1e-9);
+  if (any(vor(vlt(h1, tiny), vlt(hd, tiny)))) return false;
+  const V n1 = vdiv(norm(v1), h1);
+  const V dx = vsub(vmul(v1.x, n1), vmul(vd.x, nd));
+  const V dy = vsub(vmul(v1.y, n1), vmul(vd.y, nd));
+  const V dz = vsub(v1.z, vd.z);
+  *out = squared_norm(L{dx, dy, dz});
   return true;
 }
-// desired_part's hd and nd of both lanes
-inline bool desired_part2(const Lanes& vd, __m128d* hd, __m128d* nd) {
-  if (!hypot_fast2(vd.x, vd.y, hd)) return false;
-  *nd = _mm_div_pd(norm2(vd), *hd);
+// desired_part's hd and nd of every lane
+template <class L, class V = lanes::VectorOf<L>>
+inline bool desired_part_lanes(const L& vd, V* hd, V* nd) {
+  if (!hypot_fast_lanes(vd.x, vd.y, hd)) return false;
+  *nd = lanes::vdiv(lanes::norm(vd), *hd);
   return true;
 }
 #endif

@@ -45,21 +45,18 @@ inline __m128d closest_approach_sq2(const lanes::Lanes& a0, const lanes::Lanes& 
   using namespace lanes;
   const Lanes d0 = a0 - b0;
   const Lanes dd = (a1 - b1) - d0;
-  const __m128d dd2 = squared_norm2(dd);
-  const __m128d neg = _mm_xor_pd(dot2(d0, dd), _mm_set1_pd(-0.0));
-  const __m128d s = blend(_mm_cmpgt_pd(dd2, _mm_setzero_pd()), clamp01(_mm_div_pd(neg, dd2)),
-                          _mm_setzero_pd());
-  return squared_norm2(d0 + s * dd);
+  const __m128d dd2 = squared_norm(dd), zero = splat<__m128d>(0.0);
+  const __m128d s = blend(vgt(dd2, zero), clamp01(vdiv(vneg(dot(d0, dd)), dd2)), zero);
+  return squared_norm(d0 + s * dd);
 }
 // point_segment_distance of p to two segments at once (lane 0: [a, b] from a's and b's lane 0)
 inline __m128d point_segment_distance2(const lanes::Lanes& p, const lanes::Lanes& a,
                                        const lanes::Lanes& b) {
   using namespace lanes;
   const Lanes ab = b - a;
-  const __m128d l2 = squared_norm2(ab);
-  const __m128d s = blend(_mm_cmpgt_pd(l2, _mm_setzero_pd()),
-                          clamp01(_mm_div_pd(dot2(p - a, ab), l2)), _mm_setzero_pd());
-  return norm2((a + s * ab) - p);
+  const __m128d l2 = squared_norm(ab), zero = splat<__m128d>(0.0);
+  const __m128d s = blend(vgt(l2, zero), clamp01(vdiv(dot(p - a, ab), l2)), zero);
+  return norm((a + s * ab) - p);
 }
 #endif
 

@@ -1,65 +1,165 @@
-// planner/lanes.h: two doubles at a time in SSE2 lanes, for the planner's hot loops (the
-// attraction in planner/attraction.h, segment distances in planner/geometry.h). Internal to the
-// planner.
+// planner/lanes.h: doubles in vector lanes, two at a time (SSE2, __m128d) or four (AVX, __m256d),
+// for the planner's hot loops (the attraction in planner/attraction.h, segment distances in
+// planner/geometry.h). Internal to the planner.
 //
-// Every two-lane function here is its scalar counterpart, operation for operation: IEEE sums,
+// Every lane function here is its scalar counterpart, operation for operation: IEEE sums,
 // products, quotients and square roots round the same in a vector lane as in a scalar one, and
 // -ffp-contract=off keeps products and sums apart, so each lane's result is the scalar's bits.
 // Eigen's fixed-size reductions sum (x + y) + z, and so do these. The tests compare them bit for
-// bit (tests/planner/attraction_test.cpp, tests/planner/geometry_test.cpp).
+// bit (tests/planner/attraction_test.cpp, tests/planner/geometry_test.cpp). The arithmetic is
+// written once, on either width: the operations below are overloaded on the vector type V.
 #pragma once
 
 #include <Eigen/Core>
+#include <type_traits>
 
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 namespace uavsim::lanes {
 
 #if defined(__SSE2__)
-// three coordinates of two vectors, lane 0 and lane 1
+// the operations, per width. Comparisons are ordered (false where a lane is NaN), as the
+// scalar's <, <=, >= and > are.
+inline __m128d vadd(__m128d a, __m128d b) { return _mm_add_pd(a, b); }
+inline __m128d vsub(__m128d a, __m128d b) { return _mm_sub_pd(a, b); }
+inline __m128d vmul(__m128d a, __m128d b) { return _mm_mul_pd(a, b); }
+inline __m128d vdiv(__m128d a, __m128d b) { return _mm_div_pd(a, b); }
+inline __m128d vsqrt(__m128d a) { return _mm_sqrt_pd(a); }
+inline __m128d vlt(__m128d a, __m128d b) { return _mm_cmplt_pd(a, b); }
+inline __m128d vle(__m128d a, __m128d b) { return _mm_cmple_pd(a, b); }
+inline __m128d vge(__m128d a, __m128d b) { return _mm_cmpge_pd(a, b); }
+inline __m128d vgt(__m128d a, __m128d b) { return _mm_cmpgt_pd(a, b); }
+inline __m128d vand(__m128d a, __m128d b) { return _mm_and_pd(a, b); }
+inline __m128d vor(__m128d a, __m128d b) { return _mm_or_pd(a, b); }
+inline __m128d vandnot(__m128d a, __m128d b) { return _mm_andnot_pd(a, b); }  // ~a & b
+inline __m128d vneg(__m128d a) { return _mm_xor_pd(a, _mm_set1_pd(-0.0)); }    // -a
+// whether any lane, every lane, of a comparison's mask is set
+inline bool any(__m128d mask) { return _mm_movemask_pd(mask) != 0; }
+inline bool all(__m128d mask) { return _mm_movemask_pd(mask) == 3; }
+// lane i of v
+inline double lane(__m128d v, int i) {
+  alignas(16) double d[2];
+  _mm_store_pd(d, v);
+  return d[i];
+}
+// v's lanes into out[0 .. width)
+inline void vstore(double* out, __m128d v) { _mm_storeu_pd(out, v); }
+template <class V>
+V splat(double x);
+template <>
+inline __m128d splat<__m128d>(double x) {
+  return _mm_set1_pd(x);
+}
+#endif
+
+#if defined(__AVX__)
+inline __m256d vadd(__m256d a, __m256d b) { return _mm256_add_pd(a, b); }
+inline __m256d vsub(__m256d a, __m256d b) { return _mm256_sub_pd(a, b); }
+inline __m256d vmul(__m256d a, __m256d b) { return _mm256_mul_pd(a, b); }
+inline __m256d vdiv(__m256d a, __m256d b) { return _mm256_div_pd(a, b); }
+inline __m256d vsqrt(__m256d a) { return _mm256_sqrt_pd(a); }
+inline __m256d vlt(__m256d a, __m256d b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+inline __m256d vle(__m256d a, __m256d b) { return _mm256_cmp_pd(a, b, _CMP_LE_OQ); }
+inline __m256d vge(__m256d a, __m256d b) { return _mm256_cmp_pd(a, b, _CMP_GE_OQ); }
+inline __m256d vgt(__m256d a, __m256d b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+inline __m256d vand(__m256d a, __m256d b) { return _mm256_and_pd(a, b); }
+inline __m256d vor(__m256d a, __m256d b) { return _mm256_or_pd(a, b); }
+inline __m256d vandnot(__m256d a, __m256d b) { return _mm256_andnot_pd(a, b); }
+inline __m256d vneg(__m256d a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
+inline bool any(__m256d mask) { return _mm256_movemask_pd(mask) != 0; }
+inline bool all(__m256d mask) { return _mm256_movemask_pd(mask) == 15; }
+inline double lane(__m256d v, int i) {
+  alignas(32) double d[4];
+  _mm256_store_pd(d, v);
+  return d[i];
+}
+inline void vstore(double* out, __m256d v) { _mm256_storeu_pd(out, v); }
+template <>
+inline __m256d splat<__m256d>(double x) {
+  return _mm256_set1_pd(x);
+}
+#endif
+
+#if defined(__SSE2__)
+// three coordinates of one vector per lane: two vectors (lane 0 and lane 1), or four
 struct Lanes {
   __m128d x, y, z;
 };
 inline Lanes load(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return {_mm_set_pd(b.x(), a.x()), _mm_set_pd(b.y(), a.y()), _mm_set_pd(b.z(), a.z())};
 }
-inline Lanes broadcast(const Eigen::Vector3d& a) {
-  return {_mm_set1_pd(a.x()), _mm_set1_pd(a.y()), _mm_set1_pd(a.z())};
+template <class L>
+inline constexpr bool kIsLanes = std::is_same_v<L, Lanes>;
+#if defined(__AVX__)
+struct Lanes4 {
+  __m256d x, y, z;
+};
+inline Lanes4 load(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                   const Eigen::Vector3d& d) {
+  return {_mm256_set_pd(d.x(), c.x(), b.x(), a.x()), _mm256_set_pd(d.y(), c.y(), b.y(), a.y()),
+          _mm256_set_pd(d.z(), c.z(), b.z(), a.z())};
 }
-inline Lanes operator-(const Lanes& a, const Lanes& b) {
-  return {_mm_sub_pd(a.x, b.x), _mm_sub_pd(a.y, b.y), _mm_sub_pd(a.z, b.z)};
+template <>
+inline constexpr bool kIsLanes<Lanes4> = true;
+#endif
+// the vector type of a Lanes (a class template on __m128d itself would drop its attributes)
+template <class L>
+using VectorOf = decltype(L::x);
+
+template <class L>
+  requires kIsLanes<L>
+L broadcast(const Eigen::Vector3d& a) {
+  using V = VectorOf<L>;
+  return {splat<V>(a.x()), splat<V>(a.y()), splat<V>(a.z())};
 }
-inline Lanes operator+(const Lanes& a, const Lanes& b) {
-  return {_mm_add_pd(a.x, b.x), _mm_add_pd(a.y, b.y), _mm_add_pd(a.z, b.z)};
+template <class L>
+  requires kIsLanes<L>
+L operator-(const L& a, const L& b) {
+  return {vsub(a.x, b.x), vsub(a.y, b.y), vsub(a.z, b.z)};
 }
-inline Lanes operator*(__m128d s, const Lanes& a) {
-  return {_mm_mul_pd(s, a.x), _mm_mul_pd(s, a.y), _mm_mul_pd(s, a.z)};
+template <class L>
+  requires kIsLanes<L>
+L operator+(const L& a, const L& b) {
+  return {vadd(a.x, b.x), vadd(a.y, b.y), vadd(a.z, b.z)};
 }
-inline Lanes operator/(const Lanes& a, __m128d s) {
-  return {_mm_div_pd(a.x, s), _mm_div_pd(a.y, s), _mm_div_pd(a.z, s)};
+template <class L>
+  requires kIsLanes<L>
+L operator*(VectorOf<L> s, const L& a) {
+  return {vmul(s, a.x), vmul(s, a.y), vmul(s, a.z)};
 }
-// lane i (0 or 1) of v
-inline double lane(__m128d v, int i) {
-  alignas(16) double d[2];
-  _mm_store_pd(d, v);
-  return d[i];
+template <class L>
+  requires kIsLanes<L>
+L operator/(const L& a, VectorOf<L> s) {
+  return {vdiv(a.x, s), vdiv(a.y, s), vdiv(a.z, s)};
 }
 // mask ? a : b, lane by lane (mask lanes all ones or all zeros)
-inline __m128d blend(__m128d mask, __m128d a, __m128d b) {
-  return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b));
+template <class V>
+V blend(V mask, V a, V b) {
+  return vor(vand(mask, a), vandnot(mask, b));
 }
 // Eigen's a.dot(b) and v.squaredNorm(), v.norm()
-inline __m128d dot2(const Lanes& a, const Lanes& b) {
-  return _mm_add_pd(_mm_add_pd(_mm_mul_pd(a.x, b.x), _mm_mul_pd(a.y, b.y)), _mm_mul_pd(a.z, b.z));
+template <class L>
+  requires kIsLanes<L>
+VectorOf<L> dot(const L& a, const L& b) {
+  return vadd(vadd(vmul(a.x, b.x), vmul(a.y, b.y)), vmul(a.z, b.z));
 }
-inline __m128d squared_norm2(const Lanes& v) { return dot2(v, v); }
-inline __m128d norm2(const Lanes& v) { return _mm_sqrt_pd(squared_norm2(v)); }
+template <class L>
+  requires kIsLanes<L>
+VectorOf<L> squared_norm(const L& v) {
+  return dot(v, v);
+}
+template <class L>
+  requires kIsLanes<L>
+VectorOf<L> norm(const L& v) {
+  return vsqrt(squared_norm(v));
+}
 // std::clamp(x, 0.0, 1.0): x < 0 gives 0, 1 < x gives 1, anything else (NaN too) x
-inline __m128d clamp01(__m128d x) {
-  const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
-  return blend(_mm_cmplt_pd(x, zero), zero, blend(_mm_cmplt_pd(one, x), one, x));
+template <class V>
+V clamp01(V x) {
+  const V zero = splat<V>(0.0), one = splat<V>(1.0);
+  return blend(vlt(x, zero), zero, blend(vlt(one, x), one, x));
 }
 #endif
 
