@@ -352,10 +352,9 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
   using V = lanes::VectorOf<L>;
   constexpr std::size_t W = sizeof(V) / sizeof(double);
   auto gather = [](const std::array<Eigen::Vector3d, 28>& a, const std::size_t* ix) {
-    if constexpr (W == 4)
-      return lanes::load(a[ix[0]], a[ix[1]], a[ix[2]], a[ix[3]]);
-    else
-      return lanes::load(a[ix[0]], a[ix[1]]);
+    L out;
+    lanes::gather(a.data(), ix, &out);
+    return out;
   };
   for (; k < m; k += W) {
     std::size_t ix[W];

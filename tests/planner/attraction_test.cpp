@@ -41,13 +41,9 @@ void lanes_are_the_scalar_bit_for_bit() {
     }
     V hd, nd, out;
     L w, d;
-    if constexpr (W == 4) {
-      w = lanes::load(v[0], v[1], v[2], v[3]);
-      d = lanes::load(vd[0], vd[1], vd[2], vd[3]);
-    } else {
-      w = lanes::load(v[0], v[1]);
-      d = lanes::load(vd[0], vd[1]);
-    }
+    const std::size_t ix[4] = {0, 1, 2, 3};
+    lanes::gather(v, ix, &w);
+    lanes::gather(vd, ix, &d);
     if (!desired_part_lanes(d, &hd, &nd) || !attraction_sq_lanes(w, d, hd, nd, &out)) {
       ++handed_back;
       continue;
