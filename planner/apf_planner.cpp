@@ -290,11 +290,10 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
     flip_y[i] = kValue[i] * last.f_yaw < 0;
   }
   const auto& trends = all_trends();
-  // every admissible trend's state one tick ahead, in all_trends() order (one spare entry, so
-  // that the attractions can be taken two at a time)
-  std::array<int, 28> tr;
-  std::array<double, 28> flips;
-  std::array<Eigen::Vector3d, 28> p1, v1;
+  // every admissible trend's state one tick ahead, in all_trends() order (27 at most)
+  std::array<int, 27> tr;
+  std::array<double, 27> flips;
+  std::array<Eigen::Vector3d, 27> p1, v1;
   std::size_t m = 0;
   for (int il = 0; il < 3; ++il) {
     if (red_l[il]) continue;
@@ -317,7 +316,7 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
       }
     }
   }
-  std::array<double, 28> att;
+  std::array<double, 27> att;
   attractions<K>(tg, goal, integral, fixed, m, p1, v1, att);
   for (std::size_t k = 0; k < m; ++k) {
     sc.order[k] = {att[k] * inv_v2 + flips[k] * reversal_cost, tie_rank(tr[k], right)};
@@ -327,14 +326,14 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
 }
 
 // attraction_sq of trend k's v1 against v_des at its p1 (kind K; `fixed` for a velocity
-// target), for k < m, two at a time where SSE2 is there
+// target), for k < m, four at a time in AVX lanes, two in SSE2 ones, where they are there
 template <Target::Kind K>
 void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
                              const Eigen::Vector3d& integral, const DesiredPart& fixed,
                              std::size_t m,
-                             const std::array<Eigen::Vector3d, 28>& p1,
-                             const std::array<Eigen::Vector3d, 28>& v1,
-                             std::array<double, 28>& att) const {
+                             const std::array<Eigen::Vector3d, 27>& p1,
+                             const std::array<Eigen::Vector3d, 27>& v1,
+                             std::array<double, 27>& att) const {
   auto scalar = [&](std::size_t k) {
     if constexpr (K == Target::Kind::kVelocity)
       att[k] = attraction_sq(v1[k], fixed);
@@ -351,7 +350,7 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
 #endif
   using V = lanes::VectorOf<L>;
   constexpr std::size_t W = sizeof(V) / sizeof(double);
-  auto gather = [](const std::array<Eigen::Vector3d, 28>& a, const std::size_t* ix) {
+  auto gather = [](const std::array<Eigen::Vector3d, 27>& a, const std::size_t* ix) {
     L out;
     lanes::gather(a.data(), ix, &out);
     return out;
@@ -375,7 +374,7 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
       vd = (lanes::splat<V>(tg.speed_mps) * d) / n;
       ok = ok && attraction::desired_part_lanes(vd, &hd, &nd);
     } else {
-      std::array<Eigen::Vector3d, 28> want_at;
+      std::array<Eigen::Vector3d, 27> want_at;
       for (std::size_t i = 0; i < W; ++i)
         if (i == 0 || ix[i] != ix[i - 1])
           want_at[ix[i]] = desired_velocity_of<K>(tg, goal, p1[ix[i]], integral);

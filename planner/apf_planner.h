@@ -128,8 +128,8 @@ class ApfPlanner final : public Controller {
   template <Target::Kind K>
   void attractions(const Target& tg, const Eigen::Vector3d& goal, const Eigen::Vector3d& integral,
                    const attraction::DesiredPart& fixed, std::size_t m,
-                   const std::array<Eigen::Vector3d, 28>& p1,
-                   const std::array<Eigen::Vector3d, 28>& v1, std::array<double, 28>& att) const;
+                   const std::array<Eigen::Vector3d, 27>& p1,
+                   const std::array<Eigen::Vector3d, 27>& v1, std::array<double, 27>& att) const;
   template <Target::Kind K>
   std::size_t attraction_pass(const Observation& obs, Scratch& sc, const PrimitiveTable& table,
                               const PrimitiveTable::Phasors& ph, const Eigen::Vector3d& goal_m,
