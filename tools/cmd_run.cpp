@@ -70,20 +70,36 @@ RunDirResult run_scene_to_dir(const Scene& scene, const std::string& out_dir, bo
 std::string stage_times_text(const StageTimer& t) {
   // milliseconds per run of a stage (the last tick runs only the first ones)
   auto ms = [&](Stage s) { return t.runs_of(s) > 0 ? 1e3 * t.seconds_of(s) / static_cast<double>(t.runs_of(s)) : 0.0; };
-  const double plan = ms(Stage::kPlanPrepare) + ms(Stage::kPlanNeighbours) + ms(Stage::kPlanLevels) +
-                      ms(Stage::kPlanDecide);
-  double all = 0;
-  for (std::size_t k = 0; k < kStageCount; ++k) all += ms(static_cast<Stage>(k));
-  char b[512];
-  std::snprintf(b, sizeof b,
-                "stages     ms a tick: targets %.3g, plan %.3g (prepare %.3g, neighbours %.3g, "
-                "levels %.3g, decide %.3g), measure %.3g, record %.3g, integrate %.3g, sync %.3g, "
-                "detect %.3g; %.3g in all",
-                ms(Stage::kTargets), plan, ms(Stage::kPlanPrepare), ms(Stage::kPlanNeighbours),
-                ms(Stage::kPlanLevels), ms(Stage::kPlanDecide), ms(Stage::kMeasure),
-                ms(Stage::kRecord), ms(Stage::kIntegrate), ms(Stage::kSync), ms(Stage::kDetect),
-                all);
-  return b;
+  auto num = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return std::string(b);
+  };
+  // the stages in tick order, by their names (stage_name: the one list); the plan's parts
+  // ("plan.prepare", ...) after their sum, in parentheses
+  std::string text = "stages     ms a tick: ", parts;
+  double all = 0, plan = 0;
+  auto end_plan = [&] {
+    if (parts.empty()) return;
+    text += "plan " + num(plan) + " (" + parts + "), ";
+    parts.clear();
+  };
+  for (std::size_t k = 0; k < kStageCount; ++k) {
+    const auto s = static_cast<Stage>(k);
+    const std::string name = stage_name(s);
+    const double v = ms(s);
+    all += v;
+    if (name.starts_with("plan.")) {
+      plan += v;
+      parts += (parts.empty() ? "" : ", ") + name.substr(5) + " " + num(v);
+      continue;
+    }
+    end_plan();
+    text += name + " " + num(v) + ", ";
+  }
+  end_plan();
+  text.resize(text.size() - 2);  // the last ", "
+  return text + "; " + num(all) + " in all";
 }
 
 void print_removed(const std::vector<std::string>& removed) {
