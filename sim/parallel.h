@@ -56,7 +56,8 @@ inline int hardware_threads() {
 // is rethrown by run() after every thread has stopped. Not reentrant.
 class WorkerPool {
  public:
-  explicit WorkerPool(int threads) : threads_(std::max(threads, 1)) {
+  explicit WorkerPool(int threads)
+      : threads_(std::max(threads, 1)), blocks_(static_cast<std::size_t>(threads_)) {
     for (int w = 1; w < threads_; ++w) pool_.emplace_back([this, w] { loop(w); });
   }
   ~WorkerPool() {
@@ -78,13 +79,15 @@ class WorkerPool {
   void run(std::size_t n, Fn&& fn, std::size_t chunk = 64, std::size_t min_parallel = 128) {
     start(n, fn, chunk, min_parallel, false);
   }
-  // The same, each thread given one contiguous block, thread w the w-th: every stage run so
-  // puts the same items on the same thread, and their data stays in that core's cache. For
-  // stages whose items cost about the same (a UAV's held prediction, its model step); on this
-  // machine a UAV's data written on one core cost about twice as much to touch on the other.
+  // The same, each thread starting on one contiguous block, thread w the w-th, a chunk at a
+  // time: every stage run so puts the same items on the same thread, and their data stays in
+  // that core's cache (on this machine a UAV's data written on one core cost about twice as
+  // much to touch on the other). A thread done with its own block takes chunks from the others'
+  // (from where their owners have got to), so a core that runs slower for a while, or a block
+  // of costlier items, does not hold up the stage: only the last few chunks move.
   template <class Fn>
-  void run_blocks(std::size_t n, Fn&& fn, std::size_t min_parallel = 128) {
-    start(n, fn, 1, min_parallel, true);
+  void run_blocks(std::size_t n, Fn&& fn, std::size_t min_parallel = 128, std::size_t chunk = 8) {
+    start(n, fn, chunk, min_parallel, true);
   }
 
  private:
@@ -101,6 +104,13 @@ class WorkerPool {
     job_.n = n;
     job_.chunk = std::max<std::size_t>(chunk, 1);
     job_.blocks = blocks;
+    if (blocks) {
+      const auto t = static_cast<std::size_t>(threads_);
+      for (std::size_t k = 0; k < t; ++k) {
+        blocks_[k].next.store(n * k / t);
+        blocks_[k].end = n * (k + 1) / t;
+      }
+    }
     next_.store(0);
     done_.store(0);
     error_ = nullptr;
@@ -119,7 +129,7 @@ class WorkerPool {
     void* ctx = nullptr;
     void (*call)(void*, std::size_t, std::size_t, int) = nullptr;
     std::size_t n = 0, chunk = 1;
-    bool blocks = false;  // run_blocks: one block a thread, by its index
+    bool blocks = false;  // run_blocks: a block a thread to start on, by its index
   };
 
   // the job over [b, e) on worker w; false when it threw (the first error is kept for run())
@@ -136,9 +146,19 @@ class WorkerPool {
 
   void work(int w) {
     if (job_.blocks) {
-      const auto t = static_cast<std::size_t>(threads_), k = static_cast<std::size_t>(w);
-      const std::size_t b = job_.n * k / t, e = job_.n * (k + 1) / t;
-      if (b < e) call(b, e, w);
+      // its own block first, then the others' in turn
+      const auto t = static_cast<std::size_t>(threads_);
+      for (std::size_t i = 0; i < t; ++i) {
+        Block& k = blocks_[(static_cast<std::size_t>(w) + i) % t];
+        while (true) {
+          const std::size_t b = k.next.fetch_add(job_.chunk);
+          if (b >= k.end) break;
+          if (!call(b, std::min(k.end, b + job_.chunk), w)) {  // stop handing out
+            for (Block& x : blocks_) x.next.store(x.end);
+            return;
+          }
+        }
+      }
       return;
     }
     while (true) {
@@ -173,6 +193,12 @@ class WorkerPool {
   std::atomic<unsigned long> generation_{0};
   std::atomic<bool> quit_{false};
   Job job_;
+  // run_blocks: each thread's block, the next item to hand out and its end (a cache line each)
+  struct alignas(64) Block {
+    std::atomic<std::size_t> next{0};
+    std::size_t end = 0;
+  };
+  std::vector<Block> blocks_;
   std::atomic<std::size_t> next_{0};
   std::atomic<int> done_{0};
   std::exception_ptr error_;

@@ -310,11 +310,12 @@ void order_levels(const Scene& scene, const SimState& s, PlanScratch& ps) {
 }
 
 // level by level: every UAV of a level decided (in parallel when the controller allows), then
-// marked decided for the next. In parallel, each thread takes one contiguous block of the
+// marked decided for the next. In parallel, each thread starts on one contiguous block of the
 // level's priority order (run_blocks), as every per-UAV stage does: a UAV and its near
 // teammates (near in index in a swarm laid out as the shipped ones are) stay on one core, tick
-// after tick (1.10x at 1000 UAVs on 2 threads against items handed out dynamically). A level
-// whose costly decisions all fall in one block is balanced worse than it was.
+// after tick (1.10x at 1000 UAVs on 2 threads against items handed out dynamically), and a
+// thread done with its block takes the last chunks of the other's (1.09x more: the two cores
+// here do not run equally fast, and the blocks' costs differ).
 void decide_levels(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
                    PlanScratch& ps, const IntegrateScratch& models, WorkerPool& pool) {
   const MissionState& ms = s.mission;

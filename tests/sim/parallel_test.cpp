@@ -1,9 +1,15 @@
 // sim/parallel.h: the tick's worker pool hands out every item exactly once, in either mode;
-// run_blocks gives thread w the w-th contiguous block, every call alike; errors reach the caller.
+// run_blocks starts thread w on the w-th contiguous block, in chunks, and a thread done with its
+// own takes the rest of another's; errors reach the caller.
 #include "sim/parallel.h"
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <thread>
+#include <utility>
 #include <stdexcept>
 #include <vector>
 
@@ -28,29 +34,32 @@ TEST(WorkerPool, EveryItemOnceInBothModes) {
   }
 }
 
-TEST(WorkerPool, BlocksAreContiguousAndTheSameThreadsEveryCall) {
+TEST(WorkerPool, BlocksAreHandedOutInChunksFromEachThreadsOwn) {
   const int threads = 3;
   WorkerPool pool(threads);
-  const std::size_t n = 1000;
-  std::vector<int> first(n, -1);
+  const std::size_t n = 1000, chunk = 8;
+  const auto t = static_cast<std::size_t>(threads);
   for (int call = 0; call < 20; ++call) {
     std::vector<int> owner(n, -1);
-    std::vector<int> calls(threads, 0);
+    std::vector<std::pair<std::size_t, std::size_t>> calls;
+    std::mutex mu;
     pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
-      ++calls[static_cast<std::size_t>(w)];
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        calls.emplace_back(b, e);
+      }
       for (std::size_t i = b; i < e; ++i) owner[i] = w;
-    });
-    // one block a thread, thread w the w-th: [n w / T, n (w + 1) / T)
-    for (int w = 0; w < threads; ++w) EXPECT_EQ(calls[static_cast<std::size_t>(w)], 1);
-    for (std::size_t i = 0; i < n; ++i) {
-      const int w = owner[i];
-      ASSERT_GE(w, 0);
-      const auto uw = static_cast<std::size_t>(w), t = static_cast<std::size_t>(threads);
-      EXPECT_GE(i, n * uw / t);
-      EXPECT_LT(i, n * (uw + 1) / t);
+    }, 128, chunk);
+    for (std::size_t i = 0; i < n; ++i) ASSERT_GE(owner[i], 0) << i;
+    // each call is one chunk of one block: [n k / T, n (k + 1) / T) cut every `chunk` items
+    // from its start (the last chunk of a block may be short)
+    for (const auto& [b, e] : calls) {
+      std::size_t k = 0;
+      while (b >= n * (k + 1) / t) ++k;
+      const std::size_t start = n * k / t, end = n * (k + 1) / t;
+      EXPECT_EQ((b - start) % chunk, 0u) << b;
+      EXPECT_EQ(e, std::min(end, b + chunk)) << b;
     }
-    if (call == 0) first = owner;
-    EXPECT_EQ(owner, first) << "call " << call;
   }
   // below min_parallel: all on the caller
   std::vector<int> owner(100, -1);
@@ -58,6 +67,30 @@ TEST(WorkerPool, BlocksAreContiguousAndTheSameThreadsEveryCall) {
     for (std::size_t i = b; i < e; ++i) owner[i] = w;
   });
   for (int w : owner) EXPECT_EQ(w, 0);
+}
+
+// a thread held up in its first chunk does not hold up its block: the caller, done with its
+// own, takes every other chunk of it (the held thread waits until it has, or gives up after
+// 10 s, when the count below fails)
+TEST(WorkerPool, AThreadDoneWithItsBlockTakesTheRestOfAnother) {
+  WorkerPool pool(2);
+  const std::size_t n = 1000, chunk = 8;  // thread 1's block: [500, 1000)
+  std::vector<int> owner(n, -1);
+  std::atomic<int> taken{0};  // items of thread 1's block that thread 0 ran
+  std::atomic<bool> first{true};
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
+    if (w == 1 && first.exchange(false)) {
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (taken.load() < 500 - static_cast<int>(chunk) && std::chrono::steady_clock::now() < until)
+        std::this_thread::yield();
+    }
+    for (std::size_t i = b; i < e; ++i) {
+      owner[i] = w;
+      if (w == 0 && i >= 500) ++taken;
+    }
+  }, 128, chunk);
+  EXPECT_GE(taken.load(), 500 - static_cast<int>(chunk));
+  for (std::size_t i = 0; i < n; ++i) EXPECT_GE(owner[i], 0) << i;
 }
 
 TEST(WorkerPool, AnErrorInAnyBlockReachesTheCaller) {
