@@ -321,6 +321,19 @@ class PySimulator {
   std::unique_ptr<Simulator> sim_;  // observes the recorders above: destroyed first
 };
 
+// stage_times()'s docstring, its stage names from stage_name() (the one list of them)
+const std::string& stage_times_doc() {
+  static const std::string doc = [] {
+    std::string d =
+        "Wall time per stage so far (time_stages=True): {stage: {'seconds': total, 'runs': "
+        "times it ran}}, the stages in tick order: ";
+    for (std::size_t k = 0; k < kStageCount; ++k)
+      d += std::string(k ? ", " : "") + stage_name(static_cast<Stage>(k));
+    return d + ".";
+  }();
+  return doc;
+}
+
 }  // namespace
 
 void bind_simulator(py::module_& m) {
@@ -393,9 +406,7 @@ time_stages   time every stage of every tick (stage_times()), as `uavsim run --s
             }
             return d;
           },
-          "Wall time per stage so far (time_stages=True): {stage: {'seconds': total, 'runs': "
-          "times it ran}}, the stages in tick order: targets, plan.prepare, plan.neighbours, "
-          "plan.levels, plan.decide, measure, record, integrate, sync, detect.")
+          stage_times_doc().c_str())
       .def("trajectory_hash", &PySimulator::trajectory_hash,
            "'state64:<16 hex>' over the ticks so far: what `uavsim run` prints at the end.")
 #ifdef UAVSIM_WITH_RENDER
