@@ -39,12 +39,6 @@ inline __m128d vneg(__m128d a) { return _mm_xor_pd(a, _mm_set1_pd(-0.0)); }    /
 // whether any lane, every lane, of a comparison's mask is set
 inline bool any(__m128d mask) { return _mm_movemask_pd(mask) != 0; }
 inline bool all(__m128d mask) { return _mm_movemask_pd(mask) == 3; }
-// lane i of v
-inline double lane(__m128d v, int i) {
-  alignas(16) double d[2];
-  _mm_store_pd(d, v);
-  return d[i];
-}
 // v's lanes into out[0 .. width)
 inline void vstore(double* out, __m128d v) { _mm_storeu_pd(out, v); }
 template <class V>
@@ -71,11 +65,6 @@ inline __m256d vandnot(__m256d a, __m256d b) { return _mm256_andnot_pd(a, b); }
 inline __m256d vneg(__m256d a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
 inline bool any(__m256d mask) { return _mm256_movemask_pd(mask) != 0; }
 inline bool all(__m256d mask) { return _mm256_movemask_pd(mask) == 15; }
-inline double lane(__m256d v, int i) {
-  alignas(32) double d[4];
-  _mm256_store_pd(d, v);
-  return d[i];
-}
 inline void vstore(double* out, __m256d v) { _mm256_storeu_pd(out, v); }
 template <>
 inline __m256d splat<__m256d>(double x) {
@@ -84,6 +73,14 @@ inline __m256d splat<__m256d>(double x) {
 #endif
 
 #if defined(__SSE2__)
+// lane i of v, on either width
+template <class V>
+double lane(V v, int i) {
+  double d[sizeof(V) / sizeof(double)];
+  vstore(d, v);
+  return d[i];
+}
+
 // three coordinates of one vector per lane: two vectors (lane 0 and lane 1), or four
 struct Lanes {
   __m128d x, y, z;
