@@ -374,11 +374,13 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
       vd = (lanes::splat<V>(tg.speed_mps) * d) / n;
       ok = ok && attraction::desired_part_lanes(vd, &hd, &nd);
     } else {
-      std::array<Eigen::Vector3d, 27> want_at;
+      // v_des at each lane's p1 (a repeated last trend: its copy)
+      Eigen::Vector3d want[W];
+      const std::size_t lane_of[4] = {0, 1, 2, 3};
       for (std::size_t i = 0; i < W; ++i)
-        if (i == 0 || ix[i] != ix[i - 1])
-          want_at[ix[i]] = desired_velocity_of<K>(tg, goal, p1[ix[i]], integral);
-      vd = gather(want_at, ix);
+        want[i] = i > 0 && ix[i] == ix[i - 1] ? want[i - 1]
+                                               : desired_velocity_of<K>(tg, goal, p1[ix[i]], integral);
+      lanes::gather(want, lane_of, &vd);
       ok = attraction::desired_part_lanes(vd, &hd, &nd);
     }
     if (ok && attraction::attraction_sq_lanes(w, vd, hd, nd, &out)) {
