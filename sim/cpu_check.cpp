@@ -4,23 +4,22 @@
 
 namespace uavsim {
 
-std::string cpu_mismatch() {
-#if defined(UAVSIM_BUILT_FOR_AVX2) && (defined(__x86_64__) || defined(__i386__)) && \
-    (defined(__GNUC__) || defined(__clang__))
-  __builtin_cpu_init();
-  if (!__builtin_cpu_supports("avx2"))
-    return "this uavsim was built for AVX2 (the build's UAVSIM_AVX2 option) and this CPU has no "
-           "AVX2; rebuild on this machine, or configure with -DUAVSIM_AVX2=OFF";
-#endif
-  return {};
-}
-
 bool built_for_avx2() {
 #if defined(UAVSIM_BUILT_FOR_AVX2)
   return true;
 #else
   return false;
 #endif
+}
+
+std::string cpu_mismatch() {
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+  __builtin_cpu_init();
+  if (built_for_avx2() && !__builtin_cpu_supports("avx2"))
+    return "this uavsim was built for AVX2 (the build's UAVSIM_AVX2 option) and this CPU has no "
+           "AVX2; rebuild on this machine, or configure with -DUAVSIM_AVX2=OFF";
+#endif
+  return {};
 }
 
 }  // namespace uavsim
