@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "models/demand.h"
+#include "models/lanes.h"
 
 namespace uavsim {
 
@@ -30,6 +31,57 @@ PrimitiveTable::PrimitiveTable(const Airframe& a, double sample_dt_s, double tic
   UAVSIM_DEMAND(sample_dt_s > 0 && tick_dt_s > 0);
   sample_ = make(a, sample_dt_s);
   tick_ = make(a, tick_dt_s);
+  for (std::size_t k = 0; k < 12; ++k) {
+    const std::size_t f = std::min<std::size_t>(k, 8);
+    const Interval& iv = tick_[f / 3][f % 3];
+    for (std::size_t i = 0; i < 3; ++i) {
+      tick_lanes_.f0r[i][k] = iv.f0[i].real();
+      tick_lanes_.f0i[i][k] = iv.f0[i].imag();
+      tick_lanes_.f1r[i][k] = iv.f1[i].real();
+      tick_lanes_.f1i[i][k] = iv.f1[i].imag();
+    }
+  }
+}
+
+void PrimitiveTable::closed_tick_positions(const KinState& s, const Phasors& ph, int f_l,
+                                           std::array<Eigen::Vector3d, 9>& out) const {
+  const double acc = acceleration(Trend{static_cast<std::int8_t>(f_l), 0, 0});
+#if defined(__SSE2__)
+#if defined(__AVX__)
+  using V = __m256d;
+#else
+  using V = __m128d;
+#endif
+  using namespace lanes;
+  constexpr std::size_t W = sizeof(V) / sizeof(double);
+  const TickLanes& t = tick_lanes_;
+  const V v = splat<V>(s.speed_mps), a = splat<V>(acc), half = splat<V>(0.5);
+  const V pr = splat<V>(ph.plus.real()), pi = splat<V>(ph.plus.imag());
+  const V mr = splat<V>(ph.minus.real()), mi = splat<V>(ph.minus.imag());
+  const V zr = splat<V>(ph.pitch.real()), zi = splat<V>(ph.pitch.imag());
+  const V sx = splat<V>(s.pos_m.x()), sy = splat<V>(s.pos_m.y()), sz = splat<V>(s.pos_m.z());
+  for (std::size_t k = 0; k < 9; k += W) {
+    // displacement(): c[i] = v f0[i] + acc f1[i], then combine()'s products and sums
+    V cr[3], ci[3];
+    for (std::size_t i = 0; i < 3; ++i) {
+      cr[i] = vadd(vmul(v, vload<V>(&t.f0r[i][k])), vmul(a, vload<V>(&t.f1r[i][k])));
+      ci[i] = vadd(vmul(v, vload<V>(&t.f0i[i][k])), vmul(a, vload<V>(&t.f1i[i][k])));
+    }
+    const V sum_r = vsub(vmul(pr, cr[0]), vmul(pi, ci[0])), sum_i = vadd(vmul(pr, ci[0]), vmul(pi, cr[0]));
+    const V dif_r = vsub(vmul(mr, cr[1]), vmul(mi, ci[1])), dif_i = vadd(vmul(mr, ci[1]), vmul(mi, cr[1]));
+    double x[W], y[W], z[W];
+    vstore(x, vadd(sx, vmul(half, vadd(sum_r, dif_r))));
+    vstore(y, vadd(sy, vmul(half, vsub(sum_i, dif_i))));
+    vstore(z, vadd(sz, vadd(vmul(zr, ci[2]), vmul(zi, cr[2]))));
+    for (std::size_t i = 0; i < W && k + i < 9; ++i) out[k + i] = {x[i], y[i], z[i]};
+  }
+#else
+  for (int k = 0; k < 9; ++k)
+    out[static_cast<std::size_t>(k)] =
+        tick_closed(s, ph, Trend{static_cast<std::int8_t>(f_l), static_cast<std::int8_t>(k / 3 - 1),
+                                 static_cast<std::int8_t>(k % 3 - 1)},
+                    acc, nullptr);
+#endif
 }
 
 PrimitiveTable::Phasors PrimitiveTable::phasors(double pitch, double yaw) {

@@ -65,6 +65,10 @@ class PrimitiveTable {
   Eigen::Vector3d closed_tick_position(const KinState& s, const Phasors& ph, Trend f) const {
     return tick_closed(s, ph, f, acceleration(f), nullptr);
   }
+  // closed_tick_position of the nine (f_pitch, f_yaw) with f_l, into out[fan_index]: the same
+  // arithmetic in vector lanes, four or two trends at a time, so the same bits
+  void closed_tick_positions(const KinState& s, const Phasors& ph, int f_l,
+                             std::array<Eigen::Vector3d, 9>& out) const;
 
   // positions at s + k * sample_dt_s, k = 1 .. n, into out[1 .. n] (out[0] is not touched), and
   // the pitch and yaw at the last sample
@@ -129,10 +133,17 @@ class PrimitiveTable {
   Eigen::Vector3d tick_closed(const KinState& s, const Phasors& ph, Trend f, double acc,
                               Eigen::Vector3d* vel_mps) const;
 
+  // tick_'s speed weights by fan_index, for closed_tick_positions' lanes: real and imaginary
+  // parts of f0[i] and f1[i], padded to 12 entries with the last
+  struct TickLanes {
+    double f0r[3][12], f0i[3][12], f1r[3][12], f1i[3][12];
+  };
+
   Airframe a_;
   std::complex<double> limit_ph_;  // e^{i pitch_limit}: the pitch phasor at the upper limit
   double sample_dt_s_, tick_dt_s_;
   Table sample_, tick_;
+  TickLanes tick_lanes_;
 };
 
 // a * b as std::complex's operator* computes it for finite operands (the same products and

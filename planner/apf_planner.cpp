@@ -290,21 +290,25 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
     flip_y[i] = kValue[i] * last.f_yaw < 0;
   }
   const auto& trends = all_trends();
-  // every admissible trend's state one tick ahead, in all_trends() order (27 at most)
+  // every admissible trend's state one tick ahead, in all_trends() order (27 at most); the
+  // closed positions nine at a time, one f_l each (in lanes)
   std::array<int, 27> tr;
   std::array<double, 27> flips;
   std::array<Eigen::Vector3d, 27> p1, v1;
+  std::array<Eigen::Vector3d, 9> closed;
   std::size_t m = 0;
   for (int il = 0; il < 3; ++il) {
     if (red_l[il]) continue;
+    if (!bound_l[il]) table.closed_tick_positions(s, ph, kValue[il], closed);
     for (int ip = 0; ip < 3; ++ip) {
       if (red_p[ip]) continue;
       for (int iy = 0; iy < 3; ++iy) {
         const int t = il * 9 + ip * 3 + iy;
         const Trend& f = trends[static_cast<std::size_t>(t)];
         if (!bound_l[il] && !bound_p[ip]) {  // tick() in its parts, its tests taken per entry
-          p1[m] = table.closed_tick_position(s, ph, f);
-          v1[m] = speed_l[il] * fan.dir[static_cast<std::size_t>(PrimitiveTable::fan_index(f))];
+          const auto fi = static_cast<std::size_t>(PrimitiveTable::fan_index(f));
+          p1[m] = closed[fi];
+          v1[m] = speed_l[il] * fan.dir[fi];
         } else {  // a bound met inside the tick: the model's own step
           p1[m] = table.tick(s, ph, f, &v1[m]).pos_m;
         }

@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 
 #include "planner/geometry.h"
-#include "planner/lanes.h"
+#include "models/lanes.h"
 
 namespace uavsim::attraction {
 

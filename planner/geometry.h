@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "planner/lanes.h"
+#include "models/lanes.h"
 
 namespace uavsim {
 
@@ -39,7 +39,7 @@ inline double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vect
 
 #if defined(__SSE2__)
 // closest_approach_sq of two segment pairs at once (lane 0: a0 a1 against b0 b1, as Lanes of
-// both pairs' points), the scalar's bits in each lane (planner/lanes.h)
+// both pairs' points), the scalar's bits in each lane (models/lanes.h)
 inline __m128d closest_approach_sq2(const lanes::Lanes& a0, const lanes::Lanes& a1,
                                     const lanes::Lanes& b0, const lanes::Lanes& b1) {
   using namespace lanes;

@@ -77,6 +77,12 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
       ASSERT_EQ(table.tick_meets_bound(s, f), bound_inside) << "trial " << trial;
       ASSERT_EQ(table.tick_meets_bound(s, f), table.tick_meets_bound(s, Trend{f.f_l, 0, 0}) ||
                                                   table.tick_meets_bound(s, Trend{0, f.f_pitch, 0}));
+      // the nine closed positions of f_l at once, in lanes: each closed_tick_position's bits
+      std::array<Eigen::Vector3d, 9> nine;
+      table.closed_tick_positions(s, ph, f.f_l, nine);
+      ASSERT_EQ(nine[static_cast<std::size_t>(PrimitiveTable::fan_index(f))],
+                table.closed_tick_position(s, ph, f))
+          << "trial " << trial;
       if (!bound_inside) {
         EXPECT_EQ(table.closed_tick_position(s, ph, f), t.pos_m) << "trial " << trial;
         const Eigen::Vector3d dir = fan.dir[static_cast<std::size_t>(PrimitiveTable::fan_index(f))];

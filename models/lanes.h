@@ -1,6 +1,7 @@
-// planner/lanes.h: doubles in vector lanes, two at a time (SSE2, __m128d) or four (AVX, __m256d),
-// for the planner's hot loops (the attraction in planner/attraction.h, segment distances in
-// planner/geometry.h). Internal to the planner.
+// models/lanes.h: doubles in vector lanes, two at a time (SSE2, __m128d) or four (AVX, __m256d),
+// for the hot loops of the primitives (models/primitives.cpp: the one-tick positions) and of the
+// planner (the attraction in planner/attraction.h, segment distances in planner/geometry.h).
+// Internal to the simulator.
 //
 // Every lane function here is its scalar counterpart, operation for operation: IEEE sums,
 // products, quotients and square roots round the same in a vector lane as in a scalar one, and
@@ -39,8 +40,14 @@ inline __m128d vneg(__m128d a) { return _mm_xor_pd(a, _mm_set1_pd(-0.0)); }    /
 // whether any lane, every lane, of a comparison's mask is set
 inline bool any(__m128d mask) { return _mm_movemask_pd(mask) != 0; }
 inline bool all(__m128d mask) { return _mm_movemask_pd(mask) == 3; }
-// v's lanes into out[0 .. width)
+// v's lanes into out[0 .. width); p[0 .. width) into lanes
 inline void vstore(double* out, __m128d v) { _mm_storeu_pd(out, v); }
+template <class V>
+V vload(const double* p);
+template <>
+inline __m128d vload<__m128d>(const double* p) {
+  return _mm_loadu_pd(p);
+}
 template <class V>
 V splat(double x);
 template <>
@@ -66,6 +73,10 @@ inline __m256d vneg(__m256d a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); 
 inline bool any(__m256d mask) { return _mm256_movemask_pd(mask) != 0; }
 inline bool all(__m256d mask) { return _mm256_movemask_pd(mask) == 15; }
 inline void vstore(double* out, __m256d v) { _mm256_storeu_pd(out, v); }
+template <>
+inline __m256d vload<__m256d>(const double* p) {
+  return _mm256_loadu_pd(p);
+}
 template <>
 inline __m256d splat<__m256d>(double x) {
   return _mm256_set1_pd(x);
