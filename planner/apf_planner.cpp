@@ -377,14 +377,21 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
       ok = !lanes::any(lanes::vlt(n, lanes::splat<V>(1e-6)));
       vd = (lanes::splat<V>(tg.speed_mps) * d) / n;
       ok = ok && attraction::desired_part_lanes(vd, &hd, &nd);
+    } else if constexpr (K == Target::Kind::kLoiter) {
+      // desired_velocity_of<kLoiter>: the orbit's velocity field at each lane's p1
+      ok = orbit_velocity_lanes(goal, tg.radius_m, tg.speed_mps, gather(p1, ix), p_.loiter_gain,
+                                p_.climb_gain_per_s, &vd);
+      ok = ok && attraction::desired_part_lanes(vd, &hd, &nd);
     } else {
-      // v_des at each lane's p1 (a repeated last trend: its copy)
-      Eigen::Vector3d want[W];
-      const std::size_t lane_of[4] = {0, 1, 2, 3};
-      for (std::size_t i = 0; i < W; ++i)
-        want[i] = i > 0 && ix[i] == ix[i - 1] ? want[i - 1]
-                                               : desired_velocity_of<K>(tg, goal, p1[ix[i]], integral);
-      lanes::gather(want, lane_of, &vd);
+      // desired_velocity_of<kSlot>: the slot's velocity plus the capped PI correction from p1
+      const L corr = lanes::splat<V>(p_.slot_gain_per_s) * (lanes::broadcast<L>(goal) - gather(p1, ix)) +
+                     lanes::splat<V>(p_.slot_integral_gain_per_s2) * lanes::broadcast<L>(integral);
+      const V n = lanes::norm(corr), cap = lanes::splat<V>(p_.max_correction_mps);
+      const V over = lanes::vgt(n, cap), scale = lanes::vdiv(cap, n);
+      const L capped{lanes::blend(over, lanes::vmul(corr.x, scale), corr.x),
+                     lanes::blend(over, lanes::vmul(corr.y, scale), corr.y),
+                     lanes::blend(over, lanes::vmul(corr.z, scale), corr.z)};
+      vd = lanes::broadcast<L>(tg.vel_mps) + capped;
       ok = attraction::desired_part_lanes(vd, &hd, &nd);
     }
     if (ok && attraction::attraction_sq_lanes(w, vd, hd, nd, &out)) {

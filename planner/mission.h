@@ -26,6 +26,7 @@
 
 #include "models/airframe.h"
 #include "models/kinematics.h"
+#include "models/lanes.h"
 #include "planner/world_query.h"
 
 namespace uavsim {
@@ -190,5 +191,36 @@ Target slot_target(const FormationFrame& f, const Eigen::Vector3d& leader_pos_m,
 Eigen::Vector3d orbit_velocity(const Eigen::Vector3d& centre_m, double radius_m, double speed_mps,
                                const Eigen::Vector3d& p_m, double radial_gain,
                                double climb_gain_per_s);
+
+#if defined(__SSE2__)
+// orbit_velocity at every lane's p (the planner's attraction pass, a trend a lane), operation for
+// operation, so each lane is orbit_velocity's bits (tests/planner/attraction_test.cpp); false
+// where a lane is at the centre or its heading vanishes (orbit_velocity's fallbacks): then the
+// caller takes every lane through orbit_velocity
+template <class L, class V = lanes::VectorOf<L>>
+inline bool orbit_velocity_lanes(const Eigen::Vector3d& c, double radius, double speed, const L& p,
+                                 double radial_gain, double climb_gain, L* out) {
+  using namespace lanes;
+  const V rx = vsub(p.x, splat<V>(c.x())), ry = vsub(p.y, splat<V>(c.y()));
+  const V d = vsqrt(vadd(vmul(rx, rx), vmul(ry, ry)));
+  if (!all(vgt(d, splat<V>(1e-6)))) return false;
+  const V rhx = vdiv(rx, d), rhy = vdiv(ry, d);
+  const V k = vmul(splat<V>(radial_gain), vdiv(vsub(splat<V>(radius), d), splat<V>(radius)));
+  V hx = vadd(vneg(rhy), vmul(k, rhx)), hy = vadd(rhx, vmul(k, rhy));
+  const V z = vadd(vmul(hx, hx), vmul(hy, hy));
+  if (!all(vgt(z, splat<V>(0.0)))) return false;
+  const V nh = vsqrt(z);
+  hx = vdiv(hx, nh);
+  hy = vdiv(hy, nh);
+  // std::clamp, then std::max(x, 0.0): x < 0 gives 0, anything else (NaN too) x
+  const V lo = splat<V>(-0.3 * speed), hi = splat<V>(0.3 * speed);
+  V vz = vmul(splat<V>(climb_gain), vsub(splat<V>(c.z()), p.z));
+  vz = blend(vlt(vz, lo), lo, blend(vlt(hi, vz), hi, vz));
+  const V h2 = vsub(splat<V>(speed * speed), vmul(vz, vz));
+  const V vh = vsqrt(blend(vlt(h2, splat<V>(0.0)), splat<V>(0.0), h2));
+  *out = {vmul(vh, hx), vmul(vh, hy), vz};
+  return true;
+}
+#endif
 
 }  // namespace uavsim

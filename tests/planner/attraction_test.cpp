@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "planner/mission.h"
+
 #include <bit>
 #include <cstdint>
 #include <random>
@@ -62,7 +64,55 @@ void lanes_are_the_scalar_bit_for_bit() {
   EXPECT_GT(handed_back, 100);  // the edges were reached, and handed back
 }
 
+// the orbit's velocity field (a loiter target's v_des) in lanes against orbit_velocity, bit for
+// bit: points inside, on and outside the circle, above and below it (the climb clamped and not),
+// and at its centre, where the lanes hand back
+template <class L>
+void orbit_lanes_are_the_scalar_bit_for_bit() {
+  using V = lanes::VectorOf<L>;
+  constexpr int W = sizeof(V) / sizeof(double);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int vector_groups = 0, handed_back = 0;
+  const int trials = 200000 / W;
+  for (int trial = 0; trial < trials; ++trial) {
+    const Eigen::Vector3d c(1000 * u(rng), 1000 * u(rng), 300 + 100 * u(rng));
+    const double radius = 200 + 150 * u(rng), speed = 25 + 5 * u(rng);
+    const double gain = 2 + u(rng), climb = 0.3 + 0.2 * u(rng);
+    Eigen::Vector3d p[4];
+    for (int i = 0; i < W; ++i) {
+      p[i] = c + Eigen::Vector3d(2 * radius * u(rng), 2 * radius * u(rng), 60 * u(rng));
+      if ((trial + 7 * i) % 211 == 0) p[i].head<2>() = c.head<2>();  // at the centre
+    }
+    L pl, out;
+    const std::size_t ix[4] = {0, 1, 2, 3};
+    lanes::gather(p, ix, &pl);
+    if (!orbit_velocity_lanes(c, radius, speed, pl, gain, climb, &out)) {
+      ++handed_back;
+      continue;
+    }
+    ++vector_groups;
+    for (int i = 0; i < W; ++i) {
+      const Eigen::Vector3d want = orbit_velocity(c, radius, speed, p[i], gain, climb);
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(lane(out.x, i)), std::bit_cast<std::uint64_t>(want.x()))
+          << W << " lanes, trial " << trial << " lane " << i;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(lane(out.y, i)), std::bit_cast<std::uint64_t>(want.y()));
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(lane(out.z, i)), std::bit_cast<std::uint64_t>(want.z()));
+    }
+  }
+  EXPECT_GT(vector_groups, trials * 9 / 10);
+  EXPECT_GT(handed_back, 10);
+}
+
 TEST(Attraction, TwoLanesAreTheScalarBitForBit) { lanes_are_the_scalar_bit_for_bit<Lanes>(); }
+TEST(Attraction, OrbitInTwoLanesIsTheScalarBitForBit) {
+  orbit_lanes_are_the_scalar_bit_for_bit<Lanes>();
+}
+#if defined(__AVX__)
+TEST(Attraction, OrbitInFourLanesIsTheScalarBitForBit) {
+  orbit_lanes_are_the_scalar_bit_for_bit<lanes::Lanes4>();
+}
+#endif
 #if defined(__AVX__)
 TEST(Attraction, FourLanesAreTheScalarBitForBit) {
   lanes_are_the_scalar_bit_for_bit<lanes::Lanes4>();
