@@ -57,19 +57,48 @@ void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eig
   }
 }
 
+template <class Keep>
+void SpatialGrid::scan(int x0, int x1, int y0, int y1, std::vector<int>& out, Keep keep) const {
+  auto range = [&](int y) {
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_);
+    return std::pair{start_[row + static_cast<std::size_t>(x0)], start_[row + static_cast<std::size_t>(x1) + 1]};
+  };
+  std::size_t most = 0;
+  for (int y = y0; y <= y1; ++y) most += range(y).second - range(y).first;
+  const std::size_t at = out.size();
+  out.resize(at + most);
+  int* o = out.data() + at;
+  std::size_t m = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const auto [k0, k1] = range(y);
+    for (std::size_t k = k0; k < k1; ++k) {
+      o[m] = order_[k];
+      m += keep(k) ? 1 : 0;
+    }
+  }
+  out.resize(at + m);
+}
+
 void SpatialGrid::query_within(const Eigen::Vector3d& c, double r, std::vector<int>& out) const {
   if (lo_.empty()) return;
   UAVSIM_DEMAND(slot_point_.size() == lo_.size());
   // a point lies in its bounds, whose centre (its cell's) is within max_half_ of it
   const double w = r + max_half_;
-  const int x0 = cell_x(c.x() - w), x1 = cell_x(c.x() + w), y0 = cell_y(c.y() - w),
-            y1 = cell_y(c.y() + w);
   const double r2 = r * r;
-  for (int y = y0; y <= y1; ++y) {
-    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_);
-    for (std::size_t k = start_[row + static_cast<std::size_t>(x0)];
-         k < start_[row + static_cast<std::size_t>(x1) + 1]; ++k)
-      if ((slot_point_[k] - c).squaredNorm() <= r2) out.push_back(order_[k]);
+  scan(cell_x(c.x() - w), cell_x(c.x() + w), cell_y(c.y() - w), cell_y(c.y() + w), out,
+       [&](std::size_t k) { return (slot_point_[k] - c).squaredNorm() <= r2; });
+}
+
+void SpatialGrid::sort_ids(std::vector<int>& v) {
+  if (v.size() > 64) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  for (std::size_t a = 1; a < v.size(); ++a) {
+    const int x = v[a];
+    std::size_t b = a;
+    for (; b > 0 && v[b - 1] > x; --b) v[b] = v[b - 1];
+    v[b] = x;
   }
 }
 
@@ -86,17 +115,12 @@ void SpatialGrid::query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi,
   // a box centre lies within max_half_ of any point of the box
   const double xa = qlo.x() - max_half_, xb = qhi.x() + max_half_;
   const double ya = qlo.y() - max_half_, yb = qhi.y() + max_half_;
-  const int x0 = cell_x(xa), x1 = cell_x(xb), y0 = cell_y(ya), y1 = cell_y(yb);
-  for (int y = y0; y <= y1; ++y) {
-    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_);
-    for (std::size_t k = start_[row + static_cast<std::size_t>(x0)];
-         k < start_[row + static_cast<std::size_t>(x1) + 1]; ++k) {
-      const std::array<double, 6>& b = slot_box_[k];
-      if (b[0] <= qhi.x() && b[3] >= qlo.x() && b[1] <= qhi.y() && b[4] >= qlo.y() &&
-          b[2] <= qhi.z() && b[5] >= qlo.z())
-        out.push_back(order_[k]);
-    }
-  }
+  scan(cell_x(xa), cell_x(xb), cell_y(ya), cell_y(yb), out, [&](std::size_t k) {
+    const std::array<double, 6>& b = slot_box_[k];
+    // & not &&: every comparison, no branch
+    return (b[0] <= qhi.x()) & (b[3] >= qlo.x()) & (b[1] <= qhi.y()) & (b[4] >= qlo.y()) &
+           (b[2] <= qhi.z()) & (b[5] >= qlo.z());
+  });
 }
 
 }  // namespace uavsim

@@ -29,11 +29,20 @@ class SpatialGrid {
   // appends every i whose point lies within r of c (|points[i] - c| <= r), each once, in no
   // particular order; build() must have been given the points
   void query_within(const Eigen::Vector3d& c, double r, std::vector<int>& out) const;
+  // a query's result into ascending order. Each cell lists its UAVs by index and a query reads
+  // cells in rows, so a short result comes in long ascending runs, which an insertion sort
+  // takes in about one pass; a long one goes to std::sort
+  static void sort_ids(std::vector<int>& ids);
   std::size_t size() const { return lo_.size(); }
   const Eigen::Vector3d& lo(std::size_t i) const { return lo_[i]; }
   const Eigen::Vector3d& hi(std::size_t i) const { return hi_[i]; }
 
  private:
+  // every slot k of the cells the query rows [y0, y1] x [x0, x1] hold that keep(k) accepts, its
+  // UAV appended to out in slot order: without a branch on keep (its answers do not follow a
+  // pattern a predictor learns, and a miss cost more than the test)
+  template <class Keep>
+  void scan(int x0, int x1, int y0, int y1, std::vector<int>& out, Keep keep) const;
   // the column and row of the cell holding x and y (clamped to the grid)
   int cell_x(double x) const;
   int cell_y(double y) const;

@@ -8,6 +8,7 @@
 #include "planner/formation.h"
 #include "planner/geometry.h"
 #include "planner/priority.h"
+#include "sim/spatial_grid.h"
 
 namespace uavsim {
 
@@ -259,21 +260,6 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
 }
 
 // every UAV's teammates within the controller's interaction radius, by index
-// ascending: the grid lists the UAVs of a cell by index, cell after cell, so a short list comes
-// in long ascending runs, which an insertion sort takes in about one pass; a long one, std::sort
-void sort_indices(std::vector<int>& v) {
-  if (v.size() > 64) {
-    std::sort(v.begin(), v.end());
-    return;
-  }
-  for (std::size_t a = 1; a < v.size(); ++a) {
-    const int x = v[a];
-    std::size_t b = a;
-    for (; b > 0 && v[b - 1] > x; --b) v[b] = v[b - 1];
-    v[b] = x;
-  }
-}
-
 void list_near(const Scene& scene, const SimState& s, const Controller& controller,
                const WorldQuery& world, PlanScratch& ps, WorkerPool& pool) {
   const MissionState& ms = s.mission;
@@ -289,7 +275,7 @@ void list_near(const Scene& scene, const SimState& s, const Controller& controll
       // centres within r (with a centimetre to spare for rounding in the controller's own
       // distance tests), in index order
       world.uavs_within(k.pos_m, r + 0.01, box);
-      sort_indices(box);
+      SpatialGrid::sort_ids(box);
       for (int j : box)
         if (j != static_cast<int>(i) && !ms.removed[static_cast<std::size_t>(j)]) near.push_back(j);
     }

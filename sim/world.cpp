@@ -247,7 +247,7 @@ void BulletWorld::pairs_of(int i, double watch_m, std::vector<int>& scratch,
   const auto ui = static_cast<std::size_t>(i);
   scratch.clear();
   grid_.query(w.lo[ui].array() - watch_m, w.hi[ui].array() + watch_m, scratch);
-  std::sort(scratch.begin(), scratch.end());
+  SpatialGrid::sort_ids(scratch);
   for (int j : scratch)
     if (j > i) out.emplace_back(i, j);
 }

@@ -27,7 +27,7 @@ def fn_line(n, name):
 
 
 # inclusive counts of a made-up run of 10 decisions, 30 candidate primitives
-STEP, DECIDE_ONE, DECIDE, TREND, NEIGH, NEAR, PREP = 1000, 800, 700, 600, 60, 50, 40
+STEP, PLAN, DECIDE_ONE, DECIDE, TREND, NEIGH, PREP = 1000, 890, 800, 700, 600, 60, 40
 SAMPLES, REPULSION = 200, 100
 
 
@@ -38,12 +38,12 @@ def annotate():
         f"{2000:,} (100.0%)  PROGRAM TOTALS",
         "",
         fn_line(STEP, "uavsim::Simulator::step()"),
+        fn_line(PLAN, "uavsim::stage_plan(uavsim::Scene const&, uavsim::SimState&)"),
         fn_line(DECIDE_ONE, "uavsim::(anonymous namespace)::decide_one(uavsim::Scene const&, int)"),
         fn_line(DECIDE, "uavsim::ApfPlanner::decide(uavsim::Observation const&)"),
         fn_line(TREND, "uavsim::ApfPlanner::decide_trend(uavsim::Observation const&)"),
         fn_line(SAMPLES + 11, "uavsim::PrimitiveTable::samples(uavsim::KinState const&)"),
         fn_line(NEIGH, "uavsim::ApfPlanner::find_neighbours(uavsim::Observation const&)"),
-        fn_line(NEAR, "uavsim::(anonymous namespace)::list_near(uavsim::Scene const&)::{lambda(unsigned long)#1}::operator()"),
         fn_line(PREP, "uavsim::(anonymous namespace)::plan_prepare(uavsim::Scene const&)::{lambda(unsigned long)#1}::operator()"),
     ])
 
@@ -76,9 +76,11 @@ def test_budget_splits_a_uav_tick_by_stage(count):
     assert s["the rest of ApfPlanner::decide"] == pytest.approx((DECIDE - TREND - NEIGH) / 10)
     assert s["observation and commit (decide_one less decide)"] == pytest.approx(
         (DECIDE_ONE - DECIDE) / 10)
-    assert s["list_near"] == pytest.approx(NEAR / 10)
-    assert s["the other stages (step less the above)"] == pytest.approx(
-        (STEP - DECIDE_ONE - NEAR - PREP) / 10)
+    # the neighbour lists and levels, inlined or not, are what stage_plan adds to its decisions
+    # and plan_prepare
+    assert s["neighbour lists and levels (stage_plan less decisions, plan_prepare)"] == pytest.approx(
+        (PLAN - DECIDE_ONE - PREP) / 10)
+    assert s["the other stages (step less the above)"] == pytest.approx((STEP - PLAN) / 10)
     # the stages are a partition of the step
     assert sum(s.values()) == pytest.approx(b["per_uav_tick"])
     # one candidate per decision instead of three: two fewer per UAV-tick

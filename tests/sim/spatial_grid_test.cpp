@@ -31,12 +31,15 @@ TEST(SpatialGrid, QueriesEqualBruteForce) {
       const Eigen::Vector3d h(5 * half(rng), 5 * half(rng), 5 * half(rng));
       const Eigen::Vector3d qlo = q % 5 == 0 ? lo[rng() % n] : Eigen::Vector3d(c - h);
       const Eigen::Vector3d qhi = q % 5 == 0 ? Eigen::Vector3d(qlo + h) : Eigen::Vector3d(c + h);
-      std::vector<int> got, want;
+      // appended after what the list holds already (here, a marker)
+      std::vector<int> got{-7}, want;
       g.query(qlo, qhi, got);
+      ASSERT_EQ(got.front(), -7);
+      got.erase(got.begin());
       for (int i = 0; i < n; ++i)
         if ((lo[i].array() <= qhi.array()).all() && (hi[i].array() >= qlo.array()).all())
           want.push_back(i);
-      std::sort(got.begin(), got.end());
+      SpatialGrid::sort_ids(got);
       ASSERT_EQ(got, want) << "trial " << trial << " query " << q;
     }
   }
@@ -74,6 +77,23 @@ TEST(SpatialGrid, WithinQueriesEqualBruteForce) {
     }
   }
   EXPECT_GT(found, 1000);  // the queries found plenty
+}
+
+// sort_ids is std::sort: short lists in runs (as queries give them) and shuffled, long ones
+TEST(SpatialGrid, SortIdsSorts) {
+  std::mt19937_64 rng(13);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const std::size_t n = rng() % (trial % 10 == 0 ? 300 : 70);
+    std::vector<int> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<int>(rng() % 100000);
+    if (trial % 2 == 0) {  // ascending runs of a few
+      for (std::size_t b = 0; b < n; b += 1 + rng() % 6) std::sort(v.begin() + b, v.begin() + std::min(n, b + 6));
+    }
+    std::vector<int> want = v;
+    std::sort(want.begin(), want.end());
+    SpatialGrid::sort_ids(v);
+    ASSERT_EQ(v, want) << "trial " << trial;
+  }
 }
 
 TEST(SpatialGrid, EmptyAndSingle) {
