@@ -36,6 +36,8 @@ inline __m128d vgt(__m128d a, __m128d b) { return _mm_cmpgt_pd(a, b); }
 inline __m128d vand(__m128d a, __m128d b) { return _mm_and_pd(a, b); }
 inline __m128d vor(__m128d a, __m128d b) { return _mm_or_pd(a, b); }
 inline __m128d vandnot(__m128d a, __m128d b) { return _mm_andnot_pd(a, b); }  // ~a & b
+// a < b ? a : b, lane by lane (std::min(b, a): a NaN in a gives b)
+inline __m128d vmin(__m128d a, __m128d b) { return _mm_min_pd(a, b); }
 inline __m128d vneg(__m128d a) { return _mm_xor_pd(a, _mm_set1_pd(-0.0)); }    // -a
 // whether any lane, every lane, of a comparison's mask is set
 inline bool any(__m128d mask) { return _mm_movemask_pd(mask) != 0; }
@@ -54,6 +56,13 @@ template <>
 inline __m128d splat<__m128d>(double x) {
   return _mm_set1_pd(x);
 }
+// 0, 1, ... in the lanes
+template <class V>
+V lane_index();
+template <>
+inline __m128d lane_index<__m128d>() {
+  return _mm_set_pd(1.0, 0.0);
+}
 #endif
 
 #if defined(__AVX__)
@@ -69,6 +78,7 @@ inline __m256d vgt(__m256d a, __m256d b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ
 inline __m256d vand(__m256d a, __m256d b) { return _mm256_and_pd(a, b); }
 inline __m256d vor(__m256d a, __m256d b) { return _mm256_or_pd(a, b); }
 inline __m256d vandnot(__m256d a, __m256d b) { return _mm256_andnot_pd(a, b); }
+inline __m256d vmin(__m256d a, __m256d b) { return _mm256_min_pd(a, b); }
 inline __m256d vneg(__m256d a) { return _mm256_xor_pd(a, _mm256_set1_pd(-0.0)); }
 inline bool any(__m256d mask) { return _mm256_movemask_pd(mask) != 0; }
 inline bool all(__m256d mask) { return _mm256_movemask_pd(mask) == 15; }
@@ -80,6 +90,10 @@ inline __m256d vload<__m256d>(const double* p) {
 template <>
 inline __m256d splat<__m256d>(double x) {
   return _mm256_set1_pd(x);
+}
+template <>
+inline __m256d lane_index<__m256d>() {
+  return _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
 }
 #endif
 

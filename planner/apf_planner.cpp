@@ -416,57 +416,6 @@ double ApfPlanner::barrier(double d, double d_contact, double margin) const {
   return c;
 }
 
-namespace {
-
-// the nearest approach, squared, of a candidate's path to a teammate's over their first n
-// segments. The barrier looks at the approach from now on, not at where the two are now: in the
-// first segment the closest point counts only when it lies ahead (the pair closes); a pair moving
-// apart is measured at the segment's end. Counting "now" gave every candidate the same penalty
-// once a pair was inside the barrier, so nothing steered them apart. lb (null: none) bounds each
-// segment's distance from below, squared (-1 where the bound is not positive: find_neighbours):
-// a segment whose bound is beyond both the barrier (safe) and the nearest approach so far cannot
-// change the barrier, and is skipped. So the result is exact
-// where it is below safe^2, and only known to be at or above it elsewhere. Inlined into its one
-// caller (per candidate and teammate, the call cost 1 % of the tick's instructions).
-[[gnu::always_inline]] inline double approach_sq(const Prediction& cand, const Prediction& pj, int n, const double* lb,
-                   double safe) {
-  const double safe2 = safe * safe;
-  auto skip = [&](int k, double d2_now) { return lb && lb[k - 1] >= std::min(d2_now, safe2); };
-  double d2 = std::numeric_limits<double>::infinity();
-  if (!skip(1, d2)) {
-    const Eigen::Vector3d d0 = cand.pos_m[0] - pj.pos_m[0];
-    const Eigen::Vector3d dd = (cand.pos_m[1] - pj.pos_m[1]) - d0;
-    const double dd2 = dd.squaredNorm();
-    const double s0 = dd2 > 0 ? std::clamp(-d0.dot(dd) / dd2, 0.0, 1.0) : 0.0;
-    d2 = s0 > 0 ? (d0 + s0 * dd).squaredNorm() : (d0 + dd).squaredNorm();
-  }
-  // the later segments, two at a time where neither is skipped, in lanes with the scalar's
-  // bits. Both skips are tested against the nearest approach before the pair, so a segment is
-  // sometimes taken that the one-at-a-time loop skips: it can lower d2 only where d2 stays at
-  // or beyond the barrier, so the barrier is the same
-  for (int k = 2; k <= n;) {
-    const bool skip_k = skip(k, d2);
-#if defined(__SSE2__)
-    if (!skip_k && k + 1 <= n && !skip(k + 1, d2)) {
-      const auto i = static_cast<std::size_t>(k - 1);
-      const __m128d two = closest_approach_sq2(
-          lanes::load(cand.pos_m[i], cand.pos_m[i + 1]), lanes::load(cand.pos_m[i + 1], cand.pos_m[i + 2]),
-          lanes::load(pj.pos_m[i], pj.pos_m[i + 1]), lanes::load(pj.pos_m[i + 1], pj.pos_m[i + 2]));
-      d2 = std::min(d2, std::min(lanes::lane(two, 0), lanes::lane(two, 1)));
-      k += 2;
-      continue;
-    }
-#endif
-    if (!skip_k)
-      d2 = std::min(d2, closest_approach_sq(cand.pos_m[k - 1], cand.pos_m[k], pj.pos_m[k - 1],
-                                            pj.pos_m[k]));
-    ++k;
-  }
-  return d2;
-}
-
-}  // namespace
-
 // its three parts in a fixed order, each adding to c; the first two stop early (true) once
 // attraction + c exceeds beat
 double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
@@ -484,14 +433,16 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
 bool ApfPlanner::teammate_repulsion(const Observation& obs, const Scratch& sc,
                                     const Prediction& cand, double attraction, double beat,
                                     double& c) const {
+  if (sc.neighbours.empty()) return false;
   const double ri = obs.airframe->collision_radius_m;
+  std::array<double, 3 * kPathRow> rows;  // the candidate's path as path_approach_sq reads it
+  path_rows(cand.pos_m.data(), cand.n, rows.data());
   for (std::size_t nb = 0; nb < sc.neighbours.size(); ++nb) {
     const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
-    const Prediction& pj = *tm.path;
     const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
     const double safe = contact + margin;
-    const double* lb = sc.lb_start[nb] >= 0 ? &sc.lb[static_cast<std::size_t>(sc.lb_start[nb])] : nullptr;
-    const double d2 = approach_sq(cand, pj, std::min(cand.n, pj.n), lb, safe);
+    const int n = tm.path ? std::min(cand.n, tm.path->n) : 0;
+    const double d2 = path_approach_sq(rows.data(), &sc.neighbour_rows[nb * 3 * kPathRow], n);
     if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
     c += barrier(std::sqrt(d2), contact, margin);
     if (tm.stranger && p_.stranger_sense_cost > 0 && obs.model == ModelKind::kPaper) {
@@ -572,8 +523,6 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   const int n = n_samples_;
   sc.neighbours.clear();
   sc.neighbour_margin.clear();
-  sc.lb.clear();
-  sc.lb_start.clear();
   sc.stranger_near = false;
   const Eigen::Vector3d& v_now = sc.v_now;
   const double H = p_.horizon_s;
@@ -618,22 +567,17 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     // the teammate's path is known: drop it when no candidate could come inside the barrier.
     // Every candidate sample (and the segments between them) lies within the path length
     // L(t) = v t + a_up t^2 / 2 of where this UAV is now, so each segment of the teammate's
-    // path is at least (its distance from here) - L(end of segment) from any candidate's.
-    // Kept for repulsion() to skip segments that cannot matter, as approach_sq's key: lb[j - 1]
-    // is that bound on candidate segment j's distance, squared, or -1 where it is not positive
-    const std::size_t at = sc.lb.size();
+    // path is at least (its distance from here) - L(end of segment) from any candidate's
     if (pj) {
       // first the box: beyond reach plus the barrier, with a millimetre to spare for rounding,
       // no bound below can fall inside it, and the teammate is dropped without them (the same
       // decision, cheaper)
       if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) continue;
-      sc.lb.resize(at + static_cast<std::size_t>(m));
-      double* lb = sc.lb.data() + at;
       bool near = (s.pos_m - pj->pos_m[0]).norm() < safe;
       int j = 1;
 #if defined(__SSE2__)
       const Lanes here = lanes::broadcast<Lanes>(s.pos_m);
-      const __m128d safe_l = _mm_set1_pd(safe), zero = _mm_setzero_pd(), none = _mm_set1_pd(-1.0);
+      const __m128d safe_l = _mm_set1_pd(safe);
       __m128d any_near = _mm_setzero_pd();
       for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)
         const auto sj0 = static_cast<std::size_t>(j - 1);
@@ -641,7 +585,6 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
                                                   lanes::load(pj->pos_m[sj0 + 1], pj->pos_m[sj0 + 2]));
         const __m128d b = _mm_sub_pd(_mm_sub_pd(d, _mm_loadu_pd(&path_len[sj0 + 1])), _mm_set1_pd(1e-6));
         any_near = _mm_or_pd(any_near, _mm_cmplt_pd(b, safe_l));
-        _mm_storeu_pd(lb + j - 1, lanes::blend(_mm_cmpgt_pd(b, zero), _mm_mul_pd(b, b), none));
       }
       near = near || _mm_movemask_pd(any_near) != 0;
 #endif
@@ -650,14 +593,17 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
                                                 pj->pos_m[static_cast<std::size_t>(j)]) -
                          path_len[static_cast<std::size_t>(j)] - 1e-6;
         near = near || b < safe;
-        lb[j - 1] = b > 0 ? b * b : -1.0;
       }
-      if (!near) {
-        sc.lb.resize(at);
-        continue;
-      }
+      if (!near) continue;
     }
-    sc.lb_start.push_back(tm.path ? static_cast<int>(at) : -1);
+    // its path as path_approach_sq reads it (a teammate without one: where it is, still)
+    const std::size_t at = sc.neighbours.size() * 3 * kPathRow;  // grown, never shrunk
+    if (sc.neighbour_rows.size() < at + 3 * kPathRow)
+      sc.neighbour_rows.resize(std::max(2 * sc.neighbour_rows.size(), at + 3 * kPathRow));
+    if (pj)
+      path_rows(pj->pos_m.data(), pj->n, &sc.neighbour_rows[at]);
+    else
+      path_rows(&sj.pos_m, 0, &sc.neighbour_rows[at]);
     sc.neighbours.push_back(static_cast<int>(k));
     sc.stranger_near = sc.stranger_near || tm.stranger;
     sc.neighbour_margin.push_back(margin);

@@ -103,8 +103,7 @@ class ApfPlanner final : public Controller {
   struct Scratch {
     std::vector<int> neighbours;                // teammates to avoid (indices into teammates)
     std::vector<double> neighbour_margin;       // barrier margin of each this tick
-    std::vector<double> lb;  // per kept teammate and segment: a distance bound squared (-1: <= 0)
-    std::vector<int> lb_start;                  // where each kept teammate's bounds start (-1: none)
+    std::vector<double> neighbour_rows;  // neighbour k's path from 3 * kPathRow * k (path_rows)
     std::vector<int> obstacles;
     bool stranger_near = false;  // a stranger is among the neighbours
     Prediction cand;

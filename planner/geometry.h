@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "models/lanes.h"
 
@@ -38,17 +39,82 @@ inline double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vect
 }
 
 #if defined(__SSE2__)
-// closest_approach_sq of two segment pairs at once (lane 0: a0 a1 against b0 b1, as Lanes of
-// both pairs' points), the scalar's bits in each lane (models/lanes.h)
-inline __m128d closest_approach_sq2(const lanes::Lanes& a0, const lanes::Lanes& a1,
-                                    const lanes::Lanes& b0, const lanes::Lanes& b1) {
+// closest_approach_sq of two (SSE2) or four (AVX) segment pairs at once (lane i: a0 a1 against
+// b0 b1, each lane i of the Lanes of the points), the scalar's bits in each lane (models/lanes.h);
+// *s_out (if given) the fraction s of each
+template <class L, class V = lanes::VectorOf<L>>
+inline V closest_approach_sq_lanes(const L& a0, const L& a1, const L& b0, const L& b1,
+                                   V* s_out = nullptr) {
   using namespace lanes;
-  const Lanes d0 = a0 - b0;
-  const Lanes dd = (a1 - b1) - d0;
-  const __m128d dd2 = squared_norm(dd), zero = splat<__m128d>(0.0);
-  const __m128d s = blend(vgt(dd2, zero), clamp01(vdiv(vneg(dot(d0, dd)), dd2)), zero);
+  const L d0 = a0 - b0;
+  const L dd = (a1 - b1) - d0;
+  const V dd2 = squared_norm(dd), zero = splat<V>(0.0);
+  const V s = blend(vgt(dd2, zero), clamp01(vdiv(vneg(dot(d0, dd)), dd2)), zero);
+  if (s_out) *s_out = s;
   return squared_norm(d0 + s * dd);
 }
+// A path of samples 0 .. n in rows, as path_approach_sq reads it: x, y and z, kPathRow doubles
+// apart, each padded past sample n with sample n as far as a group of lanes reads (n + 3; room
+// for n <= kPathRowSamples)
+inline constexpr std::size_t kPathRowSamples = 48;
+inline constexpr std::size_t kPathRowPad = 4;
+inline constexpr std::size_t kPathRow = kPathRowSamples + 1 + kPathRowPad;
+inline void path_rows(const Eigen::Vector3d* pos, int n, double* rows) {
+  const auto m = static_cast<std::size_t>(n);
+  for (std::size_t k = 0; k <= m; ++k) {
+    rows[k] = pos[k].x();
+    rows[kPathRow + k] = pos[k].y();
+    rows[2 * kPathRow + k] = pos[k].z();
+  }
+  for (std::size_t k = m + 1; k <= m + kPathRowPad; ++k) {
+    rows[k] = pos[m].x();
+    rows[kPathRow + k] = pos[m].y();
+    rows[2 * kPathRow + k] = pos[m].z();
+  }
+}
+
+// The nearest approach, squared, of path a to path b (rows, path_rows) over their segments
+// 1 .. n, the closest point of each (closest_approach_sq), except the first's, which counts only
+// where the pair closes (s > 0) and is the segment's end where it does not: the barrier looks at
+// the approach from now on. Every segment, W at a time (AVX four, SSE2 two), each lane the
+// scalar's bits, no branch on the data; the least of them is exact (a minimum does not round).
+[[gnu::always_inline]] inline double path_approach_sq(const double* a, const double* b, int n) {
+  using namespace lanes;
+#if defined(__AVX__)
+  using L = Lanes4;
+#else
+  using L = Lanes;
+#endif
+  using V = VectorOf<L>;
+  constexpr int W = sizeof(V) / sizeof(double);
+  constexpr std::size_t R = kPathRow;
+  const V lane = lane_index<V>(), last = splat<V>(static_cast<double>(n)), inf = splat<V>(std::numeric_limits<double>::infinity());
+  auto at = [](const double* rows, int k) {
+    const double* p = rows + k;
+    return L{vload<V>(p), vload<V>(p + R), vload<V>(p + 2 * R)};
+  };
+  V best = inf;
+  for (int k = 1; k <= n; k += W) {  // segments k .. k + W - 1: samples k - 1 .. to k ..
+    V s;
+    const L a0 = at(a, k - 1), b0 = at(b, k - 1);
+    V d = closest_approach_sq_lanes(a0, at(a, k), b0, at(b, k), &s);
+    if (k == 1) {
+      const L d0 = a0 - b0, end = d0 + ((at(a, 1) - at(b, 1)) - d0);  // the scalar's d0 + dd
+      const V first = vlt(lane, splat<V>(0.5)), opening = vandnot(vgt(s, splat<V>(0.0)), first);
+      d = blend(opening, squared_norm(end), d);
+    }
+    const V past = vgt(vadd(splat<V>(static_cast<double>(k)), lane), last);
+    best = vmin(blend(past, inf, d), best);
+  }
+  double out[W];
+  vstore(out, best);
+  double m = out[0];
+  for (int i = 1; i < W; ++i) m = std::min(m, out[i]);
+  return m;
+}
+#endif
+
+#if defined(__SSE2__)
 // point_segment_distance of p to two segments at once (lane 0: [a, b] from a's and b's lane 0)
 inline __m128d point_segment_distance2(const lanes::Lanes& p, const lanes::Lanes& a,
                                        const lanes::Lanes& b) {

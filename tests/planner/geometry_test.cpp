@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -126,8 +128,8 @@ TEST(Geometry, TwoLaneSegmentDistancesAreTheScalarBitForBit) {
     }
     const __m128d seg = point_segment_distance2(lanes::load(p[0], p[1]), lanes::load(a0[0], a0[1]),
                                                 lanes::load(a1[0], a1[1]));
-    const __m128d app = closest_approach_sq2(lanes::load(a0[0], a0[1]), lanes::load(a1[0], a1[1]),
-                                             lanes::load(b0[0], b0[1]), lanes::load(b1[0], b1[1]));
+    const __m128d app = closest_approach_sq_lanes(lanes::load(a0[0], a0[1]), lanes::load(a1[0], a1[1]),
+                                                  lanes::load(b0[0], b0[1]), lanes::load(b1[0], b1[1]));
     for (int i = 0; i < 2; ++i) {
       mismatches += bits(lane(seg, i)) != bits(point_segment_distance(p[i], a0[i], a1[i]));
       mismatches += bits(lane(app, i)) != bits(closest_approach_sq(a0[i], a1[i], b0[i], b1[i]));
@@ -138,6 +140,49 @@ TEST(Geometry, TwoLaneSegmentDistancesAreTheScalarBitForBit) {
   EXPECT_GT(clamped_low, 10000u);
   EXPECT_GT(clamped_high, 10000u);
   EXPECT_GT(inside, 10000u);
+}
+
+// path_approach_sq (every segment in lanes) against the scalar rule it stands for: the least
+// closest_approach_sq over segments 1 .. n, the first one's only where the pair closes (s > 0)
+// and its end where it does not, bit for bit, for every n up to the rows' room
+TEST(Geometry, PathApproachInLanesIsTheScalarBitForBit) {
+  std::mt19937_64 rng(20261219);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+  int first_closing = 0, first_opening = 0, later_least = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int n = 1 + trial % static_cast<int>(kPathRowSamples);
+    Eigen::Vector3d a[kPathRowSamples + 1], b[kPathRowSamples + 1];
+    a[0] = {500 * u(rng), 500 * u(rng), 50 * u(rng)};
+    b[0] = a[0] + Eigen::Vector3d(300 * u(rng), 300 * u(rng), 30 * u(rng));
+    const Eigen::Vector3d va(80 * u(rng), 80 * u(rng), 5 * u(rng)), vb(80 * u(rng), 80 * u(rng), 5 * u(rng));
+    for (int k = 1; k <= n; ++k) {
+      a[k] = a[k - 1] + va + Eigen::Vector3d(10 * u(rng), 10 * u(rng), u(rng));
+      b[k] = trial % 17 == 0 ? b[k - 1] : Eigen::Vector3d(b[k - 1] + vb);  // also a still one
+    }
+    if (trial % 23 == 0) a[1] = a[0];  // a zero-length first segment
+    std::array<double, 3 * kPathRow> ra, rb;
+    path_rows(a, n, ra.data());
+    path_rows(b, n, rb.data());
+    // the scalar rule
+    const Eigen::Vector3d d0 = a[0] - b[0], dd = (a[1] - b[1]) - d0;
+    const double dd2 = dd.squaredNorm();
+    const double s0 = dd2 > 0 ? std::clamp(-d0.dot(dd) / dd2, 0.0, 1.0) : 0.0;
+    double want = s0 > 0 ? (d0 + s0 * dd).squaredNorm() : (d0 + dd).squaredNorm();
+    ++(s0 > 0 ? first_closing : first_opening);
+    const double first = want;
+    for (int k = 2; k <= n; ++k) want = std::min(want, closest_approach_sq(a[k - 1], a[k], b[k - 1], b[k]));
+    later_least += want < first;
+    ASSERT_EQ(bits(path_approach_sq(ra.data(), rb.data(), n)), bits(want)) << "trial " << trial << " n " << n;
+    // fewer segments than the rows hold: only the first m count
+    const int m = (n + 1) / 2;
+    double want_m = first;
+    for (int k = 2; k <= m; ++k) want_m = std::min(want_m, closest_approach_sq(a[k - 1], a[k], b[k - 1], b[k]));
+    ASSERT_EQ(bits(path_approach_sq(ra.data(), rb.data(), m)), bits(want_m)) << "trial " << trial;
+  }
+  EXPECT_GT(first_closing, 1000);
+  EXPECT_GT(first_opening, 1000);
+  EXPECT_GT(later_least, 1000);
 }
 #endif
 
