@@ -139,4 +139,5 @@ def test_a_real_count(tmp_path):
     assert 1 <= b["candidates_per_decision"] <= 27
     assert 0 < b["fixed_per_uav_tick"] <= b["per_uav_tick"]
     assert b["fig7_step"] > 0
-    assert "per UAV-tick at 1000 UAVs" in r.stdout
+    assert 0 < b["mispredicted"] < b["program_total"]
+    assert "per UAV-tick at 1000 UAVs" in r.stdout and "mispredicted branches" in r.stdout
