@@ -99,8 +99,9 @@ class ApfPlanner final : public Controller {
  private:
   double speed_now_max_ = 0;  // the fastest UAV at this tick's start
   double max_accel_up_ = 0;
-  // per worker: what one decision works through, reserved once
-  struct Scratch {
+  // per worker: what one decision works through, reserved once; a cache line of its own, as
+  // each thread writes its vectors' ends on every decision
+  struct alignas(64) Scratch {
     std::vector<int> neighbours;                // teammates to avoid (indices into teammates)
     std::vector<double> neighbour_margin;       // barrier margin of each this tick
     std::vector<double> neighbour_rows;  // neighbour k's path from 3 * kPathRow * k (path_rows)

@@ -449,7 +449,7 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
     for (std::size_t i = b; i < e; ++i) {
       ds.pairs_of[i].clear();
       world.pairs_of(static_cast<int>(i), scene.separation_watch_m,
-                     ds.query[static_cast<std::size_t>(w)], ds.pairs_of[i]);
+                     ds.query[static_cast<std::size_t>(w)].ids, ds.pairs_of[i]);
     }
   }, 512);
   ds.watch_pairs.clear();  // as pairs_within gives them: by the first, then the second

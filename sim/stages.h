@@ -52,7 +52,9 @@ struct PlanScratch {
   std::vector<std::string> error;      // an invalid command's message
   KinState leader_next;                // the leader's next state, once it has decided
   bool leader_next_valid = false;
-  struct Worker {
+  // a cache line of its own each: the threads write their vectors' ends on every query and
+  // every teammate, and two workers' on one line made each write a transfer between the cores
+  struct alignas(64) Worker {
     std::vector<int> in_box;
     std::vector<Teammate> teammates;
   };
@@ -65,7 +67,10 @@ struct DetectScratch {
   // each UAV's watched pairs (it first), found in parallel and then joined in order; and a
   // query scratch per pool thread
   std::vector<std::vector<std::pair<int, int>>> pairs_of;
-  std::vector<std::vector<int>> query;
+  struct alignas(64) Query {  // a cache line of its own (PlanScratch::Worker says why)
+    std::vector<int> ids;
+  };
+  std::vector<Query> query;
   std::vector<double> pair_d, pair_when;  // each watched pair's closest approach, and when
   std::vector<double> agl_m;              // each UAV's height above terrain at the tick's end
   ContactReport contacts;
