@@ -418,17 +418,23 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
     }
     violated = violated || is.violated[i];
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    const KinState& cur = s.uav[i];
-    if (s.mission.removed[i]) {  // gone from the world: it stays where it left
-      is.next[i] = cur;
-      is.half[i] = cur.pos_m;
+  // the commit on the threads too, each on the block it stepped: the next stages read each
+  // UAV's state where it was written (committed on the calling thread alone, half the states
+  // moved between the cores twice a tick)
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      const KinState& cur = s.uav[i];
+      if (s.mission.removed[i]) {  // gone from the world: it stays where it left
+        is.next[i] = cur;
+        is.half[i] = cur.pos_m;
+      }
+      is.path_increment[i] =
+          (is.half[i] - cur.pos_m).norm() + (is.next[i].pos_m - is.half[i]).norm();
+      s.prev[i] = cur;
+      s.mid_m[i] = is.half[i];
+      s.uav[i] = is.next[i];
     }
-    is.path_increment[i] = (is.half[i] - cur.pos_m).norm() + (is.next[i].pos_m - is.half[i]).norm();
-    s.prev[i] = cur;
-    s.mid_m[i] = is.half[i];
-    s.uav[i] = is.next[i];
-  }
+  }, 512);
   is.any_violation = violated;
   return true;
 }
