@@ -441,7 +441,7 @@ bool ApfPlanner::teammate_repulsion(const Observation& obs, const Scratch& sc,
     const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
     const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
     const double safe = contact + margin;
-    const int n = tm.path ? std::min(cand.n, tm.path->n) : 0;
+    const int n = tm.path ? std::min(cand.n, tm.path->n) : cand.n;
     const double d2 = path_approach_sq(rows.data(), &sc.neighbour_rows[nb * 3 * kPathRow], n);
     if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
     c += barrier(std::sqrt(d2), contact, margin);
@@ -603,7 +603,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     if (pj)
       path_rows(pj->pos_m.data(), pj->n, &sc.neighbour_rows[at]);
     else
-      path_rows(&sj.pos_m, 0, &sc.neighbour_rows[at]);
+      still_rows(sj.pos_m, &sc.neighbour_rows[at]);
     sc.neighbours.push_back(static_cast<int>(k));
     sc.stranger_near = sc.stranger_near || tm.stranger;
     sc.neighbour_margin.push_back(margin);

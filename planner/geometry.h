@@ -73,6 +73,15 @@ inline void path_rows(const Eigen::Vector3d* pos, int n, double* rows) {
   }
 }
 
+// a point that stays where it is, in rows: every entry
+inline void still_rows(const Eigen::Vector3d& p, double* rows) {
+  for (std::size_t k = 0; k < kPathRow; ++k) {
+    rows[k] = p.x();
+    rows[kPathRow + k] = p.y();
+    rows[2 * kPathRow + k] = p.z();
+  }
+}
+
 // The nearest approach, squared, of path a to path b (rows, path_rows) over their segments
 // 1 .. n, the closest point of each (closest_approach_sq), except the first's, which counts only
 // where the pair closes (s > 0) and is the segment's end where it does not: the barrier looks at

@@ -201,6 +201,37 @@ TEST(ApfPlanner, LowerPriorityUavAvoidsAHeadOnSeniorAndIgnoresAJuniorByTheRule) 
   }
 }
 
+// a teammate to avoid whose path is not given (Teammate::path null: a controller's own test rig)
+// is avoided where it is, held still: the same as a teammate whose path stays put
+TEST(ApfPlanner, ATeammateWithoutAPathIsAvoidedWhereItIs) {
+  std::vector<KinState> s = {at(400, 0, 1000, 180, 130), at(0, 0, 1000, 0)};  // in its way
+  Rig r(s, Avoidance::kMutual);
+  auto decide = [&](const Prediction* path) {
+    Teammate t{0, &r.st[0], &r.air[0], Eigen::Vector3d::Zero(), path, false, true};
+    r.mates.assign(1, t);
+    Observation obs;
+    obs.uav = 1;
+    obs.rank = 1;
+    obs.dt_s = 0.1;
+    obs.state = &r.st[1];
+    obs.airframe = &r.air[1];
+    obs.target = velocity({160, 0, 0});
+    obs.teammates = r.mates;
+    obs.world = &r.world;
+    obs.grid = r.planner.grid();
+    return r.planner.decide(obs);
+  };
+  Prediction still;
+  still.n = r.planner.grid().samples;
+  for (int k = 0; k <= still.n; ++k) still.pos_m[static_cast<std::size_t>(k)] = r.st[0].pos_m;
+  const Decision without = decide(nullptr), held = decide(&still);
+  Rig alone({s[1]}, Avoidance::kMutual);
+  EXPECT_EQ(alone.plan(0, velocity({160, 0, 0})).command.f, (Trend{0, 0, 0}));
+  EXPECT_FALSE(without.command.f == (Trend{0, 0, 0})) << "it must not fly straight into it";
+  EXPECT_EQ(without.command.f, held.command.f);
+  EXPECT_EQ(without.cost, held.cost);
+}
+
 TEST(ApfPlanner, TerrainAheadMakesItLeaveTheStraightPath) {
   // a wall of terrain 1 km ahead (within the 8 s look-ahead at 160 m/s), 800 m high
   Rig r({at(0, 0, 300, 0)});
