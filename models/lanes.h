@@ -185,11 +185,15 @@ template <class L>
 VectorOf<L> norm(const L& v) {
   return vsqrt(squared_norm(v));
 }
-// std::clamp(x, 0.0, 1.0): x < 0 gives 0, 1 < x gives 1, anything else (NaN too) x
+// std::clamp(x, lo, hi): x < lo gives lo, hi < x gives hi, anything else (NaN too) x
+template <class V>
+V clamp(V x, V lo, V hi) {
+  return blend(vlt(x, lo), lo, blend(vlt(hi, x), hi, x));
+}
+// std::clamp(x, 0.0, 1.0)
 template <class V>
 V clamp01(V x) {
-  const V zero = splat<V>(0.0), one = splat<V>(1.0);
-  return blend(vlt(x, zero), zero, blend(vlt(one, x), one, x));
+  return clamp(x, splat<V>(0.0), splat<V>(1.0));
 }
 #endif
 

@@ -428,6 +428,9 @@ double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Pr
   return c;
 }
 
+// the rows hold every sample a prediction can have
+static_assert(kPathRowSamples >= static_cast<std::size_t>(PredictionGrid::kMaxSamples));
+
 // teammates it must avoid: the barrier at the nearest approach of the two paths (in squares: one
 // root per teammate, and only when the barrier needs the distance), and a stranger's sense cost
 bool ApfPlanner::teammate_repulsion(const Observation& obs, const Scratch& sc,

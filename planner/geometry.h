@@ -59,27 +59,19 @@ inline V closest_approach_sq_lanes(const L& a0, const L& a1, const L& b0, const 
 inline constexpr std::size_t kPathRowSamples = 48;
 inline constexpr std::size_t kPathRowPad = 4;
 inline constexpr std::size_t kPathRow = kPathRowSamples + 1 + kPathRowPad;
+// point p as entry k of the rows
+inline void put_row(double* rows, std::size_t k, const Eigen::Vector3d& p) {
+  rows[k] = p.x();
+  rows[kPathRow + k] = p.y();
+  rows[2 * kPathRow + k] = p.z();
+}
 inline void path_rows(const Eigen::Vector3d* pos, int n, double* rows) {
   const auto m = static_cast<std::size_t>(n);
-  for (std::size_t k = 0; k <= m; ++k) {
-    rows[k] = pos[k].x();
-    rows[kPathRow + k] = pos[k].y();
-    rows[2 * kPathRow + k] = pos[k].z();
-  }
-  for (std::size_t k = m + 1; k <= m + kPathRowPad; ++k) {
-    rows[k] = pos[m].x();
-    rows[kPathRow + k] = pos[m].y();
-    rows[2 * kPathRow + k] = pos[m].z();
-  }
+  for (std::size_t k = 0; k <= m + kPathRowPad; ++k) put_row(rows, k, pos[std::min(k, m)]);
 }
-
 // a point that stays where it is, in rows: every entry
 inline void still_rows(const Eigen::Vector3d& p, double* rows) {
-  for (std::size_t k = 0; k < kPathRow; ++k) {
-    rows[k] = p.x();
-    rows[kPathRow + k] = p.y();
-    rows[2 * kPathRow + k] = p.z();
-  }
+  for (std::size_t k = 0; k < kPathRow; ++k) put_row(rows, k, p);
 }
 
 // The nearest approach, squared, of path a to path b (rows, path_rows) over their segments

@@ -213,9 +213,8 @@ inline bool orbit_velocity_lanes(const Eigen::Vector3d& c, double radius, double
   hx = vdiv(hx, nh);
   hy = vdiv(hy, nh);
   // std::clamp, then std::max(x, 0.0): x < 0 gives 0, anything else (NaN too) x
-  const V lo = splat<V>(-0.3 * speed), hi = splat<V>(0.3 * speed);
-  V vz = vmul(splat<V>(climb_gain), vsub(splat<V>(c.z()), p.z));
-  vz = blend(vlt(vz, lo), lo, blend(vlt(hi, vz), hi, vz));
+  const V vz = clamp(vmul(splat<V>(climb_gain), vsub(splat<V>(c.z()), p.z)),
+                     splat<V>(-0.3 * speed), splat<V>(0.3 * speed));
   const V h2 = vsub(splat<V>(speed * speed), vmul(vz, vz));
   const V vh = vsqrt(blend(vlt(h2, splat<V>(0.0)), splat<V>(0.0), h2));
   *out = {vmul(vh, hx), vmul(vh, hy), vz};
