@@ -142,6 +142,27 @@ TEST(Geometry, TwoLaneSegmentDistancesAreTheScalarBitForBit) {
   EXPECT_GT(inside, 10000u);
 }
 
+// path_rows: sample k's x, y and z at k, kPathRow + k and 2 kPathRow + k, and sample n again in
+// the kPathRowPad entries after it, for every n the rows hold (the AVX transposes four samples
+// at a time, the rest one at a time)
+TEST(Geometry, PathRowsLayOutEverySampleAndThePad) {
+  for (int n = 0; n <= static_cast<int>(kPathRowSamples); ++n) {
+    Eigen::Vector3d p[kPathRowSamples + 1];
+    for (int k = 0; k <= n; ++k) p[k] = {1000.0 + k, 2000.0 + k, 3000.0 + k};
+    std::array<double, 3 * kPathRow> rows;
+    rows.fill(-1.0);
+    path_rows(p, n, rows.data());
+    const auto m = static_cast<std::size_t>(n);
+    for (std::size_t k = 0; k <= m + kPathRowPad; ++k) {
+      const Eigen::Vector3d& want = p[std::min(k, m)];
+      ASSERT_EQ(rows[k], want.x()) << "n " << n << " k " << k;
+      ASSERT_EQ(rows[kPathRow + k], want.y()) << "n " << n << " k " << k;
+      ASSERT_EQ(rows[2 * kPathRow + k], want.z()) << "n " << n << " k " << k;
+    }
+    for (std::size_t k = m + kPathRowPad + 1; k < kPathRow; ++k) ASSERT_EQ(rows[k], -1.0);
+  }
+}
+
 // path_approach_sq (every segment in lanes) against the scalar rule it stands for: the least
 // closest_approach_sq over segments 1 .. n, the first one's only where the pair closes (s > 0)
 // and its end where it does not, bit for bit, for every n up to the rows' room
