@@ -164,6 +164,12 @@ void Simulator::init_plan() {
   }
   p.parallel = controller_->thread_safe() && pool_->threads() > 1;
   p.near.assign(n, {});
+  p.cand.assign(n, {});
+  p.cand_at.assign(n, Eigen::Vector3d::Zero());
+  p.cand_r.assign(n, 0.0);
+  p.cand_valid = false;
+  p.radius.assign(n, 0.0);
+  p.moved.assign(n, 0.0);
   p.level.assign(n, 0);
   p.by_level.assign(n, 0);
   p.error.assign(n, {});

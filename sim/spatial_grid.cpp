@@ -86,7 +86,7 @@ void SpatialGrid::query_within(const Eigen::Vector3d& c, double r, std::vector<i
   const double w = r + max_half_;
   const double r2 = r * r;
   scan(cell_x(c.x() - w), cell_x(c.x() + w), cell_y(c.y() - w), cell_y(c.y() + w), out,
-       [&](std::size_t k) { return (slot_point_[k] - c).squaredNorm() <= r2; });
+       [&](std::size_t k) { return within(slot_point_[k], c, r2); });
 }
 
 void SpatialGrid::sort_ids(std::vector<int>& v) {

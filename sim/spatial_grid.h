@@ -33,6 +33,11 @@ class SpatialGrid {
   // cells in rows, so a short result comes in long ascending runs, which an insertion sort
   // takes in about one pass; a long one goes to std::sort
   static void sort_ids(std::vector<int>& ids);
+  // query_within's test: point p within r of c, given r2 = r * r (one home for it, so a caller
+  // filtering a query's result again gets the same answers bit for bit)
+  static bool within(const Eigen::Vector3d& p, const Eigen::Vector3d& c, double r2) {
+    return (p - c).squaredNorm() <= r2;
+  }
   std::size_t size() const { return lo_.size(); }
   const Eigen::Vector3d& lo(std::size_t i) const { return lo_[i]; }
   const Eigen::Vector3d& hi(std::size_t i) const { return hi_[i]; }

@@ -259,27 +259,67 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
   });
 }
 
-// every UAV's teammates within the controller's interaction radius, by index
+// every UAV's teammates within the controller's interaction radius, by index: the UAVs whose
+// centres lie within r + 1 cm of its own (a centimetre to spare for rounding in the
+// controller's own distance tests; SpatialGrid::within, the grid query's test). They are
+// taken from each UAV's candidates (PlanScratch::cand), rebuilt from the grid when they could
+// miss one: UAV j within r_i of i now was within r_i + d_i + d_j of it at the build (d: how far
+// each has moved since; the triangle inequality, with a millimetre for rounding), so while
+// r_i + d_i + max_j d_j stays within the list's radius for every i, the list holds all of them.
+// The lists are built with a skin of kCandidateSkin times the radius: wider lists cost more to
+// filter, narrower ones are rebuilt more often (scenes/swarm_1000.json: lists 1.5 times the
+// neighbours, rebuilt one tick in nine). The result is the grid query's, exactly, at any thread
+// count.
 void list_near(const Scene& scene, const SimState& s, const Controller& controller,
                const WorldQuery& world, PlanScratch& ps, WorkerPool& pool) {
+  constexpr double kCandidateSkin = 0.2;
   const MissionState& ms = s.mission;
-  pool.run_blocks(s.uav.size(), [&](std::size_t b, std::size_t e, int w) {
+  const std::size_t n = s.uav.size();
+  if (n == 0) return;
+  const bool was_valid = ps.cand_valid;
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      const KinState& k = s.uav[i];
+      ps.radius[i] = controller.interaction_radius_m(k, scene.uavs[i].airframe) + 0.01;
+      ps.moved[i] = was_valid ? (k.pos_m - ps.cand_at[i]).norm() : 0.0;
+    }
+  });
+  bool rebuild = !was_valid;
+  if (!rebuild) {
+    const double most = *std::max_element(ps.moved.begin(), ps.moved.end());
+    for (std::size_t i = 0; i < n && !rebuild; ++i)
+      rebuild = !(ps.radius[i] + ps.moved[i] + most + 1e-3 <= ps.cand_r[i]);  // NaN: rebuild
+  }
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
     std::vector<int>& box = ps.workers[static_cast<std::size_t>(w)].in_box;
     for (std::size_t i = b; i < e; ++i) {
       const KinState& k = s.uav[i];
-      const double r = controller.interaction_radius_m(k, scene.uavs[i].airframe);
-      box.clear();
+      std::vector<int>& cand = ps.cand[i];
+      if (rebuild) {
+        ps.cand_at[i] = k.pos_m;
+        ps.cand_r[i] = ps.radius[i] * (1.0 + kCandidateSkin);
+        box.clear();
+        world.uavs_within(k.pos_m, ps.cand_r[i], box);
+        SpatialGrid::sort_ids(box);
+        cand.assign(box.begin(), box.end());
+      }
       std::vector<int>& near = ps.near[i];
       near.clear();
       if (ms.removed[i]) continue;
-      // centres within r (with a centimetre to spare for rounding in the controller's own
-      // distance tests), in index order
-      world.uavs_within(k.pos_m, r + 0.01, box);
-      SpatialGrid::sort_ids(box);
-      for (int j : box)
-        if (j != static_cast<int>(i) && !ms.removed[static_cast<std::size_t>(j)]) near.push_back(j);
+      // each candidate written, kept only when it passes: no branch on the test
+      near.resize(cand.size());
+      const double r2 = ps.radius[i] * ps.radius[i];
+      std::size_t kept = 0;
+      for (int j : cand) {
+        const auto uj = static_cast<std::size_t>(j);
+        near[kept] = j;
+        kept += static_cast<std::size_t>((uj != i) & !ms.removed[uj] &
+                                         SpatialGrid::within(s.uav[uj].pos_m, k.pos_m, r2));
+      }
+      near.resize(kept);
     }
   });
+  ps.cand_valid = true;
 }
 
 // levels, in priority order: each after what it depends on; then the UAVs by level, each level

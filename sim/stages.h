@@ -45,6 +45,17 @@ struct PlanScratch {
   std::vector<std::uint8_t> member;    // formation members (the paper's rule applies among them)
   // per UAV, this tick
   std::vector<std::vector<int>> near;  // teammates within the interaction radius, by index
+  // The neighbour lists' candidates (a Verlet list, as molecular dynamics keeps one): per UAV,
+  // every UAV whose centre was within cand_r[i] of it when the lists were last built (itself
+  // included), ascending, with the centres then. A list holds every UAV within the radius
+  // today while the radius plus how far the two have moved since stays within cand_r[i], so a
+  // tick filters it instead of querying the grid; list_near rebuilds them all when any UAV's
+  // radius could reach past its list's.
+  std::vector<std::vector<int>> cand;
+  std::vector<Eigen::Vector3d> cand_at;
+  std::vector<double> cand_r;
+  bool cand_valid = false;
+  std::vector<double> radius, moved;  // this tick's query radius and distance from cand_at
   std::vector<int> level;
   std::vector<int> by_level;           // UAVs by level, then by rank
   std::vector<std::size_t> level_start;

@@ -96,6 +96,62 @@ TEST(ControllerSeam, WingmenTrackTheSlotOfTheNextStateOfALeaderOfAnotherAirframe
   EXPECT_GT(checked, 100);  // the successor led for most of the run
 }
 
+// A decision's teammates are every other UAV whose centre lies within the controller's
+// interaction radius (plus 1 cm) of its own, in index order, on every tick: the simulator keeps
+// candidate lists and filters them (sim/stages.cpp, list_near), which must never miss a UAV
+// coming into range between its rebuilds. Here the radius also jumps up and down with the tick
+// and the speed, and UAVs are lost mid-run (one leaves the world: nobody sees it after).
+TEST(ControllerSeam, TeammatesAreExactlyTheUavsWithinTheInteractionRadius) {
+  Scene s = load_scene(test::source_dir() + "/scenes/swarm_100.json");
+  apply_overrides(s, SceneOverrides{.duration_s = 40.0});
+  for (int u : {3, 40}) {
+    MissionEvent lose;
+    lose.at_time_s = 10.0 + u / 4.0;
+    lose.action = MissionEvent::Action::kLose;
+    lose.uav = u;
+    lose.remove = u == 40;  // one leaves the world, one flies on
+    s.mission.events.push_back(lose);
+  }
+  class Ranged : public Scripted {
+   public:
+    double interaction_radius_m(const KinState& k, const Airframe&) const override {
+      return 500.0 + 12.0 * k.speed_mps + 300.0 * static_cast<double>((tick / 9) % 3);
+    }
+  };
+  auto c = std::make_shared<Ranged>();
+  c->script = wobble;
+  const Simulator* simp = nullptr;
+  long checked = 0, changes = 0, removed_seen = 0;
+  std::vector<std::vector<int>> last(s.size());
+  c->seen = [&](const Observation& obs) {
+    const SimState& st = simp->state();
+    const auto ui = static_cast<std::size_t>(obs.uav);
+    const double r = c->interaction_radius_m(*obs.state, *obs.airframe) + 0.01;
+    std::vector<int> want;
+    for (std::size_t j = 0; j < st.uav.size(); ++j) {
+      if (j == ui) continue;
+      if (st.mission.removed[j]) {
+        ++removed_seen;
+        continue;
+      }
+      if ((st.uav[j].pos_m - obs.state->pos_m).squaredNorm() <= r * r) want.push_back(static_cast<int>(j));
+    }
+    std::vector<int> got;
+    for (const Teammate& t : obs.teammates) got.push_back(t.index);
+    ASSERT_EQ(got, want) << "UAV " << obs.uav << " tick " << c->tick;
+    changes += got != last[ui];
+    last[ui] = got;
+    ++checked;
+  };
+  Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
+  simp = &sim;
+  while (sim.step()) {
+  }
+  EXPECT_GT(checked, 30000);
+  EXPECT_GT(changes, 3000);  // lists changed often: UAVs came into and out of range
+  EXPECT_GT(removed_seen, 0);
+}
+
 TEST(ControllerSeam, CommandsAreFlownAndRecordedExactly) {
   const Scene s = fig7(3.0);
   auto c = std::make_shared<Scripted>();
