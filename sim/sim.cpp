@@ -202,6 +202,9 @@ Simulator::~Simulator() = default;
 
 int Simulator::threads() const { return pool_->threads(); }
 const FormationLimits& Simulator::formation_limits() const { return res_->limits; }
+const std::vector<std::pair<int, int>>& Simulator::watched_pairs() const {
+  return res_->detect.watch_pairs;
+}
 
 void Simulator::add_observer(TickObserver* o) {
   UAVSIM_DEMAND(o != nullptr);

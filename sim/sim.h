@@ -148,6 +148,9 @@ class Simulator {
   const Scene& scene() const { return *scene_; }
   const std::shared_ptr<const Scene>& scene_ptr() const { return scene_; }
   const BulletWorld& world() const { return *world_; }
+  // the pairs whose separation the last tick measured in continuous time (i < j, sorted; those
+  // of BulletWorld::pairs_within(separation_watch_m) among the UAVs still in the world)
+  const std::vector<std::pair<int, int>>& watched_pairs() const;
   // the formation manager's limits and look-ahead for this run (planner/mission.h)
   const FormationLimits& formation_limits() const;
   Controller& controller() { return *controller_; }

@@ -117,9 +117,8 @@ void SpatialGrid::query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi,
   const double ya = qlo.y() - max_half_, yb = qhi.y() + max_half_;
   scan(cell_x(xa), cell_x(xb), cell_y(ya), cell_y(yb), out, [&](std::size_t k) {
     const std::array<double, 6>& b = slot_box_[k];
-    // & not &&: every comparison, no branch
-    return (b[0] <= qhi.x()) & (b[3] >= qlo.x()) & (b[1] <= qhi.y()) & (b[4] >= qlo.y()) &
-           (b[2] <= qhi.z()) & (b[5] >= qlo.z());
+    return overlaps(Eigen::Map<const Eigen::Vector3d>(b.data()),
+                    Eigen::Map<const Eigen::Vector3d>(b.data() + 3), qlo, qhi);
   });
 }
 

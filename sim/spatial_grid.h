@@ -38,6 +38,14 @@ class SpatialGrid {
   static bool within(const Eigen::Vector3d& p, const Eigen::Vector3d& c, double r2) {
     return (p - c).squaredNorm() <= r2;
   }
+  // query's test: bounds [lo, hi] overlap [qlo, qhi], inclusive; every comparison, no branch
+  // (& not &&)
+  template <class P>
+  static bool overlaps(const P& lo, const P& hi, const Eigen::Vector3d& qlo,
+                       const Eigen::Vector3d& qhi) {
+    return (lo.x() <= qhi.x()) & (hi.x() >= qlo.x()) & (lo.y() <= qhi.y()) & (hi.y() >= qlo.y()) &
+           (lo.z() <= qhi.z()) & (hi.z() >= qlo.z());
+  }
   std::size_t size() const { return lo_.size(); }
   const Eigen::Vector3d& lo(std::size_t i) const { return lo_[i]; }
   const Eigen::Vector3d& hi(std::size_t i) const { return hi_[i]; }

@@ -491,13 +491,62 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   const std::size_t n = s.uav.size();
   ds.pairs_of.resize(n);
   ds.query.resize(static_cast<std::size_t>(pool.threads()));
-  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
+  // each UAV's pairs from its candidates (DetectScratch::cand), rebuilt from the grid when they
+  // could miss one: bounds overlapping within watch now overlapped within watch + D_i + D_j at
+  // the build (D: the most any corner of a UAV's bounds has moved since), so the lists hold
+  // while D_i + max_j D_j stays within the skin (a millimetre spare for rounding). A skin of a
+  // fifth of the watch distance: scenes/swarm_1000.json rebuilds them one tick in four, lists
+  // 1.4 times the pairs (twice the skin took 7 % off the stage, with longer lists)
+  const double watch = scene.separation_watch_m;
+  const bool was_valid = ds.cand_valid && ds.cand.size() == n;
+  if (!was_valid) {
+    ds.cand.assign(n, {});
+    ds.cand_lo.assign(n, Eigen::Vector3d::Zero());
+    ds.cand_hi.assign(n, Eigen::Vector3d::Zero());
+    ds.moved.assign(n, 0.0);
+  }
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
-      ds.pairs_of[i].clear();
-      world.pairs_of(static_cast<int>(i), scene.separation_watch_m,
-                     ds.query[static_cast<std::size_t>(w)].ids, ds.pairs_of[i]);
+      const int ii = static_cast<int>(i);
+      ds.moved[i] = was_valid ? std::max((world.swept_lo(ii) - ds.cand_lo[i]).cwiseAbs().maxCoeff(),
+                                         (world.swept_hi(ii) - ds.cand_hi[i]).cwiseAbs().maxCoeff())
+                              : 0.0;
+    }
+  }, 2048);
+  bool rebuild = !was_valid;
+  if (!rebuild && n > 0) {
+    const double most = *std::max_element(ds.moved.begin(), ds.moved.end());
+    for (std::size_t i = 0; i < n && !rebuild; ++i)
+      rebuild = !(ds.moved[i] + most + 1e-3 <= ds.cand_skin);  // NaN: rebuild
+  }
+  if (rebuild) ds.cand_skin = 0.2 * watch;
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
+    std::vector<int>& ids = ds.query[static_cast<std::size_t>(w)].ids;
+    for (std::size_t i = b; i < e; ++i) {
+      const int ii = static_cast<int>(i);
+      std::vector<std::pair<int, int>>& out = ds.pairs_of[i];
+      std::vector<int>& cand = ds.cand[i];
+      if (rebuild) {
+        ds.cand_lo[i] = world.swept_lo(ii);
+        ds.cand_hi[i] = world.swept_hi(ii);
+        out.clear();
+        world.pairs_of(ii, watch + ds.cand_skin, ids, out);
+        cand.clear();
+        for (const auto& p : out) cand.push_back(p.second);
+      }
+      Eigen::Vector3d qlo, qhi;
+      world.watch_box(ii, watch, qlo, qhi);
+      // each candidate written, kept only when it passes: no branch on the test
+      out.resize(cand.size());
+      std::size_t kept = 0;
+      for (int j : cand) {
+        out[kept] = {ii, j};
+        kept += static_cast<std::size_t>(SpatialGrid::overlaps(world.swept_lo(j), world.swept_hi(j), qlo, qhi));
+      }
+      out.resize(kept);
     }
   }, 512);
+  ds.cand_valid = true;
   ds.watch_pairs.clear();  // as pairs_within gives them: by the first, then the second
   for (const auto& p : ds.pairs_of) ds.watch_pairs.insert(ds.watch_pairs.end(), p.begin(), p.end());
   const auto& removed = s.mission.removed;

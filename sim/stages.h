@@ -82,6 +82,15 @@ struct DetectScratch {
     std::vector<int> ids;
   };
   std::vector<Query> query;
+  // each UAV's candidates for its watched pairs (the j > i whose swept bounds came within
+  // watch + skin of its own at the last build, ascending) and the bounds then: list_near's
+  // scheme (PlanScratch::cand) for boxes. A pair watched now was a candidate while the two
+  // boxes' corners have moved by at most the skin between them since
+  std::vector<std::vector<int>> cand;
+  std::vector<Eigen::Vector3d> cand_lo, cand_hi;
+  std::vector<double> moved;  // how far each UAV's bounds have moved since (the largest corner)
+  double cand_skin = 0.0;
+  bool cand_valid = false;
   std::vector<double> pair_d, pair_when;  // each watched pair's closest approach, and when
   std::vector<double> agl_m;              // each UAV's height above terrain at the tick's end
   ContactReport contacts;

@@ -241,12 +241,24 @@ void BulletWorld::pairs_within(double watch_m, std::vector<std::pair<int, int>>&
     pairs_of(static_cast<int>(i), watch_m, w.scratch, out);
 }
 
+const Eigen::Vector3d& BulletWorld::swept_lo(int i) const {
+  return impl_->lo[static_cast<std::size_t>(i)];
+}
+const Eigen::Vector3d& BulletWorld::swept_hi(int i) const {
+  return impl_->hi[static_cast<std::size_t>(i)];
+}
+void BulletWorld::watch_box(int i, double watch_m, Eigen::Vector3d& qlo, Eigen::Vector3d& qhi) const {
+  const auto ui = static_cast<std::size_t>(i);
+  qlo = impl_->lo[ui].array() - watch_m;
+  qhi = impl_->hi[ui].array() + watch_m;
+}
+
 void BulletWorld::pairs_of(int i, double watch_m, std::vector<int>& scratch,
                            std::vector<std::pair<int, int>>& out) const {
-  const Impl& w = *impl_;
-  const auto ui = static_cast<std::size_t>(i);
   scratch.clear();
-  grid_.query(w.lo[ui].array() - watch_m, w.hi[ui].array() + watch_m, scratch);
+  Eigen::Vector3d qlo, qhi;
+  watch_box(i, watch_m, qlo, qhi);
+  grid_.query(qlo, qhi, scratch);
   SpatialGrid::sort_ids(scratch);
   for (int j : scratch)
     if (j > i) out.emplace_back(i, j);

@@ -55,6 +55,11 @@ class BulletWorld final : public WorldQuery {
   // caller's (so that UAVs can be taken on several threads at once)
   void pairs_of(int i, double watch_m, std::vector<int>& scratch,
                 std::vector<std::pair<int, int>>& out) const;
+  // UAV i's swept bounds (of the last sync), and the box pairs_of(i, watch_m) looks in: a UAV
+  // j is paired with i when SpatialGrid::overlaps(swept_lo(j), swept_hi(j), qlo, qhi)
+  const Eigen::Vector3d& swept_lo(int i) const;
+  const Eigen::Vector3d& swept_hi(int i) const;
+  void watch_box(int i, double watch_m, Eigen::Vector3d& qlo, Eigen::Vector3d& qhi) const;
 
   // vertical distance from p to the terrain surface (negative below it); +inf where there is no
   // terrain (outside a heightmap)

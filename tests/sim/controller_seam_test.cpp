@@ -12,6 +12,7 @@
 #include "planner/guidance.h"
 #include "sim/runner.h"
 #include "sim/sim.h"
+#include "sim/world.h"
 #include "test_util.h"
 
 namespace uavsim {
@@ -100,7 +101,8 @@ TEST(ControllerSeam, WingmenTrackTheSlotOfTheNextStateOfALeaderOfAnotherAirframe
 // interaction radius (plus 1 cm) of its own, in index order, on every tick: the simulator keeps
 // candidate lists and filters them (sim/stages.cpp, list_near), which must never miss a UAV
 // coming into range between its rebuilds. Here the radius also jumps up and down with the tick
-// and the speed, and UAVs are lost mid-run (one leaves the world: nobody sees it after).
+// and the speed, UAVs are lost mid-run (one leaves the world: nobody sees it after) and one is
+// teleported (override_state).
 TEST(ControllerSeam, TeammatesAreExactlyTheUavsWithinTheInteractionRadius) {
   Scene s = load_scene(test::source_dir() + "/scenes/swarm_100.json");
   apply_overrides(s, SceneOverrides{.duration_s = 40.0});
@@ -146,10 +148,55 @@ TEST(ControllerSeam, TeammatesAreExactlyTheUavsWithinTheInteractionRadius) {
   Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
   simp = &sim;
   while (sim.step()) {
+    if (sim.state().tick == 200) {  // far across the swarm
+      KinState k = sim.state().uav[5];
+      k.pos_m = sim.state().uav[80].pos_m + Eigen::Vector3d(150, 0, 0);
+      sim.override_state(5, k);
+    }
   }
   EXPECT_GT(checked, 30000);
   EXPECT_GT(changes, 3000);  // lists changed often: UAVs came into and out of range
   EXPECT_GT(removed_seen, 0);
+}
+
+// The pairs the separation check measures each tick are exactly the grid's (every pair whose
+// swept bounds come within separation_watch_m per axis, BulletWorld::pairs_within), less those
+// with a UAV that left the world: the detect stage keeps candidate lists too. With UAVs
+// manoeuvring hard, one leaving the world, and one teleported (override_state) mid-run.
+TEST(ControllerSeam, WatchedPairsAreExactlyThoseWithinTheWatchDistance) {
+  Scene s = load_scene(test::source_dir() + "/scenes/swarm_100.json");
+  apply_overrides(s, SceneOverrides{.duration_s = 40.0});
+  s.separation_watch_m = 300.0;
+  MissionEvent lose;
+  lose.at_time_s = 12.0;
+  lose.action = MissionEvent::Action::kLose;
+  lose.uav = 17;
+  lose.remove = true;
+  s.mission.events.push_back(lose);
+  auto c = std::make_shared<Scripted>();
+  c->script = wobble;
+  Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
+  long checked = 0, changes = 0;
+  std::vector<std::pair<int, int>> last;
+  while (sim.step()) {
+    std::vector<std::pair<int, int>> want;
+    sim.world().pairs_within(s.separation_watch_m, want);
+    const auto& removed = sim.state().mission.removed;
+    std::erase_if(want, [&](const std::pair<int, int>& p) {
+      return removed[static_cast<std::size_t>(p.first)] || removed[static_cast<std::size_t>(p.second)];
+    });
+    ASSERT_EQ(sim.watched_pairs(), want) << "tick " << sim.state().tick;
+    changes += sim.watched_pairs() != last;
+    last = sim.watched_pairs();
+    checked += static_cast<long>(want.size());
+    if (sim.state().tick == 200) {  // far across the swarm, for the next tick
+      KinState k = sim.state().uav[5];
+      k.pos_m = sim.state().uav[80].pos_m + Eigen::Vector3d(150, 0, 0);
+      sim.override_state(5, k);
+    }
+  }
+  EXPECT_GT(checked, 10000);
+  EXPECT_GT(changes, 200);
 }
 
 TEST(ControllerSeam, CommandsAreFlownAndRecordedExactly) {
