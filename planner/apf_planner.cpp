@@ -536,9 +536,19 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     const double t = j * p_.sample_dt_s;
     path_len[static_cast<std::size_t>(j)] = s.speed_mps * t + 0.5 * a.accel_up_mps2 * t * t;
   }
-  for (std::size_t k = 0; k < obs.teammates.size(); ++k) {
+  // Two passes over each block of teammates: the cheap tests (avoid, the widest barrier, the
+  // box) for all of them without a branch on their answers, which follow no pattern a
+  // predictor learns (half the box tests went the other way from the one before), each
+  // teammate written and kept only if it passes; then the rest of the tests for the kept
+  // ones, in the same order (the same neighbours, in index order, as one pass)
+  constexpr std::size_t kBlock = 32;
+  std::array<std::uint8_t, kBlock> kept_k;
+  const std::size_t nt = obs.teammates.size();
+  for (std::size_t b0 = 0; b0 < nt; b0 += kBlock) {
+  const std::size_t b1 = std::min(nt, b0 + kBlock);
+  std::size_t kept = 0;
+  for (std::size_t k = b0; k < b1; ++k) {
     const Teammate& tm = obs.teammates[k];
-    if (!tm.avoid) continue;
     const KinState& sj = *tm.state;
     const Airframe& aj = *tm.airframe;
     const double reach_j = (sj.speed_mps + aj.accel_up_mps2 * H) * H;
@@ -549,19 +559,34 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     const double widest_barrier =
         contact + fixed_margin + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
     const double widest = reach_i + reach_j + widest_barrier;
-    if ((s.pos_m - sj.pos_m).squaredNorm() > widest * widest) continue;
+    bool keep = tm.avoid & !((s.pos_m - sj.pos_m).squaredNorm() > widest * widest);
+    if (const Prediction* pj = tm.path) {
+      // the box around the teammate's samples (it holds every segment), in squares against
+      // the widest barrier (it drops most teammates before a root is taken): beyond it the
+      // tests below drop the teammate too
+      const int m = std::min(n, pj->n);
+      const PathBounds box = tm.path_bounds && m == pj->n ? *tm.path_bounds : bounds_of(*pj, m);
+      const Eigen::Vector3d out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
+      const double reach_box = path_len[static_cast<std::size_t>(m)] + widest_barrier + 1e-3;
+      keep = keep & !(out.squaredNorm() > reach_box * reach_box);
+    }
+    kept_k[kept] = static_cast<std::uint8_t>(k - b0);
+    kept += static_cast<std::size_t>(keep);
+  }
+  for (std::size_t q = 0; q < kept; ++q) {
+    const std::size_t k = b0 + kept_k[q];
+    const Teammate& tm = obs.teammates[k];
+    const KinState& sj = *tm.state;
+    const Airframe& aj = *tm.airframe;
+    const double reach_j = (sj.speed_mps + aj.accel_up_mps2 * H) * H;
+    const double contact = a.collision_radius_m + aj.collision_radius_m;
+    const double fixed_margin = tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m;
     const Prediction* pj = tm.path;
     const int m = pj ? std::min(n, pj->n) : 0;
-    // the box around the teammate's samples (it holds every segment): the simulator's bounds
-    // when they cover exactly samples 0 .. m
     Eigen::Vector3d out = Eigen::Vector3d::Zero();  // how far the box is, per axis
     if (pj) {
       const PathBounds box = tm.path_bounds && m == pj->n ? *tm.path_bounds : bounds_of(*pj, m);
       out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
-      // the box test below with the widest barrier, in squares (it drops most teammates
-      // before a root is taken): beyond it the test below drops the teammate too
-      const double reach_box = path_len[static_cast<std::size_t>(m)] + widest_barrier + 1e-3;
-      if (out.squaredNorm() > reach_box * reach_box) continue;
     }
     const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - reach_j;
     const double margin = fixed_margin + p_.closing_margin_s * (v_now - tm.vel_mps).norm();
@@ -610,6 +635,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     sc.neighbours.push_back(static_cast<int>(k));
     sc.stranger_near = sc.stranger_near || tm.stranger;
     sc.neighbour_margin.push_back(margin);
+  }
   }
 }
 
