@@ -29,6 +29,7 @@ PrimitiveTable::PrimitiveTable(const Airframe& a, double sample_dt_s, double tic
     : a_(a), limit_ph_(std::polar(1.0, a.pitch_limit_rad)), sample_dt_s_(sample_dt_s),
       tick_dt_s_(tick_dt_s) {
   UAVSIM_DEMAND(sample_dt_s > 0 && tick_dt_s > 0);
+  accel_ = {-a.accel_down_mps2, 0.0, a.accel_up_mps2};
   sample_ = make(a, sample_dt_s);
   tick_ = make(a, tick_dt_s);
   for (std::size_t k = 0; k < 12; ++k) {

@@ -25,6 +25,7 @@
 #include <complex>
 
 #include "models/airframe.h"
+#include "models/demand.h"
 #include "models/kinematics.h"
 
 namespace uavsim {
@@ -58,8 +59,12 @@ class PrimitiveTable {
   bool tick_meets_bound(const KinState& s, Trend f) const {
     return tick_needs_step(s, acceleration(f), pitch_rate_of(a_, f));
   }
+  // step()'s acceleration for f_l (a_up, 0 or -a_down), read from a table: the f_l of the
+  // trends a decision visits follow no pattern a predictor learns, and the two branches of a
+  // comparison chain mispredicted 0.4 M times in the 1000-UAV bench
   double acceleration(Trend f) const {
-    return f.f_l > 0 ? a_.accel_up_mps2 : (f.f_l < 0 ? -a_.accel_down_mps2 : 0.0);
+    UAVSIM_ASSERT(f.f_l >= -1 && f.f_l <= 1);  // a trend entry (commands are checked on entry)
+    return accel_[static_cast<std::size_t>(f.f_l + 1)];
   }
   double tick_end_speed(const KinState& s, Trend f) const { return end_speed(s, acceleration(f)); }
   Eigen::Vector3d closed_tick_position(const KinState& s, const Phasors& ph, Trend f) const {
@@ -140,6 +145,7 @@ class PrimitiveTable {
   };
 
   Airframe a_;
+  std::array<double, 3> accel_;  // by f_l + 1: -a_down, 0, a_up
   std::complex<double> limit_ph_;  // e^{i pitch_limit}: the pitch phasor at the upper limit
   double sample_dt_s_, tick_dt_s_;
   Table sample_, tick_;
