@@ -541,6 +541,25 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   // predictor learns (half the box tests went the other way from the one before), each
   // teammate written and kept only if it passes; then the rest of the tests for the kept
   // ones, in the same order (the same neighbours, in index order, as one pass)
+  // what both passes take of a teammate: its reach, the contact distance, its fixed margin,
+  // the samples its box covers and how far that box is from here per axis (zero without a
+  // path: the box around the teammate's samples holds every segment)
+  struct Terms {
+    double reach_j, contact, fixed_margin;
+    int m;
+    Eigen::Vector3d out;
+  };
+  auto terms_of = [&](const Teammate& tm) {
+    const Airframe& aj = *tm.airframe;
+    Terms t{(tm.state->speed_mps + aj.accel_up_mps2 * H) * H, a.collision_radius_m + aj.collision_radius_m,
+            tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m, 0, Eigen::Vector3d::Zero()};
+    if (const Prediction* pj = tm.path) {
+      t.m = std::min(n, pj->n);
+      const PathBounds box = tm.path_bounds && t.m == pj->n ? *tm.path_bounds : bounds_of(*pj, t.m);
+      t.out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
+    }
+    return t;
+  };
   constexpr std::size_t kBlock = 32;
   std::array<std::uint8_t, kBlock> kept_k;
   const std::size_t nt = obs.teammates.size();
@@ -550,25 +569,18 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   for (std::size_t k = b0; k < b1; ++k) {
     const Teammate& tm = obs.teammates[k];
     const KinState& sj = *tm.state;
-    const Airframe& aj = *tm.airframe;
-    const double reach_j = (sj.speed_mps + aj.accel_up_mps2 * H) * H;
-    const double contact = a.collision_radius_m + aj.collision_radius_m;
-    const double fixed_margin = tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m;
+    const Terms t = terms_of(tm);
     // the closing speed is at most the sum of the speeds: beyond the widest barrier that allows
     // (1 mm spare for rounding) and both reaches, the teammate is dropped before any root is taken
     const double widest_barrier =
-        contact + fixed_margin + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
-    const double widest = reach_i + reach_j + widest_barrier;
+        t.contact + t.fixed_margin + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
+    const double widest = reach_i + t.reach_j + widest_barrier;
     bool keep = tm.avoid & !((s.pos_m - sj.pos_m).squaredNorm() > widest * widest);
-    if (const Prediction* pj = tm.path) {
-      // the box around the teammate's samples (it holds every segment), in squares against
-      // the widest barrier (it drops most teammates before a root is taken): beyond it the
-      // tests below drop the teammate too
-      const int m = std::min(n, pj->n);
-      const PathBounds box = tm.path_bounds && m == pj->n ? *tm.path_bounds : bounds_of(*pj, m);
-      const Eigen::Vector3d out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
-      const double reach_box = path_len[static_cast<std::size_t>(m)] + widest_barrier + 1e-3;
-      keep = keep & !(out.squaredNorm() > reach_box * reach_box);
+    if (tm.path) {
+      // the box in squares against the widest barrier (it drops most teammates before a root
+      // is taken): beyond it the tests below drop the teammate too
+      const double reach_box = path_len[static_cast<std::size_t>(t.m)] + widest_barrier + 1e-3;
+      keep = keep & !(t.out.squaredNorm() > reach_box * reach_box);
     }
     kept_k[kept] = static_cast<std::uint8_t>(k - b0);
     kept += static_cast<std::size_t>(keep);
@@ -577,17 +589,8 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     const std::size_t k = b0 + kept_k[q];
     const Teammate& tm = obs.teammates[k];
     const KinState& sj = *tm.state;
-    const Airframe& aj = *tm.airframe;
-    const double reach_j = (sj.speed_mps + aj.accel_up_mps2 * H) * H;
-    const double contact = a.collision_radius_m + aj.collision_radius_m;
-    const double fixed_margin = tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m;
+    const auto [reach_j, contact, fixed_margin, m, out] = terms_of(tm);
     const Prediction* pj = tm.path;
-    const int m = pj ? std::min(n, pj->n) : 0;
-    Eigen::Vector3d out = Eigen::Vector3d::Zero();  // how far the box is, per axis
-    if (pj) {
-      const PathBounds box = tm.path_bounds && m == pj->n ? *tm.path_bounds : bounds_of(*pj, m);
-      out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
-    }
     const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - reach_j;
     const double margin = fixed_margin + p_.closing_margin_s * (v_now - tm.vel_mps).norm();
     const double safe = contact + margin;
