@@ -536,14 +536,9 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     const double t = j * p_.sample_dt_s;
     path_len[static_cast<std::size_t>(j)] = s.speed_mps * t + 0.5 * a.accel_up_mps2 * t * t;
   }
-  // Two passes over each block of teammates: the cheap tests (avoid, the widest barrier, the
-  // box) for all of them without a branch on their answers, which follow no pattern a
-  // predictor learns (half the box tests went the other way from the one before), each
-  // teammate written and kept only if it passes; then the rest of the tests for the kept
-  // ones, in the same order (the same neighbours, in index order, as one pass)
-  // what both passes take of a teammate: its reach, the contact distance, its fixed margin,
-  // the samples its box covers and how far that box is from here per axis (zero without a
-  // path: the box around the teammate's samples holds every segment)
+  // What both passes below take of a teammate: its reach, the contact distance, its fixed
+  // margin, the samples its box covers and how far that box is from here per axis (zero
+  // without a path: the box around the teammate's samples holds every segment)
   struct Terms {
     double reach_j, contact, fixed_margin;
     int m;
@@ -551,8 +546,10 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   };
   auto terms_of = [&](const Teammate& tm) {
     const Airframe& aj = *tm.airframe;
-    Terms t{(tm.state->speed_mps + aj.accel_up_mps2 * H) * H, a.collision_radius_m + aj.collision_radius_m,
-            tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m, 0, Eigen::Vector3d::Zero()};
+    Terms t{(tm.state->speed_mps + aj.accel_up_mps2 * H) * H,
+            a.collision_radius_m + aj.collision_radius_m,
+            tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m, 0,
+            Eigen::Vector3d::Zero()};
     if (const Prediction* pj = tm.path) {
       t.m = std::min(n, pj->n);
       const PathBounds box = tm.path_bounds && t.m == pj->n ? *tm.path_bounds : bounds_of(*pj, t.m);
@@ -560,85 +557,92 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     }
     return t;
   };
+  // Two passes over each block of teammates: the cheap tests (avoid, the widest barrier, the
+  // box) for all of them without a branch on their answers, which follow no pattern a
+  // predictor learns (half the box tests went the other way from the one before), each
+  // teammate written and kept only if it passes; then the rest of the tests for the kept
+  // ones, in the same order (the same neighbours, in index order, as one pass)
   constexpr std::size_t kBlock = 32;
   std::array<std::uint8_t, kBlock> kept_k;
   const std::size_t nt = obs.teammates.size();
   for (std::size_t b0 = 0; b0 < nt; b0 += kBlock) {
-  const std::size_t b1 = std::min(nt, b0 + kBlock);
-  std::size_t kept = 0;
-  for (std::size_t k = b0; k < b1; ++k) {
-    const Teammate& tm = obs.teammates[k];
-    const KinState& sj = *tm.state;
-    const Terms t = terms_of(tm);
-    // the closing speed is at most the sum of the speeds: beyond the widest barrier that allows
-    // (1 mm spare for rounding) and both reaches, the teammate is dropped before any root is taken
-    const double widest_barrier =
-        t.contact + t.fixed_margin + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
-    const double widest = reach_i + t.reach_j + widest_barrier;
-    bool keep = tm.avoid & !((s.pos_m - sj.pos_m).squaredNorm() > widest * widest);
-    if (tm.path) {
-      // the box in squares against the widest barrier (it drops most teammates before a root
-      // is taken): beyond it the tests below drop the teammate too
-      const double reach_box = path_len[static_cast<std::size_t>(t.m)] + widest_barrier + 1e-3;
-      keep = keep & !(t.out.squaredNorm() > reach_box * reach_box);
+    const std::size_t b1 = std::min(nt, b0 + kBlock);
+    std::size_t kept = 0;
+    for (std::size_t k = b0; k < b1; ++k) {
+      const Teammate& tm = obs.teammates[k];
+      const KinState& sj = *tm.state;
+      const Terms t = terms_of(tm);
+      // the closing speed is at most the sum of the speeds: beyond the widest barrier that
+      // allows (1 mm spare for rounding) and both reaches, the teammate is dropped before any
+      // root is taken
+      const double widest_barrier =
+          t.contact + t.fixed_margin + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
+      const double widest = reach_i + t.reach_j + widest_barrier;
+      bool keep = tm.avoid & !((s.pos_m - sj.pos_m).squaredNorm() > widest * widest);
+      if (tm.path) {
+        // the box in squares against the widest barrier (it drops most teammates before a root
+        // is taken): beyond it the tests below drop the teammate too
+        const double reach_box = path_len[static_cast<std::size_t>(t.m)] + widest_barrier + 1e-3;
+        keep = keep & !(t.out.squaredNorm() > reach_box * reach_box);
+      }
+      kept_k[kept] = static_cast<std::uint8_t>(k - b0);
+      kept += static_cast<std::size_t>(keep);
     }
-    kept_k[kept] = static_cast<std::uint8_t>(k - b0);
-    kept += static_cast<std::size_t>(keep);
-  }
-  for (std::size_t q = 0; q < kept; ++q) {
-    const std::size_t k = b0 + kept_k[q];
-    const Teammate& tm = obs.teammates[k];
-    const KinState& sj = *tm.state;
-    const auto [reach_j, contact, fixed_margin, m, out] = terms_of(tm);
-    const Prediction* pj = tm.path;
-    const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - reach_j;
-    const double margin = fixed_margin + p_.closing_margin_s * (v_now - tm.vel_mps).norm();
-    const double safe = contact + margin;
-    if (gap > safe) continue;
-    // the teammate's path is known: drop it when no candidate could come inside the barrier.
-    // Every candidate sample (and the segments between them) lies within the path length
-    // L(t) = v t + a_up t^2 / 2 of where this UAV is now, so each segment of the teammate's
-    // path is at least (its distance from here) - L(end of segment) from any candidate's
-    if (pj) {
-      // first the box: beyond reach plus the barrier, with a millimetre to spare for rounding,
-      // no bound below can fall inside it, and the teammate is dropped without them (the same
-      // decision, cheaper)
-      if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) continue;
-      bool near = (s.pos_m - pj->pos_m[0]).norm() < safe;
-      int j = 1;
+    for (std::size_t q = 0; q < kept; ++q) {
+      const std::size_t k = b0 + kept_k[q];
+      const Teammate& tm = obs.teammates[k];
+      const KinState& sj = *tm.state;
+      const auto [reach_j, contact, fixed_margin, m, out] = terms_of(tm);
+      const Prediction* pj = tm.path;
+      const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - reach_j;
+      const double margin = fixed_margin + p_.closing_margin_s * (v_now - tm.vel_mps).norm();
+      const double safe = contact + margin;
+      if (gap > safe) continue;
+      // the teammate's path is known: drop it when no candidate could come inside the barrier.
+      // Every candidate sample (and the segments between them) lies within the path length
+      // L(t) = v t + a_up t^2 / 2 of where this UAV is now, so each segment of the teammate's
+      // path is at least (its distance from here) - L(end of segment) from any candidate's
+      if (pj) {
+        // first the box: beyond reach plus the barrier, with a millimetre to spare for rounding,
+        // no bound below can fall inside it, and the teammate is dropped without them (the same
+        // decision, cheaper)
+        if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) continue;
+        bool near = (s.pos_m - pj->pos_m[0]).norm() < safe;
+        int j = 1;
 #if defined(__SSE2__)
-      const Lanes here = lanes::broadcast<Lanes>(s.pos_m);
-      const __m128d safe_l = _mm_set1_pd(safe);
-      __m128d any_near = _mm_setzero_pd();
-      for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)
-        const auto sj0 = static_cast<std::size_t>(j - 1);
-        const __m128d d = point_segment_distance2(here, lanes::load(pj->pos_m[sj0], pj->pos_m[sj0 + 1]),
-                                                  lanes::load(pj->pos_m[sj0 + 1], pj->pos_m[sj0 + 2]));
-        const __m128d b = _mm_sub_pd(_mm_sub_pd(d, _mm_loadu_pd(&path_len[sj0 + 1])), _mm_set1_pd(1e-6));
-        any_near = _mm_or_pd(any_near, _mm_cmplt_pd(b, safe_l));
-      }
-      near = near || _mm_movemask_pd(any_near) != 0;
+        const Lanes here = lanes::broadcast<Lanes>(s.pos_m);
+        const __m128d safe_l = _mm_set1_pd(safe);
+        __m128d any_near = _mm_setzero_pd();
+        for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)
+          const auto sj0 = static_cast<std::size_t>(j - 1);
+          const __m128d d =
+              point_segment_distance2(here, lanes::load(pj->pos_m[sj0], pj->pos_m[sj0 + 1]),
+                                      lanes::load(pj->pos_m[sj0 + 1], pj->pos_m[sj0 + 2]));
+          const __m128d b = _mm_sub_pd(_mm_sub_pd(d, _mm_loadu_pd(&path_len[sj0 + 1])), _mm_set1_pd(1e-6));
+          any_near = _mm_or_pd(any_near, _mm_cmplt_pd(b, safe_l));
+        }
+        near = near || _mm_movemask_pd(any_near) != 0;
 #endif
-      for (; j <= m; ++j) {
-        const double b = point_segment_distance(s.pos_m, pj->pos_m[static_cast<std::size_t>(j - 1)],
-                                                pj->pos_m[static_cast<std::size_t>(j)]) -
-                         path_len[static_cast<std::size_t>(j)] - 1e-6;
-        near = near || b < safe;
+        for (; j <= m; ++j) {
+          const double b = point_segment_distance(s.pos_m, pj->pos_m[static_cast<std::size_t>(j - 1)],
+                                                  pj->pos_m[static_cast<std::size_t>(j)]) -
+                           path_len[static_cast<std::size_t>(j)] - 1e-6;
+          near = near || b < safe;
+        }
+        if (!near) continue;
       }
-      if (!near) continue;
+      // its path as path_approach_sq reads it (a teammate without one: where it is, still)
+      const std::size_t at = sc.neighbours.size() * 3 * kPathRow;  // grown, never shrunk
+      if (sc.neighbour_rows.size() < at + 3 * kPathRow)
+        sc.neighbour_rows.resize(std::max(2 * sc.neighbour_rows.size(), at + 3 * kPathRow));
+      if (pj)
+        path_rows(pj->pos_m.data(), pj->n, &sc.neighbour_rows[at]);
+      else
+        still_rows(sj.pos_m, &sc.neighbour_rows[at]);
+      sc.neighbours.push_back(static_cast<int>(k));
+      sc.stranger_near = sc.stranger_near || tm.stranger;
+      sc.neighbour_margin.push_back(margin);
     }
-    // its path as path_approach_sq reads it (a teammate without one: where it is, still)
-    const std::size_t at = sc.neighbours.size() * 3 * kPathRow;  // grown, never shrunk
-    if (sc.neighbour_rows.size() < at + 3 * kPathRow)
-      sc.neighbour_rows.resize(std::max(2 * sc.neighbour_rows.size(), at + 3 * kPathRow));
-    if (pj)
-      path_rows(pj->pos_m.data(), pj->n, &sc.neighbour_rows[at]);
-    else
-      still_rows(sj.pos_m, &sc.neighbour_rows[at]);
-    sc.neighbours.push_back(static_cast<int>(k));
-    sc.stranger_near = sc.stranger_near || tm.stranger;
-    sc.neighbour_margin.push_back(margin);
-  }
   }
 }
 
