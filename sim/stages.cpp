@@ -17,6 +17,21 @@ namespace {
 // tolerance on model limits: round-off only
 constexpr double kEps = 1e-9;
 
+// The rule of the kept candidate lists (list_near's neighbours, stage_detect's watched pairs):
+// an answer for UAV i now was within need_i + d_i + d_j of it when the lists were built (d: how
+// far each has moved since; the triangle inequality, per axis for boxes), so every list still
+// holds all its answers while need_i + d_i + max_j d_j, with a millimetre for rounding, stays
+// within the reach it was built with. fits(i, d): whether need_i + d does (false on a NaN: the
+// lists are then rebuilt)
+template <class Fits>
+bool candidates_hold(const std::vector<double>& moved, Fits fits) {
+  if (moved.empty()) return true;
+  const double most = *std::max_element(moved.begin(), moved.end());
+  for (std::size_t i = 0; i < moved.size(); ++i)
+    if (!fits(i, moved[i] + most + 1e-3)) return false;
+  return true;
+}
+
 bool finite(const KinState& k) {
   return k.pos_m.allFinite() && std::isfinite(k.pitch_rad) && std::isfinite(k.yaw_rad) &&
          std::isfinite(k.speed_mps) && std::isfinite(k.pitch_rate_rps) &&
@@ -263,10 +278,7 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
 // centres lie within r + 1 cm of its own (a centimetre to spare for rounding in the
 // controller's own distance tests; SpatialGrid::within, the grid query's test). They are
 // taken from each UAV's candidates (PlanScratch::cand), rebuilt from the grid when they could
-// miss one: UAV j within r_i of i now was within r_i + d_i + d_j of it at the build (d: how far
-// each has moved since; the triangle inequality, with a millimetre for rounding), so while
-// r_i + d_i + max_j d_j stays within the list's radius for every i, the list holds all of them.
-// The lists are built with a skin of kCandidateSkin times the radius: wider lists cost more to
+// miss one (candidates_hold, with need_i = r_i and d the distance moved). The lists are built with a skin of kCandidateSkin times the radius: wider lists cost more to
 // filter, narrower ones are rebuilt more often (scenes/swarm_1000.json: lists 1.5 times the
 // neighbours, rebuilt one tick in nine). The result is the grid query's, exactly, at any thread
 // count.
@@ -284,12 +296,9 @@ void list_near(const Scene& scene, const SimState& s, const Controller& controll
       ps.moved[i] = was_valid ? (k.pos_m - ps.cand_at[i]).norm() : 0.0;
     }
   });
-  bool rebuild = !was_valid;
-  if (!rebuild) {
-    const double most = *std::max_element(ps.moved.begin(), ps.moved.end());
-    for (std::size_t i = 0; i < n && !rebuild; ++i)
-      rebuild = !(ps.radius[i] + ps.moved[i] + most + 1e-3 <= ps.cand_r[i]);  // NaN: rebuild
-  }
+  const bool rebuild = !was_valid || !candidates_hold(ps.moved, [&](std::size_t i, double d) {
+    return ps.radius[i] + d <= ps.cand_r[i];
+  });
   pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
     std::vector<int>& box = ps.workers[static_cast<std::size_t>(w)].in_box;
     for (std::size_t i = b; i < e; ++i) {
@@ -492,9 +501,9 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   ds.pairs_of.resize(n);
   ds.query.resize(static_cast<std::size_t>(pool.threads()));
   // each UAV's pairs from its candidates (DetectScratch::cand), rebuilt from the grid when they
-  // could miss one: bounds overlapping within watch now overlapped within watch + D_i + D_j at
-  // the build (D: the most any corner of a UAV's bounds has moved since), so the lists hold
-  // while D_i + max_j D_j stays within the skin (a millimetre spare for rounding). A skin of a
+  // could miss one (candidates_hold: bounds overlapping within watch now overlapped within
+  // watch + D_i + D_j at the build, D the most any corner of a UAV's bounds has moved since,
+  // so the lists hold while D_i + max_j D_j stays within the skin). A skin of a
   // fifth of the watch distance: scenes/swarm_1000.json rebuilds them one tick in four, lists
   // 1.4 times the pairs (twice the skin took 7 % off the stage, with longer lists)
   const double watch = scene.separation_watch_m;
@@ -513,12 +522,9 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
                               : 0.0;
     }
   }, 2048);
-  bool rebuild = !was_valid;
-  if (!rebuild && n > 0) {
-    const double most = *std::max_element(ds.moved.begin(), ds.moved.end());
-    for (std::size_t i = 0; i < n && !rebuild; ++i)
-      rebuild = !(ds.moved[i] + most + 1e-3 <= ds.cand_skin);  // NaN: rebuild
-  }
+  const bool rebuild = !was_valid || !candidates_hold(ds.moved, [&](std::size_t, double d) {
+    return d <= ds.cand_skin;
+  });
   if (rebuild) ds.cand_skin = 0.2 * watch;
   pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
     std::vector<int>& ids = ds.query[static_cast<std::size_t>(w)].ids;
