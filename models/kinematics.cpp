@@ -105,7 +105,7 @@ KinState step(const Airframe& a, const KinState& s, Trend f, double dt_s) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const double w_pitch = pitch_rate_of(a, f);  // eq. (4), v_theta
   const double w_yaw = yaw_rate_of(a, f);      // eq. (4), v_psi
-  const double acc = f.f_l > 0 ? a.accel_up_mps2 : (f.f_l < 0 ? -a.accel_down_mps2 : 0.0);
+  const double acc = acceleration_of(a, f);     // eq. (4), a_l
   const double lim = a.pitch_limit_rad;
 
   // the tick splits where v_l meets its bound and where pitch meets its limit

@@ -17,6 +17,7 @@
 #include <numbers>
 
 #include "models/airframe.h"
+#include "models/demand.h"
 
 namespace uavsim {
 
@@ -79,6 +80,11 @@ std::complex<double> speed_weight(double v0, double acc, double w, double T);
 Eigen::Vector3d piece_displacement(double v0, double acc, double theta0, double w_pitch,
                                    double psi0, double w_yaw, double T);
 
+// commanded acceleration of trend f (eq. 4 row 1): a_up, 0 or -a_down for f_l = 1, 0, -1
+inline double acceleration_of(const Airframe& a, Trend f) {
+  UAVSIM_ASSERT(f.f_l >= -1 && f.f_l <= 1);  // a trend entry (commands are checked on entry)
+  return f.f_l > 0 ? a.accel_up_mps2 : (f.f_l < 0 ? -a.accel_down_mps2 : 0.0);
+}
 // commanded rates of trend f (eq. 4 rows 2-3)
 inline double pitch_rate_of(const Airframe& a, Trend f) { return f.f_pitch * a.pitch_rate_max_rps; }
 inline double yaw_rate_of(const Airframe& a, Trend f) { return f.f_yaw * a.yaw_rate_max_rps; }

@@ -29,7 +29,8 @@ PrimitiveTable::PrimitiveTable(const Airframe& a, double sample_dt_s, double tic
     : a_(a), limit_ph_(std::polar(1.0, a.pitch_limit_rad)), sample_dt_s_(sample_dt_s),
       tick_dt_s_(tick_dt_s) {
   UAVSIM_DEMAND(sample_dt_s > 0 && tick_dt_s > 0);
-  accel_ = {-a.accel_down_mps2, 0.0, a.accel_up_mps2};
+  for (int f_l = -1; f_l <= 1; ++f_l)
+    accel_[static_cast<std::size_t>(f_l + 1)] = acceleration_of(a, Trend{static_cast<std::int8_t>(f_l), 0, 0});
   sample_ = make(a, sample_dt_s);
   tick_ = make(a, tick_dt_s);
   for (std::size_t k = 0; k < 12; ++k) {

@@ -59,8 +59,8 @@ class PrimitiveTable {
   bool tick_meets_bound(const KinState& s, Trend f) const {
     return tick_needs_step(s, acceleration(f), pitch_rate_of(a_, f));
   }
-  // step()'s acceleration for f_l (a_up, 0 or -a_down), read from a table: the f_l of the
-  // trends a decision visits follow no pattern a predictor learns, and the two branches of a
+  // acceleration_of(a, f), step()'s, read from a table made from it: the f_l of the trends a
+  // decision visits follow no pattern a predictor learns, and the two branches of its
   // comparison chain mispredicted 0.4 M times in the 1000-UAV bench
   double acceleration(Trend f) const {
     UAVSIM_ASSERT(f.f_l >= -1 && f.f_l <= 1);  // a trend entry (commands are checked on entry)
