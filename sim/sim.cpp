@@ -136,6 +136,15 @@ void Simulator::init_world() {
   DetectScratch& d = res_->detect;
   d.agl_m.resize(n);
   for (std::size_t i = 0; i < n; ++i) d.agl_m[i] = world_->height_above_terrain(s_.uav[i].pos_m);
+  // per UAV, as init_plan sizes the neighbour lists: the watched pairs' candidates (built on
+  // the first detect) and a query scratch per pool thread
+  d.pairs_of.assign(n, {});
+  d.query.assign(static_cast<std::size_t>(pool_->threads()), {});
+  d.cand.assign(n, {});
+  d.cand_lo.assign(n, Eigen::Vector3d::Zero());
+  d.cand_hi.assign(n, Eigen::Vector3d::Zero());
+  d.moved.assign(n, 0.0);
+  d.cand_valid = false;
 }
 
 // the plan stage: the controller's grid, who is a formation member, and whether any avoidance

@@ -498,8 +498,7 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   // continuous-time separation: closest approach over the tick's two exact half-steps, every
   // pair in parallel; and every UAV's height above the terrain
   const std::size_t n = s.uav.size();
-  ds.pairs_of.resize(n);
-  ds.query.resize(static_cast<std::size_t>(pool.threads()));
+  UAVSIM_ASSERT(ds.cand.size() == n && ds.query.size() == static_cast<std::size_t>(pool.threads()));
   // each UAV's pairs from its candidates (DetectScratch::cand), rebuilt from the grid when they
   // could miss one (candidates_hold: bounds overlapping within watch now overlapped within
   // watch + D_i + D_j at the build, D the most any corner of a UAV's bounds has moved since,
@@ -507,13 +506,7 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   // fifth of the watch distance: scenes/swarm_1000.json rebuilds them one tick in four, lists
   // 1.4 times the pairs (twice the skin took 7 % off the stage, with longer lists)
   const double watch = scene.separation_watch_m;
-  const bool was_valid = ds.cand_valid && ds.cand.size() == n;
-  if (!was_valid) {
-    ds.cand.assign(n, {});
-    ds.cand_lo.assign(n, Eigen::Vector3d::Zero());
-    ds.cand_hi.assign(n, Eigen::Vector3d::Zero());
-    ds.moved.assign(n, 0.0);
-  }
+  const bool was_valid = ds.cand_valid;
   pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       const int ii = static_cast<int>(i);

@@ -72,7 +72,8 @@ struct PlanScratch {
   std::vector<Worker> workers;         // one per pool thread
 };
 
-// what the detect stage found over the tick just flown, for the measure stage
+// what the detect stage found over the tick just flown, for the measure stage; its per-UAV
+// and per-thread vectors sized by Simulator::init_world (PlanScratch's by init_plan)
 struct DetectScratch {
   std::vector<std::pair<int, int>> watch_pairs;
   // each UAV's watched pairs (it first), found in parallel and then joined in order; and a
