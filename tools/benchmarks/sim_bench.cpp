@@ -160,7 +160,11 @@ void BM_Tick_PaperFig7_5uavs(benchmark::State& state) {
   static const Scene scene = load_scene(UAVSIM_SOURCE_DIR "/scenes/paper_fig7.json");
   run_ticks(state, scene, 1, -1);  // whole missions, restarted at the end
 }
-BENCHMARK(BM_Tick_PaperFig7_5uavs)->Unit(benchmark::kMicrosecond);
+// Wall clock, not the calling thread's CPU time (Google Benchmark's default, and what its rate
+// counters divide by): with other work on the machine the two part, and a tick's throughput is
+// its wall clock. (On a quiet machine they agree: the calling thread waits for the workers by
+// spinning.)
+BENCHMARK(BM_Tick_PaperFig7_5uavs)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 // the swarm window: 5 s of flight at dt 0.1 s, from the start (the same phase at every size:
 // crossing traffic on the grid, before the UAVs reach their orbits)
@@ -180,7 +184,8 @@ const bool kSwarmsRegistered = [] {
           ->Args({uavs, threads})
           ->ArgNames({"uavs", "threads"})
           ->Iterations(windows * kWindow)
-          ->Unit(benchmark::kMillisecond);
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();  // as Figure 7's
   return true;
 }();
 
