@@ -159,6 +159,9 @@ void Simulator::init_plan() {
   p.controller_name = controller_->name();
   // formation members: every UAV of a mission with a formation (the leader and its wingmen)
   p.member.assign(n, sc.mission.has_formation() ? 1 : 0);
+  p.seniors_possible = n > 1 && (sc.avoidance == Avoidance::kPriorityAll ||
+                                 (sc.avoidance == Avoidance::kPriority &&
+                                  std::count(p.member.begin(), p.member.end(), 1) >= 2));
   // some pair avoids mutually: every UAV under "mutual", strangers under "priority"
   // (a UAV lost mid-flight becomes one)
   const bool loses = std::any_of(sc.mission.events.begin(), sc.mission.events.end(), [](const MissionEvent& e) {

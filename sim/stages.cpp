@@ -338,6 +338,13 @@ void order_levels(const Scene& scene, const SimState& s, PlanScratch& ps) {
   const auto& order = scene.priority.order;
   const MissionState& ms = s.mission;
   const bool has_leader_slot = scene.mission.has_formation() && !ms.dispersed;
+  // no UAV can be another's senior (a swarm of strangers, mutual avoidance, none) and no
+  // wingman waits for its leader: one level, in priority order, without reading the lists
+  if (!ps.seniors_possible && !has_leader_slot) {
+    std::copy(order.begin(), order.end(), ps.by_level.begin());
+    ps.level_start.assign({0, n});
+    return;
+  }
   int top = 0;
   for (int i : order) {
     const auto ui = static_cast<std::size_t>(i);

@@ -43,6 +43,9 @@ struct PlanScratch {
   bool parallel = false;               // the controller is thread-safe and the pool has threads
   std::string controller_name;
   std::vector<std::uint8_t> member;    // formation members (the paper's rule applies among them)
+  // some pair can be senior and junior (relation() gives kSenior): under "priority" with two
+  // members or more, or "priority_all"; members are only ever lost, never gained
+  bool seniors_possible = true;
   // per UAV, this tick
   std::vector<std::vector<int>> near;  // teammates within the interaction radius, by index
   // The neighbour lists' candidates (a Verlet list, as molecular dynamics keeps one): per UAV,
