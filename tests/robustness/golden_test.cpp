@@ -50,5 +50,31 @@ TEST(Golden, ShippedScenesMatchTheirGoldenHashes) {
   }
 }
 
+// The same scenes under other avoidance rules ("SCENE --avoidance RULE": who is whose senior,
+// and so the planning levels, differ by rule; tools/update-golden lists them)
+TEST(Golden, AvoidanceVariantsMatchTheirGoldenHashes) {
+  ASSERT_TRUE(fs::exists(kGolden));
+  const auto root = nlohmann::json::parse(read_text(kGolden));
+  ASSERT_TRUE(root.contains("avoidance_variants"))
+      << kGolden << " has no avoidance_variants; regenerate with tools/update-golden BUILD_DIR";
+  const auto& variants = root.at("avoidance_variants");
+  ASSERT_GE(variants.size(), 1u);
+  for (auto it = variants.begin(); it != variants.end(); ++it) {
+    const std::string key = it.key();
+    const std::string flag = " --avoidance ";
+    const std::size_t at = key.find(flag);
+    ASSERT_NE(at, std::string::npos) << "golden variant '" << key << "' is not 'SCENE --avoidance RULE'";
+    SceneOverrides ov;
+    ov.avoidance = key.substr(at + flag.size());
+    const fs::path scene = kSourceDir / "scenes" / key.substr(0, at);
+    ASSERT_TRUE(fs::exists(scene)) << key << ": no such scene; run tools/update-golden";
+    const std::string got = run_headless(load_scene(scene, ov)).trajectory_hash;
+    EXPECT_EQ(got, it.value().get<std::string>())
+        << key << ": trajectory hash " << got << ", golden " << it.value().get<std::string>()
+        << ". If the change is intended, regenerate with tools/update-golden BUILD_DIR and "
+           "review the diff.";
+  }
+}
+
 }  // namespace
 }  // namespace uavsim::test
