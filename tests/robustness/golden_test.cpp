@@ -18,10 +18,17 @@ const fs::path kGolden = kSourceDir / "tests/robustness/golden_hashes.json";
 
 std::vector<fs::path> shipped_scenes() { return shipped_scene_files(); }
 
-TEST(Golden, EveryShippedSceneHasAGoldenHash) {
-  ASSERT_TRUE(fs::exists(kGolden))
+// the golden file, parsed; a test fails (and says how to make it) when it is missing
+nlohmann::json golden_file() {
+  EXPECT_TRUE(fs::exists(kGolden))
       << kGolden << " is missing; create it with tools/update-golden BUILD_DIR";
-  const auto golden = nlohmann::json::parse(read_text(kGolden)).at("scenes");
+  return fs::exists(kGolden) ? nlohmann::json::parse(read_text(kGolden)) : nlohmann::json::object();
+}
+
+TEST(Golden, EveryShippedSceneHasAGoldenHash) {
+  const auto root = golden_file();
+  ASSERT_TRUE(root.contains("scenes"));
+  const auto& golden = root.at("scenes");
   const auto scenes = shipped_scenes();
   ASSERT_FALSE(scenes.empty());
   for (const auto& p : scenes)
@@ -35,9 +42,9 @@ TEST(Golden, EveryShippedSceneHasAGoldenHash) {
 }
 
 TEST(Golden, ShippedScenesMatchTheirGoldenHashes) {
-  ASSERT_TRUE(fs::exists(kGolden))
-      << kGolden << " is missing; create it with tools/update-golden BUILD_DIR";
-  const auto golden = nlohmann::json::parse(read_text(kGolden)).at("scenes");
+  const auto root = golden_file();
+  ASSERT_TRUE(root.contains("scenes"));
+  const auto& golden = root.at("scenes");
   for (const auto& p : shipped_scenes()) {
     const std::string name = p.filename().string();
     if (!golden.contains(name)) continue;  // reported above
@@ -53,8 +60,7 @@ TEST(Golden, ShippedScenesMatchTheirGoldenHashes) {
 // The same scenes under other avoidance rules ("SCENE --avoidance RULE": who is whose senior,
 // and so the planning levels, differ by rule; tools/update-golden lists them)
 TEST(Golden, AvoidanceVariantsMatchTheirGoldenHashes) {
-  ASSERT_TRUE(fs::exists(kGolden));
-  const auto root = nlohmann::json::parse(read_text(kGolden));
+  const auto root = golden_file();
   ASSERT_TRUE(root.contains("avoidance_variants"))
       << kGolden << " has no avoidance_variants; regenerate with tools/update-golden BUILD_DIR";
   const auto& variants = root.at("avoidance_variants");
