@@ -13,14 +13,18 @@
 // Counters: ticks_per_s, uav_ticks_per_s, and state_mb: the resident memory the simulator of
 // that size added (its scene, state, Bullet world and scratch), from /proc/self/statm.
 #include <benchmark/benchmark.h>
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <random>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "sim/scene.h"
@@ -188,6 +192,61 @@ const bool kSwarmsRegistered = [] {
           ->UseRealTime();  // as Figure 7's
   return true;
 }();
+
+// A cache line's round trip between the first two CPUs this process may run on: the benchmark
+// thread pinned to one writes it, a thread pinned to the other answers, and each iteration is
+// one write and its answer. A tick on two threads moves every UAV's data written on one core
+// to the other a few times (the serial stages on the calling thread, teammates across the
+// blocks' boundary), so the multi-thread rows follow this figure: on a shared host it depends
+// on where the host put the two virtual CPUs (README, "Scale"). Skipped with fewer than two.
+void BM_CoreRoundTrip(benchmark::State& state) {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0 || CPU_COUNT(&allowed) < 2) {
+    state.SkipWithError("needs two CPUs");
+    return;
+  }
+  int cpu[2] = {-1, -1};
+  for (int c = 0, k = 0; c < CPU_SETSIZE && k < 2; ++c)
+    if (CPU_ISSET(c, &allowed)) cpu[k++] = c;
+  auto pin = [](int c) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(c, &one);
+    return pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0;
+  };
+  // the line bounced, and a stop flag on a line of its own
+  struct alignas(64) Line {
+    std::atomic<std::int64_t> v{0};
+  };
+  Line ball, stop;
+  std::thread partner([&] {
+    if (!pin(cpu[1])) stop.v.store(2);
+    std::int64_t seen = 0;
+    while (stop.v.load(std::memory_order_acquire) == 0) {
+      const std::int64_t x = ball.v.load(std::memory_order_acquire);
+      if (x != seen && (x & 1)) {  // a serve: answer it
+        ball.v.store(x + 1, std::memory_order_release);
+        seen = x + 1;
+      }
+    }
+  });
+  const bool pinned = pin(cpu[0]);
+  std::int64_t x = 0;
+  for (auto _ : state) {
+    ball.v.store(++x, std::memory_order_release);
+    while (ball.v.load(std::memory_order_acquire) != x + 1) {
+      if (stop.v.load(std::memory_order_relaxed) != 0) break;
+    }
+    ++x;
+  }
+  const bool partner_pinned = stop.v.exchange(1) == 0;
+  partner.join();
+  sched_setaffinity(0, sizeof allowed, &allowed);  // the benchmarks after this are not pinned
+  if (!pinned || !partner_pinned) state.SkipWithError("could not pin the two threads");
+  state.SetLabel("cpu" + std::to_string(cpu[0]) + "-cpu" + std::to_string(cpu[1]));
+}
+BENCHMARK(BM_CoreRoundTrip)->Unit(benchmark::kNanosecond)->Iterations(200000);
 
 // one model step: the planner runs 27 candidates x (1 + samples) of these per UAV per tick
 void BM_ModelStep(benchmark::State& state) {
