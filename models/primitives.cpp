@@ -41,12 +41,14 @@ PrimitiveTable::PrimitiveTable(const Airframe& a, double sample_dt_s, double tic
       tick_lanes_.f0i[i][k] = iv.f0[i].imag();
       tick_lanes_.f1r[i][k] = iv.f1[i].real();
       tick_lanes_.f1i[i][k] = iv.f1[i].imag();
+      tick_lanes_.rotr[i][k] = iv.rot[i].real();
+      tick_lanes_.roti[i][k] = iv.rot[i].imag();
     }
   }
 }
 
 void PrimitiveTable::closed_tick_positions(const KinState& s, const Phasors& ph, int f_l,
-                                           std::array<Eigen::Vector3d, 9>& out) const {
+                                           FanRows& out) const {
   const double acc = acceleration(Trend{static_cast<std::int8_t>(f_l), 0, 0});
 #if defined(__SSE2__)
 #if defined(__AVX__)
@@ -62,7 +64,8 @@ void PrimitiveTable::closed_tick_positions(const KinState& s, const Phasors& ph,
   const V mr = splat<V>(ph.minus.real()), mi = splat<V>(ph.minus.imag());
   const V zr = splat<V>(ph.pitch.real()), zi = splat<V>(ph.pitch.imag());
   const V sx = splat<V>(s.pos_m.x()), sy = splat<V>(s.pos_m.y()), sz = splat<V>(s.pos_m.z());
-  for (std::size_t k = 0; k < 9; k += W) {
+  // every padded entry: the table's weights are padded with the last, so are the positions
+  for (std::size_t k = 0; k < FanRows::kPadded; k += W) {
     // displacement(): c[i] = v f0[i] + acc f1[i], then combine()'s products and sums
     V cr[3], ci[3];
     for (std::size_t i = 0; i < 3; ++i) {
@@ -71,18 +74,17 @@ void PrimitiveTable::closed_tick_positions(const KinState& s, const Phasors& ph,
     }
     const V sum_r = vsub(vmul(pr, cr[0]), vmul(pi, ci[0])), sum_i = vadd(vmul(pr, ci[0]), vmul(pi, cr[0]));
     const V dif_r = vsub(vmul(mr, cr[1]), vmul(mi, ci[1])), dif_i = vadd(vmul(mr, ci[1]), vmul(mi, cr[1]));
-    double x[W], y[W], z[W];
-    vstore(x, vadd(sx, vmul(half, vadd(sum_r, dif_r))));
-    vstore(y, vadd(sy, vmul(half, vsub(sum_i, dif_i))));
-    vstore(z, vadd(sz, vadd(vmul(zr, ci[2]), vmul(zi, cr[2]))));
-    for (std::size_t i = 0; i < W && k + i < 9; ++i) out[k + i] = {x[i], y[i], z[i]};
+    vstore(out.x + k, vadd(sx, vmul(half, vadd(sum_r, dif_r))));
+    vstore(out.y + k, vadd(sy, vmul(half, vsub(sum_i, dif_i))));
+    vstore(out.z + k, vadd(sz, vadd(vmul(zr, ci[2]), vmul(zi, cr[2]))));
   }
 #else
   for (int k = 0; k < 9; ++k)
-    out[static_cast<std::size_t>(k)] =
-        tick_closed(s, ph, Trend{static_cast<std::int8_t>(f_l), static_cast<std::int8_t>(k / 3 - 1),
-                                 static_cast<std::int8_t>(k % 3 - 1)},
-                    acc, nullptr);
+    out.set(static_cast<std::size_t>(k),
+            tick_closed(s, ph, Trend{static_cast<std::int8_t>(f_l), static_cast<std::int8_t>(k / 3 - 1),
+                                     static_cast<std::int8_t>(k % 3 - 1)},
+                        acc, nullptr));
+  out.pad();
 #endif
 }
 
@@ -91,12 +93,41 @@ PrimitiveTable::Phasors PrimitiveTable::phasors(double pitch, double yaw) {
 }
 
 void PrimitiveTable::tick_fan(const Phasors& ph, TickFan& fan) const {
+#if defined(__SSE2__)
+  // end_direction() of every padded entry, in lanes (stored whole: the planner reads the rows
+  // back in lanes, and a vector load of scalar stores waits for them to retire)
+#if defined(__AVX__)
+  using V = __m256d;
+#else
+  using V = __m128d;
+#endif
+  using namespace lanes;
+  constexpr std::size_t W = sizeof(V) / sizeof(double);
+  const TickLanes& t = tick_lanes_;
+  const V half = splat<V>(0.5);
+  const V pr = splat<V>(ph.plus.real()), pi = splat<V>(ph.plus.imag());
+  const V mr = splat<V>(ph.minus.real()), mi = splat<V>(ph.minus.imag());
+  const V zr = splat<V>(ph.pitch.real()), zi = splat<V>(ph.pitch.imag());
+  for (std::size_t k = 0; k < FanRows::kPadded; k += W) {
+    // cmul(ph.plus, rot[0]), cmul(ph.minus, rot[1]) and cmul(ph.pitch, rot[2])'s imaginary part
+    const V r0 = vload<V>(&t.rotr[0][k]), i0 = vload<V>(&t.roti[0][k]);
+    const V r1 = vload<V>(&t.rotr[1][k]), i1 = vload<V>(&t.roti[1][k]);
+    const V r2 = vload<V>(&t.rotr[2][k]), i2 = vload<V>(&t.roti[2][k]);
+    const V p_r = vsub(vmul(pr, r0), vmul(pi, i0)), p_i = vadd(vmul(pr, i0), vmul(pi, r0));
+    const V m_r = vsub(vmul(mr, r1), vmul(mi, i1)), m_i = vadd(vmul(mr, i1), vmul(mi, r1));
+    vstore(fan.dir.x + k, vmul(half, vadd(p_r, m_r)));
+    vstore(fan.dir.y + k, vmul(half, vsub(p_i, m_i)));
+    vstore(fan.dir.z + k, vadd(vmul(zr, i2), vmul(zi, r2)));
+  }
+#else
   for (int fp = -1; fp <= 1; ++fp) {
     for (int fy = -1; fy <= 1; ++fy) {
       const auto k = static_cast<std::size_t>((fp + 1) * 3 + fy + 1);
-      fan.dir[k] = end_direction(tick_[fp + 1][fy + 1], ph);
+      fan.dir.set(k, end_direction(tick_[fp + 1][fy + 1], ph));
     }
   }
+  fan.dir.pad();
+#endif
 }
 
 KinState PrimitiveTable::tick_by_step(const KinState& s, Trend f, Eigen::Vector3d* vel) const {

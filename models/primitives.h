@@ -51,8 +51,24 @@ class PrimitiveTable {
   //   answer): it is met when the trend of f_l alone or that of f_pitch alone meets one;
   // - otherwise the position (closed_tick_position), and the velocity at the tick's end, the end
   //   speed (f_l alone) along the fan's direction for (f_pitch, f_yaw).
+  // nine vectors, one per (f_pitch, f_yaw), as rows of coordinates by fan_index, padded to 12
+  // entries with the last (so four lanes at a time read whole rows, and a padding lane holds a
+  // value of the nine)
+  struct FanRows {
+    static constexpr std::size_t kPadded = 12;
+    alignas(32) double x[kPadded], y[kPadded], z[kPadded];
+    Eigen::Vector3d at(std::size_t k) const { return {x[k], y[k], z[k]}; }
+    void set(std::size_t k, const Eigen::Vector3d& p) {
+      x[k] = p.x();
+      y[k] = p.y();
+      z[k] = p.z();
+    }
+    void pad() {
+      for (std::size_t k = 9; k < kPadded; ++k) set(k, at(8));
+    }
+  };
   struct TickFan {
-    std::array<Eigen::Vector3d, 9> dir;  // unit vectors, index fan_index(f)
+    FanRows dir;  // unit vectors, index fan_index(f)
   };
   static int fan_index(Trend f) { return (f.f_pitch + 1) * 3 + f.f_yaw + 1; }
   void tick_fan(const Phasors& ph, TickFan& fan) const;
@@ -70,10 +86,9 @@ class PrimitiveTable {
   Eigen::Vector3d closed_tick_position(const KinState& s, const Phasors& ph, Trend f) const {
     return tick_closed(s, ph, f, acceleration(f), nullptr);
   }
-  // closed_tick_position of the nine (f_pitch, f_yaw) with f_l, into out[fan_index]: the same
-  // arithmetic in vector lanes, four or two trends at a time, so the same bits
-  void closed_tick_positions(const KinState& s, const Phasors& ph, int f_l,
-                             std::array<Eigen::Vector3d, 9>& out) const;
+  // closed_tick_position of the nine (f_pitch, f_yaw) with f_l, into out's entry fan_index
+  // (padded): the same arithmetic in vector lanes, four or two trends at a time, so the same bits
+  void closed_tick_positions(const KinState& s, const Phasors& ph, int f_l, FanRows& out) const;
 
   // positions at s + k * sample_dt_s, k = 1 .. n, into out[1 .. n] (out[0] is not touched), and
   // the pitch and yaw at the last sample
@@ -138,10 +153,11 @@ class PrimitiveTable {
   Eigen::Vector3d tick_closed(const KinState& s, const Phasors& ph, Trend f, double acc,
                               Eigen::Vector3d* vel_mps) const;
 
-  // tick_'s speed weights by fan_index, for closed_tick_positions' lanes: real and imaginary
-  // parts of f0[i] and f1[i], padded to 12 entries with the last
+  // tick_'s speed weights and rotations by fan_index, for closed_tick_positions' and
+  // tick_fan's lanes: real and imaginary parts of f0[i], f1[i] and rot[i], padded to 12 entries
+  // with the last
   struct TickLanes {
-    double f0r[3][12], f0i[3][12], f1r[3][12], f1i[3][12];
+    double f0r[3][12], f0i[3][12], f1r[3][12], f1i[3][12], rotr[3][12], roti[3][12];
   };
 
   Airframe a_;

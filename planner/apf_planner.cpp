@@ -197,6 +197,27 @@ double ApfPlanner::interaction_radius_m(const KinState& s, const Airframe& a) co
 
 namespace {
 
+// each direction of the fan at speed v (Eigen's v * dir, in lanes where they are there: stored
+// whole, as the attraction lanes read them back)
+void fan_velocities(const PrimitiveTable::TickFan& fan, double v, PrimitiveTable::FanRows& out) {
+  constexpr std::size_t kRow = PrimitiveTable::FanRows::kPadded;
+#if defined(__SSE2__)
+#if defined(__AVX__)
+  using V = __m256d;
+#else
+  using V = __m128d;
+#endif
+  const V s = lanes::splat<V>(v);
+  for (std::size_t q = 0; q < kRow; q += sizeof(V) / sizeof(double)) {
+    lanes::vstore(out.x + q, lanes::vmul(s, lanes::vload<V>(fan.dir.x + q)));
+    lanes::vstore(out.y + q, lanes::vmul(s, lanes::vload<V>(fan.dir.y + q)));
+    lanes::vstore(out.z + q, lanes::vmul(s, lanes::vload<V>(fan.dir.z + q)));
+  }
+#else
+  for (std::size_t q = 0; q < kRow; ++q) out.set(q, v * fan.dir.at(q));
+#endif
+}
+
 // f(std::integral_constant<Target::Kind, k>{}): the one switch over target kinds for the
 // planner's per-kind templates
 template <class F>
@@ -290,63 +311,67 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
     flip_y[i] = kValue[i] * last.f_yaw < 0;
   }
   const auto& trends = all_trends();
-  // every admissible trend's state one tick ahead, in all_trends() order (27 at most); the
-  // closed positions nine at a time, one f_l each (in lanes)
-  std::array<int, 27> tr;
-  std::array<double, 27> flips;
-  std::array<Eigen::Vector3d, 27> p1, v1;
-  std::array<Eigen::Vector3d, 9> closed;
+  // every admissible trend's state one tick ahead, in rows of the nine (f_pitch, f_yaw) of each
+  // f_l (by fan_index, padded: FanRows): the closed positions and the fan's directions at the
+  // end speed, where a bound is met inside the tick the model's own step instead; then their
+  // attractions, a row at a time in lanes
+  std::array<PrimitiveTable::FanRows, 3> p1, v1;
+  std::array<std::array<double, PrimitiveTable::FanRows::kPadded>, 3> att;
+  for (int il = 0; il < 3; ++il) {
+    if (red_l[il]) continue;
+    PrimitiveTable::FanRows &p = p1[static_cast<std::size_t>(il)], &v = v1[static_cast<std::size_t>(il)];
+    // (also under a speed bound: every entry then holds a value, those the step replaces too)
+    table.closed_tick_positions(s, ph, kValue[il], p);
+    fan_velocities(fan, speed_l[il], v);
+    for (int ip = 0; ip < 3; ++ip) {
+      if (red_p[ip] || !(bound_l[il] || bound_p[ip])) continue;
+      for (int iy = 0; iy < 3; ++iy) {  // a bound met inside the tick: the model's own step
+        const Trend& f = trends[static_cast<std::size_t>(il * 9 + ip * 3 + iy)];
+        const auto fi = static_cast<std::size_t>(PrimitiveTable::fan_index(f));
+        Eigen::Vector3d vel;
+        p.set(fi, table.tick(s, ph, f, &vel).pos_m);
+        v.set(fi, vel);
+      }
+    }
+    attractions<K>(tg, goal, integral, fixed, p, v, att[static_cast<std::size_t>(il)]);
+  }
+  // the admissible trends in all_trends() order, with the command-change cost, which belongs to
+  // the part known before the primitive (a lower bound): reversal_cost per reversed entry
   std::size_t m = 0;
   for (int il = 0; il < 3; ++il) {
     if (red_l[il]) continue;
-    if (!bound_l[il]) table.closed_tick_positions(s, ph, kValue[il], closed);
     for (int ip = 0; ip < 3; ++ip) {
       if (red_p[ip]) continue;
       for (int iy = 0; iy < 3; ++iy) {
         const int t = il * 9 + ip * 3 + iy;
-        const Trend& f = trends[static_cast<std::size_t>(t)];
-        if (!bound_l[il] && !bound_p[ip]) {  // tick() in its parts, its tests taken per entry
-          const auto fi = static_cast<std::size_t>(PrimitiveTable::fan_index(f));
-          p1[m] = closed[fi];
-          v1[m] = speed_l[il] * fan.dir[fi];
-        } else {  // a bound met inside the tick: the model's own step
-          p1[m] = table.tick(s, ph, f, &v1[m]).pos_m;
-        }
-        tr[m] = t;
-        // the command-change cost belongs to the part known before the primitive (a lower
-        // bound): reversal_cost per reversed entry
-        flips[m] = flip_l[il] + flip_p[ip] + flip_y[iy];
+        const auto fi = static_cast<std::size_t>(PrimitiveTable::fan_index(trends[static_cast<std::size_t>(t)]));
+        const double flips = flip_l[il] + flip_p[ip] + flip_y[iy];
+        sc.order[m] = {att[static_cast<std::size_t>(il)][fi] * inv_v2 + flips * reversal_cost,
+                       tie_rank(t, right)};
+        if (m == 0 || ranks_before(sc.order[m], sc.order[sc.order_min])) sc.order_min = m;
         ++m;
       }
     }
   }
-  std::array<double, 27> att;
-  attractions<K>(tg, goal, integral, fixed, m, p1, v1, att);
-  for (std::size_t k = 0; k < m; ++k) {
-    sc.order[k] = {att[k] * inv_v2 + flips[k] * reversal_cost, tie_rank(tr[k], right)};
-    if (k == 0 || ranks_before(sc.order[k], sc.order[sc.order_min])) sc.order_min = k;
-  }
   return m;
 }
 
-// attraction_sq of trend k's v1 against v_des at its p1 (kind K; `fixed` for a velocity
-// target), for k < m, four at a time in AVX lanes, two in SSE2 ones, where they are there
+// attraction_sq of each entry's v1 against v_des at its p1 (kind K; `fixed` for a velocity
+// target), for the padded rows of one f_l, four at a time in AVX lanes, two in SSE2 ones, where
+// they are there: each lane the scalar's bits
 template <Target::Kind K>
 void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
                              const Eigen::Vector3d& integral, const DesiredPart& fixed,
-                             std::size_t m,
-                             const std::array<Eigen::Vector3d, 27>& p1,
-                             const std::array<Eigen::Vector3d, 27>& v1,
-                             std::array<double, 27>& att) const {
+                             const PrimitiveTable::FanRows& p1, const PrimitiveTable::FanRows& v1,
+                             std::array<double, PrimitiveTable::FanRows::kPadded>& att) const {
   auto scalar = [&](std::size_t k) {
     if constexpr (K == Target::Kind::kVelocity)
-      att[k] = attraction_sq(v1[k], fixed);
+      att[k] = attraction_sq(v1.at(k), fixed);
     else
-      att[k] = attraction_sq(v1[k], desired_velocity_of<K>(tg, goal, p1[k], integral));
+      att[k] = attraction_sq(v1.at(k), desired_velocity_of<K>(tg, goal, p1.at(k), integral));
   };
-  std::size_t k = 0;
+  constexpr std::size_t kRow = PrimitiveTable::FanRows::kPadded;
 #if defined(__SSE2__)
-  // W trends at a time (four with AVX, else two); a last group short of W repeats its last trend
 #if defined(__AVX__)
   using L = lanes::Lanes4;
 #else
@@ -354,15 +379,12 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
 #endif
   using V = lanes::VectorOf<L>;
   constexpr std::size_t W = sizeof(V) / sizeof(double);
-  auto gather = [](const std::array<Eigen::Vector3d, 27>& a, const std::size_t* ix) {
-    L out;
-    lanes::gather(a.data(), ix, &out);
-    return out;
+  static_assert(kRow % W == 0);
+  auto row = [](const PrimitiveTable::FanRows& r, std::size_t k) {
+    return L{lanes::vload<V>(r.x + k), lanes::vload<V>(r.y + k), lanes::vload<V>(r.z + k)};
   };
-  for (; k < m; k += W) {
-    std::size_t ix[W];
-    for (std::size_t i = 0; i < W; ++i) ix[i] = std::min(k + i, m - 1);
-    const L w = gather(v1, ix);
+  for (std::size_t k = 0; k < kRow; k += W) {
+    const L w = row(v1, k);
     L vd;
     V hd, nd, out;
     bool ok = true;
@@ -372,19 +394,19 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
       nd = lanes::splat<V>(fixed.nd);
     } else if constexpr (K == Target::Kind::kArea) {
       // desired_velocity_of<kArea>: the cruise speed towards the goal from p1
-      const L d = lanes::broadcast<L>(goal) - gather(p1, ix);
+      const L d = lanes::broadcast<L>(goal) - row(p1, k);
       const V n = lanes::norm(d);
       ok = !lanes::any(lanes::vlt(n, lanes::splat<V>(1e-6)));
       vd = (lanes::splat<V>(tg.speed_mps) * d) / n;
       ok = ok && attraction::desired_part_lanes(vd, &hd, &nd);
     } else if constexpr (K == Target::Kind::kLoiter) {
       // desired_velocity_of<kLoiter>: the orbit's velocity field at each lane's p1
-      ok = orbit_velocity_lanes(goal, tg.radius_m, tg.speed_mps, gather(p1, ix), p_.loiter_gain,
+      ok = orbit_velocity_lanes(goal, tg.radius_m, tg.speed_mps, row(p1, k), p_.loiter_gain,
                                 p_.climb_gain_per_s, &vd);
       ok = ok && attraction::desired_part_lanes(vd, &hd, &nd);
     } else {
       // desired_velocity_of<kSlot>: the slot's velocity plus the capped PI correction from p1
-      const L corr = lanes::splat<V>(p_.slot_gain_per_s) * (lanes::broadcast<L>(goal) - gather(p1, ix)) +
+      const L corr = lanes::splat<V>(p_.slot_gain_per_s) * (lanes::broadcast<L>(goal) - row(p1, k)) +
                      lanes::splat<V>(p_.slot_integral_gain_per_s2) * lanes::broadcast<L>(integral);
       const V n = lanes::norm(corr), cap = lanes::splat<V>(p_.max_correction_mps);
       const V over = lanes::vgt(n, cap), scale = lanes::vdiv(cap, n);
@@ -395,16 +417,14 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
       ok = attraction::desired_part_lanes(vd, &hd, &nd);
     }
     if (ok && attraction::attraction_sq_lanes(w, vd, hd, nd, &out)) {
-      double o[W];
-      lanes::vstore(o, out);
-      for (std::size_t i = 0; i < W; ++i) att[ix[i]] = o[i];
-    } else {
-      for (std::size_t i = 0; i < W; ++i)
-        if (i == 0 || ix[i] != ix[i - 1]) scalar(ix[i]);
+      lanes::vstore(att.data() + k, out);
+    } else {  // a lane the lanes do not take (the scalar's special cases): all of them scalar
+      for (std::size_t i = 0; i < W && k + i < 9; ++i) scalar(k + i);
     }
   }
+#else
+  for (std::size_t k = 0; k < 9; ++k) scalar(k);
 #endif
-  for (; k < m; ++k) scalar(k);
 }
 
 double ApfPlanner::barrier(double d, double d_contact, double margin) const {

@@ -127,9 +127,9 @@ class ApfPlanner final : public Controller {
                                       const Eigen::Vector3d& slot_integral) const;
   template <Target::Kind K>
   void attractions(const Target& tg, const Eigen::Vector3d& goal, const Eigen::Vector3d& integral,
-                   const attraction::DesiredPart& fixed, std::size_t m,
-                   const std::array<Eigen::Vector3d, 27>& p1,
-                   const std::array<Eigen::Vector3d, 27>& v1, std::array<double, 27>& att) const;
+                   const attraction::DesiredPart& fixed, const PrimitiveTable::FanRows& p1,
+                   const PrimitiveTable::FanRows& v1,
+                   std::array<double, PrimitiveTable::FanRows::kPadded>& att) const;
   template <Target::Kind K>
   std::size_t attraction_pass(const Observation& obs, Scratch& sc, const PrimitiveTable& table,
                               const PrimitiveTable::Phasors& ph, const Eigen::Vector3d& goal_m,

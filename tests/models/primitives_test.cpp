@@ -78,14 +78,19 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
       ASSERT_EQ(table.tick_meets_bound(s, f), table.tick_meets_bound(s, Trend{f.f_l, 0, 0}) ||
                                                   table.tick_meets_bound(s, Trend{0, f.f_pitch, 0}));
       // the nine closed positions of f_l at once, in lanes: each closed_tick_position's bits
-      std::array<Eigen::Vector3d, 9> nine;
+      PrimitiveTable::FanRows nine;
       table.closed_tick_positions(s, ph, f.f_l, nine);
-      ASSERT_EQ(nine[static_cast<std::size_t>(PrimitiveTable::fan_index(f))],
+      ASSERT_EQ(nine.at(static_cast<std::size_t>(PrimitiveTable::fan_index(f))),
                 table.closed_tick_position(s, ph, f))
           << "trial " << trial;
+      // the padding repeats the last of the nine, in both rows
+      for (std::size_t q = 9; q < PrimitiveTable::FanRows::kPadded; ++q) {
+        ASSERT_EQ(nine.at(q), nine.at(8));
+        ASSERT_EQ(fan.dir.at(q), fan.dir.at(8));
+      }
       if (!bound_inside) {
         EXPECT_EQ(table.closed_tick_position(s, ph, f), t.pos_m) << "trial " << trial;
-        const Eigen::Vector3d dir = fan.dir[static_cast<std::size_t>(PrimitiveTable::fan_index(f))];
+        const Eigen::Vector3d dir = fan.dir.at(static_cast<std::size_t>(PrimitiveTable::fan_index(f)));
         EXPECT_NEAR(dir.norm(), 1.0, 1e-12);
         EXPECT_EQ(table.tick_end_speed(s, f) * dir, vel) << "trial " << trial;
         EXPECT_EQ(table.tick_end_speed(s, f), t.speed_mps);
