@@ -47,8 +47,8 @@ PrimitiveTable::PrimitiveTable(const Airframe& a, double sample_dt_s, double tic
   }
 }
 
-void PrimitiveTable::closed_tick_positions(const KinState& s, const Phasors& ph, int f_l,
-                                           FanRows& out) const {
+void PrimitiveTable::closed_rows(const KinState& s, const Phasors& ph, int f_l, double* x,
+                                 double* y, double* z) const {
   const double acc = acceleration(Trend{static_cast<std::int8_t>(f_l), 0, 0});
 #if defined(__SSE2__)
 #if defined(__AVX__)
@@ -65,7 +65,7 @@ void PrimitiveTable::closed_tick_positions(const KinState& s, const Phasors& ph,
   const V zr = splat<V>(ph.pitch.real()), zi = splat<V>(ph.pitch.imag());
   const V sx = splat<V>(s.pos_m.x()), sy = splat<V>(s.pos_m.y()), sz = splat<V>(s.pos_m.z());
   // every padded entry: the table's weights are padded with the last, so are the positions
-  for (std::size_t k = 0; k < FanRows::kPadded; k += W) {
+  for (std::size_t k = 0; k < kFanPadded; k += W) {
     // displacement(): c[i] = v f0[i] + acc f1[i], then combine()'s products and sums
     V cr[3], ci[3];
     for (std::size_t i = 0; i < 3; ++i) {
@@ -74,17 +74,21 @@ void PrimitiveTable::closed_tick_positions(const KinState& s, const Phasors& ph,
     }
     const V sum_r = vsub(vmul(pr, cr[0]), vmul(pi, ci[0])), sum_i = vadd(vmul(pr, ci[0]), vmul(pi, cr[0]));
     const V dif_r = vsub(vmul(mr, cr[1]), vmul(mi, ci[1])), dif_i = vadd(vmul(mr, ci[1]), vmul(mi, cr[1]));
-    vstore(out.x + k, vadd(sx, vmul(half, vadd(sum_r, dif_r))));
-    vstore(out.y + k, vadd(sy, vmul(half, vsub(sum_i, dif_i))));
-    vstore(out.z + k, vadd(sz, vadd(vmul(zr, ci[2]), vmul(zi, cr[2]))));
+    vstore(x + k, vadd(sx, vmul(half, vadd(sum_r, dif_r))));
+    vstore(y + k, vadd(sy, vmul(half, vsub(sum_i, dif_i))));
+    vstore(z + k, vadd(sz, vadd(vmul(zr, ci[2]), vmul(zi, cr[2]))));
   }
 #else
-  for (int k = 0; k < 9; ++k)
-    out.set(static_cast<std::size_t>(k),
-            tick_closed(s, ph, Trend{static_cast<std::int8_t>(f_l), static_cast<std::int8_t>(k / 3 - 1),
-                                     static_cast<std::int8_t>(k % 3 - 1)},
-                        acc, nullptr));
-  out.pad();
+  for (std::size_t k = 0; k < kFanPadded; ++k) {
+    const auto f = static_cast<int>(std::min<std::size_t>(k, 8));
+    const Eigen::Vector3d p = tick_closed(
+        s, ph, Trend{static_cast<std::int8_t>(f_l), static_cast<std::int8_t>(f / 3 - 1),
+                     static_cast<std::int8_t>(f % 3 - 1)},
+        acc, nullptr);
+    x[k] = p.x();
+    y[k] = p.y();
+    z[k] = p.z();
+  }
 #endif
 }
 
@@ -108,7 +112,7 @@ void PrimitiveTable::tick_fan(const Phasors& ph, TickFan& fan) const {
   const V pr = splat<V>(ph.plus.real()), pi = splat<V>(ph.plus.imag());
   const V mr = splat<V>(ph.minus.real()), mi = splat<V>(ph.minus.imag());
   const V zr = splat<V>(ph.pitch.real()), zi = splat<V>(ph.pitch.imag());
-  for (std::size_t k = 0; k < FanRows::kPadded; k += W) {
+  for (std::size_t k = 0; k < kFanPadded; k += W) {
     // cmul(ph.plus, rot[0]), cmul(ph.minus, rot[1]) and cmul(ph.pitch, rot[2])'s imaginary part
     const V r0 = vload<V>(&t.rotr[0][k]), i0 = vload<V>(&t.roti[0][k]);
     const V r1 = vload<V>(&t.rotr[1][k]), i1 = vload<V>(&t.roti[1][k]);
@@ -126,7 +130,7 @@ void PrimitiveTable::tick_fan(const Phasors& ph, TickFan& fan) const {
       fan.dir.set(k, end_direction(tick_[fp + 1][fy + 1], ph));
     }
   }
-  fan.dir.pad();
+  for (std::size_t k = 9; k < kFanPadded; ++k) fan.dir.set(k, fan.dir.at(8));
 #endif
 }
 

@@ -51,22 +51,22 @@ class PrimitiveTable {
   //   answer): it is met when the trend of f_l alone or that of f_pitch alone meets one;
   // - otherwise the position (closed_tick_position), and the velocity at the tick's end, the end
   //   speed (f_l alone) along the fan's direction for (f_pitch, f_yaw).
-  // nine vectors, one per (f_pitch, f_yaw), as rows of coordinates by fan_index, padded to 12
-  // entries with the last (so four lanes at a time read whole rows, and a padding lane holds a
-  // value of the nine)
-  struct FanRows {
-    static constexpr std::size_t kPadded = 12;
-    alignas(32) double x[kPadded], y[kPadded], z[kPadded];
+  // N vectors as rows of coordinates, aligned for the lanes
+  template <std::size_t N>
+  struct Rows {
+    static constexpr std::size_t kSize = N;
+    alignas(32) double x[N], y[N], z[N];
     Eigen::Vector3d at(std::size_t k) const { return {x[k], y[k], z[k]}; }
     void set(std::size_t k, const Eigen::Vector3d& p) {
       x[k] = p.x();
       y[k] = p.y();
       z[k] = p.z();
     }
-    void pad() {
-      for (std::size_t k = 9; k < kPadded; ++k) set(k, at(8));
-    }
   };
+  // the nine (f_pitch, f_yaw) by fan_index, padded to 12 entries with the last (so four lanes at
+  // a time read whole rows, and a padding lane holds a value of the nine)
+  static constexpr std::size_t kFanPadded = 12;
+  using FanRows = Rows<kFanPadded>;
   struct TickFan {
     FanRows dir;  // unit vectors, index fan_index(f)
   };
@@ -86,9 +86,16 @@ class PrimitiveTable {
   Eigen::Vector3d closed_tick_position(const KinState& s, const Phasors& ph, Trend f) const {
     return tick_closed(s, ph, f, acceleration(f), nullptr);
   }
-  // closed_tick_position of the nine (f_pitch, f_yaw) with f_l, into out's entry fan_index
-  // (padded): the same arithmetic in vector lanes, four or two trends at a time, so the same bits
-  void closed_tick_positions(const KinState& s, const Phasors& ph, int f_l, FanRows& out) const;
+  // closed_tick_position of the nine (f_pitch, f_yaw) with f_l, into out's entries at + fan_index
+  // and padded (at + 9 .. at + 11 repeat the last): the same arithmetic in vector lanes, four or
+  // two trends at a time, so the same bits
+  template <std::size_t N>
+  void closed_tick_positions(const KinState& s, const Phasors& ph, int f_l, Rows<N>& out,
+                             std::size_t at = 0) const {
+    static_assert(N >= kFanPadded);
+    UAVSIM_ASSERT(at + kFanPadded <= N);
+    closed_rows(s, ph, f_l, out.x + at, out.y + at, out.z + at);
+  }
 
   // positions at s + k * sample_dt_s, k = 1 .. n, into out[1 .. n] (out[0] is not touched), and
   // the pitch and yaw at the last sample
@@ -141,6 +148,9 @@ class PrimitiveTable {
     return !(s.pitch_rad >= -a_.pitch_limit_rad && s.pitch_rad <= a_.pitch_limit_rad) ||
            crosses_bound(s.speed_mps, s.pitch_rad, acc, w_pitch, tick_dt_s_);
   }
+  // closed_tick_positions into kFanPadded entries of each row
+  void closed_rows(const KinState& s, const Phasors& ph, int f_l, double* x, double* y,
+                   double* z) const;
   // step() over one tick, and the velocity vector at its end
   KinState tick_by_step(const KinState& s, Trend f, Eigen::Vector3d* vel_mps) const;
   // the speed one tick on at acceleration acc, within the airframe's range

@@ -197,10 +197,14 @@ double ApfPlanner::interaction_radius_m(const KinState& s, const Airframe& a) co
 
 namespace {
 
-// each direction of the fan at speed v (Eigen's v * dir, in lanes where they are there: stored
-// whole, as the attraction lanes read them back)
-void fan_velocities(const PrimitiveTable::TickFan& fan, double v, PrimitiveTable::FanRows& out) {
-  constexpr std::size_t kRow = PrimitiveTable::FanRows::kPadded;
+// each direction of the fan at speed v (Eigen's v * dir) into out's entries at .. at + 11, in
+// lanes where they are there (stored whole, as the attraction lanes read them back)
+template <std::size_t N>
+void fan_velocities(const PrimitiveTable::TickFan& fan, double v, PrimitiveTable::Rows<N>& out,
+                    std::size_t at) {
+  constexpr std::size_t kRow = PrimitiveTable::kFanPadded;
+  static_assert(N >= kRow);
+  UAVSIM_ASSERT(at + kRow <= N);
 #if defined(__SSE2__)
 #if defined(__AVX__)
   using V = __m256d;
@@ -209,12 +213,12 @@ void fan_velocities(const PrimitiveTable::TickFan& fan, double v, PrimitiveTable
 #endif
   const V s = lanes::splat<V>(v);
   for (std::size_t q = 0; q < kRow; q += sizeof(V) / sizeof(double)) {
-    lanes::vstore(out.x + q, lanes::vmul(s, lanes::vload<V>(fan.dir.x + q)));
-    lanes::vstore(out.y + q, lanes::vmul(s, lanes::vload<V>(fan.dir.y + q)));
-    lanes::vstore(out.z + q, lanes::vmul(s, lanes::vload<V>(fan.dir.z + q)));
+    lanes::vstore(out.x + at + q, lanes::vmul(s, lanes::vload<V>(fan.dir.x + q)));
+    lanes::vstore(out.y + at + q, lanes::vmul(s, lanes::vload<V>(fan.dir.y + q)));
+    lanes::vstore(out.z + at + q, lanes::vmul(s, lanes::vload<V>(fan.dir.z + q)));
   }
 #else
-  for (std::size_t q = 0; q < kRow; ++q) out.set(q, v * fan.dir.at(q));
+  for (std::size_t q = 0; q < kRow; ++q) out.set(at + q, v * fan.dir.at(q));
 #endif
 }
 
@@ -311,30 +315,32 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
     flip_y[i] = kValue[i] * last.f_yaw < 0;
   }
   const auto& trends = all_trends();
-  // every admissible trend's state one tick ahead, in rows of the nine (f_pitch, f_yaw) of each
-  // f_l (by fan_index, padded: FanRows): the closed positions and the fan's directions at the
-  // end speed, where a bound is met inside the tick the model's own step instead; then their
-  // attractions, a row at a time in lanes
-  std::array<PrimitiveTable::FanRows, 3> p1, v1;
-  std::array<std::array<double, PrimitiveTable::FanRows::kPadded>, 3> att;
+  // every trend's state one tick ahead, as rows of 27 (TrendRows: f_l's nine (f_pitch, f_yaw)
+  // from 9 * il, by fan index): the closed positions and the fan's directions at the end speed,
+  // each f_l's written whole with its padding, which the next one's overwrites; where a bound is
+  // met inside the tick the model's own step instead. Then their attractions, four at a time.
+  // (A redundant f_l is laid out too, never read: every lane holds a value.)
+  TrendRows p1, v1;
+  std::array<double, TrendRows::kSize> att;
+  for (int il = 0; il < 3; ++il) {
+    const auto at = static_cast<std::size_t>(9 * il);
+    table.closed_tick_positions(s, ph, kValue[il], p1, at);
+    fan_velocities(fan, speed_l[il], v1, at);
+  }
   for (int il = 0; il < 3; ++il) {
     if (red_l[il]) continue;
-    PrimitiveTable::FanRows &p = p1[static_cast<std::size_t>(il)], &v = v1[static_cast<std::size_t>(il)];
-    // (also under a speed bound: every entry then holds a value, those the step replaces too)
-    table.closed_tick_positions(s, ph, kValue[il], p);
-    fan_velocities(fan, speed_l[il], v);
     for (int ip = 0; ip < 3; ++ip) {
       if (red_p[ip] || !(bound_l[il] || bound_p[ip])) continue;
-      for (int iy = 0; iy < 3; ++iy) {  // a bound met inside the tick: the model's own step
+      for (int iy = 0; iy < 3; ++iy) {
         const Trend& f = trends[static_cast<std::size_t>(il * 9 + ip * 3 + iy)];
-        const auto fi = static_cast<std::size_t>(PrimitiveTable::fan_index(f));
+        const auto k = static_cast<std::size_t>(9 * il + PrimitiveTable::fan_index(f));
         Eigen::Vector3d vel;
-        p.set(fi, table.tick(s, ph, f, &vel).pos_m);
-        v.set(fi, vel);
+        p1.set(k, table.tick(s, ph, f, &vel).pos_m);
+        v1.set(k, vel);
       }
     }
-    attractions<K>(tg, goal, integral, fixed, p, v, att[static_cast<std::size_t>(il)]);
   }
+  attractions<K>(tg, goal, integral, fixed, p1, v1, att);
   // the admissible trends in all_trends() order, with the command-change cost, which belongs to
   // the part known before the primitive (a lower bound): reversal_cost per reversed entry
   std::size_t m = 0;
@@ -346,7 +352,7 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
         const int t = il * 9 + ip * 3 + iy;
         const auto fi = static_cast<std::size_t>(PrimitiveTable::fan_index(trends[static_cast<std::size_t>(t)]));
         const double flips = flip_l[il] + flip_p[ip] + flip_y[iy];
-        sc.order[m] = {att[static_cast<std::size_t>(il)][fi] * inv_v2 + flips * reversal_cost,
+        sc.order[m] = {att[9 * static_cast<std::size_t>(il) + fi] * inv_v2 + flips * reversal_cost,
                        tie_rank(t, right)};
         if (m == 0 || ranks_before(sc.order[m], sc.order[sc.order_min])) sc.order_min = m;
         ++m;
@@ -356,21 +362,21 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
   return m;
 }
 
-// attraction_sq of each entry's v1 against v_des at its p1 (kind K; `fixed` for a velocity
-// target), for the padded rows of one f_l, four at a time in AVX lanes, two in SSE2 ones, where
+// attraction_sq of each trend's v1 against v_des at its p1 (kind K; `fixed` for a velocity
+// target), for the 27 entries of the rows, four at a time in AVX lanes, two in SSE2 ones, where
 // they are there: each lane the scalar's bits
 template <Target::Kind K>
 void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
                              const Eigen::Vector3d& integral, const DesiredPart& fixed,
-                             const PrimitiveTable::FanRows& p1, const PrimitiveTable::FanRows& v1,
-                             std::array<double, PrimitiveTable::FanRows::kPadded>& att) const {
+                             const TrendRows& p1, const TrendRows& v1,
+                             std::array<double, TrendRows::kSize>& att) const {
   auto scalar = [&](std::size_t k) {
     if constexpr (K == Target::Kind::kVelocity)
       att[k] = attraction_sq(v1.at(k), fixed);
     else
       att[k] = attraction_sq(v1.at(k), desired_velocity_of<K>(tg, goal, p1.at(k), integral));
   };
-  constexpr std::size_t kRow = PrimitiveTable::FanRows::kPadded;
+  constexpr std::size_t kTrends = 27;
 #if defined(__SSE2__)
 #if defined(__AVX__)
   using L = lanes::Lanes4;
@@ -379,11 +385,11 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
 #endif
   using V = lanes::VectorOf<L>;
   constexpr std::size_t W = sizeof(V) / sizeof(double);
-  static_assert(kRow % W == 0);
-  auto row = [](const PrimitiveTable::FanRows& r, std::size_t k) {
+  static_assert(TrendRows::kSize >= (kTrends + W - 1) / W * W);
+  auto row = [](const TrendRows& r, std::size_t k) {
     return L{lanes::vload<V>(r.x + k), lanes::vload<V>(r.y + k), lanes::vload<V>(r.z + k)};
   };
-  for (std::size_t k = 0; k < kRow; k += W) {
+  for (std::size_t k = 0; k < kTrends; k += W) {
     const L w = row(v1, k);
     L vd;
     V hd, nd, out;
@@ -419,11 +425,11 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
     if (ok && attraction::attraction_sq_lanes(w, vd, hd, nd, &out)) {
       lanes::vstore(att.data() + k, out);
     } else {  // a lane the lanes do not take (the scalar's special cases): all of them scalar
-      for (std::size_t i = 0; i < W && k + i < 9; ++i) scalar(k + i);
+      for (std::size_t i = 0; i < W && k + i < kTrends; ++i) scalar(k + i);
     }
   }
 #else
-  for (std::size_t k = 0; k < 9; ++k) scalar(k);
+  for (std::size_t k = 0; k < kTrends; ++k) scalar(k);
 #endif
 }
 

@@ -118,6 +118,9 @@ class ApfPlanner final : public Controller {
     std::vector<Eigen::Vector3d> target_ahead;
     bool terrain_ahead_clear = false;  // no look-ahead sample beyond the primitive can matter
   };
+  // the 27 trends' one-tick states by 9 * (f_l's index) + fan_index, with room for the last
+  // f_l's padding (PrimitiveTable::kFanPadded)
+  using TrendRows = PrimitiveTable::Rows<32>;
   Eigen::Vector3d desired_velocity(const Target& tg, const Eigen::Vector3d& goal_m,
                                    const Eigen::Vector3d& p_m,
                                    const Eigen::Vector3d& slot_integral) const;
@@ -127,9 +130,8 @@ class ApfPlanner final : public Controller {
                                       const Eigen::Vector3d& slot_integral) const;
   template <Target::Kind K>
   void attractions(const Target& tg, const Eigen::Vector3d& goal, const Eigen::Vector3d& integral,
-                   const attraction::DesiredPart& fixed, const PrimitiveTable::FanRows& p1,
-                   const PrimitiveTable::FanRows& v1,
-                   std::array<double, PrimitiveTable::FanRows::kPadded>& att) const;
+                   const attraction::DesiredPart& fixed, const TrendRows& p1,
+                   const TrendRows& v1, std::array<double, TrendRows::kSize>& att) const;
   template <Target::Kind K>
   std::size_t attraction_pass(const Observation& obs, Scratch& sc, const PrimitiveTable& table,
                               const PrimitiveTable::Phasors& ph, const Eigen::Vector3d& goal_m,

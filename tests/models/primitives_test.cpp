@@ -80,11 +80,15 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
       // the nine closed positions of f_l at once, in lanes: each closed_tick_position's bits
       PrimitiveTable::FanRows nine;
       table.closed_tick_positions(s, ph, f.f_l, nine);
+      // and written at an offset into longer rows (the planner's 27 trends), the same bits
+      PrimitiveTable::Rows<21> at9;
+      table.closed_tick_positions(s, ph, f.f_l, at9, 9);
+      for (std::size_t q = 0; q < PrimitiveTable::kFanPadded; ++q) ASSERT_EQ(at9.at(9 + q), nine.at(q));
       ASSERT_EQ(nine.at(static_cast<std::size_t>(PrimitiveTable::fan_index(f))),
                 table.closed_tick_position(s, ph, f))
           << "trial " << trial;
       // the padding repeats the last of the nine, in both rows
-      for (std::size_t q = 9; q < PrimitiveTable::FanRows::kPadded; ++q) {
+      for (std::size_t q = 9; q < PrimitiveTable::kFanPadded; ++q) {
         ASSERT_EQ(nine.at(q), nine.at(8));
         ASSERT_EQ(fan.dir.at(q), fan.dir.at(8));
       }
