@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 
 #include "models/demand.h"
@@ -262,9 +263,17 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
     if (s.mission.lost[i]) ps.member[i] = 0;
   pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
-      s.vel_mps[i] = s.uav[i].speed_mps * heading_vector(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
-      if (scene.model == ModelKind::kPaper)
-        s.attitude[i] = PrimitiveTable::phasors(s.uav[i].pitch_rad, s.uav[i].yaw_rad);
+      const KinState& k = s.uav[i];
+      if (scene.model == ModelKind::kPaper) {
+        s.attitude[i] = PrimitiveTable::phasors(k.pitch_rad, k.yaw_rad);
+        // heading_vector(pitch, yaw) with its cos and sin of the pitch read off the pitch
+        // phasor, std::polar(1, pitch): the same calls, so the same bits, one sincos fewer
+        const std::complex<double>& z = s.attitude[i].pitch;
+        s.vel_mps[i] = k.speed_mps * Eigen::Vector3d(z.real() * std::cos(k.yaw_rad),
+                                                     z.real() * std::sin(k.yaw_rad), z.imag());
+      } else {
+        s.vel_mps[i] = k.speed_mps * heading_vector(k.pitch_rad, k.yaw_rad);
+      }
       if (ps.needs_held) {
         fill_prediction(scene, models, s, static_cast<int>(i), held_command(scene.model, s.uav[i]),
                         ps.grid, s.held[i]);
