@@ -45,12 +45,6 @@ class PrimitiveTable {
   // the state one tick ahead with f held: position, speed, pitch and yaw as step(a, s, f, dt)
   // gives them (to rounding), and the velocity vector at that state
   KinState tick(const KinState& s, const Phasors& ph, Trend f, Eigen::Vector3d* vel_mps) const;
-  // tick() in parts, for the planner's attraction pass over the 27 trends from one state, each
-  // part tick()'s own arithmetic (so its bits; tests/models/primitives_test.cpp):
-  // - whether a bound is met inside the tick (then tick(), the model's own step(), is the
-  //   answer): it is met when the trend of f_l alone or that of f_pitch alone meets one;
-  // - otherwise the position (closed_tick_position), and the velocity at the tick's end, the end
-  //   speed (f_l alone) along the fan's direction for (f_pitch, f_yaw).
   // N vectors as rows of coordinates, aligned for the lanes
   template <std::size_t N>
   struct Rows {
@@ -67,6 +61,12 @@ class PrimitiveTable {
   // a time read whole rows, and a padding lane holds a value of the nine)
   static constexpr std::size_t kFanPadded = 12;
   using FanRows = Rows<kFanPadded>;
+  // tick() in parts, for the planner's attraction pass over the 27 trends from one state, each
+  // part tick()'s own arithmetic (so its bits; tests/models/primitives_test.cpp):
+  // - whether a bound is met inside the tick (then tick(), the model's own step(), is the
+  //   answer): it is met when the trend of f_l alone or that of f_pitch alone meets one;
+  // - otherwise the position (closed_tick_position), and the velocity at the tick's end, the end
+  //   speed (f_l alone) along the fan's direction for (f_pitch, f_yaw).
   struct TickFan {
     FanRows dir;  // unit vectors, index fan_index(f)
   };
