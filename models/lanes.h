@@ -137,6 +137,13 @@ inline constexpr bool kIsLanes<Lanes4> = true;
 // the vector type of a Lanes (a class template on __m128d itself would drop its attributes)
 template <class L>
 using VectorOf = decltype(L::x);
+// the widest this build has: four lanes with AVX, else two
+#if defined(__AVX__)
+using WideLanes = Lanes4;
+#else
+using WideLanes = Lanes;
+#endif
+using Wide = VectorOf<WideLanes>;
 
 template <class L>
   requires kIsLanes<L>

@@ -8,6 +8,22 @@
 
 namespace uavsim {
 
+#if defined(__SSE2__)
+namespace {
+// the real and imaginary parts of the three attitude phasors, each in every lane
+template <class V>
+struct PhasorLanes {
+  V pr, pi, mr, mi, zr, zi;
+};
+template <class V>
+PhasorLanes<V> phasor_lanes(const PrimitiveTable::Phasors& ph) {
+  using lanes::splat;
+  return {splat<V>(ph.plus.real()),  splat<V>(ph.plus.imag()),  splat<V>(ph.minus.real()),
+          splat<V>(ph.minus.imag()), splat<V>(ph.pitch.real()), splat<V>(ph.pitch.imag())};
+}
+}  // namespace
+#endif
+
 PrimitiveTable::Table PrimitiveTable::make(const Airframe& a, double T) {
   Table t{};
   for (int fp = -1; fp <= 1; ++fp) {
@@ -51,18 +67,12 @@ void PrimitiveTable::closed_rows(const KinState& s, const Phasors& ph, int f_l, 
                                  double* y, double* z) const {
   const double acc = acceleration(Trend{static_cast<std::int8_t>(f_l), 0, 0});
 #if defined(__SSE2__)
-#if defined(__AVX__)
-  using V = __m256d;
-#else
-  using V = __m128d;
-#endif
+  using V = lanes::Wide;
   using namespace lanes;
   constexpr std::size_t W = sizeof(V) / sizeof(double);
   const TickLanes& t = tick_lanes_;
   const V v = splat<V>(s.speed_mps), a = splat<V>(acc), half = splat<V>(0.5);
-  const V pr = splat<V>(ph.plus.real()), pi = splat<V>(ph.plus.imag());
-  const V mr = splat<V>(ph.minus.real()), mi = splat<V>(ph.minus.imag());
-  const V zr = splat<V>(ph.pitch.real()), zi = splat<V>(ph.pitch.imag());
+  const auto [pr, pi, mr, mi, zr, zi] = phasor_lanes<V>(ph);
   const V sx = splat<V>(s.pos_m.x()), sy = splat<V>(s.pos_m.y()), sz = splat<V>(s.pos_m.z());
   // every padded entry: the table's weights are padded with the last, so are the positions
   for (std::size_t k = 0; k < kFanPadded; k += W) {
@@ -100,18 +110,12 @@ void PrimitiveTable::tick_fan(const Phasors& ph, TickFan& fan) const {
 #if defined(__SSE2__)
   // end_direction() of every padded entry, in lanes (stored whole: the planner reads the rows
   // back in lanes, and a vector load of scalar stores waits for them to retire)
-#if defined(__AVX__)
-  using V = __m256d;
-#else
-  using V = __m128d;
-#endif
+  using V = lanes::Wide;
   using namespace lanes;
   constexpr std::size_t W = sizeof(V) / sizeof(double);
   const TickLanes& t = tick_lanes_;
   const V half = splat<V>(0.5);
-  const V pr = splat<V>(ph.plus.real()), pi = splat<V>(ph.plus.imag());
-  const V mr = splat<V>(ph.minus.real()), mi = splat<V>(ph.minus.imag());
-  const V zr = splat<V>(ph.pitch.real()), zi = splat<V>(ph.pitch.imag());
+  const auto [pr, pi, mr, mi, zr, zi] = phasor_lanes<V>(ph);
   for (std::size_t k = 0; k < kFanPadded; k += W) {
     // cmul(ph.plus, rot[0]), cmul(ph.minus, rot[1]) and cmul(ph.pitch, rot[2])'s imaginary part
     const V r0 = vload<V>(&t.rotr[0][k]), i0 = vload<V>(&t.roti[0][k]);

@@ -206,11 +206,7 @@ void fan_velocities(const PrimitiveTable::TickFan& fan, double v, PrimitiveTable
   static_assert(N >= kRow);
   UAVSIM_ASSERT(at + kRow <= N);
 #if defined(__SSE2__)
-#if defined(__AVX__)
-  using V = __m256d;
-#else
-  using V = __m128d;
-#endif
+  using V = lanes::Wide;
   const V s = lanes::splat<V>(v);
   for (std::size_t q = 0; q < kRow; q += sizeof(V) / sizeof(double)) {
     lanes::vstore(out.x + at + q, lanes::vmul(s, lanes::vload<V>(fan.dir.x + q)));
@@ -378,11 +374,7 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
   };
   constexpr std::size_t kTrends = 27;
 #if defined(__SSE2__)
-#if defined(__AVX__)
-  using L = lanes::Lanes4;
-#else
-  using L = Lanes;
-#endif
+  using L = lanes::WideLanes;
   using V = lanes::VectorOf<L>;
   constexpr std::size_t W = sizeof(V) / sizeof(double);
   static_assert(TrendRows::kSize >= (kTrends + W - 1) / W * W);

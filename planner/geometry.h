@@ -81,11 +81,7 @@ inline void still_rows(const Eigen::Vector3d& p, double* rows) {
 // scalar's bits, no branch on the data; the least of them is exact (a minimum does not round).
 [[gnu::always_inline]] inline double path_approach_sq(const double* a, const double* b, int n) {
   using namespace lanes;
-#if defined(__AVX__)
-  using L = Lanes4;
-#else
-  using L = Lanes;
-#endif
+  using L = WideLanes;
   using V = VectorOf<L>;
   constexpr int W = sizeof(V) / sizeof(double);
   constexpr std::size_t R = kPathRow;
