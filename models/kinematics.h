@@ -45,10 +45,13 @@ struct Trend {
 const std::array<Trend, 27>& all_trends();
 
 // unit vector along the nose: (cos theta cos psi, cos theta sin psi, sin theta), eq. (6)
-// (inline: the tick, the planner and the route prediction take it many times a tick)
+// (inline: the tick, the planner and the route prediction take it many times a tick); the
+// first form takes the pitch's cos and sin as given (read off its phasor e^{i theta})
+inline Eigen::Vector3d heading_vector(double cos_pitch, double sin_pitch, double yaw_rad) {
+  return {cos_pitch * std::cos(yaw_rad), cos_pitch * std::sin(yaw_rad), sin_pitch};
+}
 inline Eigen::Vector3d heading_vector(double pitch_rad, double yaw_rad) {
-  const double cp = std::cos(pitch_rad);
-  return {cp * std::cos(yaw_rad), cp * std::sin(yaw_rad), std::sin(pitch_rad)};
+  return heading_vector(std::cos(pitch_rad), std::sin(pitch_rad), yaw_rad);
 }
 
 // wraps an angle to (-pi, pi]; inline for the common case, one turn out at most, where

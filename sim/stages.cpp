@@ -266,11 +266,10 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
       const KinState& k = s.uav[i];
       if (scene.model == ModelKind::kPaper) {
         s.attitude[i] = PrimitiveTable::phasors(k.pitch_rad, k.yaw_rad);
-        // heading_vector(pitch, yaw) with its cos and sin of the pitch read off the pitch
-        // phasor, std::polar(1, pitch): the same calls, so the same bits, one sincos fewer
+        // the pitch's cos and sin read off its phasor, std::polar(1, pitch): the same calls,
+        // so the same bits, one sincos fewer
         const std::complex<double>& z = s.attitude[i].pitch;
-        s.vel_mps[i] = k.speed_mps * Eigen::Vector3d(z.real() * std::cos(k.yaw_rad),
-                                                     z.real() * std::sin(k.yaw_rad), z.imag());
+        s.vel_mps[i] = k.speed_mps * heading_vector(z.real(), z.imag(), k.yaw_rad);
       } else {
         s.vel_mps[i] = k.speed_mps * heading_vector(k.pitch_rad, k.yaw_rad);
       }
