@@ -113,10 +113,6 @@ struct Lanes {
 inline Lanes load(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return {_mm_set_pd(b.x(), a.x()), _mm_set_pd(b.y(), a.y()), _mm_set_pd(b.z(), a.z())};
 }
-// a[ix[0]], a[ix[1]]: the width picked by the result's type (overloaded below)
-inline void gather(const Eigen::Vector3d* a, const std::size_t* ix, Lanes* out) {
-  *out = load(a[ix[0]], a[ix[1]]);
-}
 template <class L>
 inline constexpr bool kIsLanes = std::is_same_v<L, Lanes>;
 #if defined(__AVX__)
@@ -127,9 +123,6 @@ inline Lanes4 load(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eig
                    const Eigen::Vector3d& d) {
   return {_mm256_set_pd(d.x(), c.x(), b.x(), a.x()), _mm256_set_pd(d.y(), c.y(), b.y(), a.y()),
           _mm256_set_pd(d.z(), c.z(), b.z(), a.z())};
-}
-inline void gather(const Eigen::Vector3d* a, const std::size_t* ix, Lanes4* out) {
-  *out = load(a[ix[0]], a[ix[1]], a[ix[2]], a[ix[3]]);
 }
 template <>
 inline constexpr bool kIsLanes<Lanes4> = true;

@@ -17,6 +17,20 @@ namespace {
 #if defined(__SSE2__)
 using lanes::lane;
 
+// a[0 .. W - 1] into the lanes of L, one vector a lane
+template <class L>
+L first_lanes(const Eigen::Vector3d* a);
+template <>
+lanes::Lanes first_lanes<lanes::Lanes>(const Eigen::Vector3d* a) {
+  return lanes::load(a[0], a[1]);
+}
+#if defined(__AVX__)
+template <>
+lanes::Lanes4 first_lanes<lanes::Lanes4>(const Eigen::Vector3d* a) {
+  return lanes::load(a[0], a[1], a[2], a[3]);
+}
+#endif
+
 // every lane of W at a time against the scalar, bit for bit
 template <class L>
 void lanes_are_the_scalar_bit_for_bit() {
@@ -42,10 +56,7 @@ void lanes_are_the_scalar_bit_for_bit() {
       }
     }
     V hd, nd, out;
-    L w, d;
-    const std::size_t ix[4] = {0, 1, 2, 3};
-    lanes::gather(v, ix, &w);
-    lanes::gather(vd, ix, &d);
+    const L w = first_lanes<L>(v), d = first_lanes<L>(vd);
     if (!desired_part_lanes(d, &hd, &nd) || !attraction_sq_lanes(w, d, hd, nd, &out)) {
       ++handed_back;
       continue;
@@ -84,9 +95,8 @@ void orbit_lanes_are_the_scalar_bit_for_bit() {
       p[i] = c + Eigen::Vector3d(2 * radius * u(rng), 2 * radius * u(rng), 60 * u(rng));
       if ((trial + 7 * i) % 211 == 0) p[i].head<2>() = c.head<2>();  // at the centre
     }
-    L pl, out;
-    const std::size_t ix[4] = {0, 1, 2, 3};
-    lanes::gather(p, ix, &pl);
+    L out;
+    const L pl = first_lanes<L>(p);
     if (!orbit_velocity_lanes(c, radius, speed, pl, gain, climb, &out)) {
       ++handed_back;
       continue;
