@@ -61,7 +61,7 @@ std::complex<double> speed_weight(double v0, double acc, double w, double T) {
     const double a0 = v0 * T, a1 = acc * T * T;
     return {a0 * s0r + a1 * s1r, a0 * s0i + a1 * s1i};
   }
-  const std::complex<double> e = std::polar(1.0, x), iw(0.0, w);
+  const std::complex<double> e = unit_phasor(x), iw(0.0, w);
   return v0 * (e - 1.0) / iw + acc * (T * e / iw + (e - 1.0) / (w * w));
 }
 
@@ -85,9 +85,9 @@ Eigen::Vector3d integrate_piece(double v0, double acc, double theta0, double wt,
               : (wt == 0 && std::abs(wp * T) <= kSeriesMaxWT ? std::conj(f_sum)
                                                     : speed_weight(v0, acc, wt - wp, T));
   const std::complex<double> f_vert = wp == 0 ? f_sum : speed_weight(v0, acc, wt, T);
-  const std::complex<double> sum = std::polar(1.0, theta0 + psi0) * f_sum;
-  const std::complex<double> diff = std::polar(1.0, theta0 - psi0) * f_diff;
-  const std::complex<double> vert = std::polar(1.0, theta0) * f_vert;
+  const std::complex<double> sum = unit_phasor(theta0 + psi0) * f_sum;
+  const std::complex<double> diff = unit_phasor(theta0 - psi0) * f_diff;
+  const std::complex<double> vert = unit_phasor(theta0) * f_vert;
   return {0.5 * (sum.real() + diff.real()), 0.5 * (sum.imag() - diff.imag()), vert.imag()};
 }
 

@@ -10,6 +10,8 @@
 #pragma once
 
 #include <Eigen/Core>
+
+#include "models/trig.h"
 #include <array>
 #include <cmath>
 #include <complex>
@@ -48,10 +50,12 @@ const std::array<Trend, 27>& all_trends();
 // (inline: the tick, the planner and the route prediction take it many times a tick); the
 // first form takes the pitch's cos and sin as given (read off its phasor e^{i theta})
 inline Eigen::Vector3d heading_vector(double cos_pitch, double sin_pitch, double yaw_rad) {
-  return {cos_pitch * std::cos(yaw_rad), cos_pitch * std::sin(yaw_rad), sin_pitch};
+  const std::complex<double> e = unit_phasor(yaw_rad);
+  return {cos_pitch * e.real(), cos_pitch * e.imag(), sin_pitch};
 }
 inline Eigen::Vector3d heading_vector(double pitch_rad, double yaw_rad) {
-  return heading_vector(std::cos(pitch_rad), std::sin(pitch_rad), yaw_rad);
+  const std::complex<double> e = unit_phasor(pitch_rad);
+  return heading_vector(e.real(), e.imag(), yaw_rad);
 }
 
 // wraps an angle to (-pi, pi]; inline for the common case, one turn out at most, where

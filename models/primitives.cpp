@@ -5,6 +5,7 @@
 
 #include "models/demand.h"
 #include "models/lanes.h"
+#include "models/trig.h"
 
 namespace uavsim {
 
@@ -34,7 +35,7 @@ PrimitiveTable::Table PrimitiveTable::make(const Airframe& a, double T) {
       for (int k = 0; k < 3; ++k) {
         iv.f0[k] = speed_weight(1.0, 0.0, w[k], T);
         iv.f1[k] = speed_weight(0.0, 1.0, w[k], T);
-        iv.rot[k] = std::polar(1.0, w[k] * T);
+        iv.rot[k] = unit_phasor(w[k] * T);
       }
     }
   }
@@ -42,7 +43,7 @@ PrimitiveTable::Table PrimitiveTable::make(const Airframe& a, double T) {
 }
 
 PrimitiveTable::PrimitiveTable(const Airframe& a, double sample_dt_s, double tick_dt_s)
-    : a_(a), limit_ph_(std::polar(1.0, a.pitch_limit_rad)), sample_dt_s_(sample_dt_s),
+    : a_(a), limit_ph_(unit_phasor(a.pitch_limit_rad)), sample_dt_s_(sample_dt_s),
       tick_dt_s_(tick_dt_s) {
   UAVSIM_DEMAND(sample_dt_s > 0 && tick_dt_s > 0);
   for (int f_l = -1; f_l <= 1; ++f_l)
@@ -103,7 +104,7 @@ void PrimitiveTable::closed_rows(const KinState& s, const Phasors& ph, int f_l, 
 }
 
 PrimitiveTable::Phasors PrimitiveTable::phasors(double pitch, double yaw) {
-  return {std::polar(1.0, pitch + yaw), std::polar(1.0, pitch - yaw), std::polar(1.0, pitch)};
+  return {unit_phasor(pitch + yaw), unit_phasor(pitch - yaw), unit_phasor(pitch)};
 }
 
 void PrimitiveTable::tick_fan(const Phasors& ph, TickFan& fan) const {
@@ -196,7 +197,7 @@ Eigen::Vector3d PrimitiveTable::pitch_cut_displacement(Phasors& ph, double v, do
   const double len = T - t_p;
   const double psi_p = psi_end - wy * len;
   if (len > 0) {
-    const std::complex<double> e = std::polar(1.0, psi_p);
+    const std::complex<double> e = unit_phasor(psi_p);
     const Phasors q{cmul(L, e), cmul(L, std::conj(e)), L};
     std::complex<double> c[3];
     c[0] = speed_weight(v + acc * t_p, acc, wy, len);
@@ -206,7 +207,7 @@ Eigen::Vector3d PrimitiveTable::pitch_cut_displacement(Phasors& ph, double v, do
     c[2] = wy == 0 ? c[0] : speed_weight(v + acc * t_p, acc, 0.0, len);
     d += combine(q, c);
   }
-  const std::complex<double> e = std::polar(1.0, psi_end);
+  const std::complex<double> e = unit_phasor(psi_end);
   ph = {cmul(L, e), cmul(L, std::conj(e)), L};
   return d;
 }

@@ -142,7 +142,7 @@ class ApfPlanner final : public Controller {
   struct EndVelocity {
     double speed_mps = 0, pitch_rad = 0, yaw_rad = 0;
     const Eigen::Vector3d* given = nullptr;
-    double z() const { return given ? given->z() : speed_mps * std::sin(pitch_rad); }
+    double z() const { return given ? given->z() : speed_mps * model_sin(pitch_rad); }
     Eigen::Vector3d vec() const {
       return given ? *given : speed_mps * heading_vector(pitch_rad, yaw_rad);
     }

@@ -5,11 +5,13 @@
 #include <limits>
 #include <numbers>
 
+#include "models/trig.h"
+
 namespace uavsim {
 
 Eigen::Matrix3d body_to_world(double pitch_rad, double yaw_rad) {
-  const double ct = std::cos(pitch_rad), st = std::sin(pitch_rad);
-  const double cp = std::cos(yaw_rad), sp = std::sin(yaw_rad);
+  const std::complex<double> ep = unit_phasor(pitch_rad), ey = unit_phasor(yaw_rad);
+  const double ct = ep.real(), st = ep.imag(), cp = ey.real(), sp = ey.imag();
   Eigen::Matrix3d r;
   r.col(0) << ct * cp, ct * sp, st;    // forward (eq. 6 heading)
   r.col(1) << sp, -cp, 0.0;            // right, horizontal
@@ -22,8 +24,8 @@ Eigen::Vector3d slot_to_world(const KinState& leader, const Eigen::Vector3d& slo
 }
 
 Eigen::Vector3d slot_velocity(const KinState& leader, const Eigen::Vector3d& slot_body_m) {
-  const double ct = std::cos(leader.pitch_rad), st = std::sin(leader.pitch_rad);
-  const double cp = std::cos(leader.yaw_rad), sp = std::sin(leader.yaw_rad);
+  const std::complex<double> ep = unit_phasor(leader.pitch_rad), ey = unit_phasor(leader.yaw_rad);
+  const double ct = ep.real(), st = ep.imag(), cp = ey.real(), sp = ey.imag();
   const double wt = leader.pitch_rate_rps, wp = leader.yaw_rate_rps;
   // d/dt of the three columns of body_to_world
   const Eigen::Vector3d dfwd(-st * cp * wt - ct * sp * wp, -st * sp * wt + ct * cp * wp, ct * wt);
@@ -45,7 +47,8 @@ std::string make_slots(const std::string& shape, int n, double spacing_m, double
   out.clear();
   if (n < 0) return "needs a non-negative number of wingmen";
   const double a = angle_deg * std::numbers::pi / 180.0;
-  const double back = std::cos(a), side = std::sin(a);
+  const std::complex<double> e = unit_phasor(a);
+  const double back = e.real(), side = e.imag();
   for (int k = 0; k < n; ++k) {
     const int rank = k / 2 + 1;                   // alternating shapes: 1, 1, 2, 2, ...
     const double lr = (k % 2 == 0) ? 1.0 : -1.0;  // first to the right, then left

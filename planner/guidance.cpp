@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "models/trig.h"
 #include "planner/geometry.h"
 
 namespace uavsim {
@@ -124,7 +125,7 @@ Decision GuidanceController::decide(const Observation& obs) {
     // a teammate exactly on top: push sideways (to the right of the own heading)
     const Eigen::Vector3d away =
         d > 1e-6 ? Eigen::Vector3d(rel / d)
-                 : Eigen::Vector3d(std::sin(s.yaw_rad), -std::cos(s.yaw_rad), 0.0);
+                 : Eigen::Vector3d(model_sin(s.yaw_rad), -model_cos(s.yaw_rad), 0.0);
     v_des += p_.avoid_gain * speed_ref * ((d_safe - d) / d_safe) * away;
     avoiding = true;
   }

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "models/demand.h"
+#include "models/trig.h"
 #include "planner/assignment.h"
 #include "planner/formation.h"
 #include "planner/geometry.h"
@@ -278,7 +279,7 @@ void predict_frame(const Mission& m, const FormationLimits& lim, const FrameCaps
   KinState v = f.as_leader(lead.pos_m, m.cruise_speed_mps);
   int wp = ms.waypoint;
   a.sample[0] = {v.pos_m, f.pitch_rad, f.yaw_rad};
-  const double sin_pitch_max = std::sin(lim.pitch_max_rad);  // once, not per sample
+  const double sin_pitch_max = model_sin(lim.pitch_max_rad);  // once, not per sample
   for (int k = 1; k < n_max; ++k) {
     const double p1 =
         std::clamp(f.pitch_rad + f.pitch_rate_rps * h, -lim.pitch_max_rad, lim.pitch_max_rad);
@@ -303,7 +304,7 @@ void predict_frame(const Mission& m, const FormationLimits& lim, const FrameCaps
 // |p| <= pitch: the slot's world z offset is x sin p + z cos p (body_to_world)
 double slot_drop_m(const std::vector<Eigen::Vector3d>& slots, double pitch) {
   double d = 0;
-  for (const auto& sl : slots) d = std::max(d, std::abs(sl.x()) * std::sin(std::abs(pitch)) + std::abs(sl.z()));
+  for (const auto& sl : slots) d = std::max(d, std::abs(sl.x()) * model_sin(std::abs(pitch)) + std::abs(sl.z()));
   return d;
 }
 
@@ -380,7 +381,7 @@ void lose(const Mission& m, const MissionEvent& e, std::span<const KinState> uav
   ms.phase[u] = e.remove ? Phase::kRemoved : Phase::kLost;
   ms.slot_of[u] = -1;
   const KinState& k = uavs[u];
-  ms.lost_vel_mps[u] = k.speed_mps * Eigen::Vector3d(std::cos(k.yaw_rad), std::sin(k.yaw_rad), 0);
+  ms.lost_vel_mps[u] = k.speed_mps * Eigen::Vector3d(model_cos(k.yaw_rad), model_sin(k.yaw_rad), 0);
   if (!m.has_formation() || ms.dispersed) return;
   if (static_cast<int>(u) == ms.leader) {
     ms.leader = -1;
