@@ -8,6 +8,10 @@
 #include "models/demand.h"
 #include <numbers>
 
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
+
 namespace uavsim {
 
 const std::array<Trend, 27>& all_trends() {
@@ -31,35 +35,82 @@ double wrap_angle_far(double a_rad) {
   return w;
 }
 
+namespace {
+
+// speed_weight's power series, four of them: with u = -x^2 (x = w T),
+//   F0 = sum (ix)^n / (n! (n+1)) = P0(u) + i x P1(u),  F1 = sum (ix)^n / (n! (n+2)) = P2(u) + i x P3(u),
+// where coefficient k of P0..P3 is 1/((2k)! (2k+1)), 1/((2k+1)! (2k+2)), 1/((2k)! (2k+2)) and
+// 1/((2k+1)! (2k+3)). Twelve terms each: for |x| <= kSeriesMaxWT (|u| <= 4) the first term left
+// out is below 1.1e-18, against sums of at least 0.29. The four are evaluated side by side, one
+// in each lane, by Estrin's scheme (pairs, then powers u^2, u^4, u^8: a chain of five dependent
+// products and sums where Horner's would be twelve). Only x^2 enters the P's, so F(-w) is
+// exactly F(w)'s conjugate.
+constexpr std::size_t kSeriesTerms = 12;
+struct alignas(32) SeriesCoefficients {
+  double c[kSeriesTerms][4];
+};
+constexpr SeriesCoefficients kSeries = [] {
+  SeriesCoefficients t{};
+  long double even = 1;  // (2k)!
+  for (std::size_t k = 0; k < kSeriesTerms; ++k) {
+    const auto n = static_cast<long double>(2 * k);
+    if (k > 0) even *= (n - 1) * n;
+    const long double odd = even * (n + 1);  // (2k+1)!
+    t.c[k][0] = static_cast<double>(1.0L / (even * (n + 1)));
+    t.c[k][1] = static_cast<double>(1.0L / (odd * (n + 2)));
+    t.c[k][2] = static_cast<double>(1.0L / (even * (n + 2)));
+    t.c[k][3] = static_cast<double>(1.0L / (odd * (n + 3)));
+  }
+  return t;
+}();
+static_assert(kSeriesTerms == 12, "series_lanes below is written for twelve terms");
+
+inline double add(double a, double b) { return a + b; }
+inline double mul(double a, double b) { return a * b; }
+#if defined(__AVX__)
+inline __m256d add(__m256d a, __m256d b) { return _mm256_add_pd(a, b); }
+inline __m256d mul(__m256d a, __m256d b) { return _mm256_mul_pd(a, b); }
+#endif
+
+// sum of c[k] u^k, k < 12 (each lane alone: the same bits in a vector as in a double)
+template <class V>
+V estrin(const V* c, V u) {
+  const V u2 = mul(u, u), u4 = mul(u2, u2), u8 = mul(u4, u4);
+  auto pair = [&](std::size_t k) { return add(c[k], mul(c[k + 1], u)); };
+  const V f0 = add(pair(0), mul(u2, pair(2)));
+  const V f1 = add(pair(4), mul(u2, pair(6)));
+  const V f2 = add(pair(8), mul(u2, pair(10)));
+  return add(add(f0, mul(u4, f1)), mul(u8, f2));
+}
+
+// P0(u) .. P3(u) into p
+void series_lanes(double u, double* p) {
+#if defined(__AVX__)
+  __m256d c[kSeriesTerms];
+  for (std::size_t k = 0; k < kSeriesTerms; ++k) c[k] = _mm256_load_pd(kSeries.c[k]);
+  _mm256_storeu_pd(p, estrin(c, _mm256_set1_pd(u)));
+#else
+  for (std::size_t j = 0; j < 4; ++j) {
+    double c[kSeriesTerms];
+    for (std::size_t k = 0; k < kSeriesTerms; ++k) c[k] = kSeries.c[k][j];
+    p[j] = estrin(c, u);
+  }
+#endif
+}
+
+}  // namespace
+
 // F(w) = integral over [0, T] of (v0 + acc tau) e^{i w tau} d tau, the speed profile's weight on
-// a heading turning at w. For |w T| <= 2 its power series (no cancellation, no trigonometry):
-//   F = v0 T sum (iwT)^n / (n! (n+1)) + acc T^2 sum (iwT)^n / (n! (n+2));
-// beyond, the closed form v0 (e^{iwT} - 1)/(iw) + acc (T e^{iwT}/(iw) + (e^{iwT} - 1)/w^2).
+// a heading turning at w. For |w T| <= 2 its power series (no cancellation, no trigonometry;
+// series_lanes above); beyond, the closed form
+// v0 (e^{iwT} - 1)/(iw) + acc (T e^{iwT}/(iw) + (e^{iwT} - 1)/w^2).
 std::complex<double> speed_weight(double v0, double acc, double w, double T) {
-  static constexpr auto kInv = [] {
-    std::array<double, 48> r{};
-    for (std::size_t n = 1; n < r.size(); ++n) r[n] = 1.0 / static_cast<double>(n);
-    return r;
-  }();
   const double x = w * T;
   if (std::abs(x) <= kSeriesMaxWT) {
-    // term c_n = (ix)^n / n!, real for even n and imaginary for odd n; each is the one before
-    // times i x / n, so c_{n+1} = c_n k for even n and -c_n k for odd n, with k = x / (n + 1).
-    // (Carried as a complex pair, the other part of every term is a signed zero: adding it to
-    // a sum changes nothing, so skipping it gives the same bits at half the operations.)
-    double c = 1.0, s0r = 0.0, s0i = 0.0, s1r = 0.0, s1i = 0.0;
-    for (std::size_t n = 0; n + 2 < kInv.size(); n += 2) {
-      s0r += c * kInv[n + 1];
-      s1r += c * kInv[n + 2];
-      c = c * (x * kInv[n + 1]);
-      if (std::abs(c) < 1e-17 || n + 3 >= kInv.size()) break;
-      s0i += c * kInv[n + 2];
-      s1i += c * kInv[n + 3];
-      c = -c * (x * kInv[n + 2]);
-      if (std::abs(c) < 1e-17) break;
-    }
+    alignas(32) double p[4];
+    series_lanes(-(x * x), p);
     const double a0 = v0 * T, a1 = acc * T * T;
-    return {a0 * s0r + a1 * s1r, a0 * s0i + a1 * s1i};
+    return {a0 * p[0] + a1 * p[2], a0 * (x * p[1]) + a1 * (x * p[3])};
   }
   const std::complex<double> e = unit_phasor(x), iw(0.0, w);
   return v0 * (e - 1.0) / iw + acc * (T * e / iw + (e - 1.0) / (w * w));

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstring>
@@ -133,44 +134,43 @@ TEST(Kinematics, ClosedFormMatchesFineQuadratureOnBothBranches) {
   }
 }
 
-// the power series of speed_weight as it was first written, with a complex term carried
-// whole: the oracle for the one that skips each term's zero part
-std::complex<double> speed_weight_series_oracle(double v0, double acc, double w, double T) {
-  double inv[48] = {};
-  for (int n = 1; n < 48; ++n) inv[n] = 1.0 / n;
-  const double x = w * T;
-  double tr = 1.0, ti = 0.0, s0r = 0.0, s0i = 0.0, s1r = 0.0, s1i = 0.0;
-  for (int n = 0; n + 2 < 48; ++n) {
-    s0r += tr * inv[n + 1];
-    s0i += ti * inv[n + 1];
-    s1r += tr * inv[n + 2];
-    s1i += ti * inv[n + 2];
-    const double k = x * inv[n + 1];
-    const double nr = -ti * k, ni = tr * k;
-    tr = nr;
-    ti = ni;
-    if (std::abs(tr) + std::abs(ti) < 1e-17) break;
+// F(w) by its power series summed in long double to convergence: the oracle for speed_weight's
+// twelve-term polynomials in double
+std::complex<long double> speed_weight_oracle(double v0, double acc, double w, double T) {
+  const long double x = static_cast<long double>(w) * T;
+  std::complex<long double> c = 1, s0 = 0, s1 = 0;  // c = (ix)^n / n!
+  for (int n = 0; n < 80; ++n) {
+    s0 += c / static_cast<long double>(n + 1);
+    s1 += c / static_cast<long double>(n + 2);
+    c *= std::complex<long double>(0, x) / static_cast<long double>(n + 1);
   }
-  const double a0 = v0 * T, a1 = acc * T * T;
-  return {a0 * s0r + a1 * s1r, a0 * s0i + a1 * s1i};
+  return static_cast<long double>(v0) * T * s0 + static_cast<long double>(acc) * T * T * s1;
 }
 
 bool same_bits(std::complex<double> a, std::complex<double> b) {
   return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
-TEST(Kinematics, SpeedWeightSeriesIsTheFullComplexSeriesBitForBitAndOddInW) {
+TEST(Kinematics, SpeedWeightSeriesIsAccurateAndExactlyConjugateInW) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> wd(-4.0, 4.0), td(1e-4, 1.0), vd(0.0, 400.0),
       ad(-50.0, 50.0);
   int series = 0;
+  double worst = 0;
   for (int i = 0; i < 200000; ++i) {
     const double w = i % 97 == 0 ? 0.0 : wd(rng), T = td(rng), v0 = vd(rng), acc = ad(rng);
-    if (!(std::abs(w * T) <= 2.0)) continue;
+    if (!(std::abs(w * T) <= kSeriesMaxWT)) continue;
     ++series;
     const std::complex<double> f = speed_weight(v0, acc, w, T);
-    ASSERT_TRUE(same_bits(f, speed_weight_series_oracle(v0, acc, w, T)))
-        << "w " << w << " T " << T << " v0 " << v0 << " acc " << acc;
+    // within a few rounding errors of the size of its two terms (measured: 4.2e-16)
+    const std::complex<long double> r = speed_weight_oracle(v0, acc, w, T);
+    const double scale = std::abs(v0 * T) + std::abs(acc * T * T);
+    if (scale > 0) {
+      const double e = static_cast<double>(
+          std::abs(std::complex<long double>(f.real(), f.imag()) - r) / scale);
+      worst = std::max(worst, e);
+      ASSERT_LT(e, 1e-15) << "w " << w << " T " << T << " v0 " << v0 << " acc " << acc;
+    }
     // integrate_piece takes F(-w) as F(w)'s conjugate when level and turning (w != 0; at w = 0
     // the two differ in the sign of a zero): exact in the series
     if (w != 0) {
@@ -178,10 +178,14 @@ TEST(Kinematics, SpeedWeightSeriesIsTheFullComplexSeriesBitForBitAndOddInW) {
     }
   }
   EXPECT_GT(series, 100000);
-  // the series' last terms: |x| at its bound and tiny
-  for (double x : {2.0, -2.0, 1e-300, 0.0, -0.0})
-    EXPECT_TRUE(same_bits(speed_weight(150, -40, x, 1.0), speed_weight_series_oracle(150, -40, x, 1.0)))
-        << x;
+  EXPECT_GT(worst, 0.0);  // the oracle and the series are not the same computation
+  // at the series' bound, on both sides of it (the closed form beyond), and at zero: exact there
+  for (double x : {kSeriesMaxWT, -kSeriesMaxWT, std::nextafter(kSeriesMaxWT, 3.0)}) {
+    const std::complex<long double> r = speed_weight_oracle(150, -40, x, 1.0);
+    const std::complex<double> f = speed_weight(150, -40, x, 1.0);
+    EXPECT_LT(static_cast<double>(std::abs(std::complex<long double>(f.real(), f.imag()) - r)), 190 * 1e-15) << x;
+  }
+  EXPECT_TRUE(same_bits(speed_weight(150, -40, 0.0, 1.0), {150.0 - 20.0, 0.0}));
 }
 
 TEST(Kinematics, Eq4SpeedChangesByTrendTimesAccelerationAndIsClamped) {
