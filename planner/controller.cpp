@@ -58,7 +58,10 @@ std::string register_controller(const ControllerInfo& info) {
 
 std::string controller_names() {
   std::string s;
-  for (const ControllerInfo& c : table()) s += (s.empty() ? "" : ", ") + std::string(c.name);
+  for (const ControllerInfo& c : table()) {
+    if (!s.empty()) s += ", ";
+    s += c.name;
+  }
   return s;
 }
 

@@ -146,7 +146,9 @@ std::vector<fs::path> scene_files(const std::vector<std::string>& paths) {
         "check: no scene files given, and there is no scenes/ folder here to take them from ("
         "looked for " + (fs::current_path(ec) / "scenes" / "*.json").string() +
         "); name scene files or folders: uavsim check path/to/scenes [more.json ...]");
-  return collect(paths.empty() ? std::vector<std::string>{"scenes"} : paths);
+  if (!paths.empty()) return collect(paths);
+  const std::vector<std::string> here(1, "scenes");
+  return collect(here);
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ class Scripted : public Controller {
 };
 
 Scene fig7(double duration_s) {
-  Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
+  Scene s = load_scene(std::filesystem::path(test::source_dir()) / "scenes" / "paper_fig7.json");
   apply_overrides(s, SceneOverrides{.duration_s = duration_s});
   return s;
 }

@@ -10,7 +10,7 @@ namespace uavsim {
 namespace {
 
 Scene fig7_losing(const char* id, bool remove) {
-  Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
+  Scene s = load_scene(std::filesystem::path(test::source_dir()) / "scenes" / "paper_fig7.json");
   MissionEvent e;
   e.at_time_s = 80.0;
   e.action = MissionEvent::Action::kLose;
