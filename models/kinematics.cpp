@@ -6,11 +6,8 @@
 #include <limits>
 
 #include "models/demand.h"
+#include "models/lanes.h"
 #include <numbers>
-
-#if defined(__AVX__)
-#include <immintrin.h>
-#endif
 
 namespace uavsim {
 
@@ -65,30 +62,24 @@ constexpr SeriesCoefficients kSeries = [] {
 }();
 static_assert(kSeriesTerms == 12, "series_lanes below is written for twelve terms");
 
-inline double add(double a, double b) { return a + b; }
-inline double mul(double a, double b) { return a * b; }
-#if defined(__AVX__)
-inline __m256d add(__m256d a, __m256d b) { return _mm256_add_pd(a, b); }
-inline __m256d mul(__m256d a, __m256d b) { return _mm256_mul_pd(a, b); }
-#endif
-
 // sum of c[k] u^k, k < 12 (each lane alone: the same bits in a vector as in a double)
 template <class V>
 V estrin(const V* c, V u) {
-  const V u2 = mul(u, u), u4 = mul(u2, u2), u8 = mul(u4, u4);
-  auto pair = [&](std::size_t k) { return add(c[k], mul(c[k + 1], u)); };
-  const V f0 = add(pair(0), mul(u2, pair(2)));
-  const V f1 = add(pair(4), mul(u2, pair(6)));
-  const V f2 = add(pair(8), mul(u2, pair(10)));
-  return add(add(f0, mul(u4, f1)), mul(u8, f2));
+  using lanes::vadd, lanes::vmul;
+  const V u2 = vmul(u, u), u4 = vmul(u2, u2), u8 = vmul(u4, u4);
+  auto pair = [&](std::size_t k) { return vadd(c[k], vmul(c[k + 1], u)); };
+  const V f0 = vadd(pair(0), vmul(u2, pair(2)));
+  const V f1 = vadd(pair(4), vmul(u2, pair(6)));
+  const V f2 = vadd(pair(8), vmul(u2, pair(10)));
+  return vadd(vadd(f0, vmul(u4, f1)), vmul(u8, f2));
 }
 
 // P0(u) .. P3(u) into p
 void series_lanes(double u, double* p) {
 #if defined(__AVX__)
   __m256d c[kSeriesTerms];
-  for (std::size_t k = 0; k < kSeriesTerms; ++k) c[k] = _mm256_load_pd(kSeries.c[k]);
-  _mm256_storeu_pd(p, estrin(c, _mm256_set1_pd(u)));
+  for (std::size_t k = 0; k < kSeriesTerms; ++k) c[k] = lanes::vload<__m256d>(kSeries.c[k]);
+  lanes::vstore(p, estrin(c, lanes::splat<__m256d>(u)));
 #else
   for (std::size_t j = 0; j < 4; ++j) {
     double c[kSeriesTerms];

@@ -10,8 +10,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
-#include "models/trig.h"
 #include <array>
 #include <cmath>
 #include <complex>
@@ -20,6 +18,7 @@
 
 #include "models/airframe.h"
 #include "models/demand.h"
+#include "models/trig.h"
 
 namespace uavsim {
 

@@ -21,6 +21,10 @@
 
 namespace uavsim::lanes {
 
+// a double is one lane: code written once over V also runs as its own scalar fallback
+inline double vadd(double a, double b) { return a + b; }
+inline double vmul(double a, double b) { return a * b; }
+
 #if defined(__SSE2__)
 // the operations, per width. Comparisons are ordered (false where a lane is NaN), as the
 // scalar's <, <=, >= and > are.

@@ -12,8 +12,8 @@
 
 #include <cmath>
 #include <complex>
+#include <bit>
 #include <cstdint>
-#include <cstring>
 
 namespace uavsim {
 
@@ -39,9 +39,7 @@ inline double kernel_cos(double x, double y) {  // cos(x + y), |x| <= pi/4, |y| 
 }
 
 inline int exponent_of(double x) {
-  std::uint64_t b;
-  std::memcpy(&b, &x, sizeof b);
-  return static_cast<int>((b >> 52) & 0x7ff);
+  return static_cast<int>((std::bit_cast<std::uint64_t>(x) >> 52) & 0x7ff);
 }
 
 }  // namespace trig_detail

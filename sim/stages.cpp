@@ -267,7 +267,7 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
       if (scene.model == ModelKind::kPaper) {
         s.attitude[i] = PrimitiveTable::phasors(k.pitch_rad, k.yaw_rad);
         // the pitch's cos and sin read off its phasor, unit_phasor(pitch): the same calls,
-        // so the same bits, one sincos fewer
+        // so the same bits, one unit_phasor fewer
         const std::complex<double>& z = s.attitude[i].pitch;
         s.vel_mps[i] = k.speed_mps * heading_vector(z.real(), z.imag(), k.yaw_rad);
       } else {
