@@ -1,18 +1,15 @@
-// tests/robustness/helpers.h: temp dirs, running the real uavsim binary, scene text helpers.
+// tests/robustness/helpers.h: running the real uavsim binary, scene text helpers (temp dirs,
+// files and shell commands: tests/test_support.h).
 #pragma once
 
 #include <gtest/gtest.h>
-#include <stdlib.h>
-#include <sys/wait.h>
 
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
 #include "sim/scene.h"
+#include "tests/test_support.h"
 
 namespace uavsim::test {
 
@@ -27,52 +24,6 @@ inline SceneOverrides duration(double s) {
   return o;
 }
 inline const std::string kUavsim = std::string(UAVSIM_BINARY_DIR) + "/uavsim";
-
-// a fresh directory under /tmp, removed with everything in it
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "uavsim-rb-XXXXXX").string();
-    if (!::mkdtemp(t.data())) throw std::runtime_error("mkdtemp failed");
-    path = t;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::permissions(path, fs::perms::owner_all, fs::perm_options::add, ec);
-    fs::remove_all(path, ec);
-  }
-  fs::path operator/(const std::string& s) const { return path / s; }
-};
-
-inline std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-inline void write_text(const fs::path& p, const std::string& s) {
-  std::ofstream out(p, std::ios::binary);
-  out << s;
-}
-
-struct CmdResult {
-  int rc = -1;
-  std::string out;  // stdout (and stderr when merged)
-};
-
-// runs a shell command line; out is its stdout, rc its exit status (-1: did not start or exit)
-inline CmdResult run_shell(const std::string& cmd) {
-  CmdResult r;
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = ::pclose(p);
-  r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
 
 // runs `uavsim ARGS`; stderr is merged into out unless stderr_to is given
 inline CmdResult run_uavsim(const std::string& args, const std::string& stderr_to = "") {

@@ -203,7 +203,7 @@ TEST(ControllerSeam, CommandsAreFlownAndRecordedExactly) {
   const Scene s = fig7(3.0);
   auto c = std::make_shared<Scripted>();
   c->script = wobble;
-  const auto dir = test::temp_dir("seam_csv");
+  const test::TempDir dir;
   RunOptions o;
   o.controller = c;
   const RunDirResult r = run_to_dir(s, dir / "run", o);
@@ -269,7 +269,7 @@ TEST(ControllerSeam, AnInvalidCommandStopsTheRunNamingUavAndTickAndWritesNothing
   for (const Case& bad : {Case{Trend{0, 2, 0}, "f_pitch is 2"}, Case{Trend{-3, 0, 0}, "f_l is -3"}}) {
     auto c = std::make_shared<Scripted>();
     c->script = [&](int i, std::int64_t k) { return (i == 3 && k == 12) ? bad.f : Trend{}; };
-    const auto dir = test::temp_dir("seam_bad");
+    const test::TempDir dir;
     RunOptions o;
     o.controller = c;
     try {

@@ -8,28 +8,15 @@
 #include <string>
 
 #include "tests/sim/fixture_run.h"
+#include "tests/test_support.h"
 
 namespace uavsim {
 namespace {
 
 namespace fs = std::filesystem;
+using test::expect_input_error;
 using testing::FixtureOptions;
 using testing::write_fixture_run;
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavsim_render_test_" + name);
-  fs::remove_all(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-void spit(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
 
 // s with the first `from` replaced by `to` (from must occur)
 std::string replaced(std::string s, const std::string& from, const std::string& to) {
@@ -39,20 +26,9 @@ std::string replaced(std::string s, const std::string& from, const std::string& 
   return s;
 }
 
-// runs fn, expects InputError whose message contains every needle
-template <class Fn>
-void expect_input_error(Fn fn, std::initializer_list<std::string> needles) {
-  try {
-    fn();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    for (const auto& n : needles)
-      EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
-  }
-}
-
 TEST(RunData, LoadsFixtureShape) {
-  const fs::path d = fresh_dir("load");
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = d_tmp / "load";
   FixtureOptions o;
   o.duration_s = 10;
   write_fixture_run(d, o);
@@ -73,7 +49,8 @@ TEST(RunData, LoadsFixtureShape) {
 }
 
 TEST(RunData, SampleAtInterpolatesBetweenTicks) {
-  const fs::path d = fresh_dir("interp");
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = d_tmp / "interp";
   FixtureOptions o;
   o.duration_s = 2;
   write_fixture_run(d, o);
@@ -90,7 +67,8 @@ TEST(RunData, SampleAtInterpolatesBetweenTicks) {
 }
 
 TEST(RunData, HeightmapIsDecodedNorthUp) {
-  const fs::path d = fresh_dir("hmap");
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = d_tmp / "hmap";
   FixtureOptions o;
   o.heightmap = true;
   write_fixture_run(d, o);
@@ -105,7 +83,8 @@ TEST(RunData, HeightmapIsDecodedNorthUp) {
 }
 
 TEST(RunData, MissingFilesNameTheFile) {
-  const fs::path d = fresh_dir("missing");
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = d_tmp / "missing";
   write_fixture_run(d);
   fs::remove(d / "trajectory.csv");
   expect_input_error([&] { load_run(d); }, {"trajectory.csv", "not found"});
@@ -114,18 +93,19 @@ TEST(RunData, MissingFilesNameTheFile) {
 }
 
 TEST(RunData, BadCsvNamesTheLine) {
-  const fs::path d = fresh_dir("badcsv");
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = d_tmp / "badcsv";
   write_fixture_run(d);
-  const std::string good = slurp(d / "trajectory.csv");
+  const std::string good = test::read_text(d / "trajectory.csv");
   // wrong header
-  spit(d / "trajectory.csv", "t,uav\n" + good.substr(good.find('\n') + 1));
+  test::write_text(d / "trajectory.csv", "t,uav\n" + good.substr(good.find('\n') + 1));
   expect_input_error([&] { load_run(d); }, {"trajectory.csv", "line 1", "header"});
   // a non-number on line 3 (second data row): its x_m
   std::string bad = good;
   std::size_t p = bad.find('\n', bad.find('\n') + 1) + 1;  // start of line 3
   p = bad.find(',', bad.find(',', p) + 1) + 1;             // after t_s,uav,
   bad.insert(p, "x");
-  spit(d / "trajectory.csv", bad);
+  test::write_text(d / "trajectory.csv", bad);
   expect_input_error([&] { load_run(d); }, {"trajectory.csv", "line 3", "x_m"});
   // a row out of order
   std::string swapped = good;
@@ -133,23 +113,24 @@ TEST(RunData, BadCsvNamesTheLine) {
                     l4 = swapped.find('\n', l3) + 1;
   const std::string row2 = swapped.substr(l2, l3 - l2), row3 = swapped.substr(l3, l4 - l3);
   swapped.replace(l2, l4 - l2, row3 + row2);
-  spit(d / "trajectory.csv", swapped);
+  test::write_text(d / "trajectory.csv", swapped);
   expect_input_error([&] { load_run(d); }, {"line 2", "uav is \"w1\", expected \"lead\""});
   // an unknown phase
   std::string ph = good;
   ph.replace(ph.find("assemble"), 8, "cruise!!");
-  spit(d / "trajectory.csv", ph);
+  test::write_text(d / "trajectory.csv", ph);
   expect_input_error([&] { load_run(d); }, {"line 2", "phase", "cruise"});
 }
 
 // runs written before the uav column held ids have the scene index there: they still load
 TEST(RunData, RunsWrittenBeforeIdsStillLoad) {
-  const fs::path d = fresh_dir("oldids");
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = d_tmp / "oldids";
   FixtureOptions o;
   o.duration_s = 1;
   write_fixture_run(d, o);
   const RunData with_ids = load_run(d);
-  std::string csv = slurp(d / "trajectory.csv");
+  std::string csv = test::read_text(d / "trajectory.csv");
   for (const std::string id : {"lead", "w1", "w2", "w3", "w4"}) {
     std::string idx = id.substr(1);
     if (id == "lead") idx = "0";
@@ -157,7 +138,7 @@ TEST(RunData, RunsWrittenBeforeIdsStillLoad) {
          p = csv.find("," + id + ",", p + 1))
       csv.replace(p + 1, id.size(), idx);
   }
-  spit(d / "trajectory.csv", csv);
+  test::write_text(d / "trajectory.csv", csv);
   const RunData with_index = load_run(d);
   ASSERT_EQ(with_index.samples.size(), with_ids.samples.size());
   EXPECT_EQ(with_index.samples.back().pos_m, with_ids.samples.back().pos_m);
@@ -165,20 +146,21 @@ TEST(RunData, RunsWrittenBeforeIdsStillLoad) {
 }
 
 TEST(RunData, BadSceneNamesTheKey) {
-  const fs::path d = fresh_dir("badjson");
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = d_tmp / "badjson";
   write_fixture_run(d);
-  const std::string good = slurp(d / "run_scene.json");
+  const std::string good = test::read_text(d / "run_scene.json");
   std::string s = good;
   s.replace(s.find("#ff7f0e"), 7, "orange!");
-  spit(d / "run_scene.json", s);
+  test::write_text(d / "run_scene.json", s);
   expect_input_error([&] { load_run(d); }, {"run_scene.json", "uavs[1].color", "#rrggbb"});
   s = replaced(good, "\"dt_s\":0.1", "\"dt_s\":-1");
-  spit(d / "run_scene.json", s);
+  test::write_text(d / "run_scene.json", s);
   expect_input_error([&] { load_run(d); }, {"run_scene.json", "dt_s", "> 0"});
   s = replaced(good, "\"kind\":\"flat\"", "\"kind\":\"lava\"");
-  spit(d / "run_scene.json", s);
+  test::write_text(d / "run_scene.json", s);
   expect_input_error([&] { load_run(d); }, {"terrain.kind", "lava"});
-  spit(d / "run_scene.json", "{\"scene\":");
+  test::write_text(d / "run_scene.json", "{\"scene\":");
   expect_input_error([&] { load_run(d); }, {"run_scene.json", "invalid JSON"});
 }
 

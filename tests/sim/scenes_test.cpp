@@ -54,7 +54,7 @@ INSTANTIATE_TEST_SUITE_P(Scenes, ShippedScene, ::testing::ValuesIn(shipped_scene
 // (assembly, formation, dispersal, orbits): the figures the README quotes are the rows' figures
 TEST(PaperFig7, MetricsAgreeWithARecomputationFromTheTrajectory) {
   const Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
-  const auto dir = test::temp_dir("fig7");
+  const test::TempDir dir;
   const Metrics m = run_to_dir(s, dir / "run").metrics;
   const RunData run = load_run(dir / "run");
   ASSERT_EQ(run.tick_count(), 2001u);

@@ -49,7 +49,7 @@ TEST(Sim, AHeadOnPassBetweenTwoSamplesIsACollision) {
 TEST(Sim, OutputsReadBackExactlyAndMetricsAgreeWithTheRows) {
   Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
   apply_overrides(s, SceneOverrides{.duration_s = 5.0});
-  const auto dir = test::temp_dir("out");
+  const test::TempDir dir;
   const Metrics m = run_to_dir(s, dir / "run").metrics;
   const RunData run = load_run(dir / "run");
   ASSERT_EQ(run.tick_count(), 51u);  // 50 ticks + the final state
@@ -85,7 +85,7 @@ TEST(Sim, AwkwardIdsAreQuotedAndReadBack) {
   apply_overrides(s, SceneOverrides{.duration_s = 1.0});
   s.uavs[1].id = "wing,1";
   s.uavs[2].id = "say \"two\"\nplease";
-  const auto dir = test::temp_dir("ids");
+  const test::TempDir dir;
   const Metrics m = run_to_dir(s, dir / "run").metrics;
   std::ifstream in(dir / "run" / "trajectory.csv");
   std::stringstream ss;
@@ -170,7 +170,7 @@ namespace {
 TEST(Sim, MemoryRecorderHoldsWhatTheRunDirectoryReadsBackAs) {
   Scene s = load_scene(test::source_dir() + "/scenes/paper_fig4_swap.json");
   apply_overrides(s, SceneOverrides{.duration_s = 8.0, .avoidance = "none"});
-  const auto dir = test::temp_dir("memrec");
+  const test::TempDir dir;
   MemoryRecorder mem(s);
   RunOptions o;
   o.observers = {&mem};
@@ -204,7 +204,7 @@ namespace {
 TEST(Sim, Hdf5RecordEveryAndNoTrajectoryAgreeWithTheCsv) {
   Scene s = load_scene(test::source_dir() + "/scenes/paper_fig7.json");
   apply_overrides(s, SceneOverrides{.duration_s = 10.0});
-  const auto dir = test::temp_dir("formats");
+  const test::TempDir dir;
   const Metrics csv_m = run_to_dir(s, dir / "csv").metrics;
   RunWriter::Options h5;
   h5.trajectory = TrajectoryFormat::kHdf5;

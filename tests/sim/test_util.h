@@ -10,17 +10,9 @@
 #include <vector>
 
 #include "sim/scene.h"
+#include "tests/test_support.h"
 
 namespace uavsim::test {
-
-// a fresh empty directory under the system temp dir
-inline std::filesystem::path temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() /
-                 ("uavsim_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
 
 // writes a 16-bit grey PNG whose pixel (col, row) has grey value g(col, row)
 inline void write_png16(const std::filesystem::path& file, unsigned w, unsigned h,

@@ -68,7 +68,7 @@ TEST(BulletWorld, BroadphaseFollowsMovedSpheres) {
 }
 
 TEST(BulletWorld, HeightfieldClearanceMatchesAnalyticTriangulation) {
-  const auto dir = test::temp_dir("hf");
+  const test::TempDir dir;
   // a rough 33 x 17 grid so the triangle split matters
   test::write_png16(dir / "hm.png", 33, 17, [](unsigned c, unsigned r) {
     return static_cast<unsigned>((c * 7919u + r * 104729u + c * r * 31u) % 65536u);
@@ -98,7 +98,7 @@ TEST(BulletWorld, HeightfieldClearanceMatchesAnalyticTriangulation) {
 }
 
 TEST(BulletWorld, TerrainAndObstacleContactsOfSpheres) {
-  const auto dir = test::temp_dir("hf2");
+  const test::TempDir dir;
   // a plateau 400 m high (grey 65535) with one corner at 0, so the PNG is not constant
   test::write_png16(dir / "flat.png", 5, 5,
                     [](unsigned c, unsigned r) { return c == 0 && r == 0 ? 0u : 65535u; });

@@ -6,9 +6,9 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
+
+#include "tests/test_support.h"
 
 namespace {
 
@@ -22,22 +22,9 @@ int run(const std::string& args) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
-std::string bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path fresh(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("uavsim_render_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
-
 TEST(RenderCli, DirectAndReplayFramesAreByteIdentical) {
-  const fs::path direct = fresh("direct"), headless = fresh("headless");
+  const uavsim::test::TempDir tmp;
+  const fs::path direct = tmp / "direct", headless = tmp / "headless";
   const std::string flags = " --duration 2 --width 160 --height 120 --fps 5 -q";
   ASSERT_EQ(run("render " + kScene + " --out " + direct.string() + flags), 0);
   ASSERT_EQ(run("run " + kScene + " --duration 2 -q --out " + headless.string()), 0);
@@ -49,7 +36,7 @@ TEST(RenderCli, DirectAndReplayFramesAreByteIdentical) {
     std::snprintf(name, sizeof name, "frame_%05d.png", k);
     const fs::path a = direct / "frames" / name, b = headless / "frames" / name;
     ASSERT_TRUE(fs::exists(a)) << a;
-    ASSERT_EQ(bytes(a), bytes(b)) << name;
+    ASSERT_EQ(uavsim::test::read_text(a), uavsim::test::read_text(b)) << name;
     if (k == 0) {
       std::vector<unsigned char> img;
       unsigned w = 0, h = 0;
@@ -59,13 +46,13 @@ TEST(RenderCli, DirectAndReplayFramesAreByteIdentical) {
     }
   }
   EXPECT_FALSE(fs::exists(direct / "frames" / "frame_00011.png"));
-  EXPECT_EQ(bytes(direct / "trajectory.csv"), bytes(headless / "trajectory.csv"));
-  fs::remove_all(direct);
-  fs::remove_all(headless);
+  EXPECT_EQ(uavsim::test::read_text(direct / "trajectory.csv"),
+            uavsim::test::read_text(headless / "trajectory.csv"));
 }
 
 TEST(RenderCli, BadFlagsExitTwoAndWriteNothing) {
-  const fs::path out = fresh("bad");
+  const uavsim::test::TempDir tmp;
+  const fs::path out = tmp / "bad";
   EXPECT_EQ(run("render " + kScene + " --out " + out.string() + " --width 8"), 2);
   EXPECT_EQ(run("render " + kScene + " --out " + out.string() + " --camera sideways"), 2);
   EXPECT_EQ(run("render " + kScene + " --out " + out.string() + " --fps 0"), 2);

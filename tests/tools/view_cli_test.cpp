@@ -2,54 +2,27 @@
 // compared with trajectory.csv), decimation keeps the last tick and the size budget, and bad
 // input (no run, a missing or truncated trajectory.csv) is exit 2 with nothing written.
 #include <gtest/gtest.h>
-#include <stdlib.h>
-#include <sys/wait.h>
 
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
 #include "sim/run_format.h"
+#include "tests/test_support.h"
 #include "tools/view_pack.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using uavsim::cli::base64;
+using uavsim::test::CmdResult;
+using uavsim::test::read_text;
+using uavsim::test::run_merged;
+using uavsim::test::TempDir;
 const std::string kBin = UAVSIM_BINARY_DIR;
 const std::string kSrc = UAVSIM_SOURCE_DIR;
-
-struct Out {
-  int rc;
-  std::string text;
-};
-Out sh(const std::string& cmd) {
-  Out o{-1, {}};
-  std::FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) o.text.append(buf, n);
-  const int st = ::pclose(p);
-  o.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return o;
-}
-
-fs::path tmp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavsim_view_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::vector<unsigned char> unbase64(const std::string& s) {
   auto val = [](char c) -> int {
@@ -100,18 +73,20 @@ TEST(ViewPack, Base64MatchesRfc4648) {
 
 TEST(ViewCli, ThePageHoldsTheRunAndDecimationKeepsTheLastTick) {
   if (!UAVSIM_VIEWER_BUILT) GTEST_SKIP() << "this build has no viewer bundle (UAVSIM_VIEWER=OFF)";
-  const fs::path run = tmp("run");
-  ASSERT_EQ(sh(kBin + "/uavsim run " + kSrc + "/scenes/paper_fig7.json -q --duration 30 --out " +
-               run.string() + " --view").rc,
+  const TempDir dir;
+  const fs::path run = dir / "run";
+  ASSERT_EQ(run_merged(kBin + "/uavsim run " + kSrc +
+                       "/scenes/paper_fig7.json -q --duration 30 --out " + run.string() + " --view")
+                .rc,
             0);
   ASSERT_TRUE(fs::exists(run / "view.html")) << "run --view writes RUN/view.html";
   const uavsim::RunData csv = uavsim::load_run(run);
   for (int every : {1, 7}) {
     const fs::path html = run / ("page" + std::to_string(every) + ".html");
-    const Out r = sh(kBin + "/uavsim view " + run.string() + " -q --every " + std::to_string(every) +
-                     " --out " + html.string());
-    ASSERT_EQ(r.rc, 0) << r.text;
-    const std::string page = slurp(html);
+    const CmdResult r = run_merged(kBin + "/uavsim view " + run.string() + " -q --every " +
+                                   std::to_string(every) + " --out " + html.string());
+    ASSERT_EQ(r.rc, 0) << r.out;
+    const std::string page = read_text(html);
     EXPECT_EQ(page.find("<!--UAVSIM_"), std::string::npos) << "every placeholder replaced";
     const nlohmann::json d = page_data(page);
     EXPECT_EQ(d["format"], "uavsim-view/1");
@@ -149,39 +124,41 @@ TEST(ViewCli, ThePageHoldsTheRunAndDecimationKeepsTheLastTick) {
       EXPECT_EQ(ni[m * n + i], who);
     }
   }
-  fs::remove_all(run);
 }
 
 TEST(ViewCli, BadInputIsExitTwoNamingTheFileWithNothingWritten) {
-  const fs::path base = tmp("bad");
-  fs::create_directories(base);
+  const TempDir dir;
+  const fs::path& base = dir.path;
   // no run at all
-  Out r = sh(kBin + "/uavsim view " + (base / "nothing").string());
-  EXPECT_EQ(r.rc, 2) << r.text;
-  EXPECT_NE(r.text.find("uavsim: error:"), std::string::npos) << r.text;
-  EXPECT_NE(r.text.find("nothing"), std::string::npos) << r.text;
+  CmdResult r = run_merged(kBin + "/uavsim view " + (base / "nothing").string());
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("uavsim: error:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("nothing"), std::string::npos) << r.out;
   // a run whose trajectory.csv is missing, then truncated mid-row
   const fs::path run = base / "run";
-  ASSERT_EQ(sh(kBin + "/uavsim run " + kSrc + "/scenes/paper_fig4_swap.json -q --duration 5 --out " + run.string()).rc, 0);
-  const std::string csv = slurp(run / "trajectory.csv");
+  ASSERT_EQ(run_merged(kBin + "/uavsim run " + kSrc +
+                       "/scenes/paper_fig4_swap.json -q --duration 5 --out " + run.string())
+                .rc,
+            0);
+  const std::string csv = read_text(run / "trajectory.csv");
   fs::remove(run / "trajectory.csv");
-  r = sh(kBin + "/uavsim view " + run.string());
-  EXPECT_EQ(r.rc, 2) << r.text;
-  EXPECT_NE(r.text.find("trajectory.csv"), std::string::npos) << r.text;
+  r = run_merged(kBin + "/uavsim view " + run.string());
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("trajectory.csv"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(run / "view.html"));
   std::ofstream(run / "trajectory.csv") << csv.substr(0, csv.size() / 2);
-  r = sh(kBin + "/uavsim view " + run.string());
-  EXPECT_EQ(r.rc, 2) << r.text;
-  EXPECT_NE(r.text.find("trajectory.csv: line"), std::string::npos) << r.text;
+  r = run_merged(kBin + "/uavsim view " + run.string());
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("trajectory.csv: line"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(run / "view.html"));
   // an output place that cannot be written: refused before anything is read
-  r = sh(kBin + "/uavsim view " + run.string() + " --out " + (base / "no/such/dir/v.html").string());
-  EXPECT_EQ(r.rc, 2) << r.text;
-  EXPECT_NE(r.text.find("--out"), std::string::npos) << r.text;
-  r = sh(kBin + "/uavsim view " + run.string() + " --max-mb 0");
-  EXPECT_EQ(r.rc, 2) << r.text;
-  EXPECT_NE(r.text.find("--max-mb"), std::string::npos) << r.text;
-  fs::remove_all(base);
+  r = run_merged(kBin + "/uavsim view " + run.string() + " --out " +
+                 (base / "no/such/dir/v.html").string());
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("--out"), std::string::npos) << r.out;
+  r = run_merged(kBin + "/uavsim view " + run.string() + " --max-mb 0");
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("--max-mb"), std::string::npos) << r.out;
 }
 
 }  // namespace

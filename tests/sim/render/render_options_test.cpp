@@ -7,6 +7,7 @@
 
 #include "sim/render/render.h"
 #include "tests/sim/fixture_run.h"
+#include "tests/test_support.h"
 
 namespace uavsim::render {
 namespace {
@@ -14,24 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::FixtureOptions;
 using testing::write_fixture_run;
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavsim_render_test_" + name);
-  fs::remove_all(d);
-  return d;
-}
-
-// runs fn, expects InputError whose message contains every needle
-template <class Fn>
-void expect_input_error(Fn fn, std::initializer_list<std::string> needles) {
-  try {
-    fn();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    for (const auto& n : needles)
-      EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << e.what();
-  }
-}
+using uavsim::test::expect_input_error;
 
 TEST(RenderOptions, InvalidValuesNameTheFlag) {
   auto with = [](auto edit) {
@@ -53,7 +37,8 @@ TEST(RenderOptions, InvalidValuesNameTheFlag) {
 }
 
 TEST(RenderOptions, FrameTimesFollowFpsAndRange) {
-  const fs::path d = fresh_dir("times");
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = d_tmp / "times";
   FixtureOptions fo;
   fo.duration_s = 20;
   write_fixture_run(d, fo);
@@ -74,7 +59,8 @@ TEST(RenderOptions, FrameTimesFollowFpsAndRange) {
   o.to_s = 25;
   expect_input_error([&] { frame_times(run, o); }, {"--to", "within the run"});
   // a single-tick run gives a single frame
-  const fs::path d1 = fresh_dir("onetick");
+  const uavsim::test::TempDir d1_tmp;
+  const fs::path d1 = d1_tmp / "onetick";
   FixtureOptions one;
   one.duration_s = 0;
   write_fixture_run(d1, one);

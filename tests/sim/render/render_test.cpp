@@ -15,6 +15,7 @@
 #include "sim/palette.h"
 #include "sim/render/frame_renderer.h"
 #include "tests/sim/fixture_run.h"
+#include "tests/test_support.h"
 
 namespace uavsim::render {
 namespace {
@@ -23,9 +24,8 @@ namespace fs = std::filesystem;
 using testing::FixtureOptions;
 using testing::write_fixture_run;
 
-fs::path fixture(const std::string& name, const FixtureOptions& o = {}) {
-  const fs::path d = fs::temp_directory_path() / ("uavsim_render_px_" + name);
-  fs::remove_all(d);
+// a fixture run written at d (a path in a test's own uavsim::test::TempDir)
+fs::path fixture(const fs::path& d, const FixtureOptions& o = {}) {
   write_fixture_run(d, o);
   return d;
 }
@@ -61,7 +61,8 @@ std::size_t nearest_palette(Px p) {
 }
 
 TEST(FrameRenderer, OverviewShowsSkyAboveGroundBelow) {
-  const fs::path d = fixture("sky");
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = fixture(d_tmp / "sky");
   const RunData run = load_run(d);
   RenderOptions o;
   o.width = 320;
@@ -86,7 +87,8 @@ TEST(FrameRenderer, OverviewShowsSkyAboveGroundBelow) {
 TEST(FrameRenderer, TopCameraDrawsEachUavAtItsPixelInItsColour) {
   FixtureOptions fo;
   fo.obstacles = false;
-  const fs::path d = fixture("top", fo);
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = fixture(d_tmp / "top", fo);
   const RunData run = load_run(d);
   RenderOptions o;
   o.width = 640;
@@ -120,7 +122,8 @@ TEST(FrameRenderer, AirplaneIsOrientedAlongItsHeading) {
   FixtureOptions fo;
   fo.obstacles = false;
   fo.uavs = 1;
-  const fs::path d = fixture("heading", fo);
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = fixture(d_tmp / "heading", fo);
   const RunData run = load_run(d);
   RenderOptions o;
   o.camera = "top";
@@ -153,7 +156,8 @@ TEST(FrameRenderer, AirplaneIsOrientedAlongItsHeading) {
 TEST(FrameRenderer, OverviewAndOrbitKeepEveryUavInView) {
   FixtureOptions fo;
   fo.duration_s = 30;
-  const fs::path d = fixture("inview", fo);
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = fixture(d_tmp / "inview", fo);
   const RunData run = load_run(d);
   for (const char* cam : {"overview", "orbit"}) {
     RenderOptions o;
@@ -178,7 +182,8 @@ TEST(FrameRenderer, CollidingPairIsRed) {
   FixtureOptions fo;
   fo.collide = true;
   fo.obstacles = false;
-  const fs::path d = fixture("collide", fo);
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = fixture(d_tmp / "collide", fo);
   const RunData run = load_run(d);
   RenderOptions o;
   o.camera = "top";
@@ -205,7 +210,8 @@ TEST(FrameRenderer, CollidingPairIsRed) {
 TEST(FrameRenderer, EveryCameraAndTerrainRenders) {
   FixtureOptions fo;
   fo.heightmap = true;
-  const fs::path d = fixture("cams", fo);
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = fixture(d_tmp / "cams", fo);
   const RunData run = load_run(d);
   for (const char* cam : {"overview", "chase", "top", "orbit"}) {
     RenderOptions o;
@@ -241,7 +247,8 @@ std::vector<fs::path> listing(const fs::path& dir) {
 TEST(RenderRun, FrameCountSizeAndNamesFollowOptions) {
   FixtureOptions fo;
   fo.duration_s = 4;
-  const fs::path d = fixture("count", fo);
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = fixture(d_tmp / "count", fo);
   RenderOptions o;
   o.width = 160;
   o.height = 90;
@@ -282,7 +289,8 @@ TEST(RenderRun, TwoRendersAreByteIdentical) {
   FixtureOptions fo;
   fo.duration_s = 3;
   fo.collide = true;
-  const fs::path d = fixture("determinism", fo);
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = fixture(d_tmp / "determinism", fo);
   RenderOptions o;
   o.width = 200;
   o.height = 150;
@@ -306,7 +314,8 @@ TEST(RenderRun, TwoRendersAreByteIdentical) {
 TEST(RenderRun, StopFlagLeavesOnlyCompletePngs) {
   FixtureOptions fo;
   fo.duration_s = 10;
-  const fs::path d = fixture("stop", fo);
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = fixture(d_tmp / "stop", fo);
   std::atomic<bool> stop{false};
   RenderOptions o;
   o.width = 64;
@@ -331,7 +340,8 @@ TEST(RenderRun, StopFlagLeavesOnlyCompletePngs) {
 }
 
 TEST(RenderRun, BadInputsThrowNamingFileOrFlag) {
-  const fs::path d = fixture("badrun");
+  const uavsim::test::TempDir d_tmp;
+  const fs::path d = fixture(d_tmp / "badrun");
   RenderOptions o;
   o.camera = "fisheye";
   try {
