@@ -38,7 +38,6 @@ struct TempDir {
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
   std::filesystem::path operator/(const std::string& s) const { return path / s; }
-  std::string string() const { return path.string(); }
 };
 
 inline std::string read_text(const std::filesystem::path& p) {

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 #include <lodepng.h>
 
-#include <cstdlib>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -17,9 +17,9 @@ namespace fs = std::filesystem;
 const std::string kUavsim = std::string(UAVSIM_BINARY_DIR) + "/uavsim";
 const std::string kScene = std::string(UAVSIM_SOURCE_DIR) + "/scenes/paper_fig7.json";
 
+// `uavsim ARGS`'s exit status, its output discarded
 int run(const std::string& args) {
-  const int rc = std::system((kUavsim + " " + args + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return uavsim::test::run_shell(kUavsim + " " + args + " > /dev/null 2>&1").rc;
 }
 
 TEST(RenderCli, DirectAndReplayFramesAreByteIdentical) {

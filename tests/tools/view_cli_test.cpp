@@ -5,7 +5,6 @@
 
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -21,6 +20,7 @@ using uavsim::test::CmdResult;
 using uavsim::test::read_text;
 using uavsim::test::run_merged;
 using uavsim::test::TempDir;
+using uavsim::test::write_text;
 const std::string kBin = UAVSIM_BINARY_DIR;
 const std::string kSrc = UAVSIM_SOURCE_DIR;
 
@@ -146,7 +146,7 @@ TEST(ViewCli, BadInputIsExitTwoNamingTheFileWithNothingWritten) {
   EXPECT_EQ(r.rc, 2) << r.out;
   EXPECT_NE(r.out.find("trajectory.csv"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(run / "view.html"));
-  std::ofstream(run / "trajectory.csv") << csv.substr(0, csv.size() / 2);
+  write_text(run / "trajectory.csv", csv.substr(0, csv.size() / 2));
   r = run_merged(kBin + "/uavsim view " + run.string());
   EXPECT_EQ(r.rc, 2) << r.out;
   EXPECT_NE(r.out.find("trajectory.csv: line"), std::string::npos) << r.out;
