@@ -114,6 +114,11 @@ int yaw_mirror(int t) { return kYawMirror[static_cast<std::size_t>(t)]; }
 // also maps a rank back to its trend)
 int tie_rank(int t, bool right) { return right ? yaw_mirror(t) : t; }
 
+// Totals this close are a tie, which the tie rank decides: two trends whose costs are equal in
+// exact arithmetic (a level UAV at its target altitude climbing or diving the same) come out a
+// few ulps apart, and which way rounding went must not choose between them
+double tie_width(double cost) { return std::isfinite(cost) ? 1e-10 * (1.0 + std::abs(cost)) : 0.0; }
+
 }  // namespace
 
 std::span<const Field<ApfParams>> apf_fields() { return kFields; }
@@ -801,16 +806,17 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
       if (ranks_before(sc.order[j], sc.order[lo])) lo = j;
     std::swap(sc.order[k], sc.order[lo]);
     const auto [attraction, r] = sc.order[k];
-    if (attraction > best.cost) break;
-    if (attraction == best.cost && r > best_r) continue;
+    const double tie = tie_width(best.cost);
+    if (attraction > best.cost + tie) break;
+    if (attraction >= best.cost - tie && r > best_r) continue;
     const int t = tie_rank(r, right);  // the mirror is its own inverse
     double end_pitch = 0, end_yaw = 0;
     sc.cand_f = trends[static_cast<std::size_t>(t)];
     table.samples(s, ph, sc.cand_f, n, cand.pos_m.data(), &end_pitch, &end_yaw);
     const double rep = repulsion(obs, sc, cand, EndVelocity{s.speed_mps, end_pitch, end_yaw, nullptr},
-                                 attraction, best.cost);
+                                 attraction, best.cost + tie);
     const double c = attraction + rep;
-    if (c < best.cost || (c == best.cost && r < best_r)) {
+    if (c < best.cost - tie || (c <= best.cost + tie && r < best_r)) {
       best.cost = c;
       best.avoiding = rep > 0;
       best_r = r;
@@ -822,8 +828,9 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
     // dropped before the next selections scan them (k = 0 always gets here: the total was +inf)
     if (k == 0) {
       std::size_t kept = 1;
+      const double tie0 = tie_width(best.cost);
       for (std::size_t j = 1; j < m; ++j)
-        if (sc.order[j].first <= best.cost) sc.order[kept++] = sc.order[j];
+        if (sc.order[j].first <= best.cost + tie0) sc.order[kept++] = sc.order[j];
       m = kept;
     }
   }

@@ -201,6 +201,28 @@ TEST(ApfPlanner, LowerPriorityUavAvoidsAHeadOnSeniorAndIgnoresAJuniorByTheRule) 
   }
 }
 
+// A head-on senior straight ahead on the junior's level: climbing and diving, and turning left
+// and right, cost the same in exact arithmetic, and in floating point they come out a few ulps
+// apart, whichever way rounding went at that position. Such a tie goes by the tie rank (the
+// first in all_trends() order: f = +1 before -1), not by the rounding: the same command wherever
+// along the line of approach the pair meets. (Before the tie rule the junior climbed at some
+// of these positions and dived at others.)
+TEST(ApfPlanner, ATieInExactArithmeticGoesByTheRankNotTheRounding) {
+  const Target east = velocity({160, 0, 0}), west = velocity({-160, 0, 0});
+  int deviated = 0;
+  for (int k = 0; k < 40; ++k) {
+    const double x = 0.37 * k;  // the pair's meeting point moves along the line, the symmetry stays
+    Rig r({at(x + 700, 0, 1000, 180), at(x, 0, 1000, 0)}, Avoidance::kPriority);
+    r.plan(0, west);
+    const Trend f = r.plan(1, east).command.f;
+    if (f.f_pitch == 0 && f.f_yaw == 0) continue;
+    ++deviated;
+    EXPECT_GE(f.f_pitch, 0) << "at x " << x << ": a dive where the tie says climb";
+    EXPECT_GE(f.f_yaw, 0) << "at x " << x << ": a right turn where the tie says left";
+  }
+  EXPECT_GT(deviated, 30) << "the junior avoids at most of these positions";
+}
+
 // a teammate to avoid whose path is not given (Teammate::path null: a controller's own test rig)
 // is avoided where it is, held still: the same as a teammate whose path stays put
 TEST(ApfPlanner, ATeammateWithoutAPathIsAvoidedWhereItIs) {
