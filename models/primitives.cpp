@@ -124,18 +124,29 @@ void PrimitiveTable::tick_fan(const Phasors& ph, TickFan& fan) const {
     const V r2 = vload<V>(&t.rotr[2][k]), i2 = vload<V>(&t.roti[2][k]);
     const V p_r = vsub(vmul(pr, r0), vmul(pi, i0)), p_i = vadd(vmul(pr, i0), vmul(pi, r0));
     const V m_r = vsub(vmul(mr, r1), vmul(mi, i1)), m_i = vadd(vmul(mr, i1), vmul(mi, r1));
+    const V q_r = vsub(vmul(zr, r2), vmul(zi, i2)), q_i = vadd(vmul(zr, i2), vmul(zi, r2));
     vstore(fan.dir.x + k, vmul(half, vadd(p_r, m_r)));
     vstore(fan.dir.y + k, vmul(half, vsub(p_i, m_i)));
-    vstore(fan.dir.z + k, vadd(vmul(zr, i2), vmul(zi, r2)));
+    vstore(fan.dir.z + k, q_i);
+    // end_heading(): the plus phasor times the pitch phasor's conjugate
+    vstore(fan.head_x + k, vadd(vmul(p_r, q_r), vmul(p_i, q_i)));
+    vstore(fan.head_y + k, vsub(vmul(p_i, q_r), vmul(p_r, q_i)));
   }
 #else
   for (int fp = -1; fp <= 1; ++fp) {
     for (int fy = -1; fy <= 1; ++fy) {
       const auto k = static_cast<std::size_t>((fp + 1) * 3 + fy + 1);
       fan.dir.set(k, end_direction(tick_[fp + 1][fy + 1], ph));
+      const std::complex<double> h = end_heading(tick_[fp + 1][fy + 1], ph);
+      fan.head_x[k] = h.real();
+      fan.head_y[k] = h.imag();
     }
   }
-  for (std::size_t k = 9; k < kFanPadded; ++k) fan.dir.set(k, fan.dir.at(8));
+  for (std::size_t k = 9; k < kFanPadded; ++k) {
+    fan.dir.set(k, fan.dir.at(8));
+    fan.head_x[k] = fan.head_x[8];
+    fan.head_y[k] = fan.head_y[8];
+  }
 #endif
 }
 

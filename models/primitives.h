@@ -69,6 +69,9 @@ class PrimitiveTable {
   //   speed (f_l alone) along the fan's direction for (f_pitch, f_yaw).
   struct TickFan {
     FanRows dir;  // unit vectors, index fan_index(f)
+    // the end yaw's phasor e^{i psi} = e^{i(theta + psi)} e^{-i theta} (end_heading), as
+    // (cos psi, sin psi) rows: the horizontal direction of dir, for the planner's attraction
+    alignas(32) double head_x[kFanPadded], head_y[kFanPadded];
   };
   static int fan_index(Trend f) { return (f.f_pitch + 1) * 3 + f.f_yaw + 1; }
   void tick_fan(const Phasors& ph, TickFan& fan) const;
@@ -159,6 +162,8 @@ class PrimitiveTable {
   }
   // the heading at an interval's end from the rotated phasors: no more trigonometry
   static Eigen::Vector3d end_direction(const Interval& iv, const Phasors& ph);
+  // the yaw phasor at the interval's end: cmul(ph.plus, rot[0]) times conj(cmul(ph.pitch, rot[2]))
+  static std::complex<double> end_heading(const Interval& iv, const Phasors& ph);
   // the closed form over one tick (no bound met): position, and velocity at its end
   Eigen::Vector3d tick_closed(const KinState& s, const Phasors& ph, Trend f, double acc,
                               Eigen::Vector3d* vel_mps) const;
@@ -189,6 +194,11 @@ inline Eigen::Vector3d PrimitiveTable::end_direction(const Interval& iv, const P
   const std::complex<double> p = cmul(ph.plus, iv.rot[0]), m = cmul(ph.minus, iv.rot[1]);
   const std::complex<double> z = cmul(ph.pitch, iv.rot[2]);
   return {0.5 * (p.real() + m.real()), 0.5 * (p.imag() - m.imag()), z.imag()};
+}
+
+inline std::complex<double> PrimitiveTable::end_heading(const Interval& iv, const Phasors& ph) {
+  const std::complex<double> p = cmul(ph.plus, iv.rot[0]), z = cmul(ph.pitch, iv.rot[2]);
+  return {p.real() * z.real() + p.imag() * z.imag(), p.imag() * z.real() - p.real() * z.imag()};
 }
 
 // eq. (6) over one interval, as in models/kinematics.cpp's integrate_piece

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <type_traits>
 
 #include "models/pointmass.h"
+#include "models/trig.h"
 #include "planner/attraction.h"
 #include "planner/formation.h"
 #include "planner/geometry.h"
@@ -202,11 +204,12 @@ double ApfPlanner::interaction_radius_m(const KinState& s, const Airframe& a) co
 
 namespace {
 
-// each direction of the fan at speed v (Eigen's v * dir) into out's entries at .. at + 11, in
-// lanes where they are there (stored whole, as the attraction lanes read them back)
+// each direction of the fan at speed v (Eigen's v * dir) into out's entries at .. at + 11, and
+// its level horizontal velocity v (cos psi, sin psi) into level's x and y there, in lanes where
+// they are there (stored whole, as the attraction lanes read them back)
 template <std::size_t N>
 void fan_velocities(const PrimitiveTable::TickFan& fan, double v, PrimitiveTable::Rows<N>& out,
-                    std::size_t at) {
+                    PrimitiveTable::Rows<N>& level, std::size_t at) {
   constexpr std::size_t kRow = PrimitiveTable::kFanPadded;
   static_assert(N >= kRow);
   UAVSIM_ASSERT(at + kRow <= N);
@@ -217,9 +220,15 @@ void fan_velocities(const PrimitiveTable::TickFan& fan, double v, PrimitiveTable
     lanes::vstore(out.x + at + q, lanes::vmul(s, lanes::vload<V>(fan.dir.x + q)));
     lanes::vstore(out.y + at + q, lanes::vmul(s, lanes::vload<V>(fan.dir.y + q)));
     lanes::vstore(out.z + at + q, lanes::vmul(s, lanes::vload<V>(fan.dir.z + q)));
+    lanes::vstore(level.x + at + q, lanes::vmul(s, lanes::vload<V>(fan.head_x + q)));
+    lanes::vstore(level.y + at + q, lanes::vmul(s, lanes::vload<V>(fan.head_y + q)));
   }
 #else
-  for (std::size_t q = 0; q < kRow; ++q) out.set(at + q, v * fan.dir.at(q));
+  for (std::size_t q = 0; q < kRow; ++q) {
+    out.set(at + q, v * fan.dir.at(q));
+    level.x[at + q] = v * fan.head_x[q];
+    level.y[at + q] = v * fan.head_y[q];
+  }
 #endif
 }
 
@@ -321,12 +330,12 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
   // each f_l's written whole with its padding, which the next one's overwrites; where a bound is
   // met inside the tick the model's own step instead. Then their attractions, four at a time.
   // (A redundant f_l is laid out too, never read: every lane holds a value.)
-  TrendRows p1, v1;
+  TrendRows p1, v1, level;  // level: v1's level horizontal velocity (attraction.h), x and y
   std::array<double, TrendRows::kSize> att;
   for (int il = 0; il < 3; ++il) {
     const auto at = static_cast<std::size_t>(9 * il);
     table.closed_tick_positions(s, ph, kValue[il], p1, at);
-    fan_velocities(fan, speed_l[il], v1, at);
+    fan_velocities(fan, speed_l[il], v1, level, at);
   }
   for (int il = 0; il < 3; ++il) {
     if (red_l[il]) continue;
@@ -336,12 +345,16 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
         const Trend& f = trends[static_cast<std::size_t>(il * 9 + ip * 3 + iy)];
         const auto k = static_cast<std::size_t>(9 * il + PrimitiveTable::fan_index(f));
         Eigen::Vector3d vel;
-        p1.set(k, table.tick(s, ph, f, &vel).pos_m);
+        const KinState end = table.tick(s, ph, f, &vel);
+        p1.set(k, end.pos_m);
         v1.set(k, vel);
+        const std::complex<double> head = unit_phasor(end.yaw_rad);
+        level.x[k] = end.speed_mps * head.real();
+        level.y[k] = end.speed_mps * head.imag();
       }
     }
   }
-  attractions<K>(tg, goal, integral, fixed, p1, v1, att);
+  attractions<K>(tg, goal, integral, fixed, p1, v1, level, att);
   // the admissible trends in all_trends() order, with the command-change cost, which belongs to
   // the part known before the primitive (a lower bound): reversal_cost per reversed entry
   std::size_t m = 0;
@@ -363,19 +376,23 @@ std::size_t ApfPlanner::attraction_pass(const Observation& obs, Scratch& sc,
   return m;
 }
 
-// attraction_sq of each trend's v1 against v_des at its p1 (kind K; `fixed` for a velocity
-// target), for the 27 entries of the rows, four at a time in AVX lanes, two in SSE2 ones, where
-// they are there: each lane the scalar's bits
+// attraction_sq of each trend's v1 (its level horizontal velocity in `level`) against v_des at
+// its p1 (kind K; `fixed` for a velocity target), for the 27 entries of the rows, four at a time
+// in AVX lanes, two in SSE2 ones, where they are there: each lane the scalar's bits
 template <Target::Kind K>
 void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
                              const Eigen::Vector3d& integral, const DesiredPart& fixed,
-                             const TrendRows& p1, const TrendRows& v1,
+                             const TrendRows& p1, const TrendRows& v1, const TrendRows& level,
                              std::array<double, TrendRows::kSize>& att) const {
   auto scalar = [&](std::size_t k) {
+    const double hx = level.x[k], hy = level.y[k];
     if constexpr (K == Target::Kind::kVelocity)
-      att[k] = attraction_sq(v1.at(k), fixed);
+      att[k] = attraction_sq(v1.at(k), hx, hy, fixed);
+    else if constexpr (K == Target::Kind::kArea)
+      att[k] = attraction::area_attraction_sq(v1.at(k), hx, hy, goal - p1.at(k), tg.speed_mps);
     else
-      att[k] = attraction_sq(v1.at(k), desired_velocity_of<K>(tg, goal, p1.at(k), integral));
+      att[k] = attraction_sq(v1.at(k), hx, hy,
+                             desired_part(desired_velocity_of<K>(tg, goal, p1.at(k), integral)));
   };
   constexpr std::size_t kTrends = 27;
 #if defined(__SSE2__)
@@ -388,6 +405,7 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
   };
   for (std::size_t k = 0; k < kTrends; k += W) {
     const L w = row(v1, k);
+    const V hx = lanes::vload<V>(level.x + k), hy = lanes::vload<V>(level.y + k);
     L vd;
     V hd, nd, out;
     bool ok = true;
@@ -395,18 +413,17 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
       vd = lanes::broadcast<L>(fixed.vd);
       hd = lanes::splat<V>(fixed.hd);
       nd = lanes::splat<V>(fixed.nd);
+      ok = attraction::attraction_sq_lanes(w, hx, hy, vd, hd, nd, &out);
     } else if constexpr (K == Target::Kind::kArea) {
       // desired_velocity_of<kArea>: the cruise speed towards the goal from p1
-      const L d = lanes::broadcast<L>(goal) - row(p1, k);
-      const V n = lanes::norm(d);
-      ok = !lanes::any(lanes::vlt(n, lanes::splat<V>(1e-6)));
-      vd = (lanes::splat<V>(tg.speed_mps) * d) / n;
-      ok = ok && attraction::desired_part_lanes(vd, &hd, &nd);
+      ok = attraction::area_attraction_sq_lanes(w, hx, hy, lanes::broadcast<L>(goal) - row(p1, k),
+                                                tg.speed_mps, &out);
     } else if constexpr (K == Target::Kind::kLoiter) {
       // desired_velocity_of<kLoiter>: the orbit's velocity field at each lane's p1
       ok = orbit_velocity_lanes(goal, tg.radius_m, tg.speed_mps, row(p1, k), p_.loiter_gain,
-                                p_.climb_gain_per_s, &vd);
-      ok = ok && attraction::desired_part_lanes(vd, &hd, &nd);
+                                p_.climb_gain_per_s, &vd) &&
+           attraction::desired_part_lanes(vd, &hd, &nd) &&
+           attraction::attraction_sq_lanes(w, hx, hy, vd, hd, nd, &out);
     } else {
       // desired_velocity_of<kSlot>: the slot's velocity plus the capped PI correction from p1
       const L corr = lanes::splat<V>(p_.slot_gain_per_s) * (lanes::broadcast<L>(goal) - row(p1, k)) +
@@ -417,9 +434,10 @@ void ApfPlanner::attractions(const Target& tg, const Eigen::Vector3d& goal,
                      lanes::blend(over, lanes::vmul(corr.y, scale), corr.y),
                      lanes::blend(over, lanes::vmul(corr.z, scale), corr.z)};
       vd = lanes::broadcast<L>(tg.vel_mps) + capped;
-      ok = attraction::desired_part_lanes(vd, &hd, &nd);
+      ok = attraction::desired_part_lanes(vd, &hd, &nd) &&
+           attraction::attraction_sq_lanes(w, hx, hy, vd, hd, nd, &out);
     }
-    if (ok && attraction::attraction_sq_lanes(w, vd, hd, nd, &out)) {
+    if (ok) {
       lanes::vstore(att.data() + k, out);
     } else {  // a lane the lanes do not take (the scalar's special cases): all of them scalar
       for (std::size_t i = 0; i < W && k + i < kTrends; ++i) scalar(k + i);

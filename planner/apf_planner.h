@@ -131,7 +131,8 @@ class ApfPlanner final : public Controller {
   template <Target::Kind K>
   void attractions(const Target& tg, const Eigen::Vector3d& goal, const Eigen::Vector3d& integral,
                    const attraction::DesiredPart& fixed, const TrendRows& p1,
-                   const TrendRows& v1, std::array<double, TrendRows::kSize>& att) const;
+                   const TrendRows& v1, const TrendRows& level,
+                   std::array<double, TrendRows::kSize>& att) const;
   template <Target::Kind K>
   std::size_t attraction_pass(const Observation& obs, Scratch& sc, const PrimitiveTable& table,
                               const PrimitiveTable::Phasors& ph, const Eigen::Vector3d& goal_m,

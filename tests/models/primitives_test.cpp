@@ -91,6 +91,8 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
       for (std::size_t q = 9; q < PrimitiveTable::kFanPadded; ++q) {
         ASSERT_EQ(nine.at(q), nine.at(8));
         ASSERT_EQ(fan.dir.at(q), fan.dir.at(8));
+        ASSERT_EQ(fan.head_x[q], fan.head_x[8]);
+        ASSERT_EQ(fan.head_y[q], fan.head_y[8]);
       }
       if (!bound_inside) {
         EXPECT_EQ(table.closed_tick_position(s, ph, f), t.pos_m) << "trial " << trial;
@@ -98,6 +100,10 @@ TEST(Primitives, SamplesAndTickAreTheModelsOwnStepsToRounding) {
         EXPECT_NEAR(dir.norm(), 1.0, 1e-12);
         EXPECT_EQ(table.tick_end_speed(s, f) * dir, vel) << "trial " << trial;
         EXPECT_EQ(table.tick_end_speed(s, f), t.speed_mps);
+        // the fan's end heading: the end yaw's cosine and sine (the planner's level velocity)
+        const auto q = static_cast<std::size_t>(PrimitiveTable::fan_index(f));
+        EXPECT_NEAR(fan.head_x[q], std::cos(t.yaw_rad), 1e-14) << "trial " << trial;
+        EXPECT_NEAR(fan.head_y[q], std::sin(t.yaw_rad), 1e-14) << "trial " << trial;
       }
       EXPECT_LT((vel - want.speed_mps * heading_vector(want.pitch_rad, want.yaw_rad)).norm(), 1e-9);
     }
