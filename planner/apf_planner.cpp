@@ -169,6 +169,7 @@ void ApfPlanner::reset(const ControllerSetup& setup) {
   for (Scratch& s : scratch_) {
     s.neighbours.reserve(256);
     s.neighbour_margin.reserve(256);
+    s.neighbour_yaw_sense.reserve(256);
     s.obstacles.reserve(64);
     s.target_ahead.reserve(4 * static_cast<std::size_t>(ApfParams::kMaxSamples) + 1);
   }
@@ -494,7 +495,8 @@ bool ApfPlanner::teammate_repulsion(const Observation& obs, const Scratch& sc,
       // senses are complementary); level pairs by index, the lower climbing
       const double dz = obs.state->pos_m.z() - tm.state->pos_m.z();
       const int pitch_sense = dz > 0 ? 1 : (dz < 0 ? -1 : (obs.uav < tm.index ? 1 : -1));
-      const double dp = (sc.cand_f.f_pitch - pitch_sense) / 2.0, dy = (sc.cand_f.f_yaw + 1) / 2.0;
+      const double dp = (sc.cand_f.f_pitch - pitch_sense) / 2.0,
+                   dy = (sc.cand_f.f_yaw - sc.neighbour_yaw_sense[nb]) / 2.0;
       c += p_.stranger_sense_cost * (dp * dp + dy * dy);
     }
     if (attraction + c > beat) return true;
@@ -557,6 +559,28 @@ void ApfPlanner::terrain_repulsion(const Observation& obs, const Scratch& sc,
   if (std::isfinite(agl_min)) c += barrier(agl_min, ri, margin);
 }
 
+// The turn (f_yaw) that widens a stranger's miss: away from the side it passes on when both fly
+// straight on, at the nearest approach of the two level lines (now, if they are not closing).
+// Turning right moves this UAV's velocity to its right, so the miss grows when the stranger
+// passes on its left, and shrinks (a crossing) when it passes on its right. The stranger sees the
+// same miss from the other side (every difference below changes sign exactly), so its sense
+// widens the miss too. A miss within a tenth of the contact distance has no side worth keeping
+// (a meeting dead ahead, or many at one point, as on the antipodal circle, where the side would
+// be rounding's): then both turn right, as a head-on pair does, and a crowd circles one way.
+int ApfPlanner::stranger_yaw_sense(const Eigen::Vector3d& p_i, const Eigen::Vector3d& v_i,
+                                   const Eigen::Vector3d& p_j, const Eigen::Vector3d& v_j,
+                                   double contact_m) {
+  const double rx = p_j.x() - p_i.x(), ry = p_j.y() - p_i.y();
+  const double wx = v_j.x() - v_i.x(), wy = v_j.y() - v_i.y();
+  const double w2 = wx * wx + wy * wy, closing = -(rx * wx + ry * wy);
+  const double t = w2 > 0 && closing > 0 ? closing / w2 : 0.0;
+  const double mx = rx + wx * t, my = ry + wy * t;  // the miss: the stranger from here
+  const double no_side = 0.1 * contact_m;
+  if (mx * mx + my * my <= no_side * no_side) return -1;
+  const double side = v_i.x() * my - v_i.y() * mx;  // > 0: it passes on this UAV's left
+  return side < 0 ? 1 : -1;
+}
+
 // The teammate barrier widens with the pair's relative speed: a teammate closing fast is given
 // room early, one flying alongside (formation flight) only the fixed margin. A teammate whose
 // primitive cannot come inside the barrier within the horizon, however the two fly, adds exactly
@@ -567,6 +591,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   const int n = n_samples_;
   sc.neighbours.clear();
   sc.neighbour_margin.clear();
+  sc.neighbour_yaw_sense.clear();
   sc.stranger_near = false;
   const Eigen::Vector3d& v_now = sc.v_now;
   const double H = p_.horizon_s;
@@ -683,6 +708,8 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
       sc.neighbours.push_back(static_cast<int>(k));
       sc.stranger_near = sc.stranger_near || tm.stranger;
       sc.neighbour_margin.push_back(margin);
+      sc.neighbour_yaw_sense.push_back(
+          tm.stranger ? stranger_yaw_sense(s.pos_m, v_now, sj.pos_m, tm.vel_mps, contact) : 0);
     }
   }
 }

@@ -64,9 +64,12 @@ struct ApfParams {
   // cost each flips its turn with the other's, every tick, flying neither way
   double stranger_reversal_cost = 1.0;
   // Two strangers closing on each other resolve as aircraft do, without talking: each turns
-  // right, and the one above climbs while the one below descends (level: the lower index
-  // climbs); both see the same geometry, so the senses are complementary, as TCAS's are. Added, for each stranger whose barrier a candidate enters, in
-  // proportion to how far the candidate's yaw and pitch trends are from those senses.
+  // away from the side the other would pass on if both flew straight (the nearest approach of
+  // the two straight lines; within a tenth of contact of dead ahead, each turns right), and the one
+  // above climbs while the one below descends (level: the lower index climbs). Both see the same
+  // geometry, so the senses are complementary, as TCAS's are, and each alone widens the miss.
+  // Added, for each stranger whose barrier a candidate enters, in proportion to how far the
+  // candidate's yaw and pitch trends are from those senses.
   double stranger_sense_cost = 1.0;
 
   static constexpr int kMaxSamples = PredictionGrid::kMaxSamples;
@@ -92,6 +95,11 @@ class ApfPlanner final : public Controller {
   bool thread_safe() const override { return true; }
   // only the terrain look-ahead (fill_target_ahead) reads the frame ahead: over the primitive
   // and the look-ahead beyond it; not at all without a look-ahead
+  // the turn, -1 (right) or +1 (left), that widens the miss of a stranger at p_j flying v_j
+  // from this UAV at p_i flying v_i, the two in contact at contact_m (stranger_sense_cost)
+  static int stranger_yaw_sense(const Eigen::Vector3d& p_i, const Eigen::Vector3d& v_i,
+                                const Eigen::Vector3d& p_j, const Eigen::Vector3d& v_j,
+                                double contact_m);
   double frame_ahead_s() const override {
     return n_terrain_ > 0 ? (n_samples_ + n_terrain_) * p_.sample_dt_s : 0.0;
   }
@@ -104,6 +112,7 @@ class ApfPlanner final : public Controller {
   struct alignas(64) Scratch {
     std::vector<int> neighbours;                // teammates to avoid (indices into teammates)
     std::vector<double> neighbour_margin;       // barrier margin of each this tick
+    std::vector<std::int8_t> neighbour_yaw_sense;  // a stranger's: the turn that widens the miss
     std::vector<double> neighbour_rows;  // neighbour k's path from 3 * kPathRow * k (path_rows)
     std::vector<int> obstacles;
     bool stranger_near = false;  // a stranger is among the neighbours

@@ -223,6 +223,62 @@ TEST(ApfPlanner, ATieInExactArithmeticGoesByTheRankNotTheRounding) {
   EXPECT_GT(deviated, 30) << "the junior avoids at most of these positions";
 }
 
+// The straight-line miss of a pair: the other from this one at their nearest approach (now,
+// when they are not closing), level
+Eigen::Vector2d straight_miss(const Eigen::Vector3d& pi, const Eigen::Vector3d& vi,
+                              const Eigen::Vector3d& pj, const Eigen::Vector3d& vj) {
+  const Eigen::Vector2d r = (pj - pi).head<2>(), w = (vj - vi).head<2>();
+  const double t = w.squaredNorm() > 0 ? std::max(0.0, -r.dot(w) / w.squaredNorm()) : 0.0;
+  return r + w * t;
+}
+
+Eigen::Vector3d turned(const Eigen::Vector3d& v, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  return {c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()};
+}
+
+// A stranger's yaw sense turns each UAV away from the side the other passes on: a small turn in
+// its sense, by either UAV alone, widens the straight-line miss (d|m|^2 = 2 t |v x m| d(angle) to
+// first order), wherever the two are and however they fly, as long as they are closing
+TEST(ApfPlanner, AStrangersYawSenseWidensTheMissForEitherUav) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> pos(-2000, 2000), yaw(-std::numbers::pi, std::numbers::pi),
+      speed(100, 200);
+  int checked = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d pi(pos(rng), pos(rng), 1000), pj(pos(rng), pos(rng), 1000);
+    const Eigen::Vector3d vi = turned({speed(rng), 0, 0}, yaw(rng)),
+                          vj = turned({speed(rng), 0, 0}, yaw(rng));
+    const Eigen::Vector2d r = (pj - pi).head<2>(), w = (vj - vi).head<2>();
+    const double t = -r.dot(w) / w.squaredNorm();
+    const double miss = straight_miss(pi, vi, pj, vj).norm();
+    if (t < 1 || miss <= 10) continue;  // not closing, or no side (a tenth of contact)
+    ++checked;
+    const int si = ApfPlanner::stranger_yaw_sense(pi, vi, pj, vj, 100);
+    const int sj = ApfPlanner::stranger_yaw_sense(pj, vj, pi, vi, 100);
+    const double d = 1e-4;  // rad, f_yaw = +1 turns left (the yaw grows)
+    EXPECT_GT(straight_miss(pi, turned(vi, si * d), pj, vj).norm(), miss) << "pair " << k;
+    EXPECT_GT(straight_miss(pi, vi, pj, turned(vj, sj * d)).norm(), miss) << "pair " << k;
+    EXPECT_LT(straight_miss(pi, turned(vi, -si * d), pj, vj).norm(), miss) << "pair " << k;
+  }
+  EXPECT_GT(checked, 500);
+  // dead ahead, or within a tenth of contact of it (here 9 m to the left of each), there is no
+  // side to keep: both turn right, as a head-on pair does
+  const Eigen::Vector3d a(0, 0, 1000), east(100, 0, 0), west(-100, 0, 0);
+  for (const Eigen::Vector3d& b :
+       {Eigen::Vector3d(3000, 0, 1000), Eigen::Vector3d(3000, 9, 1000)}) {
+    EXPECT_EQ(ApfPlanner::stranger_yaw_sense(a, east, b, west, 100), -1);
+    EXPECT_EQ(ApfPlanner::stranger_yaw_sense(b, west, a, east, 100), -1);
+  }
+  EXPECT_EQ(ApfPlanner::stranger_yaw_sense(a, east, Eigen::Vector3d(3000, -9, 1000), west, 100),
+            -1);
+  // head-on, each a little to the other's right (u107 and u534 in the swarm sweep's variant 68,
+  // which met 152 m apart on this side and crossed to 100 m by both turning right): both turn left
+  const Eigen::Vector3d b_right(3000, -150, 1000);
+  EXPECT_EQ(ApfPlanner::stranger_yaw_sense(a, east, b_right, west, 100), 1);
+  EXPECT_EQ(ApfPlanner::stranger_yaw_sense(b_right, west, a, east, 100), 1);
+}
+
 // a teammate to avoid whose path is not given (Teammate::path null: a controller's own test rig)
 // is avoided where it is, held still: the same as a teammate whose path stays put
 TEST(ApfPlanner, ATeammateWithoutAPathIsAvoidedWhereItIs) {
