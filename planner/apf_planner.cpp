@@ -87,8 +87,9 @@ const Field<ApfParams> kFields[] = {
       "each other's last command flip their turns together, tick after tick)"},
      &ApfParams::stranger_reversal_cost},
     {{"stranger_sense_cost", "", kDefaults.stranger_sense_cost, 0, 1e9, false, false,
-      "strangers in conflict: cost of a candidate's yaw and pitch away from turn-right and "
-      "upper-climbs (the one above climbs, the one below descends); 0: none"},
+      "strangers in conflict: cost of a candidate's yaw and pitch away from the resolution "
+      "senses (turn away from the side the other passes on, right when dead ahead; the one above "
+      "climbs, the one below descends); 0: none"},
      &ApfParams::stranger_sense_cost},
 };
 
