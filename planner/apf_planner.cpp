@@ -865,6 +865,8 @@ Decision ApfPlanner::decide_trend(const Observation& obs, Scratch& sc, const Eig
     if (c < best.cost - tie || (c <= best.cost + tie && r < best_r)) {
       best.cost = c;
       best.avoiding = rep > 0;
+      // barrier() adds collision_weight for a predicted contact, and nothing else comes near it
+      best.no_way_out = rep >= p_.collision_weight;
       best_r = r;
       best.command.f = trends[static_cast<std::size_t>(t)];
       copy_samples(cand, best.path);

@@ -119,6 +119,10 @@ struct Decision {
   // the command steers clear of a teammate, terrain or an obstacle (the altitude-discipline
   // metric does not count such ticks)
   bool avoiding = false;
+  // no command this controller weighed keeps the UAV out of contact (every one predicts it):
+  // its seniors then avoid it too, for a prediction horizon after the last such tick (priority
+  // escalation, sim/stages.h)
+  bool no_way_out = false;
 };
 
 // given once, before the first tick

@@ -11,6 +11,13 @@
 // other mutually: each plans against the other's last command held (Jacobi: what the other did
 // last tick, not what it decides now), so neither depends on the other's decision this tick and
 // a swarm's decisions are all independent.
+//
+// The rule leaves the whole burden on the junior, which can be left without a way out: boxed in
+// by two seniors that close on it, or overtaken by a faster one (four of a thousand Figure 7
+// variants collided so). A junior whose controller finds every command it weighs in contact
+// says so (Decision::no_way_out), and for a prediction horizon after that its seniors avoid it
+// too, through its last command held (priority escalation; PlanScratch::escalated_until_s).
+// No shipped scene has such a junior: their trajectories are the paper's rule's alone.
 #pragma once
 
 #include <cstdint>

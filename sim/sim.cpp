@@ -170,7 +170,9 @@ void Simulator::init_plan() {
   const bool strangers = loses || std::find(p.member.begin(), p.member.end(), 0) != p.member.end();
   p.needs_held = n > 1 && (sc.avoidance == Avoidance::kMutual ||
                            (sc.avoidance == Avoidance::kPriority && strangers));
-  if (p.needs_held) {
+  // held paths also for an escalated junior (PlanScratch::escalated_until_s), when some pair
+  // can be senior and junior
+  if (p.needs_held || p.seniors_possible) {
     s_.held.assign(n, Prediction{});
     s_.held_bounds.assign(n, PathBounds{});
   }
@@ -183,6 +185,8 @@ void Simulator::init_plan() {
   p.radius.assign(n, 0.0);
   p.moved.assign(n, 0.0);
   p.level.assign(n, 0);
+  p.escalated_until_s.assign(n, -std::numeric_limits<double>::infinity());
+  p.no_way_out.assign(n, 0);
   p.by_level.assign(n, 0);
   p.error.assign(n, {});
   p.workers.assign(static_cast<std::size_t>(pool_->threads()), {});

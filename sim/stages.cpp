@@ -196,12 +196,18 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     const Relation rel = ms.lost[ui] ? Relation::kIgnore
                                      : relation(scene.avoidance, scene.priority, ps.member, i, j);
     t.avoid = rel != Relation::kIgnore;
+    // a junior with no way out is avoided by its seniors too (PlanScratch::escalated_until_s)
+    const bool escalated =
+        !t.avoid && !ms.lost[ui] && ps.escalated_until_s[uj] >= s.t_s &&
+        relation(scene.avoidance, scene.priority, ps.member, j, i) == Relation::kSenior;
+    t.avoid = t.avoid || escalated;
     t.stranger = rel == Relation::kMutual && scene.avoidance == Avoidance::kPriority;
     // a senior's path is the one it committed this tick (it is in an earlier level); anyone
     // else is seen through its last command held
     t.committed = rel == Relation::kSenior && ps.decided[uj];
-    t.path = t.committed ? &s.committed[uj] : (ps.needs_held ? &s.held[uj] : nullptr);
-    t.path_bounds = t.committed ? &s.committed_bounds[uj] : (ps.needs_held ? &s.held_bounds[uj] : nullptr);
+    const bool held = ps.needs_held || escalated;
+    t.path = t.committed ? &s.committed[uj] : (held ? &s.held[uj] : nullptr);
+    t.path_bounds = t.committed ? &s.committed_bounds[uj] : (held ? &s.held_bounds[uj] : nullptr);
     mates.push_back(t);
   }
   obs.teammates = mates;
@@ -229,6 +235,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
   }
   s.committed_bounds[ui] = bounds_of(s.committed[ui]);
   s.cmd[ui] = d.command;
+  ps.no_way_out[ui] = d.no_way_out ? 1 : 0;
   // the leader flying a frame that climbs for terrain is avoiding terrain, though its own
   // controller feels no repulsion (the frame keeps it clear)
   const bool frame_terrain = ms.terrain_climb && obs.target.kind == Target::Kind::kVelocity;
@@ -243,10 +250,10 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
 }
 
 // a UAV that left the world is not decided: it stays where it left, still
-void gone(const Scene& scene, SimState& s, const IntegrateScratch& models, const PlanScratch& ps,
-          int i) {
+void gone(const Scene& scene, SimState& s, const IntegrateScratch& models, PlanScratch& ps, int i) {
   const auto ui = static_cast<std::size_t>(i);
   s.cmd[ui] = held_command(scene.model, s.uav[ui]);
+  ps.no_way_out[ui] = 0;
   s.avoiding[ui] = 0;
   s.cmd_pitch_rate_rps[ui] = s.cmd_yaw_rate_rps[ui] = 0;
   fill_prediction(scene, models, s, i, s.cmd[ui], ps.grid, s.committed[ui]);
@@ -261,6 +268,10 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
   // a lost UAV is no longer a formation member (the others avoid it as a stranger)
   for (std::size_t i = 0; i < n; ++i)
     if (s.mission.lost[i]) ps.member[i] = 0;
+  // last tick's no-way-out decisions escalate for a prediction horizon
+  if (ps.seniors_possible)
+    for (std::size_t i = 0; i < n; ++i)
+      if (ps.no_way_out[i]) ps.escalated_until_s[i] = s.t_s + ps.grid.horizon_s();
   pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       const KinState& k = s.uav[i];
@@ -273,7 +284,7 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
       } else {
         s.vel_mps[i] = k.speed_mps * heading_vector(k.pitch_rad, k.yaw_rad);
       }
-      if (ps.needs_held) {
+      if (ps.needs_held || (ps.seniors_possible && ps.escalated_until_s[i] >= s.t_s)) {
         fill_prediction(scene, models, s, static_cast<int>(i), held_command(scene.model, s.uav[i]),
                         ps.grid, s.held[i]);
         s.held_bounds[i] = bounds_of(s.held[i]);

@@ -46,6 +46,12 @@ struct PlanScratch {
   // some pair can be senior and junior (relation() gives kSenior): under "priority" with two
   // members or more, or "priority_all"; members are only ever lost, never gained
   bool seniors_possible = true;
+  // Priority escalation: a junior whose controller found no way out (Decision::no_way_out) is
+  // avoided by its seniors too, seen through its last command held, until a prediction horizon
+  // after the last tick it had none (the paper's rule leaves a junior boxed in by two seniors,
+  // or overtaken by one, no escape of its own). Set from this tick's decisions for the next.
+  std::vector<double> escalated_until_s;
+  std::vector<std::uint8_t> no_way_out;  // this tick's Decision::no_way_out, folded in next tick
   // per UAV, this tick
   std::vector<std::vector<int>> near;  // teammates within the interaction radius, by index
   // The neighbour lists' candidates (a Verlet list, as molecular dynamics keeps one): per UAV,

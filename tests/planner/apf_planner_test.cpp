@@ -201,6 +201,20 @@ TEST(ApfPlanner, LowerPriorityUavAvoidsAHeadOnSeniorAndIgnoresAJuniorByTheRule) 
   }
 }
 
+// Decision::no_way_out: every candidate predicts contact. A head-on senior 150 m away, closing
+// at 320 m/s, leaves the junior none (they meet within half a second); at 700 m the junior has
+// one, and so does a senior, which ignores its junior
+TEST(ApfPlanner, AJuniorWithEveryCandidateInContactSaysItHasNoWayOut) {
+  const Target east = velocity({160, 0, 0}), west = velocity({-160, 0, 0});
+  for (const double gap : {150.0, 700.0}) {
+    Rig r({at(gap, 0, 1000, 180), at(0, 0, 1000, 0)}, Avoidance::kPriority);
+    EXPECT_FALSE(r.plan(0, west).no_way_out) << "a senior ignores its junior";
+    const Decision d = r.plan(1, east);
+    EXPECT_EQ(d.no_way_out, gap < 200) << "gap " << gap << " m, cost " << d.cost;
+    EXPECT_TRUE(d.avoiding);
+  }
+}
+
 // A head-on senior straight ahead on the junior's level: climbing and diving, and turning left
 // and right, cost the same in exact arithmetic, and in floating point they come out a few ulps
 // apart, whichever way rounding went at that position. Such a tie goes by the tie rank (the

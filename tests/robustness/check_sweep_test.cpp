@@ -219,6 +219,22 @@ TEST(SweepVariant, IsAPureFunctionOfTheSeedAndStaysWithinTheJitter) {
             make_variant(base, 2).uavs[0].initial.pos_m);
 }
 
+// The four variants of `uavsim sweep scenes/paper_fig7.json --runs 1000` that collided under the
+// paper's rule alone, each wing3 boxed in during assembly by wing1 and a faster wing2 (its two
+// seniors, both closing): 98.7, 97.8, 91.8 and 99.1 m. With priority escalation (a junior with
+// no way out is avoided by its seniors too; sim/stages.h) they pass at 114.7, 109.3, 116.8 and
+// 104.1 m.
+TEST(SweepVariant, Fig7sBoxedInJuniorsPassWithPriorityEscalation) {
+  const Scene base = load_scene(kFig7);
+  for (const std::uint64_t seed : {17901914863111889441ull, 16558482316690015883ull,
+                                   3183644664172887421ull, 14025556778867703066ull}) {
+    Simulator sim(make_variant(base, seed));
+    const Metrics m = sim.run();
+    EXPECT_EQ(m.collisions, 0) << "variant " << seed;
+    EXPECT_GE(m.min_separation_m, 100.0) << "variant " << seed;
+  }
+}
+
 // two UAVs head-on at 100 m/s each, 1000 m apart: they close at 200 m/s and touch (100 m) at 4.5 s
 TEST(SweepFeasibility, MatchesTheStraightLineOracle) {
   Scene s = scene_from_json(pass_pair(0.1, 100, 1000, 0));

@@ -23,6 +23,7 @@ class Scripted : public Controller {
  public:
   std::function<Trend(int, std::int64_t)> script;
   std::function<void(const Observation&)> seen;  // called with every observation
+  std::function<bool(int, std::int64_t)> no_way_out;  // Decision::no_way_out, if set
   std::int64_t tick = 0;
   double ahead_s = FrameAhead::kHorizonS;  // what frame_ahead_s() declares
   const char* name() const override { return "scripted"; }
@@ -34,6 +35,7 @@ class Scripted : public Controller {
     if (seen) seen(obs);
     Decision d;
     d.command.f = script(obs.uav, tick);
+    d.no_way_out = no_way_out && no_way_out(obs.uav, tick);
     return d;
   }
 };
@@ -258,6 +260,41 @@ TEST(ControllerSeam, JuniorsSeeTheirSeniorsCommittedPathsAndSeniorsDoNot) {
   Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
   sim.run();
   EXPECT_GT(checked, 10);
+}
+
+// Priority escalation: wing3 (index 3) says it has no way out at tick 5 alone. From the next
+// tick, for one prediction horizon (the grid's 3 s: ticks 6 to 36), its seniors avoid it too,
+// seen through its last command held; before and after, the paper's rule (seniors ignore it).
+// Nothing else changes: the other juniors stay ignored, wing4 sees wing3 as a senior throughout.
+TEST(ControllerSeam, AJuniorWithNoWayOutIsAvoidedByItsSeniorsForAHorizon) {
+  const Scene s = fig7(5.0);
+  auto c = std::make_shared<Scripted>();
+  c->script = [](int, std::int64_t) { return Trend{0, 0, 1}; };
+  c->no_way_out = [](int i, std::int64_t k) { return i == 3 && k == 5; };
+  const double horizon = c->grid().horizon_s();
+  ASSERT_DOUBLE_EQ(horizon, 3.0);
+  int escalated = 0, plain = 0;
+  c->seen = [&](const Observation& obs) {
+    const std::int64_t k = c->tick;
+    for (const Teammate& t : obs.teammates) {
+      const bool senior_of_junior = obs.uav < t.index;
+      const bool want = senior_of_junior && t.index == 3 && k >= 6 && k <= 36;
+      EXPECT_EQ(t.avoid, !senior_of_junior || want)
+          << "u" << obs.uav << " of u" << t.index << " at tick " << k;
+      if (want) {
+        ASSERT_NE(t.path, nullptr);
+        EXPECT_FALSE(t.committed);  // not decided yet: its held path
+        EXPECT_EQ(t.path->pos_m[0], t.state->pos_m);
+        ++escalated;
+      } else if (senior_of_junior && t.index == 3) {
+        ++plain;
+      }
+    }
+  };
+  Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
+  sim.run();
+  EXPECT_EQ(escalated, 3 * 31) << "u0, u1 and u2 over ticks 6-36";
+  EXPECT_GT(plain, 3 * 10);
 }
 
 TEST(ControllerSeam, AnInvalidCommandStopsTheRunNamingUavAndTickAndWritesNothing) {
