@@ -93,13 +93,13 @@ class ApfPlanner final : public Controller {
   void begin_tick(const TickView& view) override;
   Decision decide(const Observation& obs) override;
   bool thread_safe() const override { return true; }
-  // only the terrain look-ahead (fill_target_ahead) reads the frame ahead: over the primitive
-  // and the look-ahead beyond it; not at all without a look-ahead
   // the turn, -1 (right) or +1 (left), that widens the miss of a stranger at p_j flying v_j
   // from this UAV at p_i flying v_i, the two in contact at contact_m (stranger_sense_cost)
   static int stranger_yaw_sense(const Eigen::Vector3d& p_i, const Eigen::Vector3d& v_i,
                                 const Eigen::Vector3d& p_j, const Eigen::Vector3d& v_j,
                                 double contact_m);
+  // only the terrain look-ahead (fill_target_ahead) reads the frame ahead: over the primitive
+  // and the look-ahead beyond it; not at all without a look-ahead
   double frame_ahead_s() const override {
     return n_terrain_ > 0 ? (n_samples_ + n_terrain_) * p_.sample_dt_s : 0.0;
   }

@@ -59,7 +59,14 @@ inline double area_attraction_sq(const Eigen::Vector3d& v1, double h1x, double h
 }
 
 #if defined(__SSE2__)
+// Lanes of the scalar arithmetic above, two (SSE2) or four (AVX) at a time, operation for
+// operation (IEEE sqrt, division and products round the same in a vector lane as in a scalar
+// one, and -ffp-contract=off keeps them apart), so each lane's result is the scalar's bits:
+// tests/planner/attraction_test.cpp checks them against each other. Where a lane leaves the
+// common case (hypot_fast's range, the attraction's near-zero guards, an area target reached)
+// the caller takes every lane through the scalar code instead.
 using lanes::Lanes;
+// hypot_fast of every lane; false when a lane needs libm's hypot
 template <class V>
 inline bool hypot_fast_lanes(V x, V y, V* out) {
   using namespace lanes;

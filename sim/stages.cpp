@@ -198,7 +198,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     t.avoid = rel != Relation::kIgnore;
     // a junior with no way out is avoided by its seniors too (PlanScratch::escalated_until_s)
     const bool escalated =
-        !t.avoid && !ms.lost[ui] && ps.escalated_until_s[uj] >= s.t_s &&
+        !t.avoid && !ms.lost[ui] && ps.escalated(uj, s.t_s) &&
         relation(scene.avoidance, scene.priority, ps.member, j, i) == Relation::kSenior;
     t.avoid = t.avoid || escalated;
     t.stranger = rel == Relation::kMutual && scene.avoidance == Avoidance::kPriority;
@@ -284,7 +284,7 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
       } else {
         s.vel_mps[i] = k.speed_mps * heading_vector(k.pitch_rad, k.yaw_rad);
       }
-      if (ps.needs_held || (ps.seniors_possible && ps.escalated_until_s[i] >= s.t_s)) {
+      if (ps.needs_held || ps.escalated(i, s.t_s)) {
         fill_prediction(scene, models, s, static_cast<int>(i), held_command(scene.model, s.uav[i]),
                         ps.grid, s.held[i]);
         s.held_bounds[i] = bounds_of(s.held[i]);

@@ -52,6 +52,8 @@ struct PlanScratch {
   // or overtaken by one, no escape of its own). Set from this tick's decisions for the next.
   std::vector<double> escalated_until_s;
   std::vector<std::uint8_t> no_way_out;  // this tick's Decision::no_way_out, folded in next tick
+  // UAV i is escalated at t: its seniors avoid it, and its held path is made for them
+  bool escalated(std::size_t i, double t) const { return escalated_until_s[i] >= t; }
   // per UAV, this tick
   std::vector<std::vector<int>> near;  // teammates within the interaction radius, by index
   // The neighbour lists' candidates (a Verlet list, as molecular dynamics keeps one): per UAV,
