@@ -67,7 +67,25 @@ inline void put_row(double* rows, std::size_t k, const Eigen::Vector3d& p) {
 }
 inline void path_rows(const Eigen::Vector3d* pos, int n, double* rows) {
   const auto m = static_cast<std::size_t>(n);
-  for (std::size_t k = 0; k <= m + kPathRowPad; ++k) put_row(rows, k, pos[std::min(k, m)]);
+  double* x = rows;
+  double* y = rows + kPathRow;
+  double* z = rows + 2 * kPathRow;
+  for (std::size_t k = 0; k <= m; ++k) {
+    x[k] = pos[k].x();
+    y[k] = pos[k].y();
+    z[k] = pos[k].z();
+  }
+  // the padding: sample n again, as one store per row where the lanes are there (a fixed count,
+  // against a min() per entry: a path's rows are laid out per candidate and per neighbour)
+  const Eigen::Vector3d& last = pos[m];
+#if defined(__AVX__)
+  static_assert(kPathRowPad == 4);
+  lanes::vstore(x + m + 1, lanes::splat<__m256d>(last.x()));
+  lanes::vstore(y + m + 1, lanes::splat<__m256d>(last.y()));
+  lanes::vstore(z + m + 1, lanes::splat<__m256d>(last.z()));
+#else
+  for (std::size_t k = m + 1; k <= m + kPathRowPad; ++k) put_row(rows, k, last);
+#endif
 }
 // a point that stays where it is, in rows: every entry
 inline void still_rows(const Eigen::Vector3d& p, double* rows) {
