@@ -171,6 +171,8 @@ void ApfPlanner::reset(const ControllerSetup& setup) {
     s.neighbours.reserve(256);
     s.neighbour_margin.reserve(256);
     s.neighbour_yaw_sense.reserve(256);
+    s.neighbour_box.reserve(256);
+    s.neighbour_reach_sq.reserve(256);
     s.obstacles.reserve(64);
     s.target_ahead.reserve(4 * static_cast<std::size_t>(ApfParams::kMaxSamples) + 1);
   }
@@ -483,24 +485,43 @@ bool ApfPlanner::teammate_repulsion(const Observation& obs, const Scratch& sc,
   const double ri = obs.airframe->collision_radius_m;
   std::array<double, 3 * kPathRow> rows;  // the candidate's path as path_approach_sq reads it
   path_rows(cand.pos_m.data(), cand.n, rows.data());
-  for (std::size_t nb = 0; nb < sc.neighbours.size(); ++nb) {
-    const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
-    const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
-    const double safe = contact + margin;
-    const int n = tm.path ? std::min(cand.n, tm.path->n) : cand.n;
-    const double d2 = path_approach_sq(rows.data(), &sc.neighbour_rows[nb * 3 * kPathRow], n);
-    if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
-    c += barrier(std::sqrt(d2), contact, margin);
-    if (tm.stranger && p_.stranger_sense_cost > 0 && obs.model == ModelKind::kPaper) {
-      // the one above climbs, the one below descends (both see the same sign of dz, so the
-      // senses are complementary); level pairs by index, the lower climbing
-      const double dz = obs.state->pos_m.z() - tm.state->pos_m.z();
-      const int pitch_sense = dz > 0 ? 1 : (dz < 0 ? -1 : (obs.uav < tm.index ? 1 : -1));
-      const double dp = (sc.cand_f.f_pitch - pitch_sense) / 2.0,
-                   dy = (sc.cand_f.f_yaw - sc.neighbour_yaw_sense[nb]) / 2.0;
-      c += p_.stranger_sense_cost * (dp * dp + dy * dy);
+  // Every point of either path, between the samples too, lies in the box around its samples: a
+  // neighbour whose box lies beyond the barrier from the candidate's cannot come inside it and
+  // adds exactly nothing. Two passes over each block of neighbours, as in find_neighbours: the
+  // box test for all of them without a branch on its answer, then the paths of those it keeps
+  const PathBounds box = bounds_of(cand);
+  constexpr std::size_t kBlock = 32;
+  std::array<std::uint8_t, kBlock> near_k;
+  const std::size_t nn = sc.neighbours.size();
+  for (std::size_t b0 = 0; b0 < nn; b0 += kBlock) {
+    const std::size_t b1 = std::min(nn, b0 + kBlock);
+    std::size_t kept = 0;
+    for (std::size_t nb = b0; nb < b1; ++nb) {
+      const PathBounds& nbox = sc.neighbour_box[nb];
+      const double g2 = (nbox.lo - box.hi).cwiseMax(box.lo - nbox.hi).cwiseMax(0.0).squaredNorm();
+      near_k[kept] = static_cast<std::uint8_t>(nb - b0);
+      kept += static_cast<std::size_t>(!(g2 > sc.neighbour_reach_sq[nb]));
     }
-    if (attraction + c > beat) return true;
+    for (std::size_t q = 0; q < kept; ++q) {
+      const std::size_t nb = b0 + near_k[q];
+      const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
+      const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
+      const double safe = contact + margin;
+      const int n = tm.path ? std::min(cand.n, tm.path->n) : cand.n;
+      const double d2 = path_approach_sq(rows.data(), &sc.neighbour_rows[nb * 3 * kPathRow], n);
+      if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
+      c += barrier(std::sqrt(d2), contact, margin);
+      if (tm.stranger && p_.stranger_sense_cost > 0 && obs.model == ModelKind::kPaper) {
+        // the one above climbs, the one below descends (both see the same sign of dz, so the
+        // senses are complementary); level pairs by index, the lower climbing
+        const double dz = obs.state->pos_m.z() - tm.state->pos_m.z();
+        const int pitch_sense = dz > 0 ? 1 : (dz < 0 ? -1 : (obs.uav < tm.index ? 1 : -1));
+        const double dp = (sc.cand_f.f_pitch - pitch_sense) / 2.0,
+                     dy = (sc.cand_f.f_yaw - sc.neighbour_yaw_sense[nb]) / 2.0;
+        c += p_.stranger_sense_cost * (dp * dp + dy * dy);
+      }
+      if (attraction + c > beat) return true;
+    }
   }
   return false;
 }
@@ -593,6 +614,8 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   sc.neighbours.clear();
   sc.neighbour_margin.clear();
   sc.neighbour_yaw_sense.clear();
+  sc.neighbour_box.clear();
+  sc.neighbour_reach_sq.clear();
   sc.stranger_near = false;
   const Eigen::Vector3d& v_now = sc.v_now;
   const double H = p_.horizon_s;
@@ -702,13 +725,17 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
       const std::size_t at = sc.neighbours.size() * 3 * kPathRow;  // grown, never shrunk
       if (sc.neighbour_rows.size() < at + 3 * kPathRow)
         sc.neighbour_rows.resize(std::max(2 * sc.neighbour_rows.size(), at + 3 * kPathRow));
-      if (pj)
+      if (pj) {
         path_rows(pj->pos_m.data(), pj->n, &sc.neighbour_rows[at]);
-      else
+        sc.neighbour_box.push_back(tm.path_bounds ? *tm.path_bounds : bounds_of(*pj));
+      } else {
         still_rows(sj.pos_m, &sc.neighbour_rows[at]);
+        sc.neighbour_box.push_back(PathBounds{sj.pos_m, sj.pos_m});
+      }
       sc.neighbours.push_back(static_cast<int>(k));
       sc.stranger_near = sc.stranger_near || tm.stranger;
       sc.neighbour_margin.push_back(margin);
+      sc.neighbour_reach_sq.push_back((safe + 1e-3) * (safe + 1e-3));
       sc.neighbour_yaw_sense.push_back(
           tm.stranger ? stranger_yaw_sense(s.pos_m, v_now, sj.pos_m, tm.vel_mps, contact) : 0);
     }

@@ -114,6 +114,8 @@ class ApfPlanner final : public Controller {
     std::vector<double> neighbour_margin;       // barrier margin of each this tick
     std::vector<std::int8_t> neighbour_yaw_sense;  // a stranger's: the turn that widens the miss
     std::vector<double> neighbour_rows;  // neighbour k's path from 3 * kPathRow * k (path_rows)
+    std::vector<PathBounds> neighbour_box;   // the box around each one's path (or where it is)
+    std::vector<double> neighbour_reach_sq;  // (its contact + margin + 1 mm)^2, for the box test
     std::vector<int> obstacles;
     bool stranger_near = false;  // a stranger is among the neighbours
     Prediction cand;
