@@ -82,9 +82,9 @@ class WorkerPool {
   // The same, each thread starting on one contiguous block, thread w the w-th, a chunk at a
   // time: every stage run so puts the same items on the same thread, and their data stays in
   // that core's cache (on this machine a UAV's data written on one core cost about twice as
-  // much to touch on the other). A thread done with its own block takes chunks from the others'
-  // (from where their owners have got to), so a core that runs slower for a while, or a block
-  // of costlier items, does not hold up the stage: only the last few chunks move.
+  // much to touch on the other). A thread done with its own block takes half of what is left of
+  // another's at a time (from where its owner has got to), so a core that runs slower for a
+  // while, or a block of costlier items, does not hold up the stage: only the tail moves.
   template <class Fn>
   void run_blocks(std::size_t n, Fn&& fn, std::size_t min_parallel = 128, std::size_t chunk = 8) {
     start(n, fn, chunk, min_parallel, true);
@@ -121,7 +121,7 @@ class WorkerPool {
     cv_.notify_all();
     work(0);
     // wait for the others (they are already running: spin, then yield)
-    while (done_.load(std::memory_order_acquire) != threads_ - 1) std::this_thread::yield();
+    for (int spin = 0; done_.load(std::memory_order_acquire) != threads_ - 1; ++spin) relax(spin);
     if (error_) std::rethrow_exception(error_);
   }
 
@@ -146,14 +146,24 @@ class WorkerPool {
 
   void work(int w) {
     if (job_.blocks) {
-      // its own block first, then the others' in turn
+      // its own block first, a chunk at a time; then the others' in turn, half of what is left
+      // of one at a time: its owner claims its chunks on that counter too, and each claim from
+      // the other core moves the counter's line between the two (a round trip of 146-387 ns
+      // here), so chunk by chunk the two would spend the end of every stage handing it back
+      // and forth (8 us of a 10 us stage of cheap items)
       const auto t = static_cast<std::size_t>(threads_);
       for (std::size_t i = 0; i < t; ++i) {
         Block& k = blocks_[(static_cast<std::size_t>(w) + i) % t];
         while (true) {
-          const std::size_t b = k.next.fetch_add(job_.chunk);
+          std::size_t take = job_.chunk;
+          if (i > 0) {
+            const std::size_t now = k.next.load(std::memory_order_relaxed);
+            if (now >= k.end) break;
+            take = std::max(take, (k.end - now) / 2);
+          }
+          const std::size_t b = k.next.fetch_add(take);
           if (b >= k.end) break;
-          if (!call(b, std::min(k.end, b + job_.chunk), w)) {  // stop handing out
+          if (!call(b, std::min(k.end, b + take), w)) {  // stop handing out
             for (Block& x : blocks_) x.next.store(x.end);
             return;
           }
@@ -173,8 +183,9 @@ class WorkerPool {
     while (true) {
       // spin briefly before sleeping: a tick hands out work several times in a row
       const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
-      while (generation_.load() == seen && std::chrono::steady_clock::now() < until)
-        std::this_thread::yield();
+      for (int spin = 0; generation_.load() == seen && std::chrono::steady_clock::now() < until;
+           ++spin)
+        relax(spin);
       if (generation_.load() == seen) {
         std::unique_lock<std::mutex> lock(mu_);
         cv_.wait(lock, [&] { return generation_.load() != seen; });
@@ -184,6 +195,19 @@ class WorkerPool {
       work(w);
       done_.fetch_add(1, std::memory_order_release);
     }
+  }
+
+  // a wait's step: the CPU's pause for the first spins (a sched_yield costs about a microsecond
+  // here, longer than a handover between two cores), then yield to whatever else wants the CPU
+  static void relax(int spin) {
+#if defined(__x86_64__) || defined(__i386__)
+    if (spin < 4096) {
+      __builtin_ia32_pause();
+      return;
+    }
+#endif
+    (void)spin;
+    std::this_thread::yield();
   }
 
   int threads_;

@@ -1,16 +1,17 @@
 // sim/parallel.h: the tick's worker pool hands out every item exactly once, in either mode;
 // run_blocks starts thread w on the w-th contiguous block, in chunks, and a thread done with its
-// own takes the rest of another's; errors reach the caller.
+// own takes the rest of another's, half of what is left at a time; errors reach the caller.
 #include "sim/parallel.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <utility>
-#include <stdexcept>
 #include <vector>
 
 namespace uavsim {
@@ -39,27 +40,40 @@ TEST(WorkerPool, BlocksAreHandedOutInChunksFromEachThreadsOwn) {
   WorkerPool pool(threads);
   const std::size_t n = 1000, chunk = 8;
   const auto t = static_cast<std::size_t>(threads);
+  struct Call {
+    std::size_t b, e;
+    int w;
+  };
   for (int call = 0; call < 20; ++call) {
     std::vector<int> owner(n, -1);
-    std::vector<std::pair<std::size_t, std::size_t>> calls;
+    std::vector<Call> calls;
     std::mutex mu;
     pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
       {
         std::lock_guard<std::mutex> lock(mu);
-        calls.emplace_back(b, e);
+        calls.push_back({b, e, w});
       }
       for (std::size_t i = b; i < e; ++i) owner[i] = w;
     }, 128, chunk);
     for (std::size_t i = 0; i < n; ++i) ASSERT_GE(owner[i], 0) << i;
-    // each call is one chunk of one block: [n k / T, n (k + 1) / T) cut every `chunk` items
-    // from its start (the last chunk of a block may be short)
-    for (const auto& [b, e] : calls) {
+    // the calls cover [0, n) once, each within one block [n k / T, n (k + 1) / T): its owner's
+    // a chunk at most, another thread's at most half the block (half of what was left of it)
+    std::sort(calls.begin(), calls.end(), [](const Call& x, const Call& y) { return x.b < y.b; });
+    std::size_t at = 0;
+    for (const Call& c : calls) {
+      EXPECT_EQ(c.b, at);
+      ASSERT_GT(c.e, c.b);
+      at = c.e;
       std::size_t k = 0;
-      while (b >= n * (k + 1) / t) ++k;
+      while (c.b >= n * (k + 1) / t) ++k;
       const std::size_t start = n * k / t, end = n * (k + 1) / t;
-      EXPECT_EQ((b - start) % chunk, 0u) << b;
-      EXPECT_EQ(e, std::min(end, b + chunk)) << b;
+      EXPECT_LE(c.e, end) << c.b;
+      if (c.w == static_cast<int>(k))
+        EXPECT_LE(c.e - c.b, chunk) << c.b;
+      else
+        EXPECT_LE(c.e - c.b, std::max(chunk, (end - start) / 2)) << c.b;
     }
+    EXPECT_EQ(at, n);
   }
   // below min_parallel: all on the caller
   std::vector<int> owner(100, -1);
