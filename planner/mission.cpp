@@ -444,23 +444,26 @@ void fire_due_events(const Mission& m, std::span<const KinState> uavs, double t_
 
 // dispersed: each UAV to its own target area, then orbiting it
 void disperse_targets(const Mission& m, std::span<const KinState> uavs, double t_s,
-                      MissionState& ms, std::span<Target> targets) {
+                      MissionState& ms, std::span<Target> targets, const RangeRunner& run) {
   ms.ahead.n = 0;
   ms.terrain_climb = false;
-  for (std::size_t i = 0; i < uavs.size(); ++i) {
-    if (ms.lost[i]) continue;
-    Target& tg = targets[i];
-    tg.pos_m = *m.targets_m[i];
-    tg.vel_mps.setZero();
-    tg.speed_mps = m.cruise_speed_mps;
-    tg.radius_m = m.loiter_radius_m;
-    if (ms.phase[i] != Phase::kLoiter && (uavs[i].pos_m - tg.pos_m).norm() <= m.arrival_radius_m) {
-      ms.phase[i] = Phase::kLoiter;
-      ms.arrival_time_s[i] = t_s;
+  run_ranges(run, uavs.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      if (ms.lost[i]) continue;
+      Target& tg = targets[i];
+      tg.pos_m = *m.targets_m[i];
+      tg.vel_mps.setZero();
+      tg.speed_mps = m.cruise_speed_mps;
+      tg.radius_m = m.loiter_radius_m;
+      if (ms.phase[i] != Phase::kLoiter &&
+          (uavs[i].pos_m - tg.pos_m).norm() <= m.arrival_radius_m) {
+        ms.phase[i] = Phase::kLoiter;
+        ms.arrival_time_s[i] = t_s;
+      }
+      if (ms.phase[i] != Phase::kLoiter) ms.phase[i] = Phase::kDisperse;
+      tg.kind = ms.phase[i] == Phase::kLoiter ? Target::Kind::kLoiter : Target::Kind::kArea;
     }
-    if (ms.phase[i] != Phase::kLoiter) ms.phase[i] = Phase::kDisperse;
-    tg.kind = ms.phase[i] == Phase::kLoiter ? Target::Kind::kLoiter : Target::Kind::kArea;
-  }
+  });
 }
 
 // The leader flies the formation frame: the frame ahead as it would fly without terrain, then
@@ -520,7 +523,7 @@ void slot_targets(const Mission& m, std::span<const KinState> uavs, double t_s, 
 
 void update_mission(const Mission& m, const FormationLimits& lim, std::span<const KinState> uavs,
                     double t_s, double dt_s, MissionState& ms, std::span<Target> targets,
-                    const WorldQuery* world) {
+                    const WorldQuery* world, const RangeRunner& run) {
   // the leader's route
   if (!ms.dispersed && ms.leader >= 0) {
     while (ms.waypoint < static_cast<int>(m.waypoints_m.size()) &&
@@ -530,7 +533,7 @@ void update_mission(const Mission& m, const FormationLimits& lim, std::span<cons
   fire_due_events(m, uavs, t_s, ms);
   lost_targets(uavs, ms, targets);
   if (ms.dispersed) {
-    disperse_targets(m, uavs, t_s, ms, targets);
+    disperse_targets(m, uavs, t_s, ms, targets, run);
     return;
   }
   // formation flight: the leader flies the formation frame along its route, wingmen hold their

@@ -294,64 +294,74 @@ std::string Metrics::to_json_text(const Scene& scene) const {
          "\n";
 }
 
-void accumulate(Metrics& m, const Scene& scene, const TickFacts& f) {
+void accumulate(Metrics& m, const Scene& scene, const TickFacts& f, const RangeRunner& run) {
   const std::size_t n = f.uav.size();
   if (f.assembled && !m.assembly_time_s) m.assembly_time_s = f.t_s;
   if (f.reassembled_after_s) m.reassembly_time_s = f.reassembled_after_s;
+  // each UAV's own metrics (by ranges of UAVs, perhaps on several threads: nothing here is
+  // shared between UAVs)
+  run_ranges(run, n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      UavMetrics& u = m.per_uav[i];
+      const KinState& k = f.uav[i];
+      // the state at t and the command chosen at it
+      u.max_yaw_rate_rps = std::max(u.max_yaw_rate_rps, std::abs(f.cmd_yaw_rate_rps[i]));
+      u.max_pitch_rate_rps = std::max(u.max_pitch_rate_rps, std::abs(f.cmd_pitch_rate_rps[i]));
+      u.max_speed_mps = std::max(u.max_speed_mps, k.speed_mps);
+      u.min_speed_mps = std::min(u.min_speed_mps, k.speed_mps);
+      const auto ph = static_cast<std::size_t>(f.phase[i]);
+      ++u.phase_ticks[ph];
+      if (f.phase[i] == Phase::kLost || f.phase[i] == Phase::kRemoved) u.lost = true;
+      if (f.phase[i] == Phase::kLoiter && !u.arrival_time_s) u.arrival_time_s = f.t_s;
+      const Trend tr = f.trend[i];
+      if (tr.f_pitch * u.last_f_pitch < 0) {
+        ++u.pitch_reversals;
+        ++u.phase_pitch_reversals[ph];
+      }
+      if (tr.f_yaw * u.last_f_yaw < 0) {
+        ++u.yaw_reversals;
+        ++u.phase_yaw_reversals[ph];
+      }
+      u.last_f_pitch = tr.f_pitch;
+      u.last_f_yaw = tr.f_yaw;
+      // altitude discipline (see UavMetrics)
+      const double z_target = f.target[i].pos_m.z();
+      if (f.avoiding[i]) {
+        u.holding_altitude = false;
+      } else {
+        if (u.holding_altitude && std::abs(z_target - u.held_altitude_m) > 5.0)
+          u.holding_altitude = false;
+        const double err = std::abs(k.pos_m.z() - z_target);
+        if (!u.holding_altitude && err <= 5.0) {
+          u.holding_altitude = true;
+          u.held_altitude_m = z_target;
+        }
+        if (u.holding_altitude) {
+          u.max_altitude_error_m = std::max(u.max_altitude_error_m, err);
+          if (f.phase[i] == Phase::kLoiter)
+            u.max_loiter_altitude_error_m = std::max(u.max_loiter_altitude_error_m, err);
+        }
+      }
+      // a wingman in formation flight, after assembly: how far above its slot
+      if (f.phase[i] == Phase::kFormation && f.target[i].kind == Target::Kind::kSlot &&
+          i < f.target_agl_m.size() && f.target_agl_m[i] >= kSlotClearOfTerrainM)
+        u.max_above_slot_m = std::max(u.max_above_slot_m, k.pos_m.z() - f.target[i].pos_m.z());
+      if (f.interval) u.path_length_m += f.path_increment_m[i];  // the tick just flown
+    }
+  });
+  // the sums and extremes over the UAVs, in index order
   for (std::size_t i = 0; i < n; ++i) {
-    UavMetrics& u = m.per_uav[i];
-    const KinState& k = f.uav[i];
-    // the state at t and the command chosen at it
-    u.max_yaw_rate_rps = std::max(u.max_yaw_rate_rps, std::abs(f.cmd_yaw_rate_rps[i]));
-    u.max_pitch_rate_rps = std::max(u.max_pitch_rate_rps, std::abs(f.cmd_pitch_rate_rps[i]));
-    u.max_speed_mps = std::max(u.max_speed_mps, k.speed_mps);
-    u.min_speed_mps = std::min(u.min_speed_mps, k.speed_mps);
-    const auto ph = static_cast<std::size_t>(f.phase[i]);
-    ++u.phase_ticks[ph];
-    if (f.phase[i] == Phase::kLost || f.phase[i] == Phase::kRemoved) u.lost = true;
-    if (f.phase[i] == Phase::kLoiter && !u.arrival_time_s) u.arrival_time_s = f.t_s;
-    const Trend tr = f.trend[i];
-    if (tr.f_pitch * u.last_f_pitch < 0) {
-      ++u.pitch_reversals;
-      ++u.phase_pitch_reversals[ph];
-    }
-    if (tr.f_yaw * u.last_f_yaw < 0) {
-      ++u.yaw_reversals;
-      ++u.phase_yaw_reversals[ph];
-    }
-    u.last_f_pitch = tr.f_pitch;
-    u.last_f_yaw = tr.f_yaw;
-    // altitude discipline (see UavMetrics)
-    const double z_target = f.target[i].pos_m.z();
-    if (f.avoiding[i]) {
-      u.holding_altitude = false;
-    } else {
-      if (u.holding_altitude && std::abs(z_target - u.held_altitude_m) > 5.0) u.holding_altitude = false;
-      const double err = std::abs(k.pos_m.z() - z_target);
-      if (!u.holding_altitude && err <= 5.0) {
-        u.holding_altitude = true;
-        u.held_altitude_m = z_target;
-      }
-      if (u.holding_altitude) {
-        u.max_altitude_error_m = std::max(u.max_altitude_error_m, err);
-        if (f.phase[i] == Phase::kLoiter)
-          u.max_loiter_altitude_error_m = std::max(u.max_loiter_altitude_error_m, err);
-      }
-    }
     // formation error: wingmen in formation flight, after assembly
     if (f.phase[i] == Phase::kFormation && f.target[i].kind == Target::Kind::kSlot) {
-      const double e = (k.pos_m - f.target[i].pos_m).norm();
+      const double e = (f.uav[i].pos_m - f.target[i].pos_m).norm();
       m.formation_error_sq_sum += e * e;
       ++m.formation_error_samples;
       m.formation_error_max_m = std::max(m.formation_error_max_m, e);
-      if (i < f.target_agl_m.size() && f.target_agl_m[i] >= kSlotClearOfTerrainM)
-        u.max_above_slot_m = std::max(u.max_above_slot_m, k.pos_m.z() - f.target[i].pos_m.z());
     }
-    m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, f.agl_m[i]);
   }
+  for (std::size_t i = 0; i < n; ++i)
+    m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, f.agl_m[i]);
   if (!f.interval) return;
-  // the tick just flown
-  for (std::size_t i = 0; i < n; ++i) m.per_uav[i].path_length_m += f.path_increment_m[i];
   if (f.violated) ++m.constraint_violations;
   for (std::size_t k = 0; k < f.pairs.size(); ++k) {
     const auto [i, j] = f.pairs[k];

@@ -179,6 +179,9 @@ constexpr double kSlotClearOfTerrainM = 200.0;
 
 // Adds one tick to m (every numeric metric; collision episodes are counted by the tick loop,
 // which also reports them as events).
-void accumulate(Metrics& m, const Scene& scene, const TickFacts& f);
+// `run` takes the per-UAV part (RangeRunner: the simulator's threads, each UAV on the one that
+// owns it); the sums and extremes over UAVs are taken after it, in index order, so any split
+// gives the same bits.
+void accumulate(Metrics& m, const Scene& scene, const TickFacts& f, const RangeRunner& run = {});
 
 }  // namespace uavsim

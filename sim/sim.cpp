@@ -260,7 +260,7 @@ bool Simulator::step() {
     }
   }
   StageClock clock(s_.timer);
-  stage_targets(sc, r.limits, s_, r.phase_before, r.events, world_.get());
+  stage_targets(sc, r.limits, s_, r.phase_before, r.events, world_.get(), *pool_);
   clock.lap(Stage::kTargets);
   try {
     stage_plan(sc, s_, *controller_, *world_, r.plan, r.integrate, *pool_);  // times its parts
@@ -269,7 +269,7 @@ bool Simulator::step() {
     throw;
   }
   clock.restart();
-  stage_measure(sc, s_, r.detect, r.integrate, r.events);
+  stage_measure(sc, s_, r.detect, r.integrate, r.events, *pool_);
   clock.lap(Stage::kMeasure);
   stage_record(sc, s_, observers_, *pool_);
   clock.lap(Stage::kRecord);
@@ -282,7 +282,7 @@ bool Simulator::step() {
     return false;
   }
   clock.lap(Stage::kIntegrate);
-  stage_sync(s_, *world_);
+  stage_sync(s_, *world_, *pool_);
   clock.lap(Stage::kSync);
   ++s_.tick;
   s_.t_s = tick_time(s_.tick, sc.dt_s);
@@ -300,9 +300,9 @@ const Metrics& Simulator::run(const std::atomic<bool>* stop, const ProgressFn& p
   while (step()) {
     if (stop && stop->load(std::memory_order_relaxed)) {
       // record the state reached, so nothing computed is lost
-      stage_targets(sc, r.limits, s_, r.phase_before, r.events, world_.get());
+      stage_targets(sc, r.limits, s_, r.phase_before, r.events, world_.get(), *pool_);
       stage_plan(sc, s_, *controller_, *world_, r.plan, r.integrate, *pool_);
-      stage_measure(sc, s_, r.detect, r.integrate, r.events);
+      stage_measure(sc, s_, r.detect, r.integrate, r.events, *pool_);
       stage_record(sc, s_, observers_, *pool_);
       finish(false, "interrupted");
       r.events.emit(s_.t_s, "warning",

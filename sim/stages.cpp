@@ -100,9 +100,16 @@ void report_non_finite(const Scene& scene, SimState& s, const EventSink& events,
               {{"kind", "non_finite_state"}, {"uav", scene.uavs[i].id}, {"message", message}});
 }
 
+RangeRunner block_runner(WorkerPool& pool) {
+  if (pool.threads() == 1) return {};  // the body on the calling thread, whole
+  return [&pool](std::size_t n, const RangeBody& body) {
+    pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) { body(b, e); });
+  };
+}
+
 void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& s,
                    std::vector<Phase>& phase_before, const EventSink& events,
-                   const WorldQuery* world) {
+                   const WorldQuery* world, WorkerPool& pool) {
   const Mission& m = scene.mission;
   MissionState& ms = s.mission;
   phase_before.assign(ms.phase.begin(), ms.phase.end());
@@ -110,15 +117,18 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
   const bool dispersed_before = ms.dispersed, assembled_before = ms.assembled;
   const int wp_before = ms.waypoint, leader_before = ms.leader;
   const std::int64_t reslots_before = ms.reslots;
-  update_mission(m, limits, s.uav, s.t_s, scene.dt_s, ms, s.target, world);
+  update_mission(m, limits, s.uav, s.t_s, scene.dt_s, ms, s.target, world, block_runner(pool));
   // each target's clearance over the terrain (the above-slot metric asks whether it is clear)
-  for (std::size_t i = 0; i < s.uav.size() && i < s.target_agl_m.size(); ++i) {
-    const double h =
-        world ? world->terrain_height_below(s.target[i].pos_m, std::numeric_limits<double>::infinity())
-              : -std::numeric_limits<double>::infinity();
-    s.target_agl_m[i] = std::isfinite(h) ? s.target[i].pos_m.z() - h
-                                         : std::numeric_limits<double>::infinity();
-  }
+  pool.run_blocks(
+      std::min(s.uav.size(), s.target_agl_m.size()), [&](std::size_t b, std::size_t e, int) {
+        for (std::size_t i = b; i < e; ++i) {
+          const double h = world ? world->terrain_height_below(
+                                       s.target[i].pos_m, std::numeric_limits<double>::infinity())
+                                 : -std::numeric_limits<double>::infinity();
+          s.target_agl_m[i] = std::isfinite(h) ? s.target[i].pos_m.z() - h
+                                               : std::numeric_limits<double>::infinity();
+        }
+      });
 
   if (ms.waypoint != wp_before && s.tick > 0 && ms.leader >= 0)
     events.emit(s.t_s, "waypoint", {{"uav", scene.uavs[static_cast<std::size_t>(ms.leader)].id},
@@ -235,6 +245,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
   }
   s.committed_bounds[ui] = bounds_of(s.committed[ui]);
   s.cmd[ui] = d.command;
+  s.trend[ui] = recorded_trend(scene.model, d.command);
   ps.no_way_out[ui] = d.no_way_out ? 1 : 0;
   // the leader flying a frame that climbs for terrain is avoiding terrain, though its own
   // controller feels no repulsion (the frame keeps it clear)
@@ -253,6 +264,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
 void gone(const Scene& scene, SimState& s, const IntegrateScratch& models, PlanScratch& ps, int i) {
   const auto ui = static_cast<std::size_t>(i);
   s.cmd[ui] = held_command(scene.model, s.uav[ui]);
+  s.trend[ui] = recorded_trend(scene.model, s.cmd[ui]);
   ps.no_way_out[ui] = 0;
   s.avoiding[ui] = 0;
   s.cmd_pitch_rate_rps[ui] = s.cmd_yaw_rate_rps[ui] = 0;
@@ -454,7 +466,7 @@ void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const
                                  recorded_trend(scene.model, s.cmd[i]), s.target[i].pos_m,
                                  s.mission.phase[i]);
     }
-  }, 2048);
+  });
   s.hash = hash_fold(s.hash, hash_word(s.t_s));
   for (std::size_t i = 0; i < n; ++i) s.hash = hash_fold(s.hash, s.hash_words[i]);
   for (TickObserver* o : observers) o->on_tick(scene, s);
@@ -514,7 +526,9 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
   return true;
 }
 
-void stage_sync(const SimState& s, BulletWorld& world) { world.sync(s.prev, s.uav); }
+void stage_sync(const SimState& s, BulletWorld& world, WorkerPool& pool) {
+  world.sync(s.prev, s.uav, block_runner(pool));
+}
 
 void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScratch& ds,
                   WorkerPool& pool) {
@@ -540,7 +554,7 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
                                          (world.swept_hi(ii) - ds.cand_hi[i]).cwiseAbs().maxCoeff())
                               : 0.0;
     }
-  }, 2048);
+  });
   const bool rebuild = !was_valid || !candidates_hold(ds.moved, [&](std::size_t, double d) {
     return d <= ds.cand_skin;
   });
@@ -588,31 +602,35 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   const std::size_t np = ds.watch_pairs.size();
   ds.pair_d.resize(np);
   ds.pair_when.resize(np);
-  pool.run(np, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t k = b; k < e; ++k) {
-      const auto [i, j] = ds.watch_pairs[k];
-      double s1 = 0, s2 = 0;
-      const double d1 =
-          closest_approach(s.prev[i].pos_m, s.mid_m[i], s.prev[j].pos_m, s.mid_m[j], &s1);
-      const double d2 =
-          closest_approach(s.mid_m[i], s.uav[i].pos_m, s.mid_m[j], s.uav[j].pos_m, &s2);
-      ds.pair_d[k] = std::min(d1, d2);
-      ds.pair_when[k] = t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2);
-    }
-  }, 512, 1024);
+  // by blocks of the pairs, which are in order of their first UAV: most of a thread's pairs are
+  // of its own UAVs
+  pool.run_blocks(
+      np,
+      [&](std::size_t b, std::size_t e, int) {
+        for (std::size_t k = b; k < e; ++k) {
+          const auto [i, j] = ds.watch_pairs[k];
+          double s1 = 0, s2 = 0;
+          const double d1 =
+              closest_approach(s.prev[i].pos_m, s.mid_m[i], s.prev[j].pos_m, s.mid_m[j], &s1);
+          const double d2 =
+              closest_approach(s.mid_m[i], s.uav[i].pos_m, s.mid_m[j], s.uav[j].pos_m, &s2);
+          ds.pair_d[k] = std::min(d1, d2);
+          ds.pair_when[k] = t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2);
+        }
+      },
+      512);
   pool.run_blocks(s.uav.size(), [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i)
       ds.agl_m[i] = removed[i] ? std::numeric_limits<double>::infinity()
                                : world.height_above_terrain(s.uav[i].pos_m);
-  }, 2048);
+  });
   ds.interval = true;
 }
 
 void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, IntegrateScratch& is,
-                   const EventSink& events) {
+                   const EventSink& events, WorkerPool& pool) {
   Metrics& m = s.metrics;
-  const std::size_t n = s.uav.size();
-  for (std::size_t i = 0; i < n; ++i) s.trend[i] = recorded_trend(scene.model, s.cmd[i]);
+  // (s.trend: each UAV's recorded trend, written with its command in the plan stage)
   TickFacts f;
   f.t_s = s.t_s;
   f.interval = ds.interval;
@@ -632,7 +650,7 @@ void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, Integrate
   f.target_agl_m = s.target_agl_m;
   f.assembled = s.mission.assembled;
   f.reassembled_after_s = s.mission.reassembled_after_s;
-  accumulate(m, scene, f);
+  accumulate(m, scene, f, block_runner(pool));
   if (!ds.interval) return;
   ds.interval = false;
 

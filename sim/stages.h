@@ -123,7 +123,12 @@ struct IntegrateScratch {
 // formation manager: events, phases, targets (eq. 7)
 void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& s,
                    std::vector<Phase>& phase_before, const EventSink& events,
-                   const WorldQuery* world = nullptr);
+                   const WorldQuery* world, WorkerPool& pool);
+
+// the pool's blocks (WorkerPool::run_blocks) as a RangeRunner, for the per-UAV work of the
+// formation manager, the metrics and the Bullet world: each UAV's data written and read by the
+// thread that owns it in every stage
+RangeRunner block_runner(WorkerPool& pool);
 
 // The controller decides every UAV, in levels of independent UAVs (see PlanScratch) on the pool.
 // Throws InputError naming the UAV and the tick on an invalid command or path (the first such
@@ -140,7 +145,7 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
                      IntegrateScratch& scratch, WorkerPool& pool);
 
 // Bullet bodies to the new poses, broadphase bounds to the tick's sweep
-void stage_sync(const SimState& s, BulletWorld& world);
+void stage_sync(const SimState& s, BulletWorld& world, WorkerPool& pool);
 
 // contacts, continuous-time closest approaches and terrain clearance over the tick just
 // integrated (the clock reads its end); the facts go to the measure stage
@@ -151,7 +156,7 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
 // command chosen at it, and from what integrate and detect found over the tick before
 // (sim/metrics.h's accumulate). Counts collision episodes and reports them as events.
 void stage_measure(const Scene& scene, SimState& s, DetectScratch& detect,
-                   IntegrateScratch& integrate, const EventSink& events);
+                   IntegrateScratch& integrate, const EventSink& events, WorkerPool& pool);
 
 // counts a numerical fault of UAV i and emits its warning event
 void report_non_finite(const Scene& scene, SimState& s, const EventSink& events, double t_s,

@@ -174,19 +174,23 @@ BulletWorld::BulletWorld(const Scene& scene, double cell_m)
 
 BulletWorld::~BulletWorld() = default;
 
-void BulletWorld::sync(std::span<const KinState> before, std::span<const KinState> after) {
+void BulletWorld::sync(std::span<const KinState> before, std::span<const KinState> after,
+                       const RangeRunner& run) {
   Impl& w = *impl_;
   w.pos.resize(w.uavs.size());
-  for (std::size_t i = 0; i < w.uavs.size(); ++i) {
-    w.pos[i] = after[i].pos_m;
-    btTransform tr;
-    tr.setIdentity();
-    tr.setOrigin(bt(after[i].pos_m));
-    w.uavs[i]->setWorldTransform(tr);
-    // the swept bounds of the tick: candidates for the continuous checks and the planner
-    w.lo[i] = before[i].pos_m.cwiseMin(after[i].pos_m).array() - w.radius[i];
-    w.hi[i] = before[i].pos_m.cwiseMax(after[i].pos_m).array() + w.radius[i];
-  }
+  // each UAV's own body and bounds (a body's transform is its own: any split gives the same)
+  run_ranges(run, w.uavs.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      w.pos[i] = after[i].pos_m;
+      btTransform tr;
+      tr.setIdentity();
+      tr.setOrigin(bt(after[i].pos_m));
+      w.uavs[i]->setWorldTransform(tr);
+      // the swept bounds of the tick: candidates for the continuous checks and the planner
+      w.lo[i] = before[i].pos_m.cwiseMin(after[i].pos_m).array() - w.radius[i];
+      w.hi[i] = before[i].pos_m.cwiseMax(after[i].pos_m).array() + w.radius[i];
+    }
+  });
   grid_.build(w.lo, w.hi, cell_m_, w.pos);
 }
 

@@ -42,7 +42,9 @@ class BulletWorld final : public WorldQuery {
 
   // Moves every UAV sphere to its new pose and sets its swept bounds to the whole tick's motion
   // (from `before` to `after`), then rebuilds the neighbour grid from them.
-  void sync(std::span<const KinState> before, std::span<const KinState> after);
+  // (`run`: the per-UAV part by ranges, perhaps on several threads; sim/stages.h block_runner)
+  void sync(std::span<const KinState> before, std::span<const KinState> after,
+            const RangeRunner& run = {});
 
   // Contacts of every UAV that comes near terrain or an obstacle this tick: narrowphase at the new
   // pose and a sphere sweep from `before` to `after`.

@@ -95,16 +95,23 @@ TEST(Determinism, AnyThreadCountGivesTheSameHash) {
   }
   scenes.push_back(scene_from_json(sw));
   for (const Scene& s : scenes) {
-    std::string first;
+    std::string first, first_metrics;
     for (int threads : {1, 2, 8}) {
       RunOptions o;
       o.threads = threads;
-      const Metrics m = run_headless(s, o);
+      Metrics m = run_headless(s, o);
       ASSERT_TRUE(m.completed) << s.name;
-      if (first.empty())
+      // and every figure of metrics.json (each UAV's is taken on the thread that owns the UAV,
+      // the sums over UAVs in index order), all but the wall clock
+      m.wall_time_s = 0;
+      const std::string metrics = m.to_json_text(s);
+      if (first.empty()) {
         first = m.trajectory_hash;
-      else
+        first_metrics = metrics;
+      } else {
         EXPECT_EQ(m.trajectory_hash, first) << s.name << ", threads: " << threads;
+        EXPECT_EQ(metrics, first_metrics) << s.name << ", threads: " << threads;
+      }
     }
   }
 }
