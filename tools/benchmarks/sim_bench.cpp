@@ -27,6 +27,7 @@
 #include <thread>
 #include <vector>
 
+#include "sim/parallel.h"
 #include "sim/scene.h"
 #include "sim/sim.h"
 #include "sim/spatial_grid.h"
@@ -247,6 +248,31 @@ void BM_CoreRoundTrip(benchmark::State& state) {
   state.SetLabel("cpu" + std::to_string(cpu[0]) + "-cpu" + std::to_string(cpu[1]));
 }
 BENCHMARK(BM_CoreRoundTrip)->Unit(benchmark::kNanosecond)->Iterations(200000);
+
+// One WorkerPool::run_blocks over n cheap items (`work` square roots each, on a 64-byte slot of
+// its own), on 1 or 2 threads: what a tick's small per-UAV stages pay for the handover beyond
+// half the 1-thread time (docs/performance.md, "The round after 8c1b287"). Args: items, work,
+// threads.
+void BM_PoolRunBlocks(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const int work = static_cast<int>(state.range(1));
+  WorkerPool pool(static_cast<int>(state.range(2)));
+  std::vector<double> slots(n * 8, 1.0);
+  auto body = [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      double x = slots[i * 8];
+      for (int k = 0; k < work; ++k) x = std::sqrt(x + 1.0);
+      slots[i * 8] = x;
+    }
+  };
+  for (auto _ : state) pool.run_blocks(n, body);
+  benchmark::DoNotOptimize(slots.data());
+}
+BENCHMARK(BM_PoolRunBlocks)
+    ->ArgsProduct({{1000, 10000}, {1, 4}, {1, 2}})
+    ->ArgNames({"items", "work", "threads"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 // one model step: the planner runs 27 candidates x (1 + samples) of these per UAV per tick
 void BM_ModelStep(benchmark::State& state) {
