@@ -122,6 +122,27 @@ int tie_rank(int t, bool right) { return right ? yaw_mirror(t) : t; }
 // few ulps apart, and which way rounding went must not choose between them
 double tie_width(double cost) { return std::isfinite(cost) ? 1e-10 * (1.0 + std::abs(cost)) : 0.0; }
 
+// Items 0 .. n-1 in two passes over each block of 32: keep(k), a cheap test, for every item of
+// the block without a branch on its answers (which follow no pattern a predictor learns), each
+// item written and counted only if it passes; then visit(k) for the kept ones in index order,
+// the same items in the same order as one pass. A visit returning true ends it all (true).
+template <class Keep, class Visit>
+[[gnu::always_inline]] inline bool kept_in_blocks(std::size_t n, Keep&& keep, Visit&& visit) {
+  constexpr std::size_t kBlock = 32;
+  std::array<std::uint8_t, kBlock> kept_k;
+  for (std::size_t b0 = 0; b0 < n; b0 += kBlock) {
+    const std::size_t b1 = std::min(n, b0 + kBlock);
+    std::size_t kept = 0;
+    for (std::size_t k = b0; k < b1; ++k) {
+      kept_k[kept] = static_cast<std::uint8_t>(k - b0);
+      kept += static_cast<std::size_t>(keep(k));
+    }
+    for (std::size_t q = 0; q < kept; ++q)
+      if (visit(b0 + kept_k[q])) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 std::span<const Field<ApfParams>> apf_fields() { return kFields; }
@@ -487,43 +508,32 @@ bool ApfPlanner::teammate_repulsion(const Observation& obs, const Scratch& sc,
   path_rows(cand.pos_m.data(), cand.n, rows.data());
   // Every point of either path, between the samples too, lies in the box around its samples: a
   // neighbour whose box lies beyond the barrier from the candidate's cannot come inside it and
-  // adds exactly nothing. Two passes over each block of neighbours, as in find_neighbours: the
-  // box test for all of them without a branch on its answer, then the paths of those it keeps
+  // adds exactly nothing: the box test first, for a block of neighbours at a time
   const PathBounds box = bounds_of(cand);
-  constexpr std::size_t kBlock = 32;
-  std::array<std::uint8_t, kBlock> near_k;
-  const std::size_t nn = sc.neighbours.size();
-  for (std::size_t b0 = 0; b0 < nn; b0 += kBlock) {
-    const std::size_t b1 = std::min(nn, b0 + kBlock);
-    std::size_t kept = 0;
-    for (std::size_t nb = b0; nb < b1; ++nb) {
-      const PathBounds& nbox = sc.neighbour_box[nb];
-      const double g2 = (nbox.lo - box.hi).cwiseMax(box.lo - nbox.hi).cwiseMax(0.0).squaredNorm();
-      near_k[kept] = static_cast<std::uint8_t>(nb - b0);
-      kept += static_cast<std::size_t>(!(g2 > sc.neighbour_reach_sq[nb]));
+  auto box_near = [&](std::size_t nb) {
+    const PathBounds& nbox = sc.neighbour_box[nb];
+    const double g2 = (nbox.lo - box.hi).cwiseMax(box.lo - nbox.hi).cwiseMax(0.0).squaredNorm();
+    return !(g2 > sc.neighbour_reach_sq[nb]);
+  };
+  return kept_in_blocks(sc.neighbours.size(), box_near, [&](std::size_t nb) {
+    const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
+    const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
+    const double safe = contact + margin;
+    const int n = tm.path ? std::min(cand.n, tm.path->n) : cand.n;
+    const double d2 = path_approach_sq(rows.data(), &sc.neighbour_rows[nb * 3 * kPathRow], n);
+    if (d2 >= safe * safe) return false;  // barrier() is exactly 0 there
+    c += barrier(std::sqrt(d2), contact, margin);
+    if (tm.stranger && p_.stranger_sense_cost > 0 && obs.model == ModelKind::kPaper) {
+      // the one above climbs, the one below descends (both see the same sign of dz, so the
+      // senses are complementary); level pairs by index, the lower climbing
+      const double dz = obs.state->pos_m.z() - tm.state->pos_m.z();
+      const int pitch_sense = dz > 0 ? 1 : (dz < 0 ? -1 : (obs.uav < tm.index ? 1 : -1));
+      const double dp = (sc.cand_f.f_pitch - pitch_sense) / 2.0,
+                   dy = (sc.cand_f.f_yaw - sc.neighbour_yaw_sense[nb]) / 2.0;
+      c += p_.stranger_sense_cost * (dp * dp + dy * dy);
     }
-    for (std::size_t q = 0; q < kept; ++q) {
-      const std::size_t nb = b0 + near_k[q];
-      const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
-      const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
-      const double safe = contact + margin;
-      const int n = tm.path ? std::min(cand.n, tm.path->n) : cand.n;
-      const double d2 = path_approach_sq(rows.data(), &sc.neighbour_rows[nb * 3 * kPathRow], n);
-      if (d2 >= safe * safe) continue;  // barrier() is exactly 0 there
-      c += barrier(std::sqrt(d2), contact, margin);
-      if (tm.stranger && p_.stranger_sense_cost > 0 && obs.model == ModelKind::kPaper) {
-        // the one above climbs, the one below descends (both see the same sign of dz, so the
-        // senses are complementary); level pairs by index, the lower climbing
-        const double dz = obs.state->pos_m.z() - tm.state->pos_m.z();
-        const int pitch_sense = dz > 0 ? 1 : (dz < 0 ? -1 : (obs.uav < tm.index ? 1 : -1));
-        const double dp = (sc.cand_f.f_pitch - pitch_sense) / 2.0,
-                     dy = (sc.cand_f.f_yaw - sc.neighbour_yaw_sense[nb]) / 2.0;
-        c += p_.stranger_sense_cost * (dp * dp + dy * dy);
-      }
-      if (attraction + c > beat) return true;
-    }
-  }
-  return false;
+    return attraction + c > beat;
+  });
 }
 
 // static obstacles: the barrier at the sample nearest each
@@ -647,99 +657,89 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     }
     return t;
   };
-  // Two passes over each block of teammates: the cheap tests (avoid, the widest barrier, the
-  // box) for all of them without a branch on their answers, which follow no pattern a
-  // predictor learns (half the box tests went the other way from the one before), each
-  // teammate written and kept only if it passes; then the rest of the tests for the kept
-  // ones, in the same order (the same neighbours, in index order, as one pass)
-  constexpr std::size_t kBlock = 32;
-  std::array<std::uint8_t, kBlock> kept_k;
-  const std::size_t nt = obs.teammates.size();
-  for (std::size_t b0 = 0; b0 < nt; b0 += kBlock) {
-    const std::size_t b1 = std::min(nt, b0 + kBlock);
-    std::size_t kept = 0;
-    for (std::size_t k = b0; k < b1; ++k) {
-      const Teammate& tm = obs.teammates[k];
-      const KinState& sj = *tm.state;
-      const Terms t = terms_of(tm);
-      // the closing speed is at most the sum of the speeds: beyond the widest barrier that
-      // allows (1 mm spare for rounding) and both reaches, the teammate is dropped before any
-      // root is taken
-      const double widest_barrier =
-          t.contact + t.fixed_margin + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
-      const double widest = reach_i + t.reach_j + widest_barrier;
-      bool keep = tm.avoid & !((s.pos_m - sj.pos_m).squaredNorm() > widest * widest);
-      if (tm.path) {
-        // the box in squares against the widest barrier (it drops most teammates before a root
-        // is taken): beyond it the tests below drop the teammate too
-        const double reach_box = path_len[static_cast<std::size_t>(t.m)] + widest_barrier + 1e-3;
-        keep = keep & !(t.out.squaredNorm() > reach_box * reach_box);
-      }
-      kept_k[kept] = static_cast<std::uint8_t>(k - b0);
-      kept += static_cast<std::size_t>(keep);
+  // The cheap tests (avoid, the widest barrier, the box) for a block of teammates at a time
+  // (half the box tests went the other way from the one before), then the rest for the kept ones
+  auto cheap = [&](std::size_t k) {
+    const Teammate& tm = obs.teammates[k];
+    const KinState& sj = *tm.state;
+    const Terms t = terms_of(tm);
+    // the closing speed is at most the sum of the speeds: beyond the widest barrier that
+    // allows (1 mm spare for rounding) and both reaches, the teammate is dropped before any
+    // root is taken
+    const double widest_barrier =
+        t.contact + t.fixed_margin + p_.closing_margin_s * (s.speed_mps + sj.speed_mps) + 1e-3;
+    const double widest = reach_i + t.reach_j + widest_barrier;
+    bool keep = tm.avoid & !((s.pos_m - sj.pos_m).squaredNorm() > widest * widest);
+    if (tm.path) {
+      // the box in squares against the widest barrier (it drops most teammates before a root
+      // is taken): beyond it the tests below drop the teammate too
+      const double reach_box = path_len[static_cast<std::size_t>(t.m)] + widest_barrier + 1e-3;
+      keep = keep & !(t.out.squaredNorm() > reach_box * reach_box);
     }
-    for (std::size_t q = 0; q < kept; ++q) {
-      const std::size_t k = b0 + kept_k[q];
-      const Teammate& tm = obs.teammates[k];
-      const KinState& sj = *tm.state;
-      const auto [reach_j, contact, fixed_margin, m, out] = terms_of(tm);
-      const Prediction* pj = tm.path;
-      const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - reach_j;
-      const double margin = fixed_margin + p_.closing_margin_s * (v_now - tm.vel_mps).norm();
-      const double safe = contact + margin;
-      if (gap > safe) continue;
-      // the teammate's path is known: drop it when no candidate could come inside the barrier.
-      // Every candidate sample (and the segments between them) lies within the path length
-      // L(t) = v t + a_up t^2 / 2 of where this UAV is now, so each segment of the teammate's
-      // path is at least (its distance from here) - L(end of segment) from any candidate's
-      if (pj) {
-        // first the box: beyond reach plus the barrier, with a millimetre to spare for rounding,
-        // no bound below can fall inside it, and the teammate is dropped without them (the same
-        // decision, cheaper)
-        if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) continue;
-        bool near = (s.pos_m - pj->pos_m[0]).norm() < safe;
-        int j = 1;
+    return keep;
+  };
+  kept_in_blocks(obs.teammates.size(), cheap, [&](std::size_t k) {
+    const Teammate& tm = obs.teammates[k];
+    const KinState& sj = *tm.state;
+    const auto [reach_j, contact, fixed_margin, m, out] = terms_of(tm);
+    const Prediction* pj = tm.path;
+    const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - reach_j;
+    const double margin = fixed_margin + p_.closing_margin_s * (v_now - tm.vel_mps).norm();
+    const double safe = contact + margin;
+    if (gap > safe) return false;
+    // the teammate's path is known: drop it when no candidate could come inside the barrier.
+    // Every candidate sample (and the segments between them) lies within the path length
+    // L(t) = v t + a_up t^2 / 2 of where this UAV is now, so each segment of the teammate's
+    // path is at least (its distance from here) - L(end of segment) from any candidate's
+    if (pj) {
+      // first the box: beyond reach plus the barrier, with a millimetre to spare for rounding,
+      // no bound below can fall inside it, and the teammate is dropped without them (the same
+      // decision, cheaper)
+      if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) return false;
+      bool near = (s.pos_m - pj->pos_m[0]).norm() < safe;
+      int j = 1;
 #if defined(__SSE2__)
-        const Lanes here = lanes::broadcast<Lanes>(s.pos_m);
-        const __m128d safe_l = _mm_set1_pd(safe);
-        __m128d any_near = _mm_setzero_pd();
-        for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)
-          const auto sj0 = static_cast<std::size_t>(j - 1);
-          const __m128d d =
-              point_segment_distance2(here, lanes::load(pj->pos_m[sj0], pj->pos_m[sj0 + 1]),
-                                      lanes::load(pj->pos_m[sj0 + 1], pj->pos_m[sj0 + 2]));
-          const __m128d b = _mm_sub_pd(_mm_sub_pd(d, _mm_loadu_pd(&path_len[sj0 + 1])), _mm_set1_pd(1e-6));
-          any_near = _mm_or_pd(any_near, _mm_cmplt_pd(b, safe_l));
-        }
-        near = near || _mm_movemask_pd(any_near) != 0;
+      const Lanes here = lanes::broadcast<Lanes>(s.pos_m);
+      const __m128d safe_l = _mm_set1_pd(safe);
+      __m128d any_near = _mm_setzero_pd();
+      for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)
+        const auto sj0 = static_cast<std::size_t>(j - 1);
+        const __m128d d =
+            point_segment_distance2(here, lanes::load(pj->pos_m[sj0], pj->pos_m[sj0 + 1]),
+                                    lanes::load(pj->pos_m[sj0 + 1], pj->pos_m[sj0 + 2]));
+        const __m128d b =
+            _mm_sub_pd(_mm_sub_pd(d, _mm_loadu_pd(&path_len[sj0 + 1])), _mm_set1_pd(1e-6));
+        any_near = _mm_or_pd(any_near, _mm_cmplt_pd(b, safe_l));
+      }
+      near = near || _mm_movemask_pd(any_near) != 0;
 #endif
-        for (; j <= m; ++j) {
-          const double b = point_segment_distance(s.pos_m, pj->pos_m[static_cast<std::size_t>(j - 1)],
-                                                  pj->pos_m[static_cast<std::size_t>(j)]) -
-                           path_len[static_cast<std::size_t>(j)] - 1e-6;
-          near = near || b < safe;
-        }
-        if (!near) continue;
+      for (; j <= m; ++j) {
+        const double b = point_segment_distance(s.pos_m, pj->pos_m[static_cast<std::size_t>(j - 1)],
+                                                pj->pos_m[static_cast<std::size_t>(j)]) -
+                         path_len[static_cast<std::size_t>(j)] - 1e-6;
+        near = near || b < safe;
       }
-      // its path as path_approach_sq reads it (a teammate without one: where it is, still)
-      const std::size_t at = sc.neighbours.size() * 3 * kPathRow;  // grown, never shrunk
-      if (sc.neighbour_rows.size() < at + 3 * kPathRow)
-        sc.neighbour_rows.resize(std::max(2 * sc.neighbour_rows.size(), at + 3 * kPathRow));
-      if (pj) {
-        path_rows(pj->pos_m.data(), pj->n, &sc.neighbour_rows[at]);
-        sc.neighbour_box.push_back(tm.path_bounds ? *tm.path_bounds : bounds_of(*pj));
-      } else {
-        still_rows(sj.pos_m, &sc.neighbour_rows[at]);
-        sc.neighbour_box.push_back(PathBounds{sj.pos_m, sj.pos_m});
-      }
-      sc.neighbours.push_back(static_cast<int>(k));
-      sc.stranger_near = sc.stranger_near || tm.stranger;
-      sc.neighbour_margin.push_back(margin);
-      sc.neighbour_reach_sq.push_back((safe + 1e-3) * (safe + 1e-3));
-      sc.neighbour_yaw_sense.push_back(
-          tm.stranger ? stranger_yaw_sense(s.pos_m, v_now, sj.pos_m, tm.vel_mps, contact) : 0);
+      if (!near) return false;
     }
-  }
+    // its path as path_approach_sq reads it (a teammate without one: where it is, still)
+    const std::size_t at = sc.neighbours.size() * 3 * kPathRow;  // grown, never shrunk
+    if (sc.neighbour_rows.size() < at + 3 * kPathRow)
+      sc.neighbour_rows.resize(std::max(2 * sc.neighbour_rows.size(), at + 3 * kPathRow));
+    if (pj) {
+      path_rows(pj->pos_m.data(), pj->n, &sc.neighbour_rows[at]);
+      sc.neighbour_box.push_back(tm.path_bounds ? *tm.path_bounds : bounds_of(*pj));
+    } else {
+      still_rows(sj.pos_m, &sc.neighbour_rows[at]);
+      sc.neighbour_box.push_back(PathBounds{sj.pos_m, sj.pos_m});
+    }
+    sc.neighbours.push_back(static_cast<int>(k));
+    sc.stranger_near = sc.stranger_near || tm.stranger;
+    sc.neighbour_margin.push_back(margin);
+    sc.neighbour_reach_sq.push_back((safe + 1e-3) * (safe + 1e-3));
+    sc.neighbour_yaw_sense.push_back(
+        tm.stranger ? stranger_yaw_sense(s.pos_m, v_now, sj.pos_m, tm.vel_mps, contact) : 0);
+    return false;
+  });
 }
 
 // the target's path ahead, for the terrain look-ahead: a slot or the leader's frame. Not filled
