@@ -358,9 +358,8 @@ void accumulate(Metrics& m, const Scene& scene, const TickFacts& f, const RangeR
       ++m.formation_error_samples;
       m.formation_error_max_m = std::max(m.formation_error_max_m, e);
     }
-  }
-  for (std::size_t i = 0; i < n; ++i)
     m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, f.agl_m[i]);
+  }
   if (!f.interval) return;
   if (f.violated) ++m.constraint_violations;
   for (std::size_t k = 0; k < f.pairs.size(); ++k) {
