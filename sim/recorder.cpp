@@ -6,7 +6,7 @@
 
 namespace uavsim {
 
-void fill_samples(const Scene& scene, const SimState& s, std::vector<TrajectorySample>& out) {
+void fill_samples(const SimState& s, std::vector<TrajectorySample>& out) {
   out.resize(s.uav.size());
   for (std::size_t i = 0; i < s.uav.size(); ++i) {
     const KinState& k = s.uav[i];
@@ -17,7 +17,7 @@ void fill_samples(const Scene& scene, const SimState& s, std::vector<TrajectoryS
     r.speed_mps = k.speed_mps;
     r.pitch_rate_rps = s.cmd_pitch_rate_rps[i];
     r.yaw_rate_rps = s.cmd_yaw_rate_rps[i];
-    r.f = recorded_trend(scene.model, s.cmd[i]);
+    r.f = s.trend[i];
     r.target_m = s.target[i].pos_m;
     r.phase = s.mission.phase[i];
   }
@@ -30,7 +30,7 @@ RunRecorder::RunRecorder(const std::filesystem::path& dir, const RunWriter::Opti
 void RunRecorder::on_tick(const Scene& scene, const SimState& s) {
   if (ids_.empty())
     for (const UavSpec& u : scene.uavs) ids_.push_back(u.id);
-  fill_samples(scene, s, rows_);
+  fill_samples(s, rows_);
   if (s.tick % every_ == 0) {
     writer_.append_tick(s.t_s, ids_, rows_);
     pending_ = false;
@@ -51,9 +51,9 @@ std::vector<std::string> RunRecorder::commit(const Scene& scene, Metrics& m) {
 MemoryRecorder::MemoryRecorder(const Scene& scene, int every)
     : run_(run_data_for(scene)), every_(std::max(every, 1)) {}
 
-void MemoryRecorder::on_tick(const Scene& scene, const SimState& s) {
+void MemoryRecorder::on_tick(const Scene&, const SimState& s) {
   if (seen_++ % every_ != 0) return;
-  fill_samples(scene, s, rows_);
+  fill_samples(s, rows_);
   run_.t_s.push_back(s.t_s);
   run_.samples.insert(run_.samples.end(), rows_.begin(), rows_.end());
   dirty_ = true;

@@ -13,7 +13,7 @@
 namespace uavsim {
 
 // one tick of SimState as trajectory rows
-void fill_samples(const Scene& scene, const SimState& s, std::vector<TrajectorySample>& out);
+void fill_samples(const SimState& s, std::vector<TrajectorySample>& out);
 
 // Writes DIR/trajectory.csv, events.jsonl, metrics.json and run_scene.json through a RunWriter:
 // staged while the run goes, committed as a set by commit().

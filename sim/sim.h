@@ -76,7 +76,8 @@ struct SimState {
   std::vector<Eigen::Vector3d> vel_mps;  // velocity at t (speed along the heading)
   std::vector<PrimitiveTable::Phasors> attitude;  // the paper model's attitude phasors at t
   std::vector<Command> cmd;            // command chosen at t
-  std::vector<Trend> trend;            // its trend as recorded (zero for the point-mass model)
+  // its trend as recorded (zero for the point-mass model), written with cmd in the plan stage
+  std::vector<Trend> trend;
   std::vector<std::uint8_t> avoiding;  // the controller steered clear of something at t
   std::vector<double> target_agl_m;    // each target's height above the terrain at t
   std::vector<double> cmd_pitch_rate_rps, cmd_yaw_rate_rps;  // rates applied over [t, t + dt]

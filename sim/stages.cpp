@@ -461,10 +461,9 @@ void stage_record(const Scene& scene, SimState& s, std::span<TickObserver* const
   pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) {
       const KinState& k = s.uav[i];
-      s.hash_words[i] = hash_uav(k.pos_m, k.pitch_rad, k.yaw_rad, k.speed_mps,
-                                 s.cmd_pitch_rate_rps[i], s.cmd_yaw_rate_rps[i],
-                                 recorded_trend(scene.model, s.cmd[i]), s.target[i].pos_m,
-                                 s.mission.phase[i]);
+      s.hash_words[i] =
+          hash_uav(k.pos_m, k.pitch_rad, k.yaw_rad, k.speed_mps, s.cmd_pitch_rate_rps[i],
+                   s.cmd_yaw_rate_rps[i], s.trend[i], s.target[i].pos_m, s.mission.phase[i]);
     }
   });
   s.hash = hash_fold(s.hash, hash_word(s.t_s));
