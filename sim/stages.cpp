@@ -164,13 +164,18 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
 
 namespace {
 
-// Asks for the lines UAV i's observation will point into (each near teammate's state, velocity,
-// airframe, and the path and box it will be seen through) while the UAV before it is decided.
-// In a swarm a UAV's teammates lie apart in memory (their indices follow where they started,
-// not where they are), and the planner's first look at each (find_neighbours' cheap tests) waits
-// on those loads: fetched a decision ahead, 1.06x at 1000 UAVs and 1.07x at 10 000 on one thread
-// (docs/performance.md). A hint only: nothing is read, so no result can change.
-void prefetch_teammates(const Scene& scene, const SimState& s, const PlanScratch& ps, int i) {
+// Asks for the lines UAV i's decision will read (each near teammate's state, velocity, airframe,
+// and the path and box it will be seen through) and write (its committed path) while the UAV
+// before it is decided. In a swarm a UAV's teammates lie apart in memory (their indices follow
+// where they started, not where they are), and the planner's first look at each
+// (find_neighbours' cheap tests) waited on those loads; on two threads, the lines the other core
+// wrote last (a teammate across the blocks' boundary, whatever the calling thread's serial parts
+// read) each cost a round trip between the cores. A hint only: nothing is read, so no result can
+// change (docs/performance.md has the figures).
+void prefetch_decision(const Scene& scene, const SimState& s, const PlanScratch& ps, int i) {
+  const Prediction& own = s.committed[static_cast<std::size_t>(i)];
+  for (int k = 0; k <= ps.grid.samples; k += 2)
+    __builtin_prefetch(&own.pos_m[static_cast<std::size_t>(k)], 1);
   for (int j : ps.near[static_cast<std::size_t>(i)]) {
     const auto uj = static_cast<std::size_t>(j);
     __builtin_prefetch(&s.uav[uj].pos_m);
@@ -436,7 +441,7 @@ void decide_levels(const Scene& scene, SimState& s, Controller& controller, cons
     auto body = [&](std::size_t b, std::size_t e, int w) {
       for (std::size_t k = b0 + b; k < b0 + e; ++k) {
         const int i = ps.by_level[k];
-        if (k + 1 < b0 + e) prefetch_teammates(scene, s, ps, ps.by_level[k + 1]);
+        if (k + 1 < b0 + e) prefetch_decision(scene, s, ps, ps.by_level[k + 1]);
         if (ms.removed[static_cast<std::size_t>(i)]) {
           gone(scene, s, models, ps, i);
         } else {
