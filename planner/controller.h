@@ -42,10 +42,9 @@ struct PredictionGrid {
 };
 
 // Predicted positions of one UAV at t + k * sample_dt_s, k = 0 .. n (k = 0: now).
-// (n first: it shares the first sample's cache line, which whoever reads one reads the other)
 struct Prediction {
-  int n = 0;
   std::array<Eigen::Vector3d, PredictionGrid::kMaxSamples + 1> pos_m;
+  int n = 0;
 };
 // `from`'s n + 1 samples into `to` (not the whole array: a copy of the struct moves all of it)
 inline void copy_samples(const Prediction& from, Prediction& to) {

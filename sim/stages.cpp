@@ -164,33 +164,6 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
 
 namespace {
 
-// Asks for the lines UAV i's decision will read (each near teammate's state, velocity, airframe,
-// and the path and box it will be seen through) and write (its committed path) while the UAV
-// before it is decided. In a swarm a UAV's teammates lie apart in memory (their indices follow
-// where they started, not where they are), and the planner's first look at each
-// (find_neighbours' cheap tests) waited on those loads; on two threads, the lines the other core
-// wrote last (a teammate across the blocks' boundary, whatever the calling thread's serial parts
-// read) each cost a round trip between the cores. A hint only: nothing is read, so no result can
-// change (docs/performance.md has the figures).
-void prefetch_decision(const Scene& scene, const SimState& s, const PlanScratch& ps, int i) {
-  const Prediction& own = s.committed[static_cast<std::size_t>(i)];
-  for (int k = 0; k <= ps.grid.samples; k += 2)
-    __builtin_prefetch(&own.pos_m[static_cast<std::size_t>(k)], 1);
-  for (int j : ps.near[static_cast<std::size_t>(i)]) {
-    const auto uj = static_cast<std::size_t>(j);
-    __builtin_prefetch(&s.uav[uj].pos_m);
-    __builtin_prefetch(&s.uav[uj].speed_mps);
-    __builtin_prefetch(&s.vel_mps[uj]);
-    __builtin_prefetch(&scene.uavs[uj].airframe.accel_up_mps2);
-    const bool committed = ps.decided[uj] != 0;
-    if (committed || ps.needs_held) {
-      const Prediction& p = committed ? s.committed[uj] : s.held[uj];
-      __builtin_prefetch(&p.n);
-      __builtin_prefetch(committed ? &s.committed_bounds[uj] : &s.held_bounds[uj]);
-    }
-  }
-}
-
 // one UAV's decision; writes only its own slots (and the leader's next state for UAV 0)
 void decide_one(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
                 PlanScratch& ps, const IntegrateScratch& models, int i, int worker) {
@@ -267,12 +240,10 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
       return;
     }
     copy_samples(d.path, s.committed[ui]);
-    // from the decision's copy: the one just stored may not have reached the cache yet
-    s.committed_bounds[ui] = bounds_of(d.path);
   } else {
     fill_prediction(scene, models, s, i, d.command, ps.grid, s.committed[ui]);
-    s.committed_bounds[ui] = bounds_of(s.committed[ui]);
   }
+  s.committed_bounds[ui] = bounds_of(s.committed[ui]);
   s.cmd[ui] = d.command;
   s.trend[ui] = recorded_trend(scene.model, d.command);
   ps.no_way_out[ui] = d.no_way_out ? 1 : 0;
@@ -441,7 +412,6 @@ void decide_levels(const Scene& scene, SimState& s, Controller& controller, cons
     auto body = [&](std::size_t b, std::size_t e, int w) {
       for (std::size_t k = b0 + b; k < b0 + e; ++k) {
         const int i = ps.by_level[k];
-        if (k + 1 < b0 + e) prefetch_decision(scene, s, ps, ps.by_level[k + 1]);
         if (ms.removed[static_cast<std::size_t>(i)]) {
           gone(scene, s, models, ps, i);
         } else {
