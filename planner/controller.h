@@ -201,6 +201,23 @@ std::string register_controller(const ControllerInfo& info);
 using PluginAddFn = void (*)(const ControllerInfo& info);
 inline constexpr const char* kPluginEntry = "uavsim_plugin_register";
 
+// The plugin interface's version: one more whenever the layout or meaning of what a plugin and
+// the simulator hand each other changes (Controller's virtual functions, ControllerInfo,
+// ControllerSetup, TickView, Observation, Teammate, Decision, Prediction, Command, KinState,
+// Airframe, ParamSpec). Every library built with this header exports it (uavsim_plugin_abi,
+// below), and a plugin whose version differs from the simulator's, or that exports none (built
+// before there was one), is refused with a message saying to rebuild it: calling into it would
+// read its objects with the wrong layout.
+inline constexpr int kPluginAbi = 1;
+inline constexpr const char* kPluginAbiSymbol = "uavsim_plugin_abi";
+}  // namespace uavsim
+
+// defined in every library that includes this header (one copy per library: inline), so a
+// plugin needs nothing of its own to state which interface it was built against
+extern "C" [[gnu::used]] inline int uavsim_plugin_abi() { return uavsim::kPluginAbi; }
+
+namespace uavsim {
+
 // a controller type and its parameter values (one per ControllerInfo::params entry)
 struct ControllerSpec {
   std::string type = "apf";

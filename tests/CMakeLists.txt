@@ -7,6 +7,12 @@ target_link_libraries(uavsim_run_fixture PUBLIC Eigen3::Eigen PRIVATE lodepng::l
 add_library(uavsim_bad_plugin MODULE tools/bad_plugin.cpp)
 target_link_libraries(uavsim_bad_plugin PRIVATE uavsim_planner)
 set_target_properties(uavsim_bad_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+# and two the loader must refuse: built for another plugin interface, or before there were any
+add_library(uavsim_abi_future_plugin MODULE tools/abi_plugin.cpp)
+target_compile_definitions(uavsim_abi_future_plugin PRIVATE ABI_VERSION=999)
+add_library(uavsim_abi_none_plugin MODULE tools/abi_plugin.cpp)
+set_target_properties(uavsim_abi_future_plugin uavsim_abi_none_plugin PROPERTIES
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 # suites mirror the source folders: models/x.cpp <-> tests/models/x_test.cpp. One test binary per
 # folder, from every *_test.cpp in it.
@@ -22,7 +28,8 @@ foreach(dir models planner sim tools)
     endif()
     uavsim_add_test(${dir}_test SOURCES ${suite_sources} LIBS ${libs})
     if(dir STREQUAL "tools")
-      add_dependencies(tools_test uavsim uavsim_pursuit_plugin uavsim_bad_plugin)  # the real binary
+      add_dependencies(tools_test uavsim uavsim_pursuit_plugin uavsim_bad_plugin  # the real binary
+                       uavsim_abi_future_plugin uavsim_abi_none_plugin)
       # the page tests need the viewer's bundle, which a build without UAVSIM_VIEWER (the
       # sanitizer build) does not make: they skip there, saying so
       target_compile_definitions(tools_test PRIVATE UAVSIM_VIEWER_BUILT=$<BOOL:${UAVSIM_VIEWER}>)

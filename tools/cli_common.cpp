@@ -144,6 +144,17 @@ void load_plugins(const std::vector<std::string>& files) {
     const std::string path = fs::absolute(f).string();
     void* h = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!h) throw InputError("--plugin " + f + ": cannot load: " + ::dlerror());
+    // the interface it was built against, before anything of it is called (planner/controller.h,
+    // kPluginAbi); dlsym on the handle finds the plugin's own definition, not this program's
+    auto* abi = reinterpret_cast<int (*)()>(::dlsym(h, kPluginAbiSymbol));
+    const int version = abi ? abi() : 0;
+    if (version != kPluginAbi) {
+      ::dlclose(h);
+      throw InputError("--plugin " + f + ": built for plugin interface " +
+                       (abi ? std::to_string(version) : std::string("0 (before versions)")) +
+                       ", this uavsim has " + std::to_string(kPluginAbi) +
+                       ": rebuild it against this uavsim's headers (planner/controller.h)");
+    }
     auto* entry = reinterpret_cast<void (*)(PluginAddFn)>(::dlsym(h, kPluginEntry));
     if (!entry)
       throw InputError("--plugin " + f + ": exports no " + kPluginEntry +

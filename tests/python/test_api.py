@@ -386,6 +386,11 @@ def test_cpp_controller_input_error_is_value_error(uavsim, tmp_path):
                          agents=["wing1"]).run()
     with pytest.raises(ValueError, match="load_plugin: nope.so: no such file"):
         uavsim.load_plugin("nope.so")
+    # built for another plugin interface: refused before any of it runs (its entry aborts)
+    future = os.path.join(REPO, "build", "tests", "libuavsim_abi_future_plugin.so")
+    with pytest.raises(ValueError, match=r"built for plugin interface 999, this uavsim has \d+: "
+                                         r"rebuild it"):
+        uavsim.load_plugin(future)
 
 
 def test_callable_exception_propagates_unchanged(uavsim, tmp_path):

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "planner/controller.h"
 #include "tests/test_support.h"
 
 namespace {
@@ -30,6 +31,26 @@ TEST(PluginCli, AnExamplePluginIsListedAndFlown) {
   ASSERT_EQ(run.rc, 0) << run.out;
   EXPECT_NE(run.out.find("controller pursuit"), std::string::npos) << run.out;
   EXPECT_TRUE(fs::exists(out / "metrics.json"));
+}
+
+// A plugin built for another interface is refused before any of its code runs (its entry point
+// aborts), naming the file, both versions and the fix; one built before versions likewise.
+TEST(PluginCli, APluginForAnotherInterfaceIsRefusedBeforeItRuns) {
+  const std::string future = kBin + "/tests/libuavsim_abi_future_plugin.so";
+  const CmdResult f = run_merged(kBin + "/uavsim controllers --plugin " + future);
+  EXPECT_EQ(f.rc, 2) << f.out;
+  EXPECT_NE(
+      f.out.find("--plugin " + future + ": built for plugin interface 999, this uavsim has " +
+                 std::to_string(uavsim::kPluginAbi) + ": rebuild it against this uavsim's headers"),
+      std::string::npos)
+      << f.out;
+  const std::string none = kBin + "/tests/libuavsim_abi_none_plugin.so";
+  const CmdResult n = run_merged(kBin + "/uavsim controllers --plugin " + none);
+  EXPECT_EQ(n.rc, 2) << n.out;
+  EXPECT_NE(n.out.find("built for plugin interface 0 (before versions)"), std::string::npos)
+      << n.out;
+  // and one built with this header states this build's interface
+  EXPECT_EQ(uavsim_plugin_abi(), uavsim::kPluginAbi);
 }
 
 TEST(PluginCli, AnInvalidCommandIsBadInputNamingUavAndTick) {
