@@ -30,6 +30,7 @@
 #include "models/airframe.h"
 #include "models/kinematics.h"
 #include "models/lanes.h"
+#include "planner/ranges.h"
 #include "planner/world_query.h"
 
 namespace uavsim {
@@ -177,34 +178,6 @@ struct MissionState {
   // `rank`: priority ranks by UAV (empty: by index)
   void reset(const Mission& m, std::span<const KinState> uavs, std::span<const int> rank = {});
 };
-
-// body(b, e) for a range [b, e) of UAVs: a reference to a callable that outlives the call (a
-// lambda passed straight to run_ranges), without std::function's allocation
-class RangeBody {
- public:
-  template <class F>
-  requires(!std::is_same_v<std::decay_t<F>, RangeBody>)
-      RangeBody(F&& f)  // NOLINT: implicit, as std::function's
-      : ctx_(const_cast<void*>(static_cast<const void*>(std::addressof(f)))),
-        call_([](void* c, std::size_t b, std::size_t e) {
-          (*static_cast<std::remove_reference_t<F>*>(c))(b, e);
-        }) {}
-  void operator()(std::size_t b, std::size_t e) const { call_(ctx_, b, e); }
-
- private:
-  void* ctx_;
-  void (*call_)(void*, std::size_t, std::size_t);
-};
-// Runs body(b, e) over consecutive ranges that cover [0, n), each index once, perhaps on several
-// threads at once (so the body writes only what belongs to its own indices); empty: body(0, n)
-// here. The simulator passes its worker pool's blocks (sim/stages.h block_runner).
-using RangeRunner = std::function<void(std::size_t n, const RangeBody& body)>;
-inline void run_ranges(const RangeRunner& run, std::size_t n, const RangeBody& body) {
-  if (run)
-    run(n, body);
-  else
-    body(0, n);
-}
 
 // The formation-manager stage: fires due events, advances the leader's route, turns the
 // formation frame, updates phases and fills targets[i] for every UAV (`uavs`: states at t_s).

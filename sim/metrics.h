@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "planner/mission.h"
+#include "planner/ranges.h"
 
 namespace uavsim {
 

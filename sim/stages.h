@@ -125,9 +125,9 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
                    std::vector<Phase>& phase_before, const EventSink& events,
                    const WorldQuery* world, WorkerPool& pool);
 
-// the pool's blocks (WorkerPool::run_blocks) as a RangeRunner, for the per-UAV work of the
-// formation manager, the metrics and the Bullet world: each UAV's data written and read by the
-// thread that owns it in every stage
+// the pool's blocks (WorkerPool::run_blocks) as a RangeRunner (planner/ranges.h), for the
+// per-UAV work of the formation manager, the metrics and the Bullet world: each UAV's data
+// written and read by the thread that owns it in every stage
 RangeRunner block_runner(WorkerPool& pool);
 
 // The controller decides every UAV, in levels of independent UAVs (see PlanScratch) on the pool.

@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "planner/ranges.h"
 #include "planner/world_query.h"
 #include "sim/scene.h"
 #include "sim/spatial_grid.h"
