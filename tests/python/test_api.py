@@ -478,6 +478,60 @@ def test_agents_mix_python_and_built_in(uavsim, tmp_path):
     assert again.run()["trajectory_hash"] == m["trajectory_hash"]
 
 
+def test_agents_flags_no_way_out_escalates_and_avoiding_is_kept(uavsim, tmp_path):
+    # Figure 4's swap: wing2 (the junior) flown straight on by Python, across the side wing1 (its
+    # senior, the APF) swaps to. Under the paper's rule wing1 ignores it; an answer with
+    # no_way_out escalates it (sim/stages.h: its seniors avoid it for a horizon), and wing1 then
+    # steers clear of it
+    scene = uavsim.load_scene(scene_path("paper_fig4_swap.json"), duration_s=60)
+    straight = np.zeros((1, 3), np.int8)
+
+    def run(name, answer, agent="wing2", sc=scene):
+        sim = uavsim.Simulator(sc, controller=lambda obs: answer, agents=[agent],
+                               out_dir=tmp_path / name)
+        m = sim.run()
+        tr = read_trajectory(tmp_path / name)
+        keep = tr["uav"] == "wing1"
+        return m, np.stack([tr[c][keep] for c in ("x_m", "y_m", "z_m")], axis=1)
+
+    m_plain, w1_plain = run("plain", straight)
+    m_false, w1_false = run("false", {"commands": straight, "no_way_out": np.zeros(1, bool),
+                                      "avoiding": np.zeros(scene.size, bool)})
+    assert m_false["trajectory_hash"] == m_plain["trajectory_hash"]  # all false: as an array
+    _, w1_true = run("true", {"commands": straight, "no_way_out": np.ones(1, bool)})
+    assert w1_true.shape == w1_plain.shape
+    assert np.abs(w1_true - w1_plain).max() > 0.5  # its senior now steers clear of it
+    # avoiding: a climbing wing4 of Figure 7 leaves the altitude it held, which the altitude
+    # discipline metric counts, unless it says it is steering clear of something
+    fig7 = uavsim.load_scene(FIG7, duration_s=60)
+    climb = np.array([[0, 1, 0]], np.int8)
+    m_climb, _ = run("climb", climb, "wing4", fig7)
+    m_av, _ = run("avoiding", {"commands": climb, "avoiding": np.ones(1, bool)}, "wing4", fig7)
+    assert m_av["trajectory_hash"] == m_climb["trajectory_hash"]  # the same flight
+    w4 = [u["id"] for u in m_climb["per_uav"]].index("wing4")
+    assert m_climb["per_uav"][w4]["max_altitude_error_m"] > 50
+    assert m_av["per_uav"][w4]["max_altitude_error_m"] == 0
+
+
+def test_agents_flags_bad_answers_name_the_key_and_what_is_valid(uavsim):
+    scene = uavsim.load_scene(FIG7, duration_s=1)
+    straight = np.zeros((2, 3), np.int8)
+    cases = [
+        ({"commands": straight, "no_way_out": np.zeros(3, bool)},
+         r"its no_way_out has shape \(3,\); want a bool array of shape \(2,\) in agents order "
+         r"or \(5,\) in scene order"),
+        ({"commands": straight, "avoiding": np.zeros(2, np.int8)},
+         r"its avoiding is of dtype int8; want a bool array"),
+        ({"commands": straight, "no_way_out": np.zeros(2, bool), "panic": 1},
+         r"its answer has the key 'panic'; valid: commands, no_way_out, avoiding"),
+        ({"no_way_out": np.zeros(2, bool)}, r"its answer \(a dict\) has no 'commands'"),
+    ]
+    for answer, message in cases:
+        with pytest.raises(ValueError, match=r"^controller 'python' gave UAV 'wing4' .*" + message):
+            uavsim.Simulator(scene, controller=lambda obs, a=answer: a,
+                             agents=["wing4", "wing2"]).run()
+
+
 def test_agents_rows_follow_agents_order(uavsim, tmp_path):
     scene = uavsim.load_scene(FIG7, duration_s=1)
     sim = uavsim.Simulator(scene, controller=lambda obs: np.array([[0, 0, 1], [0, 0, -1]]),

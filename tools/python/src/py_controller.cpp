@@ -43,6 +43,8 @@ class PyController final : public Controller {
     is_agent_.assign(n, 0);
     for (int i : agents_) is_agent_[static_cast<std::size_t>(i)] = 1;
     cmd_.assign(n, Command{});
+    no_way_out_.assign(n, 0);
+    avoiding_.assign(n, 0);
     // the others fly the scene's controller
     if (!all) {
       builtin_ = scene_->controller.make();
@@ -85,6 +87,8 @@ class PyController final : public Controller {
     if (!is_agent_[i]) return builtin_->decide(obs);
     Decision d;
     d.command = cmd_[i];
+    d.no_way_out = no_way_out_[i] != 0;
+    d.avoiding = avoiding_[i] != 0;
     return d;
   }
 
@@ -105,9 +109,30 @@ class PyController final : public Controller {
     return s;
   }
 
-  // the callable's answer -> cmd_ for every agent, or InputError naming the first UAV affected
-  void take(const py::object& out, const TickView& v) {
+  // The callable's answer -> cmd_ (and the flags) for every agent, or InputError naming the
+  // first UAV affected. The answer is the commands, or a dict of them and the Decision flags:
+  // {"commands": ..., "no_way_out": ..., "avoiding": ...}, each flag a bool array with a row
+  // per agent (agents order) or per UAV (scene order), all false when not given.
+  void take(const py::object& answer, const TickView& v) {
     const int first = agents_.front();
+    std::fill(no_way_out_.begin(), no_way_out_.end(), 0);
+    std::fill(avoiding_.begin(), avoiding_.end(), 0);
+    py::object out = answer;
+    if (py::isinstance<py::dict>(answer)) {
+      const auto d = py::reinterpret_borrow<py::dict>(answer);
+      for (const auto& kv : d) {
+        const std::string key = py::isinstance<py::str>(kv.first)
+                                    ? py::cast<std::string>(kv.first)
+                                    : std::string(py::str(py::repr(kv.first)));
+        if (key != "commands" && key != "no_way_out" && key != "avoiding")
+          fail(first, v,
+               "its answer has the key '" + key + "'; valid: commands, no_way_out, avoiding");
+      }
+      if (!d.contains("commands")) fail(first, v, "its answer (a dict) has no 'commands'");
+      out = d["commands"];
+      if (d.contains("no_way_out")) take_flags(d["no_way_out"], "no_way_out", no_way_out_, v);
+      if (d.contains("avoiding")) take_flags(d["avoiding"], "avoiding", avoiding_, v);
+    }
     if (out.is_none()) fail(first, v, "the callable returned None; want " + wanted());
     py::array a;
     if (py::isinstance<py::array>(out)) {
@@ -162,6 +187,36 @@ class PyController final : public Controller {
     }
   }
 
+  // a Decision flag for every agent from a bool array, rows as the commands' (agents order, or
+  // scene order when there is one per UAV)
+  void take_flags(const py::object& o, const char* name, std::vector<std::uint8_t>& flag,
+                  const TickView& v) {
+    const int first = agents_.front();
+    const auto n = static_cast<py::ssize_t>(scene_->size());
+    const auto k = static_cast<py::ssize_t>(agents_.size());
+    const std::string want =
+        std::string("want a bool array of shape (") + std::to_string(k) +
+        (k != n ? ",) in agents order or (" + std::to_string(n) + ",) in scene order"
+                : std::string(",)"));
+    auto a = py::reinterpret_steal<py::array>(as_array(o.ptr()));
+    if (!a) {
+      PyErr_Clear();
+      fail(first, v, std::string("its ") + name + " is a " + type_name(o) + "; " + want);
+    }
+    if (a.dtype().kind() != 'b')
+      fail(first, v,
+           std::string("its ") + name + " is of dtype " + std::string(py::str(a.dtype())) + "; " +
+               want);
+    if (a.ndim() != 1 || (a.shape(0) != k && a.shape(0) != n))
+      fail(first, v, std::string("its ") + name + " has shape " + shape_text(a) + "; " + want);
+    const auto t = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(a);
+    if (!t) throw py::error_already_set();
+    const bool by_agent = a.shape(0) == k;
+    for (std::size_t j = 0; j < agents_.size(); ++j)
+      flag[static_cast<std::size_t>(agents_[j])] =
+          t.data()[by_agent ? static_cast<py::ssize_t>(j) : agents_[j]] ? 1 : 0;
+  }
+
   template <class T, class RowOf>
   void take_trends(const py::array& a, const RowOf& row_of, const TickView& v) {
     const auto t = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(a);
@@ -199,6 +254,8 @@ class PyController final : public Controller {
   std::unique_ptr<Controller> builtin_;  // flies the non-agents (null when all are agents)
   ModelKind model_ = ModelKind::kPaper;
   std::vector<Command> cmd_;     // this tick's, per UAV (agents only)
+  // and its Decision flags (the answer's no_way_out and avoiding; false when not given)
+  std::vector<std::uint8_t> no_way_out_, avoiding_;
   std::string name_ = "python";  // "python", or "python+apf" when the built-in flies the others
 };
 
@@ -212,7 +269,8 @@ std::shared_ptr<Controller> make_py_controller(std::shared_ptr<const Scene> scen
         py::cast<std::string>(callable) + "'); here give a callable or None");
   if (!PyCallable_Check(callable.ptr()))
     throw py::type_error(
-        "controller: must be a callable obs -> commands (or None for the "
+        "controller: must be a callable obs -> commands (or a dict of commands, no_way_out and "
+        "avoiding; or None for the "
         "scene's own), got " +
         type_name(callable));
   std::vector<int> idx;

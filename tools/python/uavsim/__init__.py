@@ -36,7 +36,14 @@ in scene order, built fresh every tick so a controller may keep them):
 
 It returns the commands: an (N, 3) integer array of trends (f_l, f_pitch, f_yaw), each -1, 0 or
 1, for the paper model (eq. 5; TRENDS lists all 27), or an (N, 3) float array of velocities (m/s,
-inertial frame) for the point-mass model.
+inertial frame) for the point-mass model. Or a dict of them and what a C++ controller's Decision
+says besides (each a bool array, a row per UAV as the commands', all False when left out):
+
+    {"commands": ..., "no_way_out": ..., "avoiding": ...}
+
+no_way_out: no command it weighed keeps the UAV out of contact, so its seniors avoid it too for a
+prediction horizon (priority escalation); avoiding: the command steers clear of something, and
+the altitude-discipline metric does not count the tick.
 """
 from . import _uavsim
 from ._uavsim import (HAS_RENDER, MODELS, PHASES, TARGET_KINDS, TRAJECTORY_COLUMNS, TRENDS,
