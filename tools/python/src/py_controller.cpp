@@ -162,11 +162,8 @@ class PyController final : public Controller {
         uav = agents_[static_cast<std::size_t>(a.shape(0))];
       fail(uav, v, "the commands have shape " + shape_text(a) + "; want " + wanted());
     }
-    // rows in agents order when there is one per agent, else in scene order
-    const bool by_agent = a.shape(0) == k;
-    auto row_of = [&](std::size_t j) -> py::ssize_t {
-      return by_agent ? static_cast<py::ssize_t>(j) : agents_[j];
-    };
+    const py::ssize_t rows = a.shape(0);
+    auto row_of = [&](std::size_t j) { return row(rows, j); };
     if (paper) {
       // unsigned arrays are read as unsigned, so a huge value is not wrapped into a valid one
       if (kind == 'u')
@@ -187,8 +184,7 @@ class PyController final : public Controller {
     }
   }
 
-  // a Decision flag for every agent from a bool array, rows as the commands' (agents order, or
-  // scene order when there is one per UAV)
+  // a Decision flag for every agent from a bool array, its rows as the commands' (row())
   void take_flags(const py::object& o, const char* name, std::vector<std::uint8_t>& flag,
                   const TickView& v) {
     const int first = agents_.front();
@@ -211,10 +207,15 @@ class PyController final : public Controller {
       fail(first, v, std::string("its ") + name + " has shape " + shape_text(a) + "; " + want);
     const auto t = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(a);
     if (!t) throw py::error_already_set();
-    const bool by_agent = a.shape(0) == k;
     for (std::size_t j = 0; j < agents_.size(); ++j)
-      flag[static_cast<std::size_t>(agents_[j])] =
-          t.data()[by_agent ? static_cast<py::ssize_t>(j) : agents_[j]] ? 1 : 0;
+      flag[static_cast<std::size_t>(agents_[j])] = t.data()[row(a.shape(0), j)] ? 1 : 0;
+  }
+
+  // agent j's row in an answer of `rows` rows (the commands, a flag): in agents order when there
+  // is one per agent, else in scene order
+  py::ssize_t row(py::ssize_t rows, std::size_t j) const {
+    return rows == static_cast<py::ssize_t>(agents_.size()) ? static_cast<py::ssize_t>(j)
+                                                            : agents_[j];
   }
 
   template <class T, class RowOf>
