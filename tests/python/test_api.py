@@ -527,7 +527,9 @@ def test_agents_flags_bad_answers_name_the_key_and_what_is_valid(uavsim):
         ({"no_way_out": np.zeros(2, bool)}, r"its answer \(a dict\) has no 'commands'"),
     ]
     for answer, message in cases:
-        with pytest.raises(ValueError, match=r"^controller 'python' gave UAV 'wing4' .*" + message):
+        # mixed mode: the built-in flies the others, and the message names both deciders
+        with pytest.raises(ValueError,
+                           match=r"^controller 'python\+apf' gave UAV 'wing4' .*" + message):
             uavsim.Simulator(scene, controller=lambda obs, a=answer: a,
                              agents=["wing4", "wing2"]).run()
 

@@ -94,7 +94,7 @@ class PyController final : public Controller {
 
  private:
   [[noreturn]] void fail(int uav, const TickView& v, const std::string& what) const {
-    std::string msg("controller 'python' gave ");
+    std::string msg = "controller '" + name_ + "' gave ";  // "python+apf" in mixed mode
     msg.append(where(*scene_, uav, v.tick, v.t_s)).append(" an invalid command: ").append(what);
     throw InputError(msg);
   }
