@@ -519,7 +519,7 @@ bool ApfPlanner::teammate_repulsion(const Observation& obs, const Scratch& sc,
     const Teammate& tm = obs.teammates[static_cast<std::size_t>(sc.neighbours[nb])];
     const double contact = ri + tm.airframe->collision_radius_m, margin = sc.neighbour_margin[nb];
     const double safe = contact + margin;
-    const int n = tm.path ? std::min(cand.n, tm.path->n) : cand.n;
+    const int n = tm.path ? std::min(cand.n, tm.path.n) : cand.n;
     const double d2 = path_approach_sq(rows.data(), &sc.neighbour_rows[nb * 3 * kPathRow], n);
     if (d2 >= safe * safe) return false;  // barrier() is exactly 0 there
     c += barrier(std::sqrt(d2), contact, margin);
@@ -650,9 +650,9 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
             a.collision_radius_m + aj.collision_radius_m,
             tm.stranger ? p_.stranger_margin_m : p_.separation_margin_m, 0,
             Eigen::Vector3d::Zero()};
-    if (const Prediction* pj = tm.path) {
-      t.m = std::min(n, pj->n);
-      const PathBounds box = tm.path_bounds && t.m == pj->n ? *tm.path_bounds : bounds_of(*pj, t.m);
+    if (const PathView pj = tm.path) {
+      t.m = std::min(n, pj.n);
+      const PathBounds box = tm.path_bounds && t.m == pj.n ? *tm.path_bounds : bounds_of(pj, t.m);
       t.out = (box.lo - s.pos_m).cwiseMax(s.pos_m - box.hi).cwiseMax(0.0);
     }
     return t;
@@ -682,7 +682,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     const Teammate& tm = obs.teammates[k];
     const KinState& sj = *tm.state;
     const auto [reach_j, contact, fixed_margin, m, out] = terms_of(tm);
-    const Prediction* pj = tm.path;
+    const PathView pj = tm.path;
     const double gap = (s.pos_m - sj.pos_m).norm() - reach_i - reach_j;
     const double margin = fixed_margin + p_.closing_margin_s * (v_now - tm.vel_mps).norm();
     const double safe = contact + margin;
@@ -696,7 +696,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
       // no bound below can fall inside it, and the teammate is dropped without them (the same
       // decision, cheaper)
       if (out.norm() - path_len[static_cast<std::size_t>(m)] > safe + 1e-3) return false;
-      bool near = (s.pos_m - pj->pos_m[0]).norm() < safe;
+      bool near = (s.pos_m - pj.pos_m[0]).norm() < safe;
       int j = 1;
 #if defined(__SSE2__)
       const Lanes here = lanes::broadcast<Lanes>(s.pos_m);
@@ -705,8 +705,8 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
       for (; j + 1 <= m; j += 2) {  // two segments at a time, the scalar's bits (below)
         const auto sj0 = static_cast<std::size_t>(j - 1);
         const __m128d d =
-            point_segment_distance2(here, lanes::load(pj->pos_m[sj0], pj->pos_m[sj0 + 1]),
-                                    lanes::load(pj->pos_m[sj0 + 1], pj->pos_m[sj0 + 2]));
+            point_segment_distance2(here, lanes::load(pj.pos_m[sj0], pj.pos_m[sj0 + 1]),
+                                    lanes::load(pj.pos_m[sj0 + 1], pj.pos_m[sj0 + 2]));
         const __m128d b =
             _mm_sub_pd(_mm_sub_pd(d, _mm_loadu_pd(&path_len[sj0 + 1])), _mm_set1_pd(1e-6));
         any_near = _mm_or_pd(any_near, _mm_cmplt_pd(b, safe_l));
@@ -714,8 +714,7 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
       near = near || _mm_movemask_pd(any_near) != 0;
 #endif
       for (; j <= m; ++j) {
-        const double b = point_segment_distance(s.pos_m, pj->pos_m[static_cast<std::size_t>(j - 1)],
-                                                pj->pos_m[static_cast<std::size_t>(j)]) -
+        const double b = point_segment_distance(s.pos_m, pj.pos_m[j - 1], pj.pos_m[j]) -
                          path_len[static_cast<std::size_t>(j)] - 1e-6;
         near = near || b < safe;
       }
@@ -726,8 +725,8 @@ void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
     if (sc.neighbour_rows.size() < at + 3 * kPathRow)
       sc.neighbour_rows.resize(std::max(2 * sc.neighbour_rows.size(), at + 3 * kPathRow));
     if (pj) {
-      path_rows(pj->pos_m.data(), pj->n, &sc.neighbour_rows[at]);
-      sc.neighbour_box.push_back(tm.path_bounds ? *tm.path_bounds : bounds_of(*pj));
+      path_rows(pj.pos_m, pj.n, &sc.neighbour_rows[at]);
+      sc.neighbour_box.push_back(tm.path_bounds ? *tm.path_bounds : bounds_of(pj));
     } else {
       still_rows(sj.pos_m, &sc.neighbour_rows[at]);
       sc.neighbour_box.push_back(PathBounds{sj.pos_m, sj.pos_m});

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <cstddef>
 #include <memory>
 #include <span>
 #include <string>
@@ -52,19 +53,36 @@ inline void copy_samples(const Prediction& from, Prediction& to) {
   std::copy_n(from.pos_m.begin(), from.n + 1, to.pos_m.begin());
 }
 
-// the box around a prediction's samples pos_m[0 .. m] (m <= p.n; default all of them)
+// A predicted path as the simulator keeps it: its n + 1 samples pos_m[0 .. n] (k = 0: now) and
+// nothing more, every UAV's back to back in one array (a Prediction holds room for the most
+// samples a grid can have, 1184 bytes, where the shipped grids use 7 samples, 168 bytes).
+// Read-only, valid for the decide() call it is given to; false when there is no path (nullptr
+// converts to that). Not an aggregate, so that a Teammate{...} written for a Prediction pointer
+// fails to compile instead of spreading its values over the view's members.
+struct PathView {
+  const Eigen::Vector3d* pos_m = nullptr;
+  int n = 0;
+  PathView() = default;
+  PathView(std::nullptr_t) {}  // NOLINT: no path, as a null pointer was
+  PathView(const Eigen::Vector3d* pos, int samples) : pos_m(pos), n(samples) {}
+  explicit operator bool() const { return pos_m != nullptr; }
+};
+inline PathView view_of(const Prediction& p) { return {p.pos_m.data(), p.n}; }
+
+// the box around a path's samples pos_m[0 .. m] (m <= p.n; default all of them)
 struct PathBounds {
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
 };
-inline PathBounds bounds_of(const Prediction& p, int m = -1) {
+inline PathBounds bounds_of(const PathView& p, int m = -1) {
   if (m < 0) m = p.n;
   PathBounds b{p.pos_m[0], p.pos_m[0]};
   for (int j = 1; j <= m; ++j) {
-    b.lo = b.lo.cwiseMin(p.pos_m[static_cast<std::size_t>(j)]);
-    b.hi = b.hi.cwiseMax(p.pos_m[static_cast<std::size_t>(j)]);
+    b.lo = b.lo.cwiseMin(p.pos_m[j]);
+    b.hi = b.hi.cwiseMax(p.pos_m[j]);
   }
   return b;
 }
+inline PathBounds bounds_of(const Prediction& p, int m = -1) { return bounds_of(view_of(p), m); }
 
 // one teammate near the deciding UAV
 struct Teammate {
@@ -73,12 +91,12 @@ struct Teammate {
   const Airframe* airframe = nullptr;
   Eigen::Vector3d vel_mps = Eigen::Vector3d::Zero();  // speed along the heading, at t
   // its path over the grid: committed this tick when `committed`, else the model's prediction of
-  // its last command held (null when no avoidance rule in this run needs one)
-  const Prediction* path = nullptr;
+  // its last command held (none, false, when no avoidance rule in this run needs one)
+  PathView path;
   bool committed = false;  // it was decided earlier this tick
   bool avoid = false;      // the avoidance rule says the deciding UAV must keep clear of it
   bool stranger = false;   // avoided as strangers are, not by priority (see planner/priority.h)
-  const PathBounds* path_bounds = nullptr;  // bounds_of(*path) (null: not given)
+  const PathBounds* path_bounds = nullptr;  // bounds_of(path) (null: not given)
 };
 
 // what one decision sees
@@ -207,8 +225,9 @@ inline constexpr const char* kPluginEntry = "uavsim_plugin_register";
 // Airframe, ParamSpec). Every library built with this header exports it (uavsim_plugin_abi,
 // below), and a plugin whose version differs from the simulator's, or that exports none (built
 // before there was one), is refused with a message saying to rebuild it: calling into it would
-// read its objects with the wrong layout.
-inline constexpr int kPluginAbi = 1;
+// read its objects with the wrong layout. 2: Teammate::path is a PathView (was a Prediction
+// pointer).
+inline constexpr int kPluginAbi = 2;
 inline constexpr const char* kPluginAbiSymbol = "uavsim_plugin_abi";
 }  // namespace uavsim
 

@@ -78,7 +78,6 @@ void Simulator::init_state() {
   s_.cmd_pitch_rate_rps.assign(n, 0.0);
   s_.cmd_yaw_rate_rps.assign(n, 0.0);
   s_.target.assign(n, Target{});
-  s_.committed.assign(n, Prediction{});
   s_.committed_bounds.assign(n, PathBounds{});
   s_.mission.reset(sc.mission, s_.uav, sc.priority.rank);
   s_.terrain_contact.assign(n, 0);
@@ -172,8 +171,9 @@ void Simulator::init_plan() {
                            (sc.avoidance == Avoidance::kPriority && strangers));
   // held paths also for an escalated junior (PlanScratch::escalated_until_s), when some pair
   // can be senior and junior
+  s_.committed.assign(n, p.grid.samples);
   if (p.needs_held || p.seniors_possible) {
-    s_.held.assign(n, Prediction{});
+    s_.held.assign(n, p.grid.samples);
     s_.held_bounds.assign(n, PathBounds{});
   }
   p.parallel = controller_->thread_safe() && pool_->threads() > 1;

@@ -65,6 +65,28 @@ struct StageTimer {
   std::int64_t runs_of(Stage s) const { return runs[static_cast<std::size_t>(s)]; }
 };
 
+// Every UAV's predicted path on one grid, each its samples + 1 positions back to back (PathView):
+// the memory a tick's decisions read and write per UAV, without the room a Prediction keeps for
+// the longest grid (README "Scale": 1.07x a 10 000-UAV tick on one thread, and the memory).
+class PathStore {
+ public:
+  // `uavs` paths of `samples` + 1 positions, every one at the origin
+  void assign(std::size_t uavs, int samples) {
+    n_ = samples;
+    stride_ = static_cast<std::size_t>(samples) + 1;
+    pos_.assign(uavs * stride_, Eigen::Vector3d::Zero());
+  }
+  std::size_t size() const { return stride_ == 0 ? 0 : pos_.size() / stride_; }
+  int samples() const { return n_; }
+  PathView view(std::size_t i) const { return {pos_.data() + i * stride_, n_}; }
+  Eigen::Vector3d* samples_of(std::size_t i) { return pos_.data() + i * stride_; }
+
+ private:
+  std::vector<Eigen::Vector3d> pos_;
+  int n_ = 0;
+  std::size_t stride_ = 0;
+};
+
 // Everything that changes during a run. Per-UAV arrays in scene order, sized once.
 struct SimState {
   std::int64_t tick = 0;
@@ -82,8 +104,8 @@ struct SimState {
   std::vector<double> target_agl_m;    // each target's height above the terrain at t
   std::vector<double> cmd_pitch_rate_rps, cmd_yaw_rate_rps;  // rates applied over [t, t + dt]
   std::vector<Target> target;                                // targets at t (recorded)
-  std::vector<Prediction> committed;  // paths committed at t (the controller's, or command held)
-  std::vector<Prediction> held;       // last command held from t (when an avoidance rule needs it)
+  PathStore committed;  // paths committed at t (the controller's, or command held)
+  PathStore held;       // last command held from t (when an avoidance rule needs it)
   std::vector<PathBounds> committed_bounds, held_bounds;  // bounds_of() each
   MissionState mission;
   // contact bookkeeping for episode counting (sorted)

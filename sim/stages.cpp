@@ -65,15 +65,16 @@ const PrimitiveTable::Phasors* attitude_of(const Scene& scene, const SimState& s
   return scene.model == ModelKind::kPaper ? &s.attitude[i] : nullptr;
 }
 
-// the model's prediction of command c held from UAV i's state, on the grid
+// the model's prediction of command c held from UAV i's state, on the grid, into UAV i's path
+// in `out`
 void fill_prediction(const Scene& scene, const IntegrateScratch& models, const SimState& s, int i,
-                     const Command& c, const PredictionGrid& grid, Prediction& out) {
+                     const Command& c, PathStore& out) {
   const auto ui = static_cast<std::size_t>(i);
   const KinState& k = s.uav[ui];
-  out.n = grid.samples;
-  out.pos_m[0] = k.pos_m;
+  Eigen::Vector3d* pos = out.samples_of(ui);
+  pos[0] = k.pos_m;
   models.steppers[static_cast<std::size_t>(models.stepper_of[ui])].predict(
-      k, c, std::span<Eigen::Vector3d>(out.pos_m.data() + 1, static_cast<std::size_t>(out.n)),
+      k, c, std::span<Eigen::Vector3d>(pos + 1, static_cast<std::size_t>(out.samples())),
       attitude_of(scene, s, ui));
 }
 
@@ -216,7 +217,7 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     // else is seen through its last command held
     t.committed = rel == Relation::kSenior && ps.decided[uj];
     const bool held = ps.needs_held || escalated;
-    t.path = t.committed ? &s.committed[uj] : (held ? &s.held[uj] : nullptr);
+    t.path = t.committed ? s.committed.view(uj) : (held ? s.held.view(uj) : PathView{});
     t.path_bounds = t.committed ? &s.committed_bounds[uj] : (held ? &s.held_bounds[uj] : nullptr);
     mates.push_back(t);
   }
@@ -239,11 +240,11 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
                      " an invalid path: " + e;
       return;
     }
-    copy_samples(d.path, s.committed[ui]);
+    std::copy_n(d.path.pos_m.begin(), d.path.n + 1, s.committed.samples_of(ui));
   } else {
-    fill_prediction(scene, models, s, i, d.command, ps.grid, s.committed[ui]);
+    fill_prediction(scene, models, s, i, d.command, s.committed);
   }
-  s.committed_bounds[ui] = bounds_of(s.committed[ui]);
+  s.committed_bounds[ui] = bounds_of(s.committed.view(ui));
   s.cmd[ui] = d.command;
   s.trend[ui] = recorded_trend(scene.model, d.command);
   ps.no_way_out[ui] = d.no_way_out ? 1 : 0;
@@ -261,16 +262,16 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
 }
 
 // a UAV that left the world is not decided: it stays where it left, still
-void gone(const Scene& scene, SimState& s, const IntegrateScratch& models, PlanScratch& ps, int i) {
+void gone(const Scene& scene, SimState& s, PlanScratch& ps, int i) {
   const auto ui = static_cast<std::size_t>(i);
   s.cmd[ui] = held_command(scene.model, s.uav[ui]);
   s.trend[ui] = recorded_trend(scene.model, s.cmd[ui]);
   ps.no_way_out[ui] = 0;
   s.avoiding[ui] = 0;
   s.cmd_pitch_rate_rps[ui] = s.cmd_yaw_rate_rps[ui] = 0;
-  fill_prediction(scene, models, s, i, s.cmd[ui], ps.grid, s.committed[ui]);
-  for (int k = 0; k <= s.committed[ui].n; ++k) s.committed[ui].pos_m[static_cast<std::size_t>(k)] = s.uav[ui].pos_m;
-  s.committed_bounds[ui] = bounds_of(s.committed[ui]);
+  Eigen::Vector3d* pos = s.committed.samples_of(ui);
+  std::fill_n(pos, s.committed.samples() + 1, s.uav[ui].pos_m);
+  s.committed_bounds[ui] = bounds_of(s.committed.view(ui));
 }
 
 // the velocities, and the held paths (a teammate seen through its last command)
@@ -298,8 +299,8 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
       }
       if (ps.needs_held || ps.escalated(i, s.t_s)) {
         fill_prediction(scene, models, s, static_cast<int>(i), held_command(scene.model, s.uav[i]),
-                        ps.grid, s.held[i]);
-        s.held_bounds[i] = bounds_of(s.held[i]);
+                        s.held);
+        s.held_bounds[i] = bounds_of(s.held.view(i));
       }
     }
   });
@@ -413,7 +414,7 @@ void decide_levels(const Scene& scene, SimState& s, Controller& controller, cons
       for (std::size_t k = b0 + b; k < b0 + e; ++k) {
         const int i = ps.by_level[k];
         if (ms.removed[static_cast<std::size_t>(i)]) {
-          gone(scene, s, models, ps, i);
+          gone(scene, s, ps, i);
         } else {
           decide_one(scene, s, controller, world, ps, models, i, w);
         }

@@ -86,7 +86,7 @@ struct Rig {
       if (int(j) == i) continue;
       mates.push_back(Teammate{int(j), &st[j], &air[j],
                                st[j].speed_mps * heading_vector(st[j].pitch_rad, st[j].yaw_rad),
-                               &pred[j], bool(decided[j]), must_avoid(av, prio, i, int(j))});
+                               view_of(pred[j]), bool(decided[j]), must_avoid(av, prio, i, int(j))});
     }
     Observation obs;
     obs.uav = i;
@@ -293,12 +293,12 @@ TEST(ApfPlanner, AStrangersYawSenseWidensTheMissForEitherUav) {
   EXPECT_EQ(ApfPlanner::stranger_yaw_sense(b_right, west, a, east, 100), 1);
 }
 
-// a teammate to avoid whose path is not given (Teammate::path null: a controller's own test rig)
+// a teammate to avoid whose path is not given (Teammate::path empty: a controller's own test rig)
 // is avoided where it is, held still: the same as a teammate whose path stays put
 TEST(ApfPlanner, ATeammateWithoutAPathIsAvoidedWhereItIs) {
   std::vector<KinState> s = {at(400, 0, 1000, 180, 130), at(0, 0, 1000, 0)};  // in its way
   Rig r(s, Avoidance::kMutual);
-  auto decide = [&](const Prediction* path) {
+  auto decide = [&](PathView path) {
     Teammate t{0, &r.st[0], &r.air[0], Eigen::Vector3d::Zero(), path, false, true};
     r.mates.assign(1, t);
     Observation obs;
@@ -316,7 +316,7 @@ TEST(ApfPlanner, ATeammateWithoutAPathIsAvoidedWhereItIs) {
   Prediction still;
   still.n = r.planner.grid().samples;
   for (int k = 0; k <= still.n; ++k) still.pos_m[static_cast<std::size_t>(k)] = r.st[0].pos_m;
-  const Decision without = decide(nullptr), held = decide(&still);
+  const Decision without = decide(PathView{}), held = decide(view_of(still));
   Rig alone({s[1]}, Avoidance::kMutual);
   EXPECT_EQ(alone.plan(0, velocity({160, 0, 0})).command.f, (Trend{0, 0, 0}));
   EXPECT_FALSE(without.command.f == (Trend{0, 0, 0})) << "it must not fly straight into it";

@@ -250,9 +250,9 @@ TEST(ControllerSeam, JuniorsSeeTheirSeniorsCommittedPathsAndSeniorsDoNot) {
       EXPECT_EQ(t.committed, t.index < obs.uav);
       EXPECT_EQ(t.avoid, t.index < obs.uav) << "the paper's rule: avoid only seniors";
       if (t.committed) {
-        ASSERT_NE(t.path, nullptr);
+        ASSERT_TRUE(t.path);
         // a committed path is the model's prediction of what it chose, from where it is
-        EXPECT_EQ(t.path->pos_m[0], t.state->pos_m);
+        EXPECT_EQ(t.path.pos_m[0], t.state->pos_m);
         ++checked;
       }
     }
@@ -282,9 +282,9 @@ TEST(ControllerSeam, AJuniorWithNoWayOutIsAvoidedByItsSeniorsForAHorizon) {
       EXPECT_EQ(t.avoid, !senior_of_junior || want)
           << "u" << obs.uav << " of u" << t.index << " at tick " << k;
       if (want) {
-        ASSERT_NE(t.path, nullptr);
+        ASSERT_TRUE(t.path);
         EXPECT_FALSE(t.committed);  // not decided yet: its held path
-        EXPECT_EQ(t.path->pos_m[0], t.state->pos_m);
+        EXPECT_EQ(t.path.pos_m[0], t.state->pos_m);
         ++escalated;
       } else if (senior_of_junior && t.index == 3) {
         ++plain;

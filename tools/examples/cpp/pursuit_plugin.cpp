@@ -89,10 +89,10 @@ class Pursuit final : public Controller {
     double d = std::numeric_limits<double>::infinity();
     for (const Teammate& t : obs.teammates) {
       if (!t.avoid || !t.path) continue;
-      const int n = std::min(mine.n, t.path->n);
+      const int n = std::min(mine.n, t.path.n);
       for (int k = 1; k <= n; ++k)
-        d = std::min(d, closest_approach(mine.pos_m[k - 1], mine.pos_m[k], t.path->pos_m[k - 1],
-                                         t.path->pos_m[k]));
+        d = std::min(d, closest_approach(mine.pos_m[k - 1], mine.pos_m[k], t.path.pos_m[k - 1],
+                                         t.path.pos_m[k]));
     }
     return d;
   }
