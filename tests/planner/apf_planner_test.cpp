@@ -84,9 +84,9 @@ struct Rig {
     mates.clear();
     for (std::size_t j = 0; j < st.size(); ++j) {
       if (int(j) == i) continue;
-      mates.push_back(Teammate{int(j), &st[j], &air[j],
-                               st[j].speed_mps * heading_vector(st[j].pitch_rad, st[j].yaw_rad),
-                               view_of(pred[j]), bool(decided[j]), must_avoid(av, prio, i, int(j))});
+      mates.push_back(Teammate{
+          int(j), &st[j], &air[j], st[j].speed_mps * heading_vector(st[j].pitch_rad, st[j].yaw_rad),
+          view_of(pred[j]), bool(decided[j]), must_avoid(av, prio, i, int(j))});
     }
     Observation obs;
     obs.uav = i;
