@@ -67,7 +67,7 @@ struct StageTimer {
 
 // Every UAV's predicted path on one grid, each its samples + 1 positions back to back (PathView):
 // the memory a tick's decisions read and write per UAV, without the room a Prediction keeps for
-// the longest grid (README "Scale": 1.07x a 10 000-UAV tick on one thread, and the memory).
+// the longest grid (README "Scale": 455 -> 278 MB at 100 000 UAVs, whose tick ran 1.07x).
 class PathStore {
  public:
   // `uavs` paths of `samples` + 1 positions, every one at the origin
@@ -76,7 +76,6 @@ class PathStore {
     stride_ = static_cast<std::size_t>(samples) + 1;
     pos_.assign(uavs * stride_, Eigen::Vector3d::Zero());
   }
-  std::size_t size() const { return stride_ == 0 ? 0 : pos_.size() / stride_; }
   int samples() const { return n_; }
   PathView view(std::size_t i) const { return {pos_.data() + i * stride_, n_}; }
   Eigen::Vector3d* samples_of(std::size_t i) { return pos_.data() + i * stride_; }

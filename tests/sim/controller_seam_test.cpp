@@ -251,10 +251,55 @@ TEST(ControllerSeam, JuniorsSeeTheirSeniorsCommittedPathsAndSeniorsDoNot) {
       EXPECT_EQ(t.avoid, t.index < obs.uav) << "the paper's rule: avoid only seniors";
       if (t.committed) {
         ASSERT_TRUE(t.path);
+        EXPECT_EQ(t.path.n, obs.grid.samples);  // every sample of the grid, no more
         // a committed path is the model's prediction of what it chose, from where it is
         EXPECT_EQ(t.path.pos_m[0], t.state->pos_m);
         ++checked;
       }
+    }
+  };
+  Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
+  sim.run();
+  EXPECT_GT(checked, 10);
+}
+
+// A controller's own path, on the longest grid a controller may ask for, reaches its juniors
+// sample for sample: the simulator stores each UAV's n + 1 samples back to back, whatever n
+TEST(ControllerSeam, JuniorsSeeTheExactPathsTheirSeniorsReturnedOnTheLongestGrid) {
+  class OwnPath : public Scripted {
+   public:
+    PredictionGrid grid() const override {
+      PredictionGrid g;
+      g.samples = PredictionGrid::kMaxSamples;
+      g.sample_dt_s = 0.25;
+      return g;
+    }
+    static Eigen::Vector3d sample(const Eigen::Vector3d& from, int uav, int k) {
+      return from + Eigen::Vector3d(k, (2.0 + uav) * k, 0.5 * k);  // each UAV its own
+    }
+    Decision decide(const Observation& obs) override {
+      Decision d = Scripted::decide(obs);
+      d.has_path = true;
+      d.path.n = obs.grid.samples;
+      for (int k = 0; k <= d.path.n; ++k)
+        d.path.pos_m[static_cast<std::size_t>(k)] = sample(obs.state->pos_m, obs.uav, k);
+      return d;
+    }
+  };
+  const Scene s = fig7(0.5);
+  auto c = std::make_shared<OwnPath>();
+  c->script = [](int, std::int64_t) { return Trend{0, 0, 0}; };
+  int checked = 0;
+  c->seen = [&](const Observation& obs) {
+    EXPECT_EQ(obs.grid.samples, PredictionGrid::kMaxSamples);
+    for (const Teammate& t : obs.teammates) {
+      if (!t.committed) continue;
+      ASSERT_TRUE(t.path);
+      ASSERT_EQ(t.path.n, PredictionGrid::kMaxSamples);
+      for (int k = 0; k <= t.path.n; ++k)
+        ASSERT_EQ(t.path.pos_m[k], OwnPath::sample(t.state->pos_m, t.index, k))
+            << "u" << obs.uav << " sees u" << t.index << "'s sample " << k;
+      ++checked;
     }
   };
   Simulator sim(std::make_shared<const Scene>(s), SimOptions{c, {}});
@@ -284,6 +329,7 @@ TEST(ControllerSeam, AJuniorWithNoWayOutIsAvoidedByItsSeniorsForAHorizon) {
       if (want) {
         ASSERT_TRUE(t.path);
         EXPECT_FALSE(t.committed);  // not decided yet: its held path
+        EXPECT_EQ(t.path.n, obs.grid.samples);
         EXPECT_EQ(t.path.pos_m[0], t.state->pos_m);
         ++escalated;
       } else if (senior_of_junior && t.index == 3) {
