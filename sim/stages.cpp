@@ -285,25 +285,33 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
   if (ps.seniors_possible)
     for (std::size_t i = 0; i < n; ++i)
       if (ps.no_way_out[i]) ps.escalated_until_s[i] = s.t_s + ps.grid.horizon_s();
-  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t i = b; i < e; ++i) {
-      const KinState& k = s.uav[i];
-      if (scene.model == ModelKind::kPaper) {
-        s.attitude[i] = PrimitiveTable::phasors(k.pitch_rad, k.yaw_rad);
-        // the pitch's cos and sin read off its phasor, unit_phasor(pitch): the same calls,
-        // so the same bits, one unit_phasor fewer
-        const std::complex<double>& z = s.attitude[i].pitch;
-        s.vel_mps[i] = k.speed_mps * heading_vector(z.real(), z.imag(), k.yaw_rad);
-      } else {
-        s.vel_mps[i] = k.speed_mps * heading_vector(k.pitch_rad, k.yaw_rad);
-      }
-      if (ps.needs_held || ps.escalated(i, s.t_s)) {
-        fill_prediction(scene, models, s, static_cast<int>(i), held_command(scene.model, s.uav[i]),
-                        s.held);
-        s.held_bounds[i] = bounds_of(s.held.view(i));
-      }
-    }
-  });
+  pool.run_blocks(
+      n,
+      [&](std::size_t b, std::size_t e, int) {
+        for (std::size_t i = b; i < e; ++i) {
+          const KinState& k = s.uav[i];
+          if (scene.model == ModelKind::kPaper) {
+            s.attitude[i] = PrimitiveTable::phasors(k.pitch_rad, k.yaw_rad);
+            // the pitch's cos and sin read off its phasor, unit_phasor(pitch): the same calls,
+            // so the same bits, one unit_phasor fewer
+            const std::complex<double>& z = s.attitude[i].pitch;
+            s.vel_mps[i] = k.speed_mps * heading_vector(z.real(), z.imag(), k.yaw_rad);
+          } else {
+            s.vel_mps[i] = k.speed_mps * heading_vector(k.pitch_rad, k.yaw_rad);
+          }
+          if (ps.needs_held || ps.escalated(i, s.t_s)) {
+            fill_prediction(scene, models, s, static_cast<int>(i),
+                            held_command(scene.model, s.uav[i]), s.held);
+            s.held_bounds[i] = bounds_of(s.held.view(i));
+          }
+        }
+        // on the threads from 32 UAVs (the pool's default is 128): each UAV's phasors, velocity and
+        // held path are then written by the core that decides it and read there; on the caller
+        // alone, each write waited for a line the other core's decisions had read
+        // (scenes/swarm_100.json on 2 threads: prepare 0.029 -> 0.016 ms a tick, decide 0.152 ->
+        // 0.142)
+      },
+      32);
 }
 
 // every UAV's teammates within the controller's interaction radius, by index: the UAVs whose
@@ -331,35 +339,38 @@ void list_near(const Scene& scene, const SimState& s, const Controller& controll
   const bool rebuild = !was_valid || !candidates_hold(ps.moved, [&](std::size_t i, double d) {
     return ps.radius[i] + d <= ps.cand_r[i];
   });
-  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
-    std::vector<int>& box = ps.workers[static_cast<std::size_t>(w)].in_box;
-    for (std::size_t i = b; i < e; ++i) {
-      const KinState& k = s.uav[i];
-      std::vector<int>& cand = ps.cand[i];
-      if (rebuild) {
-        ps.cand_at[i] = k.pos_m;
-        ps.cand_r[i] = ps.radius[i] * (1.0 + kCandidateSkin);
-        box.clear();
-        world.uavs_within(k.pos_m, ps.cand_r[i], box);
-        SpatialGrid::sort_ids(box);
-        cand.assign(box.begin(), box.end());
-      }
-      std::vector<int>& near = ps.near[i];
-      near.clear();
-      if (ms.removed[i]) continue;
-      // each candidate written, kept only when it passes: no branch on the test
-      near.resize(cand.size());
-      const double r2 = ps.radius[i] * ps.radius[i];
-      std::size_t kept = 0;
-      for (int j : cand) {
-        const auto uj = static_cast<std::size_t>(j);
-        near[kept] = j;
-        kept += static_cast<std::size_t>((uj != i) & !ms.removed[uj] &
-                                         SpatialGrid::within(s.uav[uj].pos_m, k.pos_m, r2));
-      }
-      near.resize(kept);
-    }
-  });
+  pool.run_blocks(
+      n,
+      [&](std::size_t b, std::size_t e, int w) {
+        std::vector<int>& box = ps.workers[static_cast<std::size_t>(w)].in_box;
+        for (std::size_t i = b; i < e; ++i) {
+          const KinState& k = s.uav[i];
+          std::vector<int>& cand = ps.cand[i];
+          if (rebuild) {
+            ps.cand_at[i] = k.pos_m;
+            ps.cand_r[i] = ps.radius[i] * (1.0 + kCandidateSkin);
+            box.clear();
+            world.uavs_within(k.pos_m, ps.cand_r[i], box);
+            SpatialGrid::sort_ids(box);
+            cand.assign(box.begin(), box.end());
+          }
+          std::vector<int>& near = ps.near[i];
+          near.clear();
+          if (ms.removed[i]) continue;
+          // each candidate written, kept only when it passes: no branch on the test
+          near.resize(cand.size());
+          const double r2 = ps.radius[i] * ps.radius[i];
+          std::size_t kept = 0;
+          for (int j : cand) {
+            const auto uj = static_cast<std::size_t>(j);
+            near[kept] = j;
+            kept += static_cast<std::size_t>((uj != i) & !ms.removed[uj] &
+                                             SpatialGrid::within(s.uav[uj].pos_m, k.pos_m, r2));
+          }
+          near.resize(kept);
+        }
+      },
+      32);  // on the threads from 32 UAVs, as plan_prepare, for the same reason
   ps.cand_valid = true;
 }
 
