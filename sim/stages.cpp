@@ -285,6 +285,10 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
   if (ps.seniors_possible)
     for (std::size_t i = 0; i < n; ++i)
       if (ps.no_way_out[i]) ps.escalated_until_s[i] = s.t_s + ps.grid.horizon_s();
+  // on the threads from 32 UAVs (the pool's default is 128): each UAV's phasors, velocity and
+  // held path are then written by the core that decides it and read there; on the caller alone,
+  // each write waited for a line the other core's decisions had read (scenes/swarm_100.json on
+  // 2 threads: prepare 0.029 -> 0.016 ms a tick, decide 0.152 -> 0.142)
   pool.run_blocks(
       n,
       [&](std::size_t b, std::size_t e, int) {
@@ -305,11 +309,6 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
             s.held_bounds[i] = bounds_of(s.held.view(i));
           }
         }
-        // on the threads from 32 UAVs (the pool's default is 128): each UAV's phasors, velocity and
-        // held path are then written by the core that decides it and read there; on the caller
-        // alone, each write waited for a line the other core's decisions had read
-        // (scenes/swarm_100.json on 2 threads: prepare 0.029 -> 0.016 ms a tick, decide 0.152 ->
-        // 0.142)
       },
       32);
 }

@@ -271,8 +271,7 @@ std::shared_ptr<Controller> make_py_controller(std::shared_ptr<const Scene> scen
   if (!PyCallable_Check(callable.ptr()))
     throw py::type_error(
         "controller: must be a callable obs -> commands (or a dict of commands, no_way_out and "
-        "avoiding; or None for the "
-        "scene's own), got " +
+        "avoiding; or None for the scene's own), got " +
         type_name(callable));
   std::vector<int> idx;
   bool all = agents.is_none();
