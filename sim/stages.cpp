@@ -195,10 +195,13 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     obs.target_time_s = s.t_s + scene.dt_s;
   }
   std::vector<Teammate>& mates = ps.workers[static_cast<std::size_t>(worker)].teammates;
-  mates.clear();
-  for (int j : ps.near[ui]) {
+  // written in place (resized, never shrunk below its capacity): no temporary copied in
+  const std::vector<int>& near = ps.near[ui];
+  mates.resize(near.size());
+  for (std::size_t q = 0; q < near.size(); ++q) {
+    const int j = near[q];
     const auto uj = static_cast<std::size_t>(j);
-    Teammate t;
+    Teammate& t = mates[q];
     t.index = j;
     t.state = &s.uav[uj];
     t.airframe = &scene.uavs[uj].airframe;
@@ -219,7 +222,6 @@ void decide_one(const Scene& scene, SimState& s, Controller& controller, const W
     const bool held = ps.needs_held || escalated;
     t.path = t.committed ? s.committed.view(uj) : (held ? s.held.view(uj) : PathView{});
     t.path_bounds = t.committed ? &s.committed_bounds[uj] : (held ? &s.held_bounds[uj] : nullptr);
-    mates.push_back(t);
   }
   obs.teammates = mates;
   obs.world = &world;
