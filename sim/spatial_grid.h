@@ -39,12 +39,13 @@ class SpatialGrid {
     return (p - c).squaredNorm() <= r2;
   }
   // query's test: bounds [lo, hi] overlap [qlo, qhi], inclusive; every comparison, no branch
-  // (& not &&)
+  // (& of their 0 or 1, not &&)
   template <class P>
   static bool overlaps(const P& lo, const P& hi, const Eigen::Vector3d& qlo,
                        const Eigen::Vector3d& qhi) {
-    return (lo.x() <= qhi.x()) & (hi.x() >= qlo.x()) & (lo.y() <= qhi.y()) & (hi.y() >= qlo.y()) &
-           (lo.z() <= qhi.z()) & (hi.z() >= qlo.z());
+    auto b = [](bool t) { return static_cast<unsigned>(t); };
+    return (b(lo.x() <= qhi.x()) & b(hi.x() >= qlo.x()) & b(lo.y() <= qhi.y()) &
+            b(hi.y() >= qlo.y()) & b(lo.z() <= qhi.z()) & b(hi.z() >= qlo.z())) != 0;
   }
   std::size_t size() const { return lo_.size(); }
   const Eigen::Vector3d& lo(std::size_t i) const { return lo_[i]; }

@@ -165,8 +165,9 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
 
 namespace {
 
-// one UAV's decision; writes only its own slots (and the leader's next state for UAV 0)
-void decide_one(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
+// one UAV's decision; writes only its own slots (and the leader's next state for UAV 0). Never
+// inlined (clang would): tools/count splits a UAV-tick at its boundary
+[[gnu::noinline]] void decide_one(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
                 PlanScratch& ps, const IntegrateScratch& models, int i, int worker) {
   const auto ui = static_cast<std::size_t>(i);
   const MissionState& ms = s.mission;
@@ -365,8 +366,8 @@ void list_near(const Scene& scene, const SimState& s, const Controller& controll
           for (int j : cand) {
             const auto uj = static_cast<std::size_t>(j);
             near[kept] = j;
-            kept += static_cast<std::size_t>((uj != i) & !ms.removed[uj] &
-                                             SpatialGrid::within(s.uav[uj].pos_m, k.pos_m, r2));
+            kept += static_cast<std::size_t>(uj != i) & static_cast<std::size_t>(!ms.removed[uj]) &
+                    static_cast<std::size_t>(SpatialGrid::within(s.uav[uj].pos_m, k.pos_m, r2));
           }
           near.resize(kept);
         }
