@@ -38,6 +38,20 @@
 
 namespace {
 
+// the compiler that built these figures, in the benchmark's context (and its JSON): the two the
+// build takes run the same simulation at different speeds (tools/build, README "Scale")
+#if defined(__clang__)
+constexpr const char* kCompiler = "clang " __clang_version__;
+#elif defined(__GNUC__)
+constexpr const char* kCompiler = "gcc " __VERSION__;
+#else
+constexpr const char* kCompiler = "unknown";
+#endif
+const bool kCompilerInContext = [] {
+  benchmark::AddCustomContext("compiler", kCompiler);
+  return true;
+}();
+
 using namespace uavsim;
 
 // make-swarm.py's no-conflict-at-start rule: a UAV that, flying straight on at 160 m/s, would
