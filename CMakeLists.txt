@@ -10,6 +10,7 @@ option(UAVSIM_BENCH "build the Google Benchmark suite (tools/bench)" ON)
 option(UAVSIM_VIEWER "bundle the 3-D replay viewer (tools/viewer; needs node and npm ci)" ON)
 option(UAVSIM_PYTHON "build the Python package into build/python (pybind11, tools/python)" ON)
 option(UAVSIM_AVX2 "compile for AVX2 where the compiler and this machine have it (x86-64)" ON)
+option(UAVSIM_LTO "link-time optimisation (ThinLTO) where the compiler is clang" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -63,6 +64,23 @@ if(UAVSIM_SANITIZE)
   add_compile_options(${UAVSIM_SANITIZERS} -fno-omit-frame-pointer)
   add_link_options(${UAVSIM_SANITIZERS})
 endif()
+
+# Link-time optimisation (ThinLTO) with clang: the planner's calls into the primitive tables and
+# the model cross translation units, and inlined across them the swarm ticks run 1.07-1.08x
+# faster with the outputs the same to the byte (README "Scale"). Not with g++, whose LTO ran the
+# swarms 0.99x (docs/performance.md), nor in the sanitizer and fuzz builds.
+set(UAVSIM_LTO_ACTIVE OFF)
+if(UAVSIM_LTO AND CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND NOT UAVSIM_SANITIZE AND NOT UAVSIM_FUZZ)
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT UAVSIM_IPO_SUPPORTED OUTPUT UAVSIM_IPO_OUTPUT LANGUAGES C CXX)
+  if(UAVSIM_IPO_SUPPORTED)
+    set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+    set(UAVSIM_LTO_ACTIVE ON)
+  else()
+    message(WARNING "uavsim: no link-time optimisation with this toolchain: ${UAVSIM_IPO_OUTPUT}")
+  endif()
+endif()
+message(STATUS "uavsim: link-time optimisation ${UAVSIM_LTO_ACTIVE}")
 
 find_package(PkgConfig REQUIRED)
 # Bullet's double-precision build: its pkg-config file adds -DBT_USE_DOUBLE_PRECISION

@@ -617,8 +617,9 @@ int ApfPlanner::stranger_yaw_sense(const Eigen::Vector3d& p_i, const Eigen::Vect
 // The teammate barrier widens with the pair's relative speed: a teammate closing fast is given
 // room early, one flying alongside (formation flight) only the fixed margin. A teammate whose
 // primitive cannot come inside the barrier within the horizon, however the two fly, adds exactly
-// nothing: dropped. Each moves at most (v + a_up * H) * H from where it is now.
-void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
+// nothing: dropped. Each moves at most (v + a_up * H) * H from where it is now. Never inlined
+// (clang's link-time optimisation would): tools/count reads its cost at its boundary.
+[[gnu::noinline]] void ApfPlanner::find_neighbours(const Observation& obs, Scratch& sc) const {
   const Airframe& a = *obs.airframe;
   const KinState& s = *obs.state;
   const int n = n_samples_;

@@ -244,7 +244,9 @@ void Simulator::finish(bool completed, std::string reason) {
   s_.metrics.trajectory_hash = hash_text(s_.hash);
 }
 
-bool Simulator::step() {
+// never inlined (clang's link-time optimisation would, into the run loop): tools/count reads a
+// tick's cost at its boundary
+[[gnu::noinline]] bool Simulator::step() {
   if (finished_) return false;
   const Scene& sc = *scene_;
   Resources& r = *res_;
