@@ -40,8 +40,11 @@ namespace {
 
 // the compiler that built these figures, in the benchmark's context (and its JSON): the two the
 // build takes run the same simulation at different speeds (tools/build, README "Scale")
+#define UAVSIM_BENCH_STR2(x) #x
+#define UAVSIM_BENCH_STR(x) UAVSIM_BENCH_STR2(x)
 #if defined(__clang__)
-constexpr const char* kCompiler = "clang " __clang_version__;
+constexpr const char* kCompiler = "clang " UAVSIM_BENCH_STR(__clang_major__) "." UAVSIM_BENCH_STR(
+    __clang_minor__) "." UAVSIM_BENCH_STR(__clang_patchlevel__);
 #elif defined(__GNUC__)
 constexpr const char* kCompiler = "gcc " __VERSION__;
 #else
