@@ -485,9 +485,9 @@ double ApfPlanner::barrier(double d, double d_contact, double margin) const {
 // its three parts in a fixed order, each adding to c; the first two stop early (true) once
 // attraction + c exceeds beat. Never inlined (clang would): tools/count splits a candidate's
 // cost at its boundary
-[[gnu::noinline]] double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc, const Prediction& cand,
-                             const EndVelocity& end, double attraction,
-                             double beat) const {
+[[gnu::noinline]] double ApfPlanner::repulsion(const Observation& obs, const Scratch& sc,
+                                               const Prediction& cand, const EndVelocity& end,
+                                               double attraction, double beat) const {
   double c = 0.0;
   if (teammate_repulsion(obs, sc, cand, attraction, beat, c)) return c;
   if (obstacle_repulsion(obs, sc, cand, attraction, beat, c)) return c;

@@ -167,8 +167,9 @@ namespace {
 
 // one UAV's decision; writes only its own slots (and the leader's next state for UAV 0). Never
 // inlined (clang would): tools/count splits a UAV-tick at its boundary
-[[gnu::noinline]] void decide_one(const Scene& scene, SimState& s, Controller& controller, const WorldQuery& world,
-                PlanScratch& ps, const IntegrateScratch& models, int i, int worker) {
+[[gnu::noinline]] void decide_one(const Scene& scene, SimState& s, Controller& controller,
+                                  const WorldQuery& world, PlanScratch& ps,
+                                  const IntegrateScratch& models, int i, int worker) {
   const auto ui = static_cast<std::size_t>(i);
   const MissionState& ms = s.mission;
   const KinState& k = s.uav[ui];
