@@ -165,6 +165,12 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
 
 namespace {
 
+// The per-UAV runs that feed the decisions (plan_prepare, list_near's lists) go to the threads
+// from 32 UAVs, against the pool's default of 128: below it, on the caller alone, each write
+// waited for a line the other core's decisions had read (scenes/swarm_100.json on 2 threads:
+// prepare 0.029 -> 0.016 ms a tick, decide 0.152 -> 0.142; decide_levels' own threshold is 16)
+constexpr std::size_t kPlanMinParallel = 32;
+
 // one UAV's decision; writes only its own slots (and the leader's next state for UAV 0). Never
 // inlined (clang would): tools/count splits a UAV-tick at its boundary
 [[gnu::noinline]] void decide_one(const Scene& scene, SimState& s, Controller& controller,
@@ -289,10 +295,8 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
   if (ps.seniors_possible)
     for (std::size_t i = 0; i < n; ++i)
       if (ps.no_way_out[i]) ps.escalated_until_s[i] = s.t_s + ps.grid.horizon_s();
-  // on the threads from 32 UAVs (the pool's default is 128): each UAV's phasors, velocity and
-  // held path are then written by the core that decides it and read there; on the caller alone,
-  // each write waited for a line the other core's decisions had read (scenes/swarm_100.json on
-  // 2 threads: prepare 0.029 -> 0.016 ms a tick, decide 0.152 -> 0.142)
+  // on the threads from kPlanMinParallel UAVs: each UAV's phasors, velocity and held path are
+  // then written by the core that decides it and read there
   pool.run_blocks(
       n,
       [&](std::size_t b, std::size_t e, int) {
@@ -314,7 +318,7 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
           }
         }
       },
-      32);
+      kPlanMinParallel);
 }
 
 // every UAV's teammates within the controller's interaction radius, by index: the UAVs whose
@@ -373,7 +377,7 @@ void list_near(const Scene& scene, const SimState& s, const Controller& controll
           near.resize(kept);
         }
       },
-      32);  // on the threads from 32 UAVs, as plan_prepare, for the same reason
+      kPlanMinParallel);
   ps.cand_valid = true;
 }
 
