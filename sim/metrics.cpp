@@ -346,36 +346,31 @@ void accumulate(Metrics& m, const Scene& scene, const TickFacts& f, const RangeR
       if (f.phase[i] == Phase::kFormation && f.target[i].kind == Target::Kind::kSlot &&
           i < f.target_agl_m.size() && f.target_agl_m[i] >= kSlotClearOfTerrainM)
         u.max_above_slot_m = std::max(u.max_above_slot_m, k.pos_m.z() - f.target[i].pos_m.z());
-      if (f.interval) u.path_length_m += f.path_increment_m[i];  // the tick just flown
+      if (f.interval) {  // the tick just flown
+        u.path_length_m += f.path_increment_m[i];
+        u.min_separation_m = std::min(u.min_separation_m, f.uav_min_separation_m[i]);
+      }
     }
   });
-  // the sums and extremes over the UAVs, in index order
-  for (std::size_t i = 0; i < n; ++i) {
-    // formation error: wingmen in formation flight, after assembly
-    if (f.phase[i] == Phase::kFormation && f.target[i].kind == Target::Kind::kSlot) {
-      const double e = (f.uav[i].pos_m - f.target[i].pos_m).norm();
-      m.formation_error_sq_sum += e * e;
-      ++m.formation_error_samples;
-      m.formation_error_max_m = std::max(m.formation_error_max_m, e);
+  // formation error: wingmen in formation flight, after assembly, summed in index order (only
+  // a mission with a formation has slots)
+  if (scene.mission.has_formation())
+    for (std::size_t i = 0; i < n; ++i) {
+      if (f.phase[i] == Phase::kFormation && f.target[i].kind == Target::Kind::kSlot) {
+        const double e = (f.uav[i].pos_m - f.target[i].pos_m).norm();
+        m.formation_error_sq_sum += e * e;
+        ++m.formation_error_samples;
+        m.formation_error_max_m = std::max(m.formation_error_max_m, e);
+      }
     }
-    m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, f.agl_m[i]);
-  }
+  m.min_terrain_clearance_m = std::min(m.min_terrain_clearance_m, f.min_agl_m);
   if (!f.interval) return;
   if (f.violated) ++m.constraint_violations;
-  for (std::size_t k = 0; k < f.pairs.size(); ++k) {
-    const auto [i, j] = f.pairs[k];
-    const double d = f.pair_d_m[k];
-    if (d < m.min_separation_m) {
-      m.min_separation_m = d;
-      m.min_separation_pair = {i, j};
-      m.min_separation_time_s = f.pair_when_s[k];
-    }
-    m.per_uav[static_cast<std::size_t>(i)].min_separation_m =
-        std::min(m.per_uav[static_cast<std::size_t>(i)].min_separation_m, d);
-    m.per_uav[static_cast<std::size_t>(j)].min_separation_m =
-        std::min(m.per_uav[static_cast<std::size_t>(j)].min_separation_m, d);
+  if (f.closest.d_m < m.min_separation_m) {
+    m.min_separation_m = f.closest.d_m;
+    m.min_separation_pair = {f.closest.i, f.closest.j};
+    m.min_separation_time_s = f.closest.when_s;
   }
-  (void)scene;
 }
 
 std::string summary_text(const Scene& scene, const Metrics& m) {

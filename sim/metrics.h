@@ -168,9 +168,16 @@ struct TickFacts {
   // over [t - dt, t]
   std::span<const double> path_increment_m;
   bool violated = false;
-  std::span<const std::pair<int, int>> pairs;  // watched pairs
-  std::span<const double> pair_d_m, pair_when_s;
-  std::span<const double> agl_m;    // each UAV's height above terrain at t
+  // the watched pairs' closest approaches: each UAV's least (+inf: it was watched with none),
+  // and the closest pair of all (the first in (i, j) order of the closest; d_m +inf: none)
+  std::span<const double> uav_min_separation_m;
+  struct {
+    double d_m = std::numeric_limits<double>::infinity();
+    int i = -1, j = -1;
+    double when_s = 0;
+  } closest;
+  double min_agl_m =
+      std::numeric_limits<double>::infinity();  // the least height above terrain at t
   std::span<const double> target_agl_m;  // each UAV's target's height above terrain at t
 };
 

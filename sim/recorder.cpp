@@ -23,11 +23,13 @@ void fill_samples(const SimState& s, std::vector<TrajectorySample>& out) {
   }
 }
 
-
 RunRecorder::RunRecorder(const std::filesystem::path& dir, const RunWriter::Options& opts)
-    : writer_(dir, opts), every_(opts.record_every) {}
+    : writer_(dir, opts),
+      every_(opts.record_every),
+      trajectory_(opts.trajectory != TrajectoryFormat::kNone) {}
 
 void RunRecorder::on_tick(const Scene& scene, const SimState& s) {
+  if (!trajectory_) return;  // --trajectory none: no row is written, none is gathered
   if (ids_.empty())
     for (const UavSpec& u : scene.uavs) ids_.push_back(u.id);
   fill_samples(s, rows_);

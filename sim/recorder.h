@@ -35,6 +35,7 @@ class RunRecorder : public TickObserver {
  private:
   RunWriter writer_;
   int every_;
+  bool trajectory_;  // a trajectory file is written (not --trajectory none)
   std::vector<std::string> ids_;
   std::vector<TrajectorySample> rows_;
   // the last tick shown but not recorded (every_ > 1), recorded at commit

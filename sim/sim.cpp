@@ -88,7 +88,6 @@ void Simulator::init_state() {
   Resources& r = *res_;
   r.events.set(observers_);
   r.phase_before.reserve(n);
-  r.detect.watch_pairs.reserve(4 * n + 16);
   r.airframes.reserve(n);
   for (const auto& u : sc.uavs) r.airframes.push_back(u.airframe);
   // every airframe a slot must serve bounds how the formation frame may turn
@@ -134,15 +133,20 @@ void Simulator::init_world() {
   world_->sync(s_.uav, s_.uav);
   DetectScratch& d = res_->detect;
   d.agl_m.resize(n);
-  for (std::size_t i = 0; i < n; ++i) d.agl_m[i] = world_->height_above_terrain(s_.uav[i].pos_m);
+  for (std::size_t i = 0; i < n; ++i) {
+    d.agl_m[i] = world_->height_above_terrain(s_.uav[i].pos_m);
+    d.min_agl_m = std::min(d.min_agl_m, d.agl_m[i]);
+  }
   // per UAV, as init_plan sizes the neighbour lists: the watched pairs' candidates (built on
-  // the first detect) and a query scratch per pool thread
+  // the first detect) and what each pool thread finds
   d.pairs_of.assign(n, {});
-  d.query.assign(static_cast<std::size_t>(pool_->threads()), {});
+  d.workers.assign(static_cast<std::size_t>(pool_->threads()), {});
+  for (DetectScratch::Worker& w : d.workers)
+    w.uav_min_m.assign(n, std::numeric_limits<double>::infinity());
+  d.uav_min_m.assign(n, std::numeric_limits<double>::infinity());
   d.cand.assign(n, {});
   d.cand_lo.assign(n, Eigen::Vector3d::Zero());
   d.cand_hi.assign(n, Eigen::Vector3d::Zero());
-  d.moved.assign(n, 0.0);
   d.cand_valid = false;
 }
 
@@ -183,7 +187,6 @@ void Simulator::init_plan() {
   p.cand_r.assign(n, 0.0);
   p.cand_valid = false;
   p.radius.assign(n, 0.0);
-  p.moved.assign(n, 0.0);
   p.level.assign(n, 0);
   p.escalated_until_s.assign(n, -std::numeric_limits<double>::infinity());
   p.no_way_out.assign(n, 0);
@@ -219,7 +222,10 @@ Simulator::~Simulator() = default;
 int Simulator::threads() const { return pool_->threads(); }
 const FormationLimits& Simulator::formation_limits() const { return res_->limits; }
 const std::vector<std::pair<int, int>>& Simulator::watched_pairs() const {
-  return res_->detect.watch_pairs;
+  DetectScratch& d = res_->detect;
+  d.joined.clear();  // by the first, then the second, as pairs_within gives them
+  for (const auto& p : d.pairs_of) d.joined.insert(d.joined.end(), p.begin(), p.end());
+  return d.joined;
 }
 
 void Simulator::add_observer(TickObserver* o) {
@@ -231,6 +237,7 @@ void Simulator::add_observer(TickObserver* o) {
 void Simulator::override_state(int i, const KinState& k) {
   UAVSIM_DEMAND(i >= 0 && static_cast<std::size_t>(i) < s_.uav.size());
   s_.uav[static_cast<std::size_t>(i)] = k;
+  state_unchecked_ = true;
   // the world sees it where it now is (a non-finite one stops the next tick before any query)
   if (k.pos_m.allFinite()) world_->sync(s_.prev, s_.uav);
 }
@@ -252,7 +259,7 @@ void Simulator::finish(bool completed, std::string reason) {
   Resources& r = *res_;
   // a non-finite state is caught the tick it appears (integrate refuses to produce one; this
   // catches one injected from outside) and never reaches the record stage
-  for (std::size_t i = 0; i < s_.uav.size(); ++i) {
+  for (std::size_t i = 0; state_unchecked_ && i < s_.uav.size(); ++i) {
     if (!std::isfinite(s_.uav[i].speed_mps) || !s_.uav[i].pos_m.allFinite() ||
         !std::isfinite(s_.uav[i].pitch_rad) || !std::isfinite(s_.uav[i].yaw_rad) ||
         !std::isfinite(s_.uav[i].pitch_rate_rps) || !std::isfinite(s_.uav[i].yaw_rate_rps)) {
@@ -261,6 +268,7 @@ void Simulator::finish(bool completed, std::string reason) {
       return false;
     }
   }
+  state_unchecked_ = false;
   StageClock clock(s_.timer);
   stage_targets(sc, r.limits, s_, r.phase_before, r.events, world_.get(), *pool_);
   clock.lap(Stage::kTargets);

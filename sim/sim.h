@@ -171,7 +171,8 @@ class Simulator {
   const std::shared_ptr<const Scene>& scene_ptr() const { return scene_; }
   const BulletWorld& world() const { return *world_; }
   // the pairs whose separation the last tick measured in continuous time (i < j, sorted; those
-  // of BulletWorld::pairs_within(separation_watch_m) among the UAVs still in the world)
+  // of BulletWorld::pairs_within(separation_watch_m) among the UAVs still in the world), joined
+  // from each UAV's on every call: the reference holds until the next call or step()
   const std::vector<std::pair<int, int>>& watched_pairs() const;
   // the formation manager's limits and look-ahead for this run (planner/mission.h)
   const FormationLimits& formation_limits() const;
@@ -196,6 +197,11 @@ class Simulator {
   std::unique_ptr<Resources> res_;
   std::unique_ptr<WorkerPool> pool_;
   bool finished_ = false;
+  // the state has not been checked for non-finite values since it was last set from outside
+  // (the scene's start, override_state): step() checks it then, and only then, since integrate
+  // never commits a non-finite state. A scan every tick read every UAV's state on the calling
+  // thread, and the next commit on the thread that owns it had to take each line back
+  bool state_unchecked_ = true;
 };
 
 }  // namespace uavsim

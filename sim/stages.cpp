@@ -22,16 +22,8 @@ constexpr double kEps = 1e-9;
 // an answer for UAV i now was within need_i + d_i + d_j of it when the lists were built (d: how
 // far each has moved since; the triangle inequality, per axis for boxes), so every list still
 // holds all its answers while need_i + d_i + max_j d_j, with a millimetre for rounding, stays
-// within the reach it was built with. fits(i, d): whether need_i + d does (false on a NaN: the
-// lists are then rebuilt)
-template <class Fits>
-bool candidates_hold(const std::vector<double>& moved, Fits fits) {
-  if (moved.empty()) return true;
-  const double most = *std::max_element(moved.begin(), moved.end());
-  for (std::size_t i = 0; i < moved.size(); ++i)
-    if (!fits(i, moved[i] + most + 1e-3)) return false;
-  return true;
-}
+// within the reach it was built with (a NaN anywhere: the lists are rebuilt). Each thread takes
+// the largest d and the least room over the UAVs it measures, so no list is read twice.
 
 bool finite(const KinState& k) {
   return k.pos_m.allFinite() && std::isfinite(k.pitch_rad) && std::isfinite(k.yaw_rad) &&
@@ -242,12 +234,14 @@ constexpr std::size_t kPlanMinParallel = 32;
   if (const std::string e = check_command(scene.model, d.command); !e.empty()) {
     ps.error[ui] = "controller '" + ps.controller_name + "' gave " + where(scene, s, i) +
                    " an invalid command: " + e;
+    ps.any_error.store(true, std::memory_order_relaxed);
     return;
   }
   if (d.has_path) {
     if (const std::string e = check_path(d.path, ps.grid, k); !e.empty()) {
       ps.error[ui] = "controller '" + ps.controller_name + "' gave " + where(scene, s, i) +
                      " an invalid path: " + e;
+      ps.any_error.store(true, std::memory_order_relaxed);
       return;
     }
     std::copy_n(d.path.pos_m.begin(), d.path.n + 1, s.committed.samples_of(ui));
@@ -288,19 +282,17 @@ void gone(const Scene& scene, SimState& s, PlanScratch& ps, int i) {
 void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const IntegrateScratch& models,
                   WorkerPool& pool) {
   const std::size_t n = s.uav.size();
-  // a lost UAV is no longer a formation member (the others avoid it as a stranger)
-  for (std::size_t i = 0; i < n; ++i)
-    if (s.mission.lost[i]) ps.member[i] = 0;
-  // last tick's no-way-out decisions escalate for a prediction horizon
-  if (ps.seniors_possible)
-    for (std::size_t i = 0; i < n; ++i)
-      if (ps.no_way_out[i]) ps.escalated_until_s[i] = s.t_s + ps.grid.horizon_s();
   // on the threads from kPlanMinParallel UAVs: each UAV's phasors, velocity and held path are
   // then written by the core that decides it and read there
   pool.run_blocks(
       n,
       [&](std::size_t b, std::size_t e, int) {
         for (std::size_t i = b; i < e; ++i) {
+          // a lost UAV is no longer a formation member (the others avoid it as a stranger)
+          if (s.mission.lost[i]) ps.member[i] = 0;
+          // last tick's no-way-out decision escalates for a prediction horizon
+          if (ps.seniors_possible && ps.no_way_out[i])
+            ps.escalated_until_s[i] = s.t_s + ps.grid.horizon_s();
           const KinState& k = s.uav[i];
           if (scene.model == ModelKind::kPaper) {
             s.attitude[i] = PrimitiveTable::phasors(k.pitch_rad, k.yaw_rad);
@@ -325,10 +317,10 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
 // centres lie within r + 1 cm of its own (a centimetre to spare for rounding in the
 // controller's own distance tests; SpatialGrid::within, the grid query's test). They are
 // taken from each UAV's candidates (PlanScratch::cand), rebuilt from the grid when they could
-// miss one (candidates_hold, with need_i = r_i and d the distance moved). The lists are built with a skin of kCandidateSkin times the radius: wider lists cost more to
-// filter, narrower ones are rebuilt more often (scenes/swarm_1000.json: lists 1.5 times the
-// neighbours, rebuilt one tick in nine). The result is the grid query's, exactly, at any thread
-// count.
+// miss one (the rule above, with need_i = r_i and d the distance moved). The lists are built
+// with a skin of kCandidateSkin times the radius: wider lists cost more to filter, narrower ones
+// are rebuilt more often (scenes/swarm_1000.json: lists 1.5 times the neighbours, rebuilt one tick
+// in nine). The result is the grid query's, exactly, at any thread count.
 void list_near(const Scene& scene, const SimState& s, const Controller& controller,
                const WorldQuery& world, PlanScratch& ps, WorkerPool& pool) {
   constexpr double kCandidateSkin = 0.2;
@@ -336,16 +328,32 @@ void list_near(const Scene& scene, const SimState& s, const Controller& controll
   const std::size_t n = s.uav.size();
   if (n == 0) return;
   const bool was_valid = ps.cand_valid;
-  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
+  // each thread's most moved and least room left (cand_r - radius - moved) over its UAVs: the
+  // lists hold while the most moved plus a millimetre for rounding fits in the least room
+  for (PlanScratch::Worker& wk : ps.workers) {
+    wk.most_moved = 0.0;
+    wk.least_room = std::numeric_limits<double>::infinity();
+  }
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
+    double most = 0.0, least = std::numeric_limits<double>::infinity();
     for (std::size_t i = b; i < e; ++i) {
       const KinState& k = s.uav[i];
       ps.radius[i] = controller.interaction_radius_m(k, scene.uavs[i].airframe) + 0.01;
-      ps.moved[i] = was_valid ? (k.pos_m - ps.cand_at[i]).norm() : 0.0;
+      const double moved = was_valid ? (k.pos_m - ps.cand_at[i]).norm() : 0.0;
+      most = std::max(most, moved);
+      least = std::min(least, ps.cand_r[i] - (ps.radius[i] + moved));
+      least = std::isnan(moved) || std::isnan(ps.radius[i]) ? -1.0 : least;  // NaN: rebuilt
     }
+    PlanScratch::Worker& wk = ps.workers[static_cast<std::size_t>(w)];
+    wk.most_moved = std::max(wk.most_moved, most);
+    wk.least_room = std::min(wk.least_room, least);
   });
-  const bool rebuild = !was_valid || !candidates_hold(ps.moved, [&](std::size_t i, double d) {
-    return ps.radius[i] + d <= ps.cand_r[i];
-  });
+  double most = 0.0, least = std::numeric_limits<double>::infinity();
+  for (const PlanScratch::Worker& wk : ps.workers) {
+    most = std::max(most, wk.most_moved);
+    least = std::min(least, wk.least_room);
+  }
+  const bool rebuild = !was_valid || !(most + 1e-3 <= least);
   pool.run_blocks(
       n,
       [&](std::size_t b, std::size_t e, int w) {
@@ -442,12 +450,14 @@ void decide_levels(const Scene& scene, SimState& s, Controller& controller, cons
       pool.run_blocks(e0 - b0, body, 16);
     else
       body(0, e0 - b0, 0);
-    // the first invalid command in priority order within the level stops the run
-    for (std::size_t k = b0; k < e0; ++k) {
+    // the first invalid command in priority order within the level stops the run (the pool's
+    // return orders the flag's store before this load)
+    for (std::size_t k = b0; ps.any_error.load(std::memory_order_relaxed) && k < e0; ++k) {
       const auto ui = static_cast<std::size_t>(ps.by_level[k]);
       if (!ps.error[ui].empty()) {
         std::string e = std::move(ps.error[ui]);
         for (std::string& x : ps.error) x.clear();
+        ps.any_error.store(false, std::memory_order_relaxed);
         throw InputError(e);
       }
     }
@@ -556,92 +566,126 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   // continuous-time separation: closest approach over the tick's two exact half-steps, every
   // pair in parallel; and every UAV's height above the terrain
   const std::size_t n = s.uav.size();
-  UAVSIM_ASSERT(ds.cand.size() == n && ds.query.size() == static_cast<std::size_t>(pool.threads()));
+  UAVSIM_ASSERT(ds.cand.size() == n &&
+                ds.workers.size() == static_cast<std::size_t>(pool.threads()));
   // each UAV's pairs from its candidates (DetectScratch::cand), rebuilt from the grid when they
-  // could miss one (candidates_hold: bounds overlapping within watch now overlapped within
+  // could miss one (the rule above: bounds overlapping within watch now overlapped within
   // watch + D_i + D_j at the build, D the most any corner of a UAV's bounds has moved since,
-  // so the lists hold while D_i + max_j D_j stays within the skin). A skin of a
-  // fifth of the watch distance: scenes/swarm_1000.json rebuilds them one tick in four, lists
-  // 1.4 times the pairs (twice the skin took 7 % off the stage, with longer lists)
+  // so the lists hold while D_i + max_j D_j stays within the skin: while 2 max D does). A skin
+  // of a fifth of the watch distance: scenes/swarm_1000.json rebuilds them one tick in four,
+  // lists 1.4 times the pairs (twice the skin took 7 % off the stage, with longer lists)
   const double watch = scene.separation_watch_m;
   const bool was_valid = ds.cand_valid;
-  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t i = b; i < e; ++i) {
-      const int ii = static_cast<int>(i);
-      ds.moved[i] = was_valid ? std::max((world.swept_lo(ii) - ds.cand_lo[i]).cwiseAbs().maxCoeff(),
-                                         (world.swept_hi(ii) - ds.cand_hi[i]).cwiseAbs().maxCoeff())
-                              : 0.0;
-    }
-  });
-  const bool rebuild = !was_valid || !candidates_hold(ds.moved, [&](std::size_t, double d) {
-    return d <= ds.cand_skin;
-  });
-  if (rebuild) ds.cand_skin = 0.2 * watch;
+  for (DetectScratch::Worker& wk : ds.workers) wk.most_moved = 0.0;
   pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
-    std::vector<int>& ids = ds.query[static_cast<std::size_t>(w)].ids;
+    double m = 0.0;
     for (std::size_t i = b; i < e; ++i) {
       const int ii = static_cast<int>(i);
-      std::vector<std::pair<int, int>>& out = ds.pairs_of[i];
-      std::vector<int>& cand = ds.cand[i];
-      if (rebuild) {
-        ds.cand_lo[i] = world.swept_lo(ii);
-        ds.cand_hi[i] = world.swept_hi(ii);
-        out.clear();
-        world.pairs_of(ii, watch + ds.cand_skin, ids, out);
-        cand.clear();
-        for (const auto& p : out) cand.push_back(p.second);
-      }
-      Eigen::Vector3d qlo, qhi;
-      world.watch_box(ii, watch, qlo, qhi);
-      // each candidate written, kept only when it passes: no branch on the test
-      out.resize(cand.size());
-      std::size_t kept = 0;
-      for (int j : cand) {
-        out[kept] = {ii, j};
-        kept += static_cast<std::size_t>(SpatialGrid::overlaps(world.swept_lo(j), world.swept_hi(j), qlo, qhi));
-      }
-      out.resize(kept);
+      const double moved =
+          was_valid ? std::max((world.swept_lo(ii) - ds.cand_lo[i]).cwiseAbs().maxCoeff(),
+                               (world.swept_hi(ii) - ds.cand_hi[i]).cwiseAbs().maxCoeff())
+                    : 0.0;
+      m = std::isnan(moved) ? moved : std::max(m, moved);  // a NaN kept: the lists rebuilt
     }
-  }, 512);
-  ds.cand_valid = true;
-  ds.watch_pairs.clear();  // as pairs_within gives them: by the first, then the second
-  for (const auto& p : ds.pairs_of) ds.watch_pairs.insert(ds.watch_pairs.end(), p.begin(), p.end());
+    double& most = ds.workers[static_cast<std::size_t>(w)].most_moved;
+    most = std::isnan(m) ? m : std::max(most, m);
+  });
+  double d = 0.0;
+  for (const DetectScratch::Worker& wk : ds.workers)
+    d = std::isnan(wk.most_moved) ? wk.most_moved : std::max(d, wk.most_moved);
+  const bool rebuild = !was_valid || !(d + d + 1e-3 <= ds.cand_skin);  // NaN: rebuilt
+  if (rebuild) ds.cand_skin = 0.2 * watch;
   const auto& removed = s.mission.removed;
+  pool.run_blocks(
+      n,
+      [&](std::size_t b, std::size_t e, int w) {
+        DetectScratch::Worker& wk = ds.workers[static_cast<std::size_t>(w)];
+        for (std::size_t i = b; i < e; ++i) {
+          const int ii = static_cast<int>(i);
+          std::vector<std::pair<int, int>>& out = ds.pairs_of[i];
+          std::vector<int>& cand = ds.cand[i];
+          if (rebuild) {
+            ds.cand_lo[i] = world.swept_lo(ii);
+            ds.cand_hi[i] = world.swept_hi(ii);
+            out.clear();
+            world.pairs_of(ii, watch + ds.cand_skin, wk.ids, out);
+            cand.clear();
+            for (const auto& p : out) cand.push_back(p.second);
+          }
+          out.clear();
+          if (removed[i]) continue;  // gone from the world: watched with nobody
+          Eigen::Vector3d qlo, qhi;
+          world.watch_box(ii, watch, qlo, qhi);
+          // each candidate written, kept only when it passes: no branch on the test
+          out.resize(cand.size());
+          std::size_t kept = 0;
+          for (int j : cand) {
+            out[kept] = {ii, j};
+            kept += static_cast<std::size_t>(
+                        SpatialGrid::overlaps(world.swept_lo(j), world.swept_hi(j), qlo, qhi)) &
+                    static_cast<std::size_t>(!removed[static_cast<std::size_t>(j)]);
+          }
+          out.resize(kept);
+          // the closest approach of each, and what the metrics keep of it
+          const double ri = scene.uavs[i].airframe.collision_radius_m;
+          for (const auto& p : out) {
+            const int j = p.second;
+            const auto uj = static_cast<std::size_t>(j);
+            double s1 = 0, s2 = 0;
+            const double d1 =
+                closest_approach(s.prev[i].pos_m, s.mid_m[i], s.prev[uj].pos_m, s.mid_m[uj], &s1);
+            const double d2 =
+                closest_approach(s.mid_m[i], s.uav[i].pos_m, s.mid_m[uj], s.uav[uj].pos_m, &s2);
+            const double dm = std::min(d1, d2);
+            wk.uav_min_m[i] = std::min(wk.uav_min_m[i], dm);
+            wk.uav_min_m[uj] = std::min(wk.uav_min_m[uj], dm);
+            const DetectScratch::Closest c{dm, ii, j,
+                                           t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2)};
+            if (c.before(wk.closest)) wk.closest = c;
+            if (dm < ri + scene.uavs[uj].airframe.collision_radius_m)
+              wk.contacts.emplace_back(ii, j);
+          }
+        }
+      },
+      512);
+  ds.cand_valid = true;
   if (std::find(removed.begin(), removed.end(), 1) != removed.end()) {  // they left the world
-    auto left = [&](const std::pair<int, int>& p) {
-      return removed[static_cast<std::size_t>(p.first)] || removed[static_cast<std::size_t>(p.second)];
-    };
-    std::erase_if(ds.watch_pairs, left);
     std::erase_if(ds.contacts.terrain, [&](int i) { return removed[static_cast<std::size_t>(i)] != 0; });
     std::erase_if(ds.contacts.obstacles, [&](const std::pair<int, int>& p) {
       return removed[static_cast<std::size_t>(p.first)] != 0;
     });
   }
-  const std::size_t np = ds.watch_pairs.size();
-  ds.pair_d.resize(np);
-  ds.pair_when.resize(np);
-  // by blocks of the pairs, which are in order of their first UAV: most of a thread's pairs are
-  // of its own UAVs
-  pool.run_blocks(
-      np,
-      [&](std::size_t b, std::size_t e, int) {
-        for (std::size_t k = b; k < e; ++k) {
-          const auto [i, j] = ds.watch_pairs[k];
-          double s1 = 0, s2 = 0;
-          const double d1 =
-              closest_approach(s.prev[i].pos_m, s.mid_m[i], s.prev[j].pos_m, s.mid_m[j], &s1);
-          const double d2 =
-              closest_approach(s.mid_m[i], s.uav[i].pos_m, s.mid_m[j], s.uav[j].pos_m, &s2);
-          ds.pair_d[k] = std::min(d1, d2);
-          ds.pair_when[k] = t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2);
-        }
-      },
-      512);
-  pool.run_blocks(s.uav.size(), [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t i = b; i < e; ++i)
+  // each UAV's least separation, from every thread's pairs, and its height above the terrain
+  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
+    double least = std::numeric_limits<double>::infinity();
+    for (std::size_t i = b; i < e; ++i) {
+      double m = std::numeric_limits<double>::infinity();
+      for (DetectScratch::Worker& wk : ds.workers) {
+        m = std::min(m, wk.uav_min_m[i]);
+        if (wk.uav_min_m[i] != std::numeric_limits<double>::infinity())  // its line left clean
+          wk.uav_min_m[i] = std::numeric_limits<double>::infinity();
+      }
+      ds.uav_min_m[i] = m;
       ds.agl_m[i] = removed[i] ? std::numeric_limits<double>::infinity()
                                : world.height_above_terrain(s.uav[i].pos_m);
+      least = std::min(least, ds.agl_m[i]);
+    }
+    DetectScratch::Worker& wk = ds.workers[static_cast<std::size_t>(w)];
+    wk.min_agl_m = std::min(wk.min_agl_m, least);
   });
+  // the threads' findings, in thread order (each a minimum, or a set sorted afterwards)
+  ds.closest = {};
+  ds.contacts_uav.clear();
+  ds.min_agl_m = std::numeric_limits<double>::infinity();
+  for (DetectScratch::Worker& wk : ds.workers) {
+    if (wk.closest.before(ds.closest)) ds.closest = wk.closest;
+    ds.contacts_uav.insert(ds.contacts_uav.end(), wk.contacts.begin(), wk.contacts.end());
+    ds.min_agl_m = std::min(ds.min_agl_m, wk.min_agl_m);
+    wk.closest = {};
+    wk.contacts.clear();
+    wk.min_agl_m = std::numeric_limits<double>::infinity();
+  }
+  std::sort(ds.contacts_uav.begin(), ds.contacts_uav.end());
   ds.interval = true;
 }
 
@@ -661,10 +705,9 @@ void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, Integrate
   f.avoiding = s.avoiding;
   f.path_increment_m = is.path_increment;
   f.violated = is.any_violation;
-  f.pairs = ds.watch_pairs;
-  f.pair_d_m = ds.pair_d;
-  f.pair_when_s = ds.pair_when;
-  f.agl_m = ds.agl_m;
+  f.uav_min_separation_m = ds.uav_min_m;
+  f.closest = {ds.closest.d_m, ds.closest.i, ds.closest.j, ds.closest.when_s};
+  f.min_agl_m = ds.min_agl_m;
   f.target_agl_m = s.target_agl_m;
   f.assembled = s.mission.assembled;
   f.reassembled_after_s = s.mission.reassembled_after_s;
@@ -674,13 +717,7 @@ void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, Integrate
 
   // collision episodes: a pair closer than r_i + r_j counts once until it is apart again
   const double t = s.t_s;
-  s.pairs_in_contact_next.clear();
-  for (std::size_t k = 0; k < ds.watch_pairs.size(); ++k) {
-    const auto [i, j] = ds.watch_pairs[k];
-    const double contact =
-        scene.uavs[i].airframe.collision_radius_m + scene.uavs[j].airframe.collision_radius_m;
-    if (ds.pair_d[k] < contact) s.pairs_in_contact_next.emplace_back(i, j);
-  }
+  s.pairs_in_contact_next.assign(ds.contacts_uav.begin(), ds.contacts_uav.end());
   for (const auto& p : s.pairs_in_contact_next) {
     if (!std::binary_search(s.pairs_in_contact.begin(), s.pairs_in_contact.end(), p)) {
       ++m.collisions;

@@ -3,7 +3,9 @@
 // may call one alone.
 #pragma once
 
+#include <atomic>
 #include <chrono>
+#include <limits>
 #include <span>
 #include <string>
 #include <utility>
@@ -66,12 +68,13 @@ struct PlanScratch {
   std::vector<Eigen::Vector3d> cand_at;
   std::vector<double> cand_r;
   bool cand_valid = false;
-  std::vector<double> radius, moved;  // this tick's query radius and distance from cand_at
+  std::vector<double> radius;  // this tick's query radius
   std::vector<int> level;
   std::vector<int> by_level;           // UAVs by level, then by rank
   std::vector<std::size_t> level_start;
   std::vector<std::uint8_t> decided;
   std::vector<std::string> error;      // an invalid command's message
+  std::atomic<bool> any_error{false};  // some UAV's error is set
   KinState leader_next;                // the leader's next state, once it has decided
   bool leader_next_valid = false;
   // a cache line of its own each: the threads write their vectors' ends on every query and
@@ -79,32 +82,61 @@ struct PlanScratch {
   struct alignas(64) Worker {
     std::vector<int> in_box;
     std::vector<Teammate> teammates;
+    double most_moved = 0.0, least_room = 0.0;  // list_near's, over the UAVs it took
   };
   std::vector<Worker> workers;         // one per pool thread
 };
 
 // what the detect stage found over the tick just flown, for the measure stage; its per-UAV
-// and per-thread vectors sized by Simulator::init_world (PlanScratch's by init_plan)
+// and per-thread vectors sized by Simulator::init_world (PlanScratch's by init_plan).
+//
+// Each watched pair's closest approach is taken on the thread that owns the pair's first UAV,
+// and only what the metrics keep leaves it: each UAV's closest pair, the closest pair of all and
+// the pairs in contact, reduced per thread (a minimum is exact in any order, so any split gives
+// the same bits). Before, the pairs were joined into one list on the calling thread and
+// measured from it there: every pair of the other core's UAVs crossed between the cores twice.
 struct DetectScratch {
-  std::vector<std::pair<int, int>> watch_pairs;
-  // each UAV's watched pairs (it first), found in parallel and then joined in order; and a
-  // query scratch per pool thread
+  // each UAV's watched pairs (it first, ascending; those with a UAV gone from the world left
+  // out); Simulator::watched_pairs() joins them on demand
   std::vector<std::vector<std::pair<int, int>>> pairs_of;
-  struct alignas(64) Query {  // a cache line of its own (PlanScratch::Worker says why)
-    std::vector<int> ids;
+  std::vector<std::pair<int, int>> joined;  // watched_pairs()'s
+  // the closest of a set of pairs: separation, the pair, when; the least (d, i, j) of the set
+  struct Closest {
+    double d_m = std::numeric_limits<double>::infinity();
+    int i = -1, j = -1;
+    double when_s = 0;
+    bool before(const Closest& o) const {
+      return d_m < o.d_m || (d_m == o.d_m && std::pair(i, j) < std::pair(o.i, o.j));
+    }
   };
-  std::vector<Query> query;
+  // per pool thread, a cache line of its own (PlanScratch::Worker says why): its query scratch,
+  // and what its pairs found: per UAV of either end, the least separation (+inf where it found
+  // none; folded into uav_min_m by the owner of the UAV, which puts the +inf back), its closest
+  // pair, its pairs in contact, and the least height above terrain of the UAVs it took
+  struct alignas(64) Worker {
+    std::vector<int> ids;
+    std::vector<double> uav_min_m;
+    Closest closest;
+    std::vector<std::pair<int, int>> contacts;
+    double min_agl_m = std::numeric_limits<double>::infinity();
+    double most_moved = 0.0;  // the most any of its UAVs' bounds moved (DetectScratch::moved)
+  };
+  std::vector<Worker> workers;
   // each UAV's candidates for its watched pairs (the j > i whose swept bounds came within
   // watch + skin of its own at the last build, ascending) and the bounds then: list_near's
   // scheme (PlanScratch::cand) for boxes. A pair watched now was a candidate while the two
   // boxes' corners have moved by at most the skin between them since
   std::vector<std::vector<int>> cand;
   std::vector<Eigen::Vector3d> cand_lo, cand_hi;
-  std::vector<double> moved;  // how far each UAV's bounds have moved since (the largest corner)
   double cand_skin = 0.0;
   bool cand_valid = false;
-  std::vector<double> pair_d, pair_when;  // each watched pair's closest approach, and when
-  std::vector<double> agl_m;              // each UAV's height above terrain at the tick's end
+  // over the tick: each UAV's least separation from any UAV it was watched with (+inf: none),
+  // the closest pair of all, the pairs closer than their radii' sum (sorted)
+  std::vector<double> uav_min_m;
+  Closest closest;
+  std::vector<std::pair<int, int>> contacts_uav;
+  std::vector<double> agl_m;  // each UAV's height above terrain at the tick's end
+  double min_agl_m = std::numeric_limits<double>::infinity();  // the least of agl_m
   ContactReport contacts;
   bool interval = false;  // set by detect, consumed by measure
 };

@@ -4,6 +4,7 @@
 #include <btBulletCollisionCommon.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -79,6 +80,7 @@ struct BulletWorld::Impl {
   std::vector<Eigen::Vector3d> lo, hi;  // swept bounds, scratch for the grid
   std::vector<Eigen::Vector3d> pos;     // positions at the tick's end (inside the bounds)
   mutable std::vector<int> scratch;
+  std::atomic<bool> any_near_static{true};  // some UAV's bounds reach static geometry (sync's)
 };
 
 BulletWorld::BulletWorld(const Scene& scene, double cell_m)
@@ -178,8 +180,11 @@ void BulletWorld::sync(std::span<const KinState> before, std::span<const KinStat
                        const RangeRunner& run) {
   Impl& w = *impl_;
   w.pos.resize(w.uavs.size());
-  // each UAV's own body and bounds (a body's transform is its own: any split gives the same)
+  // each UAV's own body and bounds (a body's transform is its own: any split gives the same),
+  // and whether any comes near static geometry (written only when one does)
+  w.any_near_static.store(false, std::memory_order_relaxed);
   run_ranges(run, w.uavs.size(), [&](std::size_t b, std::size_t e) {
+    bool near = false;
     for (std::size_t i = b; i < e; ++i) {
       w.pos[i] = after[i].pos_m;
       btTransform tr;
@@ -189,24 +194,33 @@ void BulletWorld::sync(std::span<const KinState> before, std::span<const KinStat
       // the swept bounds of the tick: candidates for the continuous checks and the planner
       w.lo[i] = before[i].pos_m.cwiseMin(after[i].pos_m).array() - w.radius[i];
       w.hi[i] = before[i].pos_m.cwiseMax(after[i].pos_m).array() + w.radius[i];
+      near = near || near_static(i);
     }
+    if (near) w.any_near_static.store(true, std::memory_order_relaxed);
   });
   grid_.build(w.lo, w.hi, cell_m_, w.pos);
+}
+
+// only a UAV whose swept sphere reaches below the terrain's top, or into an obstacle's bounds,
+// can touch static geometry
+bool BulletWorld::near_static(std::size_t i) const {
+  const Impl& w = *impl_;
+  if (w.lo[i].z() <= terrain_max_z_) return true;
+  for (std::size_t k = 0; k < obstacle_lo_.size(); ++k)
+    if ((w.lo[i].array() <= obstacle_hi_[k].array()).all() &&
+        (w.hi[i].array() >= obstacle_lo_[k].array()).all())
+      return true;
+  return false;
 }
 
 void BulletWorld::detect(std::span<const KinState> before, std::span<const KinState> after,
                          ContactReport& out) {
   Impl& w = *impl_;
   out.clear();
+  // none near (sync saw to it): no UAV's bounds read again here, on one thread
+  if (!w.any_near_static.load(std::memory_order_relaxed)) return;
   for (std::size_t i = 0; i < w.uavs.size(); ++i) {
-    // only a UAV whose swept sphere reaches below the terrain's top, or into an obstacle's
-    // bounds, can touch static geometry
-    const bool near_terrain = w.lo[i].z() <= terrain_max_z_;
-    bool near_obstacle = false;
-    for (std::size_t k = 0; k < obstacle_lo_.size() && !near_obstacle; ++k)
-      near_obstacle = (w.lo[i].array() <= obstacle_hi_[k].array()).all() &&
-                      (w.hi[i].array() >= obstacle_lo_[k].array()).all();
-    if (!near_terrain && !near_obstacle) continue;
+    if (!near_static(i)) continue;
     auto record = [&](const btCollisionObject* h) {
       if (kind_of(h) == kTerrain)
         out.terrain.push_back(static_cast<int>(i));

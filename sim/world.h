@@ -79,6 +79,7 @@ class BulletWorld final : public WorldQuery {
   double terrain_max_z() const override { return terrain_max_z_; }
 
  private:
+  bool near_static(std::size_t i) const;  // UAV i's swept bounds reach terrain or an obstacle's
   struct Impl;
   std::unique_ptr<Impl> impl_;
   const Heightmap* heightmap_ = nullptr;  // the scene's (the scene outlives the world)
