@@ -100,7 +100,8 @@ struct SimState {
   // its trend as recorded (zero for the point-mass model), written with cmd in the plan stage
   std::vector<Trend> trend;
   std::vector<std::uint8_t> avoiding;  // the controller steered clear of something at t
-  std::vector<double> target_agl_m;    // each target's height above the terrain at t
+  // each target's height above the terrain at t (with a formation; +inf without one)
+  std::vector<double> target_agl_m;
   std::vector<double> cmd_pitch_rate_rps, cmd_yaw_rate_rps;  // rates applied over [t, t + dt]
   std::vector<Target> target;                                // targets at t (recorded)
   PathStore committed;  // paths committed at t (the controller's, or command held)

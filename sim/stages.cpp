@@ -111,17 +111,19 @@ void stage_targets(const Scene& scene, const FormationLimits& limits, SimState& 
   const int wp_before = ms.waypoint, leader_before = ms.leader;
   const std::int64_t reslots_before = ms.reslots;
   update_mission(m, limits, s.uav, s.t_s, scene.dt_s, ms, s.target, world, block_runner(pool));
-  // each target's clearance over the terrain (the above-slot metric asks whether it is clear)
-  pool.run_blocks(
-      std::min(s.uav.size(), s.target_agl_m.size()), [&](std::size_t b, std::size_t e, int) {
-        for (std::size_t i = b; i < e; ++i) {
-          const double h = world ? world->terrain_height_below(
-                                       s.target[i].pos_m, std::numeric_limits<double>::infinity())
-                                 : -std::numeric_limits<double>::infinity();
-          s.target_agl_m[i] = std::isfinite(h) ? s.target[i].pos_m.z() - h
-                                               : std::numeric_limits<double>::infinity();
-        }
-      });
+  // each target's clearance over the terrain (the above-slot metric asks whether a slot is
+  // clear; without a formation there is no slot, and the pass is not run)
+  if (m.has_formation())
+    pool.run_blocks(
+        std::min(s.uav.size(), s.target_agl_m.size()), [&](std::size_t b, std::size_t e, int) {
+          for (std::size_t i = b; i < e; ++i) {
+            const double h = world ? world->terrain_height_below(
+                                         s.target[i].pos_m, std::numeric_limits<double>::infinity())
+                                   : -std::numeric_limits<double>::infinity();
+            s.target_agl_m[i] = std::isfinite(h) ? s.target[i].pos_m.z() - h
+                                                 : std::numeric_limits<double>::infinity();
+          }
+        });
 
   if (ms.waypoint != wp_before && s.tick > 0 && ms.leader >= 0)
     events.emit(s.t_s, "waypoint", {{"uav", scene.uavs[static_cast<std::size_t>(ms.leader)].id},
