@@ -155,7 +155,8 @@ struct ControllerSetup {
   bool has_terrain = false, has_obstacles = false;
 };
 
-// the whole swarm at the start of a tick, for controllers that decide everyone at once
+// the whole swarm at the start of a tick, for controllers that decide everyone at once (the
+// spans hold for this tick: the simulator may hand over other buffers the next)
 struct TickView {
   std::int64_t tick = 0;
   double t_s = 0, dt_s = 0.1;

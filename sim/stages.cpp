@@ -506,52 +506,64 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
                      IntegrateScratch& is, WorkerPool& pool) {
   const double dt = scene.dt_s;
   const std::size_t n = s.uav.size();
-  // the model for every UAV at once, then the checks and the commit in index order
-  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t i = b; i < e; ++i) {
-      const Airframe& a = scene.uavs[i].airframe;
-      const KinState& cur = s.uav[i];
-      // the attitude phasors plan_prepare took from this same state
-      const KinState nx = is.steppers[static_cast<std::size_t>(is.stepper_of[i])].step(
-          cur, s.cmd[i], &is.half[i], attitude_of(scene, s, i));
-      is.next[i] = nx;
-      is.bad[i] = !finite(nx) || !is.half[i].allFinite();
-      // model limits (Table 1): speed range, rates, pitch limit, acceleration
-      const double accel = (nx.speed_mps - cur.speed_mps) / dt;
-      is.violated[i] = nx.speed_mps < a.speed_min_mps - kEps ||
-                       nx.speed_mps > a.speed_max_mps + kEps ||
-                       std::abs(s.cmd_pitch_rate_rps[i]) > a.pitch_rate_max_rps + kEps ||
-                       std::abs(s.cmd_yaw_rate_rps[i]) > a.yaw_rate_max_rps + kEps ||
-                       std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps ||
-                       accel > a.accel_up_mps2 + 1e-6 || -accel > a.accel_down_mps2 + 1e-6;
-    }
-  }, 512);
-  bool violated = false;
-  for (std::size_t i = 0; i < n; ++i) {
+  UAVSIM_ASSERT(is.workers.size() == static_cast<std::size_t>(pool.threads()));
+  for (IntegrateScratch::Worker& w : is.workers) w.bad = w.violated = false;
+  // the model for every UAV at once, into the next state's buffers; each thread notes whether
+  // any of its UAVs came out non-finite or broke a limit
+  pool.run_blocks(
+      n,
+      [&](std::size_t b, std::size_t e, int w) {
+        bool bad = false, violated = false;
+        for (std::size_t i = b; i < e; ++i) {
+          // the model prepared for the UAV's airframe, and its copy of the airframe (one for
+          // every UAV of the type: the scene's copies lie 200 bytes apart, a line or two each)
+          const ModelStepper& model = is.steppers[static_cast<std::size_t>(is.stepper_of[i])];
+          const Airframe& a = model.airframe();
+          const KinState& cur = s.uav[i];
+          // the attitude phasors plan_prepare took from this same state
+          Eigen::Vector3d half;
+          const KinState nx = model.step(cur, s.cmd[i], &half, attitude_of(scene, s, i));
+          is.bad[i] = !finite(nx) || !half.allFinite();
+          bad = bad || is.bad[i];
+          // model limits (Table 1): speed range, rates, pitch limit, acceleration
+          const double accel = (nx.speed_mps - cur.speed_mps) / dt;
+          violated = violated || nx.speed_mps < a.speed_min_mps - kEps ||
+                     nx.speed_mps > a.speed_max_mps + kEps ||
+                     std::abs(s.cmd_pitch_rate_rps[i]) > a.pitch_rate_max_rps + kEps ||
+                     std::abs(s.cmd_yaw_rate_rps[i]) > a.yaw_rate_max_rps + kEps ||
+                     std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps ||
+                     accel > a.accel_up_mps2 + 1e-6 || -accel > a.accel_down_mps2 + 1e-6;
+          const bool gone =
+              s.mission.removed[i] != 0;  // gone from the world: it stays where it left
+          is.next[i] = gone ? cur : nx;
+          is.half[i] = gone ? cur.pos_m : half;
+          is.path_increment[i] =
+              (is.half[i] - cur.pos_m).norm() + (is.next[i].pos_m - is.half[i]).norm();
+        }
+        IntegrateScratch::Worker& wk = is.workers[static_cast<std::size_t>(w)];
+        wk.bad = wk.bad || bad;
+        wk.violated = wk.violated || violated;
+      },
+      512);
+  bool bad = false, violated = false;
+  for (const IntegrateScratch::Worker& w : is.workers) {
+    bad = bad || w.bad;
+    violated = violated || w.violated;
+  }
+  // a non-finite state stops the run before anything is committed: the first such UAV named
+  for (std::size_t i = 0; bad && i < n; ++i)
     if (is.bad[i]) {
       report_non_finite(scene, s, events, s.t_s + dt, i,
                         "the model produced a non-finite state; run stopped");
       return false;
     }
-    violated = violated || is.violated[i];
-  }
-  // the commit on the threads too, each on the block it stepped: the next stages read each
-  // UAV's state where it was written (committed on the calling thread alone, half the states
-  // moved between the cores twice a tick)
-  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t i = b; i < e; ++i) {
-      const KinState& cur = s.uav[i];
-      if (s.mission.removed[i]) {  // gone from the world: it stays where it left
-        is.next[i] = cur;
-        is.half[i] = cur.pos_m;
-      }
-      is.path_increment[i] =
-          (is.half[i] - cur.pos_m).norm() + (is.next[i].pos_m - is.half[i]).norm();
-      s.prev[i] = cur;
-      s.mid_m[i] = is.half[i];
-      s.uav[i] = is.next[i];
-    }
-  }, 512);
+  // The commit: the state at t becomes the previous one, and the next state the current, by
+  // exchanging the buffers. Each UAV's entries stay where the thread that stepped it wrote
+  // them (a copy on the threads moved 170 bytes a UAV twice over, and touched every line once
+  // more a tick)
+  std::swap(s.prev, s.uav);
+  std::swap(s.uav, is.next);
+  std::swap(s.mid_m, is.half);
   is.any_violation = violated;
   return true;
 }

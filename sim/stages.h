@@ -145,11 +145,19 @@ struct DetectScratch {
 struct IntegrateScratch {
   std::vector<ModelStepper> steppers;  // one per distinct airframe
   std::vector<int> stepper_of;         // per UAV
+  // the next state and the exact half-step, exchanged with SimState::uav and mid_m at the
+  // commit (their buffers then hold what the tick before left: overwritten before they are read)
   std::vector<KinState> next;
   std::vector<Eigen::Vector3d> half;
-  std::vector<std::uint8_t> bad, violated;
+  std::vector<std::uint8_t> bad;       // the model's step came out non-finite
   std::vector<double> path_increment;  // each UAV's path over the tick (exact half-steps)
   bool any_violation = false;
+  // per pool thread, a cache line of its own (PlanScratch::Worker says why): whether any UAV
+  // it stepped came out non-finite, or broke a model limit
+  struct alignas(64) Worker {
+    bool bad = false, violated = false;
+  };
+  std::vector<Worker> workers;
 };
 
 // formation manager: events, phases, targets (eq. 7)
