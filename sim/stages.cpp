@@ -57,6 +57,12 @@ const PrimitiveTable::Phasors* attitude_of(const Scene& scene, const SimState& s
   return scene.model == ModelKind::kPaper ? &s.attitude[i] : nullptr;
 }
 
+// UAV i's airframe as the hot loops read it: the model's copy, one for every UAV of the type
+// (the scene's copies lie 200 bytes apart, a line or two each; equal by value)
+const Airframe& airframe_of(const IntegrateScratch& models, std::size_t i) {
+  return models.steppers[static_cast<std::size_t>(models.stepper_of[i])].airframe();
+}
+
 // the model's prediction of command c held from UAV i's state, on the grid, into UAV i's path
 // in `out`
 void fill_prediction(const Scene& scene, const IntegrateScratch& models, const SimState& s, int i,
@@ -173,7 +179,7 @@ constexpr std::size_t kPlanMinParallel = 32;
   const auto ui = static_cast<std::size_t>(i);
   const MissionState& ms = s.mission;
   const KinState& k = s.uav[ui];
-  const Airframe& a = scene.uavs[ui].airframe;
+  const Airframe& a = airframe_of(models, ui);
   Observation obs;
   obs.uav = i;
   obs.rank = scene.priority.rank[ui];
@@ -206,7 +212,7 @@ constexpr std::size_t kPlanMinParallel = 32;
     Teammate& t = mates[q];
     t.index = j;
     t.state = &s.uav[uj];
-    t.airframe = &scene.uavs[uj].airframe;
+    t.airframe = &airframe_of(models, uj);
     t.vel_mps = s.vel_mps[uj];
     // a UAV that lost its link avoids nobody; the others see it as a stranger (not a member)
     const Relation rel = ms.lost[ui] ? Relation::kIgnore
@@ -515,10 +521,9 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
       [&](std::size_t b, std::size_t e, int w) {
         bool bad = false, violated = false;
         for (std::size_t i = b; i < e; ++i) {
-          // the model prepared for the UAV's airframe, and its copy of the airframe (one for
-          // every UAV of the type: the scene's copies lie 200 bytes apart, a line or two each)
+          // the model prepared for the UAV's airframe, and its copy of the airframe
           const ModelStepper& model = is.steppers[static_cast<std::size_t>(is.stepper_of[i])];
-          const Airframe& a = model.airframe();
+          const Airframe& a = model.airframe();  // airframe_of's
           const KinState& cur = s.uav[i];
           // the attitude phasors plan_prepare took from this same state
           Eigen::Vector3d half;
