@@ -11,16 +11,15 @@ void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eig
                         double cell_m, std::span<const Eigen::Vector3d> points) {
   UAVSIM_DEMAND(lo.size() == hi.size() && cell_m > 0 && (points.empty() || points.size() == lo.size()));
   const std::size_t n = lo.size();
-  lo_.assign(lo.begin(), lo.end());
-  hi_.assign(hi.begin(), hi.end());
+  n_ = n;
   // cells by the centre of each box; queries widen by the largest half-extent
   Eigen::Vector2d a(1e300, 1e300), b(-1e300, -1e300);
   max_half_ = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d c = 0.5 * (lo_[i] + hi_[i]).head<2>();
+    const Eigen::Vector2d c = 0.5 * (lo[i] + hi[i]).head<2>();
     a = a.cwiseMin(c);
     b = b.cwiseMax(c);
-    max_half_ = std::max({max_half_, 0.5 * (hi_[i].x() - lo_[i].x()), 0.5 * (hi_[i].y() - lo_[i].y())});
+    max_half_ = std::max({max_half_, 0.5 * (hi[i].x() - lo[i].x()), 0.5 * (hi[i].y() - lo[i].y())});
   }
   if (n == 0) a = b = Eigen::Vector2d::Zero();
   origin_ = a;
@@ -35,7 +34,7 @@ void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eig
   start_.assign(cells + 1, 0);
   cell_of_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d c = 0.5 * (lo_[i] + hi_[i]).head<2>();
+    const Eigen::Vector2d c = 0.5 * (lo[i] + hi[i]).head<2>();
     cell_of_[i] = cell_y(c.y()) * nx_ + cell_x(c.x());
     ++start_[static_cast<std::size_t>(cell_of_[i]) + 1];
   }
@@ -48,7 +47,7 @@ void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eig
   slot_box_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(order_[k]);
-    slot_box_[k] = {lo_[i].x(), lo_[i].y(), lo_[i].z(), hi_[i].x(), hi_[i].y(), hi_[i].z()};
+    slot_box_[k] = {lo[i].x(), lo[i].y(), lo[i].z(), hi[i].x(), hi[i].y(), hi[i].z()};
   }
   slot_point_.clear();
   if (!points.empty()) {
@@ -80,8 +79,8 @@ void SpatialGrid::scan(int x0, int x1, int y0, int y1, std::vector<int>& out, Ke
 }
 
 void SpatialGrid::query_within(const Eigen::Vector3d& c, double r, std::vector<int>& out) const {
-  if (lo_.empty()) return;
-  UAVSIM_DEMAND(slot_point_.size() == lo_.size());
+  if (n_ == 0) return;
+  UAVSIM_DEMAND(slot_point_.size() == n_);
   // a point lies in its bounds, whose centre (its cell's) is within max_half_ of it
   const double w = r + max_half_;
   const double r2 = r * r;
@@ -111,7 +110,7 @@ int SpatialGrid::cell_y(double y) const {
 
 void SpatialGrid::query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi,
                         std::vector<int>& out) const {
-  if (lo_.empty()) return;
+  if (n_ == 0) return;
   // a box centre lies within max_half_ of any point of the box
   const double xa = qlo.x() - max_half_, xb = qhi.x() + max_half_;
   const double ya = qlo.y() - max_half_, yb = qhi.y() + max_half_;

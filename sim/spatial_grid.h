@@ -47,9 +47,7 @@ class SpatialGrid {
     return (b(lo.x() <= qhi.x()) & b(hi.x() >= qlo.x()) & b(lo.y() <= qhi.y()) &
             b(hi.y() >= qlo.y()) & b(lo.z() <= qhi.z()) & b(hi.z() >= qlo.z())) != 0;
   }
-  std::size_t size() const { return lo_.size(); }
-  const Eigen::Vector3d& lo(std::size_t i) const { return lo_[i]; }
-  const Eigen::Vector3d& hi(std::size_t i) const { return hi_[i]; }
+  std::size_t size() const { return n_; }
 
  private:
   // every slot k of the cells the query rows [y0, y1] x [x0, x1] hold that keep(k) accepts, its
@@ -60,9 +58,10 @@ class SpatialGrid {
   // the column and row of the cell holding x and y (clamped to the grid)
   int cell_x(double x) const;
   int cell_y(double y) const;
-  std::vector<Eigen::Vector3d> lo_, hi_;
+  std::size_t n_ = 0;               // UAVs
   std::vector<int> order_;          // UAV indices by cell
-  // the bounds again in cell order (slot k is order_[k]), so a query reads them in sequence
+  // the bounds in cell order (slot k is order_[k]), so a query reads them in sequence (the only
+  // copy the grid keeps)
   std::vector<std::array<double, 6>> slot_box_;
   std::vector<Eigen::Vector3d> slot_point_;  // the points in cell order (empty: none given)
   std::vector<std::size_t> start_;  // cell c holds order_[start_[c] .. start_[c + 1])
