@@ -176,8 +176,8 @@ struct TickFacts {
     int i = -1, j = -1;
     double when_s = 0;
   } closest;
-  double min_agl_m =
-      std::numeric_limits<double>::infinity();  // the least height above terrain at t
+  // the least height above terrain of any UAV at t
+  double min_agl_m = std::numeric_limits<double>::infinity();
   std::span<const double> target_agl_m;  // each UAV's target's height above terrain at t
 };
 

@@ -91,8 +91,8 @@ struct PlanScratch {
 // and per-thread vectors sized by Simulator::init_world (PlanScratch's by init_plan).
 //
 // Each watched pair's closest approach is taken on the thread that owns the pair's first UAV,
-// and only what the metrics keep leaves it: each UAV's closest pair, the closest pair of all and
-// the pairs in contact, reduced per thread (a minimum is exact in any order, so any split gives
+// and only what the metrics keep leaves it: each UAV's least separation, the closest pair of all
+// and the pairs in contact, reduced per thread (a minimum is exact in any order, so any split gives
 // the same bits). Before, the pairs were joined into one list on the calling thread and
 // measured from it there: every pair of the other core's UAVs crossed between the cores twice.
 struct DetectScratch {
@@ -119,7 +119,7 @@ struct DetectScratch {
     Closest closest;
     std::vector<std::pair<int, int>> contacts;
     double min_agl_m = std::numeric_limits<double>::infinity();
-    double most_moved = 0.0;  // the most any of its UAVs' bounds moved (DetectScratch::moved)
+    double most_moved = 0.0;  // the most any corner of its UAVs' bounds moved since the build
   };
   std::vector<Worker> workers;
   // each UAV's candidates for its watched pairs (the j > i whose swept bounds came within
