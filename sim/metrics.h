@@ -151,6 +151,18 @@ std::string summary_text(const Scene& scene, const Metrics& m);
 
 // ---- accumulation: what the tick loop's measure stage hands over ----
 
+// the closest of a set of watched pairs: its separation, the pair (i < j) and when; d_m +inf: the
+// set is empty. before() orders by (d, i, j), so the least of any split of a set into parts is
+// the first closest pair in (i, j) order, whatever the split
+struct ClosestPair {
+  double d_m = std::numeric_limits<double>::infinity();
+  int i = -1, j = -1;
+  double when_s = 0;
+  bool before(const ClosestPair& o) const {
+    return d_m < o.d_m || (d_m == o.d_m && std::pair(i, j) < std::pair(o.i, o.j));
+  }
+};
+
 // one tick of measurements: the state at t (after the plan stage), and what detect found over
 // the tick just flown, [t - dt, t]
 struct TickFacts {
@@ -169,13 +181,9 @@ struct TickFacts {
   std::span<const double> path_increment_m;
   bool violated = false;
   // the watched pairs' closest approaches: each UAV's least (+inf: it was watched with none),
-  // and the closest pair of all (the first in (i, j) order of the closest; d_m +inf: none)
+  // and the closest pair of all
   std::span<const double> uav_min_separation_m;
-  struct {
-    double d_m = std::numeric_limits<double>::infinity();
-    int i = -1, j = -1;
-    double when_s = 0;
-  } closest;
+  ClosestPair closest;
   // the least height above terrain of any UAV at t
   double min_agl_m = std::numeric_limits<double>::infinity();
   std::span<const double> target_agl_m;  // each UAV's target's height above terrain at t

@@ -82,7 +82,6 @@ void Simulator::init_state() {
   s_.mission.reset(sc.mission, s_.uav, sc.priority.rank);
   s_.terrain_contact.assign(n, 0);
   s_.pairs_in_contact.reserve(16);
-  s_.pairs_in_contact_next.reserve(16);
   s_.metrics.per_uav.assign(n, UavMetrics{});
   s_.hash_words.assign(n, 0);
   Resources& r = *res_;

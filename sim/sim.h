@@ -109,8 +109,8 @@ struct SimState {
   std::vector<PathBounds> committed_bounds, held_bounds;  // bounds_of() each
   MissionState mission;
   // contact bookkeeping for episode counting (sorted)
-  std::vector<std::pair<int, int>> pairs_in_contact, pairs_in_contact_next;
-  std::vector<std::pair<int, int>> obstacle_contacts, obstacle_contacts_next;
+  std::vector<std::pair<int, int>> pairs_in_contact;
+  std::vector<std::pair<int, int>> obstacle_contacts;
   std::vector<std::uint8_t> terrain_contact;
   std::uint64_t hash = kHashSeed;  // the trajectory hash of the ticks recorded so far
   std::vector<std::uint64_t> hash_words;  // scratch: each UAV's hash word this tick

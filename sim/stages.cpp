@@ -538,8 +538,8 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
                      std::abs(s.cmd_yaw_rate_rps[i]) > a.yaw_rate_max_rps + kEps ||
                      std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps ||
                      accel > a.accel_up_mps2 + 1e-6 || -accel > a.accel_down_mps2 + 1e-6;
-          const bool gone =
-              s.mission.removed[i] != 0;  // gone from the world: it stays where it left
+          // gone from the world: it stays where it left
+          const bool gone = s.mission.removed[i] != 0;
           is.next[i] = gone ? cur : nx;
           is.half[i] = gone ? cur.pos_m : half;
           is.path_increment[i] =
@@ -658,8 +658,7 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
             const double dm = std::min(d1, d2);
             wk.uav_min_m[i] = std::min(wk.uav_min_m[i], dm);
             wk.uav_min_m[uj] = std::min(wk.uav_min_m[uj], dm);
-            const DetectScratch::Closest c{dm, ii, j,
-                                           t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2)};
+            const ClosestPair c{dm, ii, j, t0 + dt * (d1 <= d2 ? 0.5 * s1 : 0.5 + 0.5 * s2)};
             if (c.before(wk.closest)) wk.closest = c;
             if (dm < ri + scene.uavs[uj].airframe.collision_radius_m)
               wk.contacts.emplace_back(ii, j);
@@ -725,7 +724,7 @@ void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, Integrate
   f.path_increment_m = is.path_increment;
   f.violated = is.any_violation;
   f.uav_min_separation_m = ds.uav_min_m;
-  f.closest = {ds.closest.d_m, ds.closest.i, ds.closest.j, ds.closest.when_s};
+  f.closest = ds.closest;
   f.min_agl_m = ds.min_agl_m;
   f.target_agl_m = s.target_agl_m;
   f.assembled = s.mission.assembled;
@@ -736,8 +735,8 @@ void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, Integrate
 
   // collision episodes: a pair closer than r_i + r_j counts once until it is apart again
   const double t = s.t_s;
-  s.pairs_in_contact_next.assign(ds.contacts_uav.begin(), ds.contacts_uav.end());
-  for (const auto& p : s.pairs_in_contact_next) {
+  // (detect's lists are sorted, as the last tick's kept here)
+  for (const auto& p : ds.contacts_uav) {
     if (!std::binary_search(s.pairs_in_contact.begin(), s.pairs_in_contact.end(), p)) {
       ++m.collisions;
       events.emit(t, "collision",
@@ -749,12 +748,12 @@ void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, Integrate
   }
   // an episode ends when the pair is apart again (the renderer and viewer draw the span)
   for (const auto& p : s.pairs_in_contact)
-    if (!std::binary_search(s.pairs_in_contact_next.begin(), s.pairs_in_contact_next.end(), p))
+    if (!std::binary_search(ds.contacts_uav.begin(), ds.contacts_uav.end(), p))
       events.emit(t, "collision_end",
                   {{"kind", "uav"},
                    {"uavs", {scene.uavs[p.first].id, scene.uavs[p.second].id}},
                    {"uav_index", {p.first, p.second}}});
-  std::swap(s.pairs_in_contact, s.pairs_in_contact_next);
+  s.pairs_in_contact.assign(ds.contacts_uav.begin(), ds.contacts_uav.end());
 
   // terrain: Bullet contacts and sweeps
   std::vector<std::uint8_t>& tc = s.terrain_contact;
@@ -773,8 +772,8 @@ void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, Integrate
     tc[i] = touching;
   }
   // static obstacles
-  s.obstacle_contacts_next.assign(ds.contacts.obstacles.begin(), ds.contacts.obstacles.end());
-  for (const auto& p : s.obstacle_contacts_next) {
+  const auto& obstacles = ds.contacts.obstacles;
+  for (const auto& p : obstacles) {
     if (!std::binary_search(s.obstacle_contacts.begin(), s.obstacle_contacts.end(), p)) {
       ++m.obstacle_collisions;
       events.emit(t, "collision",
@@ -782,10 +781,10 @@ void stage_measure(const Scene& scene, SimState& s, DetectScratch& ds, Integrate
     }
   }
   for (const auto& p : s.obstacle_contacts)
-    if (!std::binary_search(s.obstacle_contacts_next.begin(), s.obstacle_contacts_next.end(), p))
+    if (!std::binary_search(obstacles.begin(), obstacles.end(), p))
       events.emit(t, "collision_end",
                   {{"kind", "obstacle"}, {"uav", scene.uavs[p.first].id}, {"obstacle", p.second}});
-  std::swap(s.obstacle_contacts, s.obstacle_contacts_next);
+  s.obstacle_contacts.assign(obstacles.begin(), obstacles.end());
 }
 
 }  // namespace uavsim

@@ -100,15 +100,6 @@ struct DetectScratch {
   // out); Simulator::watched_pairs() joins them on demand
   std::vector<std::vector<std::pair<int, int>>> pairs_of;
   std::vector<std::pair<int, int>> joined;  // watched_pairs()'s
-  // the closest of a set of pairs: separation, the pair, when; the least (d, i, j) of the set
-  struct Closest {
-    double d_m = std::numeric_limits<double>::infinity();
-    int i = -1, j = -1;
-    double when_s = 0;
-    bool before(const Closest& o) const {
-      return d_m < o.d_m || (d_m == o.d_m && std::pair(i, j) < std::pair(o.i, o.j));
-    }
-  };
   // per pool thread, a cache line of its own (PlanScratch::Worker says why): its query scratch,
   // and what its pairs found: per UAV of either end, the least separation (+inf where it found
   // none; folded into uav_min_m by the owner of the UAV, which puts the +inf back), its closest
@@ -116,7 +107,7 @@ struct DetectScratch {
   struct alignas(64) Worker {
     std::vector<int> ids;
     std::vector<double> uav_min_m;
-    Closest closest;
+    ClosestPair closest;
     std::vector<std::pair<int, int>> contacts;
     double min_agl_m = std::numeric_limits<double>::infinity();
     double most_moved = 0.0;  // the most any corner of its UAVs' bounds moved since the build
@@ -133,7 +124,7 @@ struct DetectScratch {
   // over the tick: each UAV's least separation from any UAV it was watched with (+inf: none),
   // the closest pair of all, the pairs closer than their radii' sum (sorted)
   std::vector<double> uav_min_m;
-  Closest closest;
+  ClosestPair closest;
   std::vector<std::pair<int, int>> contacts_uav;
   std::vector<double> agl_m;  // each UAV's height above terrain at the tick's end
   double min_agl_m = std::numeric_limits<double>::infinity();  // the least of agl_m
