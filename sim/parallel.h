@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <exception>
 #include <mutex>
+#include <new>
 #include <thread>
 #include <type_traits>
 #include <vector>
@@ -57,7 +58,9 @@ inline int hardware_threads() {
 class WorkerPool {
  public:
   explicit WorkerPool(int threads)
-      : threads_(std::max(threads, 1)), blocks_(static_cast<std::size_t>(threads_)) {
+      : threads_(std::max(threads, 1)),
+        blocks_(static_cast<std::size_t>(threads_)),
+        slots_(static_cast<std::size_t>(threads_)) {
     for (int w = 1; w < threads_; ++w) pool_.emplace_back([this, w] { loop(w); });
   }
   ~WorkerPool() {
@@ -88,6 +91,27 @@ class WorkerPool {
   template <class Fn>
   void run_blocks(std::size_t n, Fn&& fn, std::size_t min_parallel = 128, std::size_t chunk = 8) {
     start(n, fn, chunk, min_parallel, true);
+  }
+
+  // run_blocks with a value for each thread to gather its items into: fn(b, e, acc) adds items
+  // [b, e) to acc, its thread's own (on a cache line of its own, starting as `init`, fold's
+  // identity; every chunk a thread takes adds to the same one). Returns the threads' values
+  // folded in thread order, fold(fold(init, acc_0), acc_1) ... Which thread takes which items
+  // depends on timing, so the result is the same for any split only when fold is associative
+  // and commutative (a maximum, a minimum, an or, an integer sum), as every caller's is.
+  template <class T, class Fn, class Fold>
+  T reduce_blocks(std::size_t n, const T& init, Fn&& fn, Fold&& fold,
+                  std::size_t min_parallel = 128, std::size_t chunk = 8) {
+    static_assert(std::is_trivially_copyable_v<T> && sizeof(T) <= sizeof(Slot) &&
+                  alignof(T) <= alignof(Slot));
+    for (Slot& sl : slots_) ::new (static_cast<void*>(sl.bytes)) T(init);
+    auto body = [&](std::size_t b, std::size_t e, int w) {
+      fn(b, e, *std::launder(reinterpret_cast<T*>(slots_[static_cast<std::size_t>(w)].bytes)));
+    };
+    start(n, body, chunk, min_parallel, true);
+    T r = init;
+    for (Slot& sl : slots_) r = fold(r, *std::launder(reinterpret_cast<T*>(sl.bytes)));
+    return r;
   }
 
  private:
@@ -223,6 +247,11 @@ class WorkerPool {
     std::size_t end = 0;
   };
   std::vector<Block> blocks_;
+  // reduce_blocks: each thread's value
+  struct alignas(64) Slot {
+    alignas(64) unsigned char bytes[64];
+  };
+  std::vector<Slot> slots_;
   std::atomic<std::size_t> next_{0};
   std::atomic<int> done_{0};
   std::exception_ptr error_;

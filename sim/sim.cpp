@@ -213,7 +213,6 @@ void Simulator::init_integrate() {
   g.path_increment.assign(n, 0.0);
   g.half.resize(n);
   g.bad.assign(n, 0);
-  g.workers.assign(static_cast<std::size_t>(pool_->threads()), {});
 }
 
 Simulator::~Simulator() = default;

@@ -336,32 +336,27 @@ void list_near(const Scene& scene, const SimState& s, const Controller& controll
   const std::size_t n = s.uav.size();
   if (n == 0) return;
   const bool was_valid = ps.cand_valid;
-  // each thread's most moved and least room left (cand_r - radius - moved) over its UAVs: the
-  // lists hold while the most moved plus a millimetre for rounding fits in the least room
-  for (PlanScratch::Worker& wk : ps.workers) {
-    wk.most_moved = 0.0;
-    wk.least_room = std::numeric_limits<double>::infinity();
-  }
-  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
-    double most = 0.0, least = std::numeric_limits<double>::infinity();
-    for (std::size_t i = b; i < e; ++i) {
-      const KinState& k = s.uav[i];
-      ps.radius[i] = controller.interaction_radius_m(k, scene.uavs[i].airframe) + 0.01;
-      const double moved = was_valid ? (k.pos_m - ps.cand_at[i]).norm() : 0.0;
-      most = std::max(most, moved);
-      least = std::min(least, ps.cand_r[i] - (ps.radius[i] + moved));
-      least = std::isnan(moved) || std::isnan(ps.radius[i]) ? -1.0 : least;  // NaN: rebuilt
-    }
-    PlanScratch::Worker& wk = ps.workers[static_cast<std::size_t>(w)];
-    wk.most_moved = std::max(wk.most_moved, most);
-    wk.least_room = std::min(wk.least_room, least);
-  });
-  double most = 0.0, least = std::numeric_limits<double>::infinity();
-  for (const PlanScratch::Worker& wk : ps.workers) {
-    most = std::max(most, wk.most_moved);
-    least = std::min(least, wk.least_room);
-  }
-  const bool rebuild = !was_valid || !(most + 1e-3 <= least);
+  // the most moved and the least room left (cand_r - radius - moved) over the UAVs: the lists
+  // hold while the most moved plus a millimetre for rounding fits in the least room
+  struct Room {
+    double most_moved, least_room;
+  };
+  const Room room = pool.reduce_blocks(
+      n, Room{0.0, std::numeric_limits<double>::infinity()},
+      [&](std::size_t b, std::size_t e, Room& r) {
+        for (std::size_t i = b; i < e; ++i) {
+          const KinState& k = s.uav[i];
+          ps.radius[i] = controller.interaction_radius_m(k, scene.uavs[i].airframe) + 0.01;
+          const double moved = was_valid ? (k.pos_m - ps.cand_at[i]).norm() : 0.0;
+          r.most_moved = std::max(r.most_moved, moved);
+          r.least_room = std::min(r.least_room, ps.cand_r[i] - (ps.radius[i] + moved));
+          if (std::isnan(moved) || std::isnan(ps.radius[i])) r.least_room = -1.0;  // rebuilt
+        }
+      },
+      [](Room x, const Room& y) {
+        return Room{std::max(x.most_moved, y.most_moved), std::min(x.least_room, y.least_room)};
+      });
+  const bool rebuild = !was_valid || !(room.most_moved + 1e-3 <= room.least_room);
   pool.run_blocks(
       n,
       [&](std::size_t b, std::size_t e, int w) {
@@ -512,14 +507,15 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
                      IntegrateScratch& is, WorkerPool& pool) {
   const double dt = scene.dt_s;
   const std::size_t n = s.uav.size();
-  UAVSIM_ASSERT(is.workers.size() == static_cast<std::size_t>(pool.threads()));
-  for (IntegrateScratch::Worker& w : is.workers) w.bad = w.violated = false;
-  // the model for every UAV at once, into the next state's buffers; each thread notes whether
-  // any of its UAVs came out non-finite or broke a limit
-  pool.run_blocks(
-      n,
-      [&](std::size_t b, std::size_t e, int w) {
-        bool bad = false, violated = false;
+  // the model for every UAV at once, into the next state's buffers, and whether any UAV came
+  // out non-finite or broke a limit
+  struct Faults {
+    bool bad, violated;
+  };
+  const Faults faults = pool.reduce_blocks(
+      n, Faults{false, false},
+      [&](std::size_t b, std::size_t e, Faults& f) {
+        bool bad = false, violated = false;  // in registers: is.bad's stores may alias f's
         for (std::size_t i = b; i < e; ++i) {
           // the model prepared for the UAV's airframe, and its copy of the airframe
           const ModelStepper& model = is.steppers[static_cast<std::size_t>(is.stepper_of[i])];
@@ -545,18 +541,15 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
           is.path_increment[i] =
               (is.half[i] - cur.pos_m).norm() + (is.next[i].pos_m - is.half[i]).norm();
         }
-        IntegrateScratch::Worker& wk = is.workers[static_cast<std::size_t>(w)];
-        wk.bad = wk.bad || bad;
-        wk.violated = wk.violated || violated;
+        f.bad = f.bad || bad;
+        f.violated = f.violated || violated;
+      },
+      [](Faults x, const Faults& y) {
+        return Faults{x.bad || y.bad, x.violated || y.violated};
       },
       512);
-  bool bad = false, violated = false;
-  for (const IntegrateScratch::Worker& w : is.workers) {
-    bad = bad || w.bad;
-    violated = violated || w.violated;
-  }
   // a non-finite state stops the run before anything is committed: the first such UAV named
-  for (std::size_t i = 0; bad && i < n; ++i)
+  for (std::size_t i = 0; faults.bad && i < n; ++i)
     if (is.bad[i]) {
       report_non_finite(scene, s, events, s.t_s + dt, i,
                         "the model produced a non-finite state; run stopped");
@@ -569,7 +562,7 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
   std::swap(s.prev, s.uav);
   std::swap(s.uav, is.next);
   std::swap(s.mid_m, is.half);
-  is.any_violation = violated;
+  is.any_violation = faults.violated;
   return true;
 }
 
@@ -595,23 +588,23 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
   // lists 1.4 times the pairs (twice the skin took 7 % off the stage, with longer lists)
   const double watch = scene.separation_watch_m;
   const bool was_valid = ds.cand_valid;
-  for (DetectScratch::Worker& wk : ds.workers) wk.most_moved = 0.0;
-  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
-    double m = 0.0;
-    for (std::size_t i = b; i < e; ++i) {
-      const int ii = static_cast<int>(i);
-      const double moved =
-          was_valid ? std::max((world.swept_lo(ii) - ds.cand_lo[i]).cwiseAbs().maxCoeff(),
-                               (world.swept_hi(ii) - ds.cand_hi[i]).cwiseAbs().maxCoeff())
-                    : 0.0;
-      m = std::isnan(moved) ? moved : std::max(m, moved);  // a NaN kept: the lists rebuilt
-    }
-    double& most = ds.workers[static_cast<std::size_t>(w)].most_moved;
-    most = std::isnan(m) ? m : std::max(most, m);
-  });
-  double d = 0.0;
-  for (const DetectScratch::Worker& wk : ds.workers)
-    d = std::isnan(wk.most_moved) ? wk.most_moved : std::max(d, wk.most_moved);
+  // the most any corner of a UAV's bounds moved since the build (a NaN kept: the lists rebuilt)
+  auto nan_max = [](double x, double y) {
+    return std::isnan(x) ? x : (std::isnan(y) ? y : std::max(x, y));
+  };
+  const double d = pool.reduce_blocks(
+      n, 0.0,
+      [&](std::size_t b, std::size_t e, double& most) {
+        for (std::size_t i = b; i < e; ++i) {
+          const int ii = static_cast<int>(i);
+          const double moved =
+              was_valid ? std::max((world.swept_lo(ii) - ds.cand_lo[i]).cwiseAbs().maxCoeff(),
+                                   (world.swept_hi(ii) - ds.cand_hi[i]).cwiseAbs().maxCoeff())
+                        : 0.0;
+          most = nan_max(most, moved);
+        }
+      },
+      nan_max);
   const bool rebuild = !was_valid || !(d + d + 1e-3 <= ds.cand_skin);  // NaN: rebuilt
   if (rebuild) ds.cand_skin = 0.2 * watch;
   const auto& removed = s.mission.removed;
@@ -674,34 +667,34 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
     });
   }
   // each UAV's least separation, from every thread's pairs, and its height above the terrain
-  pool.run_blocks(n, [&](std::size_t b, std::size_t e, int w) {
-    double least = std::numeric_limits<double>::infinity();
-    for (std::size_t i = b; i < e; ++i) {
-      double m = std::numeric_limits<double>::infinity();
-      for (DetectScratch::Worker& wk : ds.workers) {
-        m = std::min(m, wk.uav_min_m[i]);
-        if (wk.uav_min_m[i] != std::numeric_limits<double>::infinity())  // its line left clean
-          wk.uav_min_m[i] = std::numeric_limits<double>::infinity();
-      }
-      ds.uav_min_m[i] = m;
-      ds.agl_m[i] = removed[i] ? std::numeric_limits<double>::infinity()
-                               : world.height_above_terrain(s.uav[i].pos_m);
-      least = std::min(least, ds.agl_m[i]);
-    }
-    DetectScratch::Worker& wk = ds.workers[static_cast<std::size_t>(w)];
-    wk.min_agl_m = std::min(wk.min_agl_m, least);
-  });
-  // the threads' findings, in thread order (each a minimum, or a set sorted afterwards)
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  ds.min_agl_m = pool.reduce_blocks(
+      n, kInf,
+      [&](std::size_t b, std::size_t e, double& lowest) {
+        double least = kInf;  // in a register: the stores to agl_m may alias `lowest`
+        for (std::size_t i = b; i < e; ++i) {
+          double m = std::numeric_limits<double>::infinity();
+          for (DetectScratch::Worker& wk : ds.workers) {
+            m = std::min(m, wk.uav_min_m[i]);
+            if (wk.uav_min_m[i] != std::numeric_limits<double>::infinity())  // its line left clean
+              wk.uav_min_m[i] = std::numeric_limits<double>::infinity();
+          }
+          ds.uav_min_m[i] = m;
+          ds.agl_m[i] = removed[i] ? std::numeric_limits<double>::infinity()
+                                   : world.height_above_terrain(s.uav[i].pos_m);
+          least = std::min(least, ds.agl_m[i]);
+        }
+        lowest = std::min(lowest, least);
+      },
+      [](double x, double y) { return std::min(x, y); });
+  // the threads' pairs' findings, in thread order (a minimum, or a set sorted afterwards)
   ds.closest = {};
   ds.contacts_uav.clear();
-  ds.min_agl_m = std::numeric_limits<double>::infinity();
   for (DetectScratch::Worker& wk : ds.workers) {
     if (wk.closest.before(ds.closest)) ds.closest = wk.closest;
     ds.contacts_uav.insert(ds.contacts_uav.end(), wk.contacts.begin(), wk.contacts.end());
-    ds.min_agl_m = std::min(ds.min_agl_m, wk.min_agl_m);
     wk.closest = {};
     wk.contacts.clear();
-    wk.min_agl_m = std::numeric_limits<double>::infinity();
   }
   std::sort(ds.contacts_uav.begin(), ds.contacts_uav.end());
   ds.interval = true;

@@ -82,7 +82,6 @@ struct PlanScratch {
   struct alignas(64) Worker {
     std::vector<int> in_box;
     std::vector<Teammate> teammates;
-    double most_moved = 0.0, least_room = 0.0;  // list_near's, over the UAVs it took
   };
   std::vector<Worker> workers;         // one per pool thread
 };
@@ -103,14 +102,12 @@ struct DetectScratch {
   // per pool thread, a cache line of its own (PlanScratch::Worker says why): its query scratch,
   // and what its pairs found: per UAV of either end, the least separation (+inf where it found
   // none; folded into uav_min_m by the owner of the UAV, which puts the +inf back), its closest
-  // pair, its pairs in contact, and the least height above terrain of the UAVs it took
+  // pair and its pairs in contact
   struct alignas(64) Worker {
     std::vector<int> ids;
     std::vector<double> uav_min_m;
     ClosestPair closest;
     std::vector<std::pair<int, int>> contacts;
-    double min_agl_m = std::numeric_limits<double>::infinity();
-    double most_moved = 0.0;  // the most any corner of its UAVs' bounds moved since the build
   };
   std::vector<Worker> workers;
   // each UAV's candidates for its watched pairs (the j > i whose swept bounds came within
@@ -143,12 +140,6 @@ struct IntegrateScratch {
   std::vector<std::uint8_t> bad;       // the model's step came out non-finite
   std::vector<double> path_increment;  // each UAV's path over the tick (exact half-steps)
   bool any_violation = false;
-  // per pool thread, a cache line of its own (PlanScratch::Worker says why): whether any UAV
-  // it stepped came out non-finite, or broke a model limit
-  struct alignas(64) Worker {
-    bool bad = false, violated = false;
-  };
-  std::vector<Worker> workers;
 };
 
 // formation manager: events, phases, targets (eq. 7)

@@ -1,6 +1,7 @@
 // sim/parallel.h: the tick's worker pool hands out every item exactly once, in either mode;
 // run_blocks starts thread w on the w-th contiguous block, in chunks, and a thread done with its
-// own takes the rest of another's, half of what is left at a time; errors reach the caller.
+// own takes the rest of another's, half of what is left at a time; reduce_blocks folds what
+// each thread gathered; errors reach the caller.
 #include "sim/parallel.h"
 
 #include <gtest/gtest.h>
@@ -105,6 +106,59 @@ TEST(WorkerPool, AThreadDoneWithItsBlockTakesTheRestOfAnother) {
   }, 128, chunk);
   EXPECT_GE(taken.load(), 500 - static_cast<int>(chunk));
   for (std::size_t i = 0; i < n; ++i) EXPECT_GE(owner[i], 0) << i;
+}
+
+// every item gathered once into its thread's value, and the values folded: an integer sum and
+// count (exact in any order) at every thread count, below min_parallel too, and after a run
+// that threw (each value starts again from init)
+TEST(WorkerPool, ReduceBlocksFoldsEveryItemOnce) {
+  struct Tally {
+    long sum, count;
+  };
+  auto add = [](Tally x, const Tally& y) { return Tally{x.sum + y.sum, x.count + y.count}; };
+  for (int threads : {1, 2, 3, 8}) {
+    WorkerPool pool(threads);
+    for (std::size_t n : {0ul, 1ul, 100ul, 128ul, 1000ul, 4099ul}) {
+      for (int round = 0; round < 3; ++round) {
+        const Tally t = pool.reduce_blocks(
+            n, Tally{0, 0},
+            [](std::size_t b, std::size_t e, Tally& acc) {
+              for (std::size_t i = b; i < e; ++i) {
+                acc.sum += static_cast<long>(i);
+                ++acc.count;
+              }
+            },
+            add, 128, 8);
+        const long ln = static_cast<long>(n);
+        EXPECT_EQ(t.count, ln) << threads << " " << n;
+        EXPECT_EQ(t.sum, ln * (ln - 1) / 2) << threads << " " << n;
+      }
+    }
+    EXPECT_THROW(pool.reduce_blocks(
+                     1000, Tally{0, 0},
+                     [](std::size_t b, std::size_t e, Tally& acc) {
+                       acc.count += static_cast<long>(e - b);
+                       if (b <= 999 && 999 < e) throw std::runtime_error("item");
+                     },
+                     add),
+                 std::runtime_error);
+    // a maximum with its index, in doubles: the largest item's, whichever thread took it
+    struct Best {
+      double v;
+      long i;
+    };
+    const Best best = pool.reduce_blocks(
+        5000, Best{-1.0, -1},
+        [](std::size_t b, std::size_t e, Best& acc) {
+          for (std::size_t i = b; i < e; ++i) {
+            const double v = static_cast<double>((i * 7919) % 5000);
+            if (v > acc.v) acc = {v, static_cast<long>(i)};
+          }
+        },
+        [](Best x, const Best& y) { return y.v > x.v ? y : x; });
+    EXPECT_EQ(best.v, 4999.0);
+    EXPECT_EQ((best.i * 7919) % 5000, 4999);
+  }
 }
 
 TEST(WorkerPool, AnErrorInAnyBlockReachesTheCaller) {
