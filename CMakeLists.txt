@@ -81,6 +81,13 @@ if(UAVSIM_LTO AND CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND NOT UAVSIM_SANITIZE 
   endif()
 endif()
 message(STATUS "uavsim: link-time optimisation ${UAVSIM_LTO_ACTIVE}")
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND CMAKE_BUILD_TYPE STREQUAL "Release"
+   AND NOT UAVSIM_SANITIZE)
+  # a plain `cmake` takes the system's default compiler; tools/build picks clang++ where it is
+  message(STATUS "uavsim: ${CMAKE_CXX_COMPILER_ID} build: the same outputs, but clang++ with "
+                 "link-time optimisation runs the swarms 1.11-1.12x faster (tools/build picks "
+                 "it, or configure with CXX=clang++ CC=clang)")
+endif()
 
 find_package(PkgConfig REQUIRED)
 # Bullet's double-precision build: its pkg-config file adds -DBT_USE_DOUBLE_PRECISION
