@@ -212,7 +212,6 @@ void Simulator::init_integrate() {
   g.next.resize(n);
   g.path_increment.assign(n, 0.0);
   g.half.resize(n);
-  g.bad.assign(n, 0);
 }
 
 Simulator::~Simulator() = default;

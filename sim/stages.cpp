@@ -507,15 +507,16 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
                      IntegrateScratch& is, WorkerPool& pool) {
   const double dt = scene.dt_s;
   const std::size_t n = s.uav.size();
-  // the model for every UAV at once, into the next state's buffers, and whether any UAV came
-  // out non-finite or broke a limit
+  // the model for every UAV at once, into the next state's buffers; and the first UAV (the
+  // least index: a minimum, the same for any split) whose step came out non-finite (n: none),
+  // and whether any broke a limit
   struct Faults {
-    bool bad, violated;
+    std::size_t first_bad;
+    bool violated;
   };
   const Faults faults = pool.reduce_blocks(
-      n, Faults{false, false},
+      n, Faults{n, false},
       [&](std::size_t b, std::size_t e, Faults& f) {
-        bool bad = false, violated = false;  // in registers: is.bad's stores may alias f's
         for (std::size_t i = b; i < e; ++i) {
           // the model prepared for the UAV's airframe, and its copy of the airframe
           const ModelStepper& model = is.steppers[static_cast<std::size_t>(is.stepper_of[i])];
@@ -524,16 +525,15 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
           // the attitude phasors plan_prepare took from this same state
           Eigen::Vector3d half;
           const KinState nx = model.step(cur, s.cmd[i], &half, attitude_of(scene, s, i));
-          is.bad[i] = !finite(nx) || !half.allFinite();
-          bad = bad || is.bad[i];
+          if (!finite(nx) || !half.allFinite()) f.first_bad = std::min(f.first_bad, i);
           // model limits (Table 1): speed range, rates, pitch limit, acceleration
           const double accel = (nx.speed_mps - cur.speed_mps) / dt;
-          violated = violated || nx.speed_mps < a.speed_min_mps - kEps ||
-                     nx.speed_mps > a.speed_max_mps + kEps ||
-                     std::abs(s.cmd_pitch_rate_rps[i]) > a.pitch_rate_max_rps + kEps ||
-                     std::abs(s.cmd_yaw_rate_rps[i]) > a.yaw_rate_max_rps + kEps ||
-                     std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps ||
-                     accel > a.accel_up_mps2 + 1e-6 || -accel > a.accel_down_mps2 + 1e-6;
+          f.violated = f.violated || nx.speed_mps < a.speed_min_mps - kEps ||
+                       nx.speed_mps > a.speed_max_mps + kEps ||
+                       std::abs(s.cmd_pitch_rate_rps[i]) > a.pitch_rate_max_rps + kEps ||
+                       std::abs(s.cmd_yaw_rate_rps[i]) > a.yaw_rate_max_rps + kEps ||
+                       std::abs(nx.pitch_rad) > a.pitch_limit_rad + kEps ||
+                       accel > a.accel_up_mps2 + 1e-6 || -accel > a.accel_down_mps2 + 1e-6;
           // gone from the world: it stays where it left
           const bool gone = s.mission.removed[i] != 0;
           is.next[i] = gone ? cur : nx;
@@ -541,20 +541,17 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
           is.path_increment[i] =
               (is.half[i] - cur.pos_m).norm() + (is.next[i].pos_m - is.half[i]).norm();
         }
-        f.bad = f.bad || bad;
-        f.violated = f.violated || violated;
       },
       [](Faults x, const Faults& y) {
-        return Faults{x.bad || y.bad, x.violated || y.violated};
+        return Faults{std::min(x.first_bad, y.first_bad), x.violated || y.violated};
       },
       512);
-  // a non-finite state stops the run before anything is committed: the first such UAV named
-  for (std::size_t i = 0; faults.bad && i < n; ++i)
-    if (is.bad[i]) {
-      report_non_finite(scene, s, events, s.t_s + dt, i,
-                        "the model produced a non-finite state; run stopped");
-      return false;
-    }
+  // a non-finite state stops the run before anything is committed
+  if (faults.first_bad < n) {
+    report_non_finite(scene, s, events, s.t_s + dt, faults.first_bad,
+                      "the model produced a non-finite state; run stopped");
+    return false;
+  }
   // The commit: the state at t becomes the previous one, and the next state the current, by
   // exchanging the buffers. Each UAV's entries stay where the thread that stepped it wrote
   // them (a copy on the threads moved 170 bytes a UAV twice over, and touched every line once

@@ -137,7 +137,6 @@ struct IntegrateScratch {
   // commit (their buffers then hold what the tick before left: overwritten before they are read)
   std::vector<KinState> next;
   std::vector<Eigen::Vector3d> half;
-  std::vector<std::uint8_t> bad;       // the model's step came out non-finite
   std::vector<double> path_increment;  // each UAV's path over the tick (exact half-steps)
   bool any_violation = false;
 };
