@@ -2,10 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "models/demand.h"
 
 namespace uavsim {
+namespace {
+// a box's centre in the plane
+Eigen::Vector2d centre(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  return 0.5 * lo.head<2>() + 0.5 * hi.head<2>();
+}
+}  // namespace
 
 void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eigen::Vector3d> hi,
                         double cell_m, std::span<const Eigen::Vector3d> points) {
@@ -15,18 +22,27 @@ void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eig
   // cells by the centre of each box; queries widen by the largest half-extent
   Eigen::Vector2d a(1e300, 1e300), b(-1e300, -1e300);
   max_half_ = 0;
+  // halves before sums (the same values bit for bit, and no overflow for any finite bounds: a UAV
+  // placed near the largest double through Simulator::override_state must not break the grid)
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d c = 0.5 * (lo[i] + hi[i]).head<2>();
+    const Eigen::Vector2d c = centre(lo[i], hi[i]);
     a = a.cwiseMin(c);
     b = b.cwiseMax(c);
-    max_half_ = std::max({max_half_, 0.5 * (hi[i].x() - lo[i].x()), 0.5 * (hi[i].y() - lo[i].y())});
+    max_half_ =
+        std::max({max_half_, 0.5 * hi[i].x() - 0.5 * lo[i].x(), 0.5 * hi[i].y() - 0.5 * lo[i].y()});
   }
   if (n == 0) a = b = Eigen::Vector2d::Zero();
   origin_ = a;
   // at most ~4 cells per UAV (plus a few): UAVs spread over a huge area get bigger cells
   cell_ = cell_m;
   const double max_cells = 4.0 * static_cast<double>(n) + 64.0;
-  const Eigen::Vector2d span = (b - a).cwiseMax(Eigen::Vector2d(1, 1));
+  // b - a overflows only for centres near both ends of the doubles: the grid then spans the
+  // largest double, and cell_x/cell_y clamp what lies beyond into the edge cells (queries stay
+  // exact: the clamped cell of a point is monotone in the point)
+  const Eigen::Vector2d span =
+      (b - a)
+          .cwiseMax(Eigen::Vector2d(1, 1))
+          .cwiseMin(Eigen::Vector2d::Constant(std::numeric_limits<double>::max()));
   while ((span.x() / cell_ + 1) * (span.y() / cell_ + 1) > max_cells) cell_ *= 2;
   nx_ = static_cast<int>(span.x() / cell_) + 1;
   ny_ = static_cast<int>(span.y() / cell_) + 1;
@@ -34,7 +50,7 @@ void SpatialGrid::build(std::span<const Eigen::Vector3d> lo, std::span<const Eig
   start_.assign(cells + 1, 0);
   cell_of_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d c = 0.5 * (lo[i] + hi[i]).head<2>();
+    const Eigen::Vector2d c = centre(lo[i], hi[i]);
     cell_of_[i] = cell_y(c.y()) * nx_ + cell_x(c.x());
     ++start_[static_cast<std::size_t>(cell_of_[i]) + 1];
   }
@@ -101,11 +117,15 @@ void SpatialGrid::sort_ids(std::vector<int>& v) {
   }
 }
 
+// clamped as doubles, then converted: a coordinate far outside the grid (or a query widened to
+// infinity by an enormous box) has no int of its own
 int SpatialGrid::cell_x(double x) const {
-  return std::clamp(static_cast<int>(std::floor((x - origin_.x()) / cell_)), 0, nx_ - 1);
+  return static_cast<int>(
+      std::clamp(std::floor((x - origin_.x()) / cell_), 0.0, static_cast<double>(nx_ - 1)));
 }
 int SpatialGrid::cell_y(double y) const {
-  return std::clamp(static_cast<int>(std::floor((y - origin_.y()) / cell_)), 0, ny_ - 1);
+  return static_cast<int>(
+      std::clamp(std::floor((y - origin_.y()) / cell_), 0.0, static_cast<double>(ny_ - 1)));
 }
 
 void SpatialGrid::query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi,

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <random>
 
 namespace uavsim {
@@ -77,6 +79,58 @@ TEST(SpatialGrid, WithinQueriesEqualBruteForce) {
     }
   }
   EXPECT_GT(found, 1000);  // the queries found plenty
+}
+
+// Boxes anywhere among the finite doubles (a cluster near the origin, others near +-DBL_MAX and
+// in between, and one huge box): build must not overflow, and queries stay exact, those far
+// beyond the grid and those widened to infinity by the huge box included
+TEST(SpatialGrid, ExtremeCoordinatesStayExact) {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  std::mt19937_64 rng(14);
+  std::uniform_real_distribution<double> near(-2e4, 2e4), u(0, 1), half(0, 300);
+  auto far = [&] {  // magnitudes from 1e3 to DBL_MAX, either sign
+    const double m = std::min(kMax, std::pow(10.0, 3 + 305.25 * u(rng)));
+    return rng() % 2 ? m : -m;
+  };
+  for (int trial = 0; trial < 30; ++trial) {
+    const int n = 2 + static_cast<int>(rng() % 200);
+    std::vector<Eigen::Vector3d> lo(n), hi(n), pt(n);
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d c(near(rng), near(rng), near(rng));
+      if (i % 4 == 0) c.x() = far();
+      if (i % 5 == 0) c.y() = far();
+      if (i == 1) c.head<2>() = Eigen::Vector2d(kMax, -kMax);
+      const Eigen::Vector3d h(half(rng), half(rng), half(rng));
+      lo[i] = c - h;
+      hi[i] = c + h;
+      if (trial % 3 == 0 && i == 2) lo[i].head<2>() = Eigen::Vector2d(-kMax, -kMax);  // huge
+      pt[i] = 0.5 * lo[i] + 0.5 * hi[i];
+    }
+    SpatialGrid g;
+    g.build(lo, hi, 1000, pt);
+    for (int q = 0; q < 60; ++q) {
+      const Eigen::Vector3d c =
+          q % 3 == 0 ? pt[rng() % n]
+                     : Eigen::Vector3d(near(rng), q % 2 ? far() : near(rng), near(rng));
+      const Eigen::Vector3d h = Eigen::Vector3d::Constant(q % 7 == 0 ? 1e300 : 2000 * u(rng));
+      const Eigen::Vector3d qlo = c - h, qhi = c + h;
+      std::vector<int> got, want;
+      g.query(qlo, qhi, got);
+      for (int i = 0; i < n; ++i)
+        if ((lo[i].array() <= qhi.array()).all() && (hi[i].array() >= qlo.array()).all())
+          want.push_back(i);
+      std::sort(got.begin(), got.end());
+      ASSERT_EQ(got, want) << "trial " << trial << " query " << q;
+      const double r = q % 7 == 0 ? kMax : 3000 * u(rng);
+      got.clear();
+      want.clear();
+      g.query_within(c, r, got);
+      for (int i = 0; i < n; ++i)
+        if (SpatialGrid::within(pt[i], c, r * r)) want.push_back(i);
+      std::sort(got.begin(), got.end());
+      ASSERT_EQ(got, want) << "trial " << trial << " query_within " << q;
+    }
+  }
 }
 
 // sort_ids is std::sort: short lists in runs (as queries give them) and shuffled, long ones
