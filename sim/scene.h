@@ -92,6 +92,14 @@ struct SceneOverrides {
 };
 
 inline constexpr std::size_t kMaxUavs = 100000;
+// Every position a scene gives (a UAV's start and target, a waypoint, an obstacle's centre), and
+// every state Simulator::override_state sets, lies within this of the origin on each axis;
+// kWithinWorld is the refusal's wording
+inline constexpr double kWorldExtent_m = 1e8;
+inline constexpr const char* kWithinWorld = "must lie within 1e8 m of the origin";
+// the fastest start a scene or Simulator::override_state may give (the model then slows it to
+// its airframe's limit)
+inline constexpr double kMaxStartSpeed_mps = 1e7;
 
 // Loads, resolves defaults and validates. Throws InputError on any problem.
 Scene load_scene(const std::filesystem::path& file, const SceneOverrides& ov = {});

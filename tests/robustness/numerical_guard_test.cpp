@@ -6,7 +6,9 @@
 #include <limits>
 
 #include "helpers.h"
+#include "sim/errors.h"
 #include "sim/recorder.h"
+#include "sim/scene.h"
 #include "sim/sim.h"
 
 namespace uavsim::test {
@@ -74,6 +76,61 @@ TEST_P(NumericalGuard, InjectedFaultStopsTheRunAndIsReported) {
       ASSERT_EQ(line.find(bad), std::string::npos) << "row " << n << ": " << line;
   }
   EXPECT_GE(n, kTick * static_cast<int>(s.size()));
+}
+
+// A finite state beyond what a scene may give (a position past kWorldExtent_m, a speed outside
+// [0, kMaxStartSpeed_mps]) is refused by name, under either controller, and leaves the run as
+// if it had not been tried: the same hash as an untouched run. (Before, a UAV set near the
+// largest double made the neighbour grid ask for an impossible allocation.) The bounds
+// themselves are taken.
+TEST(OverrideState, BeyondTheWorldIsRefusedAndChangesNothing) {
+  for (const char* controller : {"apf", "guidance"}) {
+    Scene s = load_scene(kSourceDir / "scenes/paper_fig7.json");
+    apply_overrides(s, SceneOverrides{.controller = std::string(controller)});
+    s.duration_s = 20;
+    Simulator plain(s, nullptr);
+    const std::string want = plain.run().trajectory_hash;
+
+    Simulator sim(s, nullptr);
+    for (int k = 0; k < 50; ++k) ASSERT_TRUE(sim.step());
+    const KinState before = sim.state().uav[2];
+    struct Bad {
+      void (*apply)(KinState&);
+      const char* key;
+    };
+    for (const Bad& b : {
+             Bad{[](KinState& k) { k.pos_m.x() = 0.999 * std::numeric_limits<double>::max(); },
+                 "position_m[0]: must lie within 1e8 m of the origin"},
+             Bad{[](KinState& k) { k.pos_m.y() = -1e8 - 1; }, "position_m[1]: must lie within"},
+             Bad{[](KinState& k) { k.pos_m.z() = 2e8; }, "position_m[2]: must lie within"},
+             Bad{[](KinState& k) { k.speed_mps = 1e306; }, "speed_mps: must lie in [0, 1e7] m/s"},
+             Bad{[](KinState& k) { k.speed_mps = -1; }, "speed_mps: must lie in [0, 1e7] m/s"},
+         }) {
+      KinState k = before;
+      b.apply(k);
+      try {
+        sim.override_state(2, k);
+        ADD_FAILURE() << controller << ": taken: " << b.key;
+      } catch (const InputError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("UAV '" + s.uavs[2].id + "' (uavs[2])"), std::string::npos) << what;
+        EXPECT_NE(what.find(b.key), std::string::npos) << what;
+      }
+      ASSERT_EQ(sim.state().uav[2].pos_m, before.pos_m);
+      ASSERT_EQ(sim.state().uav[2].speed_mps, before.speed_mps);
+    }
+    EXPECT_EQ(sim.run().trajectory_hash, want) << controller;
+
+    // the bounds are inside
+    Simulator edge(s, nullptr);
+    KinState k = edge.state().uav[4];
+    k.pos_m = Eigen::Vector3d(1e8, -1e8, k.pos_m.z());
+    k.speed_mps = 0;
+    edge.override_state(4, k);
+    for (int t = 0; t < 20; ++t) ASSERT_TRUE(edge.step()) << controller;
+    EXPECT_TRUE(edge.state().uav[4].pos_m.allFinite());
+    EXPECT_EQ(edge.state().metrics.numerical_faults, 0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
