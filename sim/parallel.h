@@ -12,6 +12,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <exception>
 #include <mutex>
 #include <new>
@@ -44,6 +45,26 @@ void parallel_for(std::size_t n, int jobs, Body&& body) {
   pool.reserve(threads);
   for (std::size_t t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+}
+
+// Asks for the cache lines of [p, p + bytes) in a state this core may write them in (x86's
+// prefetchw; a read prefetch elsewhere), and goes on: a hint, no effect on any value. A pass on
+// the threads that writes each UAV's entries (a held path, the next state) into lines the other
+// core has read since they were last written (a teammate's path in its decisions, a state in
+// its detect pass) otherwise waits at each store for that core to let go of its copy, one line
+// at a time between long chains of arithmetic; asked for a few UAVs ahead, the waits overlap.
+// (0F 0D /1 is a no-op on x86-64 CPUs without the instruction.)
+inline void prefetch_for_write(const void* p, std::size_t bytes) {
+  const char* c = static_cast<const char*>(p);
+  const std::uintptr_t first = reinterpret_cast<std::uintptr_t>(c) & ~std::uintptr_t{63};
+  const std::uintptr_t last = reinterpret_cast<std::uintptr_t>(c + bytes - 1);
+  for (std::uintptr_t a = first; a <= last; a += 64) {
+#if defined(__x86_64__)
+    asm volatile("prefetchw %0" ::"m"(*reinterpret_cast<const char*>(a)));
+#else
+    __builtin_prefetch(reinterpret_cast<const void*>(a), 1);
+#endif
+  }
 }
 
 // The number of hardware threads (at least 1).

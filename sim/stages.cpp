@@ -296,6 +296,18 @@ void plan_prepare(const Scene& scene, SimState& s, PlanScratch& ps, const Integr
       n,
       [&](std::size_t b, std::size_t e, int) {
         for (std::size_t i = b; i < e; ++i) {
+          // the lines this UAV's entries go into, claimed two UAVs ahead (prefetch_for_write)
+          if (i + 2 < e) {
+            const std::size_t j = i + 2;
+            prefetch_for_write(&s.attitude[j], sizeof(s.attitude[j]));
+            prefetch_for_write(&s.vel_mps[j], sizeof(s.vel_mps[j]));
+            if (ps.needs_held) {
+              prefetch_for_write(
+                  s.held.samples_of(j),
+                  sizeof(Eigen::Vector3d) * static_cast<std::size_t>(s.held.samples() + 1));
+              prefetch_for_write(&s.held_bounds[j], sizeof(s.held_bounds[j]));
+            }
+          }
           // a lost UAV is no longer a formation member (the others avoid it as a stranger)
           if (s.mission.lost[i]) ps.member[i] = 0;
           // last tick's no-way-out decision escalates for a prediction horizon
@@ -518,6 +530,13 @@ bool stage_integrate(const Scene& scene, SimState& s, const EventSink& events,
       n, Faults{n, false},
       [&](std::size_t b, std::size_t e, Faults& f) {
         for (std::size_t i = b; i < e; ++i) {
+          // the next buffers' lines, claimed two UAVs ahead: detect and the planner's start read
+          // them on the other core when they held the state before last (prefetch_for_write)
+          if (i + 2 < e) {
+            prefetch_for_write(&is.next[i + 2], sizeof(KinState));
+            prefetch_for_write(&is.half[i + 2], sizeof(Eigen::Vector3d));
+            prefetch_for_write(&is.path_increment[i + 2], sizeof(double));
+          }
           // the model prepared for the UAV's airframe, and its copy of the airframe
           const ModelStepper& model = is.steppers[static_cast<std::size_t>(is.stepper_of[i])];
           const Airframe& a = model.airframe();  // airframe_of's
