@@ -87,8 +87,8 @@ class WorkerPool {
   ~WorkerPool() {
     {
       std::lock_guard<std::mutex> lock(mu_);
-      quit_ = true;
-      generation_.fetch_add(1);
+      hand_.quit = true;
+      hand_.generation.fetch_add(1);
     }
     cv_.notify_all();
     for (auto& t : pool_) t.join();
@@ -144,29 +144,40 @@ class WorkerPool {
       return;
     }
     using F = std::remove_reference_t<Fn>;
-    job_.ctx = const_cast<void*>(static_cast<const void*>(&fn));
-    job_.call = [](void* ctx, std::size_t b, std::size_t e, int w) { (*static_cast<F*>(ctx))(b, e, w); };
-    job_.n = n;
-    job_.chunk = std::max<std::size_t>(chunk, 1);
-    job_.blocks = blocks;
+    // Everything a worker reads to start is on one line (hand_), written here and published by
+    // the generation's increment, whose ordering covers the relaxed stores before it: no store
+    // here waits for the other core's copy of its line to be given up, and a worker takes the
+    // whole job in one transfer. (Before, four seq_cst stores and a job across two lines, one
+    // shared with the mutex, cost a handover about 2.3 us here against 1.0 for the work.)
+    Job& job = hand_.job;
+    job.ctx = const_cast<void*>(static_cast<const void*>(&fn));
+    job.call = [](void* ctx, std::size_t b, std::size_t e, int w) {
+      (*static_cast<F*>(ctx))(b, e, w);
+    };
+    job.n = n;
+    job.chunk = std::max<std::size_t>(chunk, 1);
+    job.blocks = blocks;
     if (blocks) {
       const auto t = static_cast<std::size_t>(threads_);
       for (std::size_t k = 0; k < t; ++k) {
-        blocks_[k].next.store(n * k / t);
+        blocks_[k].next.store(n * k / t, std::memory_order_relaxed);
         blocks_[k].end = n * (k + 1) / t;
       }
+    } else {
+      next_.value.store(0, std::memory_order_relaxed);
     }
-    next_.store(0);
-    done_.store(0);
     error_ = nullptr;
+    // the workers add to done_ (never reset: each job waits for threads_ - 1 more)
+    const std::size_t target = done_seen_ + static_cast<std::size_t>(threads_ - 1);
+    done_seen_ = target;
     {
       std::lock_guard<std::mutex> lock(mu_);  // no waiter misses the change (it checks under mu_)
-      generation_.fetch_add(1);
+      hand_.generation.fetch_add(1);
     }
     cv_.notify_all();
     work(0);
     // wait for the others (they are already running: spin, then yield)
-    for (int spin = 0; done_.load(std::memory_order_acquire) != threads_ - 1; ++spin) relax(spin);
+    for (int spin = 0; done_.value.load(std::memory_order_acquire) != target; ++spin) relax(spin);
     if (error_) std::rethrow_exception(error_);
   }
 
@@ -180,7 +191,7 @@ class WorkerPool {
   // the job over [b, e) on worker w; false when it threw (the first error is kept for run())
   bool call(std::size_t b, std::size_t e, int w) {
     try {
-      job_.call(job_.ctx, b, e, w);
+      hand_.job.call(hand_.job.ctx, b, e, w);
       return true;
     } catch (...) {
       std::lock_guard<std::mutex> lock(error_mu_);
@@ -190,7 +201,7 @@ class WorkerPool {
   }
 
   void work(int w) {
-    if (job_.blocks) {
+    if (hand_.job.blocks) {
       // its own block first, a chunk at a time; then the others' in turn, half of what is left
       // of one at a time: its owner claims its chunks on that counter too, and each claim from
       // the other core moves the counter's line between the two (a round trip of 146-387 ns
@@ -200,7 +211,7 @@ class WorkerPool {
       for (std::size_t i = 0; i < t; ++i) {
         Block& k = blocks_[(static_cast<std::size_t>(w) + i) % t];
         while (true) {
-          std::size_t take = job_.chunk;
+          std::size_t take = hand_.job.chunk;
           if (i > 0) {
             const std::size_t now = k.next.load(std::memory_order_relaxed);
             if (now >= k.end) break;
@@ -217,9 +228,10 @@ class WorkerPool {
       return;
     }
     while (true) {
-      const std::size_t b = next_.fetch_add(job_.chunk);
-      if (b >= job_.n) return;
-      if (!call(b, std::min(job_.n, b + job_.chunk), w)) next_.store(job_.n);  // stop handing out
+      const std::size_t b = next_.value.fetch_add(hand_.job.chunk);
+      if (b >= hand_.job.n) return;
+      if (!call(b, std::min(hand_.job.n, b + hand_.job.chunk), w))
+        next_.value.store(hand_.job.n);  // stop handing out
     }
   }
 
@@ -228,17 +240,17 @@ class WorkerPool {
     while (true) {
       // spin briefly before sleeping: a tick hands out work several times in a row
       const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
-      for (int spin = 0; generation_.load() == seen && std::chrono::steady_clock::now() < until;
-           ++spin)
+      for (int spin = 0;
+           hand_.generation.load() == seen && std::chrono::steady_clock::now() < until; ++spin)
         relax(spin);
-      if (generation_.load() == seen) {
+      if (hand_.generation.load() == seen) {
         std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait(lock, [&] { return generation_.load() != seen; });
+        cv_.wait(lock, [&] { return hand_.generation.load() != seen; });
       }
-      seen = generation_.load();
-      if (quit_) return;
+      seen = hand_.generation.load();
+      if (hand_.quit) return;
       work(w);
-      done_.fetch_add(1, std::memory_order_release);
+      done_.value.fetch_add(1, std::memory_order_release);
     }
   }
 
@@ -255,13 +267,18 @@ class WorkerPool {
     std::this_thread::yield();
   }
 
+  // read-only once constructed (the workers read threads_ and the two vectors' data)
   int threads_;
   std::vector<std::thread> pool_;
-  std::mutex mu_, error_mu_;
-  std::condition_variable cv_;
-  std::atomic<unsigned long> generation_{0};
-  std::atomic<bool> quit_{false};
-  Job job_;
+  // the job handed out, its generation (a worker spins on it) and the stop flag: one line,
+  // written only by the calling thread
+  struct alignas(64) Handout {
+    std::atomic<unsigned long> generation{0};
+    Job job;
+    bool quit = false;  // written under mu_ before the generation's increment
+  };
+  static_assert(sizeof(Handout) == 64);
+  Handout hand_;
   // run_blocks: each thread's block, the next item to hand out and its end (a cache line each)
   struct alignas(64) Block {
     std::atomic<std::size_t> next{0};
@@ -273,8 +290,17 @@ class WorkerPool {
     alignas(64) unsigned char bytes[64];
   };
   std::vector<Slot> slots_;
-  std::atomic<std::size_t> next_{0};
-  std::atomic<int> done_{0};
+  // a counter on a line of its own
+  struct alignas(64) Counter {
+    std::atomic<std::size_t> value{0};
+  };
+  Counter next_;  // run(): the next item to hand out
+  Counter done_;  // jobs finished by the workers, ever; done_seen_ is the count start() awaits
+  std::size_t done_seen_ = 0;
+  // the calling thread's (the workers take them only to sleep, or to keep an error)
+  alignas(64) std::mutex mu_;
+  std::condition_variable cv_;
+  std::mutex error_mu_;
   std::exception_ptr error_;
 };
 
