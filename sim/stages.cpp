@@ -689,15 +689,14 @@ void stage_detect(const Scene& scene, SimState& s, BulletWorld& world, DetectScr
       [&](std::size_t b, std::size_t e, double& lowest) {
         double least = kInf;  // in a register: the stores to agl_m may alias `lowest`
         for (std::size_t i = b; i < e; ++i) {
-          double m = std::numeric_limits<double>::infinity();
+          double m = kInf;
           for (DetectScratch::Worker& wk : ds.workers) {
             m = std::min(m, wk.uav_min_m[i]);
-            if (wk.uav_min_m[i] != std::numeric_limits<double>::infinity())  // its line left clean
-              wk.uav_min_m[i] = std::numeric_limits<double>::infinity();
+            if (wk.uav_min_m[i] != kInf)  // its line left clean
+              wk.uav_min_m[i] = kInf;
           }
           ds.uav_min_m[i] = m;
-          ds.agl_m[i] = removed[i] ? std::numeric_limits<double>::infinity()
-                                   : world.height_above_terrain(s.uav[i].pos_m);
+          ds.agl_m[i] = removed[i] ? kInf : world.height_above_terrain(s.uav[i].pos_m);
           least = std::min(least, ds.agl_m[i]);
         }
         lowest = std::min(lowest, least);
