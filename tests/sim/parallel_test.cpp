@@ -161,6 +161,38 @@ TEST(WorkerPool, ReduceBlocksFoldsEveryItemOnce) {
   }
 }
 
+// Handover after handover (the job and its generation on one line, done_ counting up and never
+// reset): thousands of small jobs in a row in both modes, some after the workers have gone to
+// sleep (over 200 us idle), each done whole before its call returns and never touched by a
+// thread after it, and the pool destroyed with its workers asleep
+TEST(WorkerPool, ThousandsOfHandoversInARowEachDoneWholeBeforeItReturns) {
+  for (int threads : {2, 3}) {
+    WorkerPool pool(threads);
+    std::vector<int> seen(300, 0);
+    std::atomic<int> late{0};
+    for (int job = 0; job < 6000; ++job) {
+      const std::size_t n = 130 + static_cast<std::size_t>(job % 170);
+      std::atomic<bool> returned{false};
+      auto body = [&](std::size_t b, std::size_t e, int) {
+        if (returned.load()) ++late;
+        for (std::size_t i = b; i < e; ++i) ++seen[i];
+      };
+      if (job % 2) {
+        pool.run_blocks(n, body, 128, 1 + static_cast<std::size_t>(job % 9));
+      } else {
+        pool.run(n, body, 1 + static_cast<std::size_t>(job % 13), 128);
+      }
+      returned = true;
+      for (std::size_t i = 0; i < n; ++i)
+        ASSERT_EQ(seen[i], 1) << threads << " job " << job << " item " << i;
+      std::fill(seen.begin(), seen.end(), 0);
+      if (job % 1000 == 999) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // asleep
+    }
+    EXPECT_EQ(late.load(), 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
 TEST(WorkerPool, AnErrorInAnyBlockReachesTheCaller) {
   WorkerPool pool(2);
   for (std::size_t bad : {0ul, 999ul}) {  // in the caller's block, and in the other thread's
