@@ -207,8 +207,7 @@ Obstacle read_obstacle(const Reader& r, const json& j, const std::string& path) 
   } else {
     r.fail(Reader::join(path, "type"), "must be \"sphere\", \"box\" or \"cylinder\"");
   }
-  if (o.center_m.cwiseAbs().maxCoeff() > kWorldExtent_m)
-    r.fail(Reader::join(path, "center_m"), kWithinWorld);
+  if (!within_world(o.center_m)) r.fail(Reader::join(path, "center_m"), kWithinWorld);
   if (o.half_extents_m.maxCoeff() > 1e6)
     r.fail(Reader::join(path, "half_extents_m"), "every half extent must be <= 1e6 m");
   return o;
@@ -257,8 +256,7 @@ void read_waypoints(const Reader& r, const json& j, const std::string& path, Mis
   const std::string wp = Reader::join(path, "waypoints_m");
   for (std::size_t k = 0; k < w.size(); ++k) {
     m.waypoints_m.push_back(r.vec<3>(w[k], Reader::idx(wp, k)));
-    if (m.waypoints_m.back().cwiseAbs().maxCoeff() > kWorldExtent_m)
-      r.fail(Reader::idx(wp, k), kWithinWorld);
+    if (!within_world(m.waypoints_m.back())) r.fail(Reader::idx(wp, k), kWithinWorld);
   }
 }
 
@@ -564,18 +562,17 @@ UavSpec read_uav(const Reader& r, const json& u, const std::string& p, std::size
   if (u.contains("airframe")) read_airframe(r, u.at("airframe"), p + ".airframe", spec.airframe);
   if (!u.contains("position_m")) r.fail(p + ".position_m", "is required");
   spec.initial.pos_m = r.vec<3>(u.at("position_m"), p + ".position_m");
-  if (spec.initial.pos_m.cwiseAbs().maxCoeff() > kWorldExtent_m)
-    r.fail(p + ".position_m", kWithinWorld);
+  if (!within_world(spec.initial.pos_m)) r.fail(p + ".position_m", kWithinWorld);
   spec.initial.yaw_rad =
       wrap_angle(r.num(u, p, "yaw_deg", 0.0, -360, 360) * std::numbers::pi / 180);
   spec.initial.pitch_rad = r.num(u, p, "pitch_deg", 0.0, -89, 89) * std::numbers::pi / 180;
   spec.initial.speed_mps =
-      r.num(u, p, "speed_mps", spec.airframe.speed_init_mps, 0, kMaxStartSpeed_mps, true);
+      r.num(u, p, kStartSpeed.key, spec.airframe.speed_init_mps, kStartSpeed.lo, kStartSpeed.hi,
+            kStartSpeed.lo_open, kStartSpeed.hi_open);
   s.mission.targets_m.push_back(u.contains("target_m") ? std::optional<Eigen::Vector3d>(r.vec<3>(
                                                              u.at("target_m"), p + ".target_m"))
                                                        : std::nullopt);
-  if (s.mission.targets_m.back() &&
-      s.mission.targets_m.back()->cwiseAbs().maxCoeff() > kWorldExtent_m)
+  if (s.mission.targets_m.back() && !within_world(*s.mission.targets_m.back()))
     r.fail(p + ".target_m", kWithinWorld);
   return spec;
 }

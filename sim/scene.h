@@ -15,6 +15,7 @@
 
 #include "models/airframe.h"
 #include "models/kinematics.h"
+#include "models/params.h"
 #include "planner/controller.h"
 #include "planner/geometry.h"
 #include "planner/mission.h"
@@ -93,13 +94,18 @@ struct SceneOverrides {
 
 inline constexpr std::size_t kMaxUavs = 100000;
 // Every position a scene gives (a UAV's start and target, a waypoint, an obstacle's centre), and
-// every state Simulator::override_state sets, lies within this of the origin on each axis;
-// kWithinWorld is the refusal's wording
+// every state Simulator::override_state sets, lies within kWorldExtent_m of the origin on each
+// axis (within_world); kWithinWorld is the refusal's wording
 inline constexpr double kWorldExtent_m = 1e8;
 inline constexpr const char* kWithinWorld = "must lie within 1e8 m of the origin";
-// the fastest start a scene or Simulator::override_state may give (the model then slows it to
-// its airframe's limit)
-inline constexpr double kMaxStartSpeed_mps = 1e7;
+inline bool within_world(const Eigen::Vector3d& p) {
+  return p.cwiseAbs().maxCoeff() <= kWorldExtent_m;
+}
+// a UAV's speed at its start (uavs[i].speed_mps; by default its airframe's speed_init_mps), or
+// as Simulator::override_state sets it: the valid range (the model then brings it within the
+// airframe's limits)
+inline constexpr ParamSpec kStartSpeed{"speed_mps", "m/s", 0.0,   0.0,
+                                       1e7,         true,  false, "the speed at the start"};
 
 // Loads, resolves defaults and validates. Throws InputError on any problem.
 Scene load_scene(const std::filesystem::path& file, const SceneOverrides& ov = {});

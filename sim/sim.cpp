@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <string>
 
 #include "models/demand.h"
@@ -235,20 +234,19 @@ void Simulator::add_observer(TickObserver* o) {
 
 void Simulator::override_state(int i, const KinState& k) {
   UAVSIM_DEMAND(i >= 0 && static_cast<std::size_t>(i) < s_.uav.size());
-  // a finite state within what a scene may give; a non-finite one is taken (a fault to inject,
-  // caught by the next tick). Beyond those bounds the planner's predictions overflow
-  auto refuse = [&](const std::string& key, const char* valid, double got) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "override_state: UAV '" << scene_->uavs[static_cast<std::size_t>(i)].id << "' (uavs[" << i
-       << "]) " << key << ": " << valid << " (got " << got << ")";
-    throw InputError(os.str());
+  // a finite state is held to a scene's own bounds, in its words; a non-finite one is taken (a
+  // fault to inject, caught by the next tick). Beyond them the planner's predictions overflow
+  auto refuse = [&](const char* key, const std::string& what) {
+    throw InputError("override_state: UAV '" + scene_->uavs[static_cast<std::size_t>(i)].id +
+                     "' (uavs[" + std::to_string(i) + "]) " + key + ": " + what);
   };
-  for (int a = 0; a < 3; ++a)
-    if (std::isfinite(k.pos_m[a]) && std::abs(k.pos_m[a]) > kWorldExtent_m)
-      refuse(std::string("position_m[") + std::to_string(a) + "]", kWithinWorld, k.pos_m[a]);
-  if (std::isfinite(k.speed_mps) && (k.speed_mps < 0 || k.speed_mps > kMaxStartSpeed_mps))
-    refuse("speed_mps", "must lie in [0, 1e7] m/s", k.speed_mps);
+  // (a non-finite axis left out: the others are still held to the bound)
+  const Eigen::Vector3d finite_axes =
+      k.pos_m.unaryExpr([](double v) { return std::isfinite(v) ? v : 0.0; });
+  if (!within_world(finite_axes)) refuse("position_m", kWithinWorld);
+  if (std::isfinite(k.speed_mps) && !kStartSpeed.in_range(k.speed_mps))
+    refuse(kStartSpeed.key, "is " + ParamSpec::number_text(k.speed_mps) + "; must lie in " +
+                                kStartSpeed.range_text());
   s_.uav[static_cast<std::size_t>(i)] = k;
   state_unchecked_ = true;
   // the world sees it where it now is (a non-finite one stops the next tick before any query)

@@ -167,8 +167,9 @@ class Simulator {
   // Replaces UAV i's current state (fault-injection tests and tools; not used by runs).
   // The next tick plans and integrates from it (the world's neighbour grid is rebuilt with it);
   // a non-finite value is caught before it is used (a numerical fault: the run stops). A finite
-  // position beyond kWorldExtent_m of the origin, or a speed outside [0, kMaxStartSpeed_mps],
-  // throws InputError naming the UAV and the key, and the state stays as it was.
+  // state a scene could not give (a position beyond kWorldExtent_m of the origin, a speed
+  // outside kStartSpeed's range) throws InputError naming the UAV, the key and what is valid,
+  // as the scene reader words it, and the state stays as it was.
   void override_state(int i, const KinState& k);
   const Scene& scene() const { return *scene_; }
   const std::shared_ptr<const Scene>& scene_ptr() const { return scene_; }

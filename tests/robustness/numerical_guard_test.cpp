@@ -79,7 +79,7 @@ TEST_P(NumericalGuard, InjectedFaultStopsTheRunAndIsReported) {
 }
 
 // A finite state beyond what a scene may give (a position past kWorldExtent_m, a speed outside
-// [0, kMaxStartSpeed_mps]) is refused by name, under either controller, and leaves the run as
+// kStartSpeed's (0, 1e7]) is refused by name, under either controller, and leaves the run as
 // if it had not been tried: the same hash as an untouched run. (Before, a UAV set near the
 // largest double made the neighbour grid ask for an impossible allocation.) The bounds
 // themselves are taken.
@@ -100,11 +100,15 @@ TEST(OverrideState, BeyondTheWorldIsRefusedAndChangesNothing) {
     };
     for (const Bad& b : {
              Bad{[](KinState& k) { k.pos_m.x() = 0.999 * std::numeric_limits<double>::max(); },
-                 "position_m[0]: must lie within 1e8 m of the origin"},
-             Bad{[](KinState& k) { k.pos_m.y() = -1e8 - 1; }, "position_m[1]: must lie within"},
-             Bad{[](KinState& k) { k.pos_m.z() = 2e8; }, "position_m[2]: must lie within"},
-             Bad{[](KinState& k) { k.speed_mps = 1e306; }, "speed_mps: must lie in [0, 1e7] m/s"},
-             Bad{[](KinState& k) { k.speed_mps = -1; }, "speed_mps: must lie in [0, 1e7] m/s"},
+                 "position_m: must lie within 1e8 m of the origin"},
+             Bad{[](KinState& k) { k.pos_m.y() = -1e8 - 1; }, "position_m: must lie within"},
+             Bad{[](KinState& k) { k.pos_m.z() = 2e8; }, "position_m: must lie within"},
+             Bad{[](KinState& k) { k.pos_m = Eigen::Vector3d(std::nan(""), 2e8, 0); },
+                 "position_m: must lie within"},
+             Bad{[](KinState& k) { k.speed_mps = 1e306; },
+                 "speed_mps: is 1e+306; must lie in (0, 1e+07]"},
+             Bad{[](KinState& k) { k.speed_mps = -1; }, "speed_mps: is -1; must lie in (0, 1e+07]"},
+             Bad{[](KinState& k) { k.speed_mps = 0; }, "speed_mps: is 0; must lie in (0, 1e+07]"},
          }) {
       KinState k = before;
       b.apply(k);
@@ -125,7 +129,7 @@ TEST(OverrideState, BeyondTheWorldIsRefusedAndChangesNothing) {
     Simulator edge(s, nullptr);
     KinState k = edge.state().uav[4];
     k.pos_m = Eigen::Vector3d(1e8, -1e8, k.pos_m.z());
-    k.speed_mps = 0;
+    k.speed_mps = kStartSpeed.hi;
     edge.override_state(4, k);
     for (int t = 0; t < 20; ++t) ASSERT_TRUE(edge.step()) << controller;
     EXPECT_TRUE(edge.state().uav[4].pos_m.allFinite());
